@@ -1,0 +1,1 @@
+"""Learning, evaluation, benchmark and the ``smc-gym`` CLI (imports ``smc_gym`` and ``baselines``)."""

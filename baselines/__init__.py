@@ -1,0 +1,50 @@
+"""Analytic controllers behind one protocol (:class:`baselines.protocol.Controller`).
+
+``make_controller(task, name, nominal, num_envs, **overrides)`` builds one; ``CONTROLLERS``
+lists them with a one-line description. Overrides are validated like every other config key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from baselines import contact as _contact
+from baselines.protocol import Controller
+from smc_gym.config import ConfigError, replace_fields
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    cls: type
+    params: Any
+    description: str
+
+
+CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
+    "contact": {
+        "smc": ControllerSpec(_contact.ContactSMC, _contact.TUNED,
+                              "discrete-time SMC with force-limit loop, tuned (docs/tuning.md)"),
+        "smc-paper": ControllerSpec(_contact.ContactSMC, _contact.PAPER,
+                                    "discrete-time SMC with the constants of Sec. 3.2"),
+        "relay": ControllerSpec(_contact.ContactRelay, _contact.RelayParams(),
+                                "relay SMC u = U sign(sigma) (chattering reference)"),
+        "pd": ControllerSpec(_contact.ContactPD, _contact.PDParams(), "PD position control"),
+        "zero": ControllerSpec(_contact.ContactZero, _contact.ZeroParams(), "u = 0"),
+    },
+}
+
+
+def make_controller(task: str, name: str, nominal: Any, num_envs: int = 1,
+                    **overrides: Any) -> Controller:
+    if task not in CONTROLLERS:
+        raise ConfigError(f"unknown task {task!r}; accepted: {', '.join(CONTROLLERS)}")
+    table = CONTROLLERS[task]
+    if name not in table:
+        raise ConfigError(f"unknown {task} controller {name!r}; accepted: {', '.join(table)}")
+    spec = table[name]
+    params = replace_fields(spec.params, overrides, what=f"{name} controller field")
+    return spec.cls(nominal=nominal, num_envs=num_envs, params=params)
+
+
+__all__ = ["CONTROLLERS", "Controller", "ControllerSpec", "make_controller"]

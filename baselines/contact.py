@@ -1,0 +1,205 @@
+"""Analytic controllers of the contact task: discrete-time SMC (eq. 6, Sec. 3.1-3.2), relay SMC,
+PD and zero.
+
+All of them read only the observation (``smc_gym.contact.decode_observation``) and the nominal
+model :class:`smc_gym.contact.ContactNominal`.
+
+Derivation of the discrete SMC and its signs
+--------------------------------------------
+Take the plant ``m v' = K_t u - F`` (F collects disturbance, friction and contact force) and the
+sliding function of Sec. 3.2 written as *reference minus actual*::
+
+    sigma = C (x_ref - x) + (v_ref - v) - theta - alpha f_env
+
+Then ``sigma' = -(K_t/m) u + d`` with d smooth: sigma *falls* when u rises. Eq. 6 with the
+Lyapunov choice ``Psi(sigma) = D sigma`` (so that ``sigma' = -D sigma`` in sliding mode) gives,
+for a sigma defined as actual minus reference, ``u(k) = u(k-1) - eta (sigma(k) - sigma(k-1) +
+D T sigma(k))``. With reference minus actual, sigma changes sign and so does the bracket::
+
+    u(k) = sat(u(k-1) + eta ((1 + D T) sigma(k) - sigma(k-1)))
+
+The paper prints ``(1 - D T)``. Combined with sigma = reference minus actual (and eta > 0), the
+sigma dynamics with the ideal gain ``eta = m / (T K_t)`` become ``sigma(k+1) = (1 + D T)
+sigma(k)``, which diverges; with ``(1 + D T)`` they become ``sigma(k+1) = (1 - D T) sigma(k)``.
+``tests/test_baselines.py`` runs both signs on the paper scenario and checks that the printed one
+diverges. The law is a discrete PI controller on sigma: proportional gain eta, integral gain
+eta D [1/s], independent of T.
+
+The force loop of Sec. 3.1 has the same structure with ``sigma_F = f_env - f_ref``::
+
+    theta(k) = sat(theta(k-1) + eta_F ((1 + D_F T) sigma_F(k) - sigma_F(k-1)))
+
+A positive theta lowers the position the mass settles at (``C (x_ref - x) = theta`` in sliding
+mode), so theta must grow when the force exceeds its reference: the same sign correction.
+Because f_ref is a *limit*, not a force to track, theta is saturated to ``[0, theta_max]``: it can
+only pull the mass back. Out of contact sigma_F = -f_ref < 0, so theta winds down to 0, which is
+the paper's "theta = 0 when not in interaction" without a switch that would kick u.
+
+Presets
+-------
+``smc-paper`` uses the constants of Sec. 3.2 (C = 100, D = 250, eta = 120, D_F = 100, eta_F =
+0.1). ``smc`` (the strong default) is the result of the tuning documented in
+``docs/tuning.md``: eta is set from the nominal model as a fraction ``lam`` of the one-step
+(deadbeat) gain ``m0 / (T kt0)``, so it follows control_dt, and C, D, D_F, eta_F were searched on
+the ``paper-limit12``, ``paper-limit40`` and ``nominal-limit12`` scenarios with training seeds
+only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from baselines.protocol import as_mask
+from smc_gym.contact import ContactNominal, decode_observation
+
+
+@dataclass(frozen=True)
+class SMCParams:
+    """Discrete-time SMC of Sec. 3.2. ``eta <= 0`` means: derive eta from ``lam``."""
+
+    C: float = 100.0        # [1/s] sliding-function slope, Sec. 3.2
+    D: float = 250.0        # [1/s] convergence rate of sigma, Sec. 3.2
+    eta: float = 120.0      # [unit s/m] gain, Sec. 3.2; <= 0: eta = lam m0 / (T kt0)
+    lam: float = 0.0        # fraction of the deadbeat gain, used when eta <= 0
+    D_F: float = 100.0      # [1/s] force-loop rate, Sec. 3.2
+    eta_F: float = 0.1      # [m/(s N)] force-loop gain, Sec. 3.2
+    alpha: float = 0.0      # [m/(s N)] compliance; the paper's compliant run uses 0.25
+    theta_max: float = 50.0  # [m/s] bound of the force-loop output (0.5 m of position at C=100)
+    paper_sign: bool = False  # use the printed (1 - D T) factors (diverges; for the record)
+
+
+PAPER = SMCParams()
+TUNED = SMCParams(C=150.0, D=300.0, eta=0.0, lam=0.4, D_F=300.0, eta_F=0.2)
+
+
+@dataclass(frozen=True)
+class RelayParams:
+    C: float = 100.0   # [1/s] sliding-function slope
+    U: float = 100.0   # [unit] relay amplitude
+
+
+@dataclass(frozen=True)
+class PDParams:
+    kp: float = 8000.0   # [unit/m]
+    kd: float = 80.0     # [unit s/m]
+
+
+@dataclass(frozen=True)
+class ZeroParams:
+    pass
+
+
+@dataclass
+class ContactSMC:
+    """Discrete-time SMC with compliance and force-limit loop (batched over envs)."""
+
+    nominal: ContactNominal
+    num_envs: int = 1
+    params: SMCParams = field(default_factory=SMCParams)
+    task: str = "contact"
+
+    def __post_init__(self) -> None:
+        p, T = self.params, self.nominal.control_dt
+        self.eta = p.eta if p.eta > 0 else p.lam * self.nominal.m0 / (T * self.nominal.kt0)
+        sign = -1.0 if p.paper_sign else 1.0
+        self._a = 1.0 + sign * p.D * T      # (1 + D T)
+        self._a_F = 1.0 + sign * p.D_F * T  # (1 + D_F T)
+        n = self.num_envs
+        self.u = np.zeros(n)
+        self.sigma = np.zeros(n)
+        self.theta = np.zeros(n)
+        self.sigma_F = np.zeros(n)
+        self._fresh = np.ones(n, dtype=bool)
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        m = as_mask(mask, self.num_envs)
+        self.u[m] = self.sigma[m] = self.theta[m] = self.sigma_F[m] = 0.0
+        self._fresh[m] = True
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        p = self.params
+        s = decode_observation(obs)
+        limit = s["limit"] > 0.5
+        sigma_F = np.where(limit, s["f_env"] - s["f_ref"], 0.0)
+        # First step of an episode: no previous sample, so take sigma(k-1) = sigma(k).
+        sigma_F_prev = np.where(self._fresh, sigma_F, self.sigma_F)
+        theta = self.theta + p.eta_F * (self._a_F * sigma_F - sigma_F_prev)
+        theta = np.where(limit, np.clip(theta, 0.0, p.theta_max), 0.0)
+        sigma = (p.C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"]) - theta
+                 - p.alpha * s["f_env"])
+        sigma_prev = np.where(self._fresh, sigma, self.sigma)
+        u_max = self.nominal.u_max
+        u = np.clip(self.u + self.eta * (self._a * sigma - sigma_prev), -u_max, u_max)
+        self.u, self.sigma, self.theta, self.sigma_F = u, sigma, theta, sigma_F
+        self._fresh[:] = False
+        return (u / u_max)[:, None]
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return {"sigma": self.sigma.copy(), "theta": self.theta.copy()}
+
+
+@dataclass
+class ContactRelay:
+    """Relay SMC u = U sign(sigma), sigma = C (x_ref - x) + (v_ref - v): chatters by design."""
+
+    nominal: ContactNominal
+    num_envs: int = 1
+    params: RelayParams = field(default_factory=RelayParams)
+    task: str = "contact"
+
+    def __post_init__(self) -> None:
+        self.sigma = np.zeros(self.num_envs)
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        self.sigma[as_mask(mask, self.num_envs)] = 0.0
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        s = decode_observation(obs)
+        self.sigma = self.params.C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"])
+        u = np.minimum(self.params.U, self.nominal.u_max) * np.sign(self.sigma)
+        return (u / self.nominal.u_max)[:, None]
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return {"sigma": self.sigma.copy()}
+
+
+@dataclass
+class ContactPD:
+    """PD position controller u = sat(kp (x_ref - x) + kd (v_ref - v)); no force loop."""
+
+    nominal: ContactNominal
+    num_envs: int = 1
+    params: PDParams = field(default_factory=PDParams)
+    task: str = "contact"
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        as_mask(mask, self.num_envs)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        s = decode_observation(obs)
+        u = self.params.kp * (s["x_ref"] - s["x"]) + self.params.kd * (s["v_ref"] - s["v"])
+        return np.clip(u / self.nominal.u_max, -1.0, 1.0)[:, None]
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return {}
+
+
+@dataclass
+class ContactZero:
+    """u = 0: the open-loop floor of every metric."""
+
+    nominal: ContactNominal
+    num_envs: int = 1
+    params: ZeroParams = field(default_factory=ZeroParams)
+    task: str = "contact"
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        as_mask(mask, self.num_envs)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return np.zeros((np.asarray(obs).shape[0], 1))
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return {}

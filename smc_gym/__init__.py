@@ -1,0 +1,17 @@
+"""smc-gym: motion-control benchmark environments from the SMC framework of Šabanović.
+
+Importing the package registers the Gymnasium environments:
+
+* ``smc_gym/Contact1D-v0``: 1-DOF mass in contact with a moving obstacle (paper Sec. 3.2).
+"""
+
+from __future__ import annotations
+
+from gymnasium.envs.registration import register, registry
+
+__version__ = "0.1.0"
+
+TASKS = ("contact",)
+
+if "smc_gym/Contact1D-v0" not in registry:
+    register(id="smc_gym/Contact1D-v0", entry_point="smc_gym.contact.env:Contact1DEnv")

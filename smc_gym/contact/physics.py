@@ -1,0 +1,306 @@
+"""Physics of the contact task (paper Sec. 3.2, eq. 10), batched over environments.
+
+    x' = v
+    m(t) v' = K_t(t) u - F_dis(t) - F_fric(v, ...) - f_env(x, v, t)
+
+One compiled kernel, :func:`contact_step`, advances every environment of a batch by one control
+interval (``n_sub`` substeps of ``sim_dt`` with ``u`` held) and writes the signals at the end of
+the interval, the measurement (with noise and delay), the observation and the reward. The single
+Gymnasium env is the ``num_envs == 1`` case of the same call, so the single and vector envs
+cannot drift apart.
+
+Integration is semi-implicit (symplectic) Euler: ``v += a dt; x += v dt``. It is first order,
+keeps the undamped contact spring from gaining energy, and with the default substeps halving
+``sim_dt`` changes a 2 s trajectory by well under 1e-4 m (``tests/test_physics.py``).
+
+Friction is a Karnopp stick/slip model (our reading of the garbled Sec. 3.2 text, see
+:class:`smc_gym.contact.params.ContactParams`): at rest the mass sticks while
+``|K_t u - F_dis - f_env| < F_s``; in motion friction is the Stribeck curve plus viscous
+friction; a substep in which the velocity would change sign ends at rest, so the stick test
+decides the next substep.
+
+Measurement noise is a counter-based Gaussian (splitmix64 hash of a per-episode key and the step
+index, then Box-Muller). The key is drawn from the env's ``np_random`` at reset, so noise is a
+pure function of the seed and the step: a vector env reproduces single envs exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from smc_gym.contact.params import REF_SHAPES, ContactParams
+
+# Columns of the per-env parameter matrix ``P`` (float64, shape (num_envs, N_PARAMS)).
+M0, M_AMP, M_W = 0, 1, 2
+KT0, KT_AMP, KT_W = 3, 4, 5
+DIS_AMP, DIS_W1, DIS_W2 = 6, 7, 8
+FRIC_ON, F_C, F_S, F_STRIBECK, F_VISC = 9, 10, 11, 12, 13
+OBS_ON, XE0, XE_AMP, XE_W, XE_PHASE, K_ENV, B_ENV = 14, 15, 16, 17, 18, 19, 20
+REF_SHAPE, REF_AMP, REF_W, REF_PHASE = 21, 22, 23, 24
+F0, FREF_AMP, FREF_W = 25, 26, 27
+U_MAX, NOISE_X, NOISE_V, NOISE_F, DELAY, X_LIMIT = 28, 29, 30, 31, 32, 33
+W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, FAIL_PENALTY = 34, 35, 36, 37, 38, 39
+N_PARAMS = 40
+
+# Columns of the signal matrix (float64, shape (num_envs, N_SIGNALS)): the true physical
+# signals of ``info`` at the end of a step. ``F_REF`` is NaN where no force limit is active.
+SIGNALS = ("t", "x", "v", "x_ref", "v_ref", "x_env", "f_env", "f_ref", "u")
+S_T, S_X, S_V, S_XREF, S_VREF, S_XENV, S_FENV, S_FREF, S_U = range(len(SIGNALS))
+N_SIGNALS = len(SIGNALS)
+
+# Observation layout (float32): name, scale. obs[i] = signal / scale.
+OBS_FIELDS = (
+    ("x", 0.5),        # measured position [m]
+    ("v", 5.0),        # measured velocity [m/s]
+    ("f_env", 100.0),  # measured contact force [N]
+    ("x_ref", 0.5),    # position reference [m]
+    ("v_ref", 5.0),    # velocity reference [m/s]
+    ("f_ref", 100.0),  # force limit [N], 0 where no limit is active
+    ("limit", 1.0),    # 1.0 when a force limit is active, else 0.0
+    ("prev_action", 1.0),  # action of the previous step, in [-1, 1]
+)
+OBS_DIM = len(OBS_FIELDS)
+OBS_SCALE = np.array([s for _, s in OBS_FIELDS])
+
+# Failure codes written by the kernel.
+FAILURES = ("", "non-finite state", "left the workspace |x| > x_limit")
+
+
+def pack_params(params: ContactParams) -> np.ndarray:
+    """One row of ``P`` from a parameter set, with the on/off switches folded in."""
+    p = params
+    row = np.zeros(N_PARAMS)
+    row[M0] = p.m0 * p.mass_scale
+    row[M_AMP] = p.m_var_amp if p.param_variation else 0.0
+    row[M_W] = p.m_var_freq
+    row[KT0] = p.kt0 * p.gain_scale
+    row[KT_AMP] = p.kt_var_amp if p.param_variation else 0.0
+    row[KT_W] = p.kt_var_freq
+    row[DIS_AMP] = p.dis_amp if p.disturbance else 0.0
+    row[DIS_W1], row[DIS_W2] = p.dis_w1, p.dis_w2
+    row[FRIC_ON] = 1.0 if p.friction else 0.0
+    row[F_C], row[F_S], row[F_STRIBECK], row[F_VISC] = (
+        p.fric_coulomb, p.fric_static, p.fric_stribeck, p.fric_viscous)
+    row[OBS_ON] = 1.0 if p.obstacle else 0.0
+    row[XE0], row[XE_AMP], row[XE_W], row[XE_PHASE] = p.obs_x0, p.obs_amp, p.obs_freq, p.obs_phase
+    row[K_ENV], row[B_ENV] = p.env_stiffness, p.env_damping
+    row[REF_SHAPE] = REF_SHAPES.index(p.ref_shape)
+    row[REF_AMP], row[REF_W], row[REF_PHASE] = p.ref_amp, p.ref_freq, p.ref_phase
+    row[F0], row[FREF_AMP], row[FREF_W] = p.force_limit, p.fref_amp, p.fref_freq
+    row[U_MAX] = p.u_max
+    row[NOISE_X], row[NOISE_V], row[NOISE_F] = p.noise_x, p.noise_v, p.noise_f
+    row[DELAY] = p.delay_steps
+    row[X_LIMIT] = p.x_limit
+    row[W_TRACK], row[TRACK_SCALE] = p.w_track, p.track_scale
+    row[W_FORCE], row[FORCE_SCALE] = p.w_force, p.force_scale
+    row[W_RATE], row[FAIL_PENALTY] = p.w_rate, p.failure_penalty
+    return row
+
+
+# --- model pieces (scalar, compiled) ---------------------------------------------------------
+
+@njit(cache=True)
+def mass(P, t):
+    return P[M0] * (1.0 + P[M_AMP] * np.cos(P[M_W] * t))
+
+
+@njit(cache=True)
+def gain(P, t):
+    return P[KT0] * (1.0 + P[KT_AMP] * np.cos(P[KT_W] * t))
+
+
+@njit(cache=True)
+def disturbance(P, t):
+    return P[DIS_AMP] * (1.0 + np.cos(P[DIS_W1] * t) + np.sin(P[DIS_W2] * t))
+
+
+@njit(cache=True)
+def obstacle(P, t):
+    """Obstacle position and velocity x_env, v_env [m, m/s]."""
+    ph = P[XE_W] * t + P[XE_PHASE]
+    return P[XE0] * (1.0 + P[XE_AMP] * np.sin(ph)), P[XE0] * P[XE_AMP] * P[XE_W] * np.cos(ph)
+
+
+@njit(cache=True)
+def contact_force(P, x, v, xe, ve):
+    """f_env = k (x - x_env) + b (v - v_env) while x > x_env, never negative (no pulling)."""
+    if P[OBS_ON] == 0.0 or x <= xe:
+        return 0.0
+    return max(0.0, P[K_ENV] * (x - xe) + P[B_ENV] * (v - ve))
+
+
+@njit(cache=True)
+def reference(P, t):
+    """Position reference x_ref and its derivative v_ref."""
+    A, w, ph = P[REF_AMP], P[REF_W], P[REF_PHASE]
+    th = w * t + ph
+    shape = int(P[REF_SHAPE])
+    if shape == 0:  # sine, the paper's x_ref = 0.35 sin(2 pi t)
+        return A * np.sin(th), A * w * np.cos(th)
+    if shape == 1:  # multisine: a slow and a 3x faster component
+        return (A * (0.7 * np.sin(th) + 0.3 * np.sin(3.0 * th)),
+                A * w * (0.7 * np.cos(th) + 0.9 * np.cos(3.0 * th)))
+    # smoothed square wave: steep transitions, flat tops
+    k = 4.0
+    s = np.tanh(k * np.sin(th))
+    return A * s / np.tanh(k), A * k * w * np.cos(th) * (1.0 - s * s) / np.tanh(k)
+
+
+@njit(cache=True)
+def force_limit(P, t):
+    """f_ref = F0 (1 + 0.25 sin(10 pi t)); NaN when no limit is active (F0 == 0)."""
+    if P[F0] <= 0.0:
+        return np.nan
+    return P[F0] * (1.0 + P[FREF_AMP] * np.sin(P[FREF_W] * t))
+
+
+@njit(cache=True)
+def friction_accel(P, m, v, f_app, dt):
+    """New velocity after one substep under applied force ``f_app`` with Karnopp friction."""
+    if P[FRIC_ON] == 0.0:
+        return v + f_app / m * dt
+    f_s = P[F_S]
+    if v == 0.0:
+        if abs(f_app) <= f_s:
+            return 0.0  # stuck: friction balances the applied force
+        # breakaway: friction is at its static level, opposing the applied force
+        return (f_app - np.sign(f_app) * f_s) / m * dt
+    f_fric = ((P[F_C] + (f_s - P[F_C]) * np.exp(-P[F_STRIBECK] * abs(v))) * np.sign(v)
+              + P[F_VISC] * v)
+    v_new = v + (f_app - f_fric) / m * dt
+    if v_new * v < 0.0:
+        return 0.0  # friction cannot reverse the motion within a substep: come to rest
+    return v_new
+
+
+# --- counter-based Gaussian noise ------------------------------------------------------------
+
+@njit(cache=True)
+def _splitmix64(z):
+    z = (z + np.uint64(0x9E3779B97F4A7C15))
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True)
+def gauss(key, step, channel):
+    """Standard normal number that depends only on (key, step, channel)."""
+    base = _splitmix64(key ^ _splitmix64(np.uint64(step) * np.uint64(8) + np.uint64(channel)))
+    u1 = ((base >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740993.0)
+    u2 = (_splitmix64(base) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+
+
+# --- the batched step ------------------------------------------------------------------------
+
+@njit(cache=True)
+def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
+    """Write noisy measurement into the delay ring buffer and the observation of env ``i``."""
+    depth = buf.shape[1]
+    slot = k % depth
+    buf[i, slot, 0] = sig[i, S_X] + P[NOISE_X] * gauss(key[i], k, 0)
+    buf[i, slot, 1] = sig[i, S_V] + P[NOISE_V] * gauss(key[i], k, 1)
+    buf[i, slot, 2] = max(0.0, sig[i, S_FENV] + P[NOISE_F] * gauss(key[i], k, 2))
+    d = int(P[DELAY])
+    if d > k:
+        d = k
+    read = (k - d) % depth
+    f_ref = sig[i, S_FREF]
+    limit = not np.isnan(f_ref)
+    obs[i, 0] = buf[i, read, 0] / 0.5
+    obs[i, 1] = buf[i, read, 1] / 5.0
+    obs[i, 2] = buf[i, read, 2] / 100.0
+    obs[i, 3] = sig[i, S_XREF] / 0.5
+    obs[i, 4] = sig[i, S_VREF] / 5.0
+    obs[i, 5] = f_ref / 100.0 if limit else 0.0
+    obs[i, 6] = 1.0 if limit else 0.0
+    obs[i, 7] = prev_action[i]
+
+
+@njit(cache=True)
+def _signals(P, i, t, x, v, u, sig):
+    xr, vr = reference(P, t)
+    xe, ve = obstacle(P, t)
+    sig[i, S_T] = t
+    sig[i, S_X] = x
+    sig[i, S_V] = v
+    sig[i, S_XREF] = xr
+    sig[i, S_VREF] = vr
+    sig[i, S_XENV] = xe
+    sig[i, S_FENV] = contact_force(P, x, v, xe, ve)
+    sig[i, S_FREF] = force_limit(P, t)
+    sig[i, S_U] = u
+
+
+@njit(cache=True)
+def contact_reset(P, idx, state, k, key, buf, prev_action, sig, obs):
+    """Initialise envs ``idx``: signals at t = 0, the delay buffer and the first observation.
+
+    ``state`` (num_envs, 2) holds x, v (set by the caller); ``k`` the step counters.
+    """
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        k[i] = 0
+        prev_action[i] = 0.0
+        _signals(P[i], i, 0.0, state[i, 0], state[i, 1], 0.0, sig)
+        _measure_and_observe(P[i], i, 0, sig, key, buf, prev_action, obs)
+        for s in range(buf.shape[1]):  # the past before t = 0 reads as the first measurement
+            buf[i, s, 0] = buf[i, 0, 0]
+            buf[i, s, 1] = buf[i, 0, 1]
+            buf[i, s, 2] = buf[i, 0, 2]
+
+
+@njit(cache=True)
+def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
+                 sig, obs, reward, failure):
+    """Advance every env by one control interval with ``u = u_max * action`` held.
+
+    Writes the end-of-interval signals ``sig``, observation ``obs``, ``reward`` and ``failure``
+    (index into :data:`FAILURES`, 0 = none). ``action`` must already be clipped to [-1, 1].
+    """
+    sim_dt = control_dt / n_sub
+    for i in range(P.shape[0]):
+        p = P[i]
+        u = p[U_MAX] * action[i]
+        x, v = state[i, 0], state[i, 1]
+        t0 = k[i] * control_dt
+        for s in range(n_sub):
+            t = t0 + s * sim_dt
+            m = mass(p, t)
+            xe, ve = obstacle(p, t)
+            f_app = gain(p, t) * u - disturbance(p, t) - contact_force(p, x, v, xe, ve)
+            v = friction_accel(p, m, v, f_app, sim_dt)
+            x = x + v * sim_dt
+        k[i] += 1
+        state[i, 0], state[i, 1] = x, v
+        _signals(p, i, k[i] * control_dt, x, v, u, sig)
+
+        code = 0
+        if not (np.isfinite(x) and np.isfinite(v)):
+            code = 1
+        elif abs(x) > p[X_LIMIT]:
+            code = 2
+        failure[i] = code
+        if code == 1:  # keep every output finite: freeze the state where it was
+            state[i, 0], state[i, 1] = 0.0, 0.0
+            for c in range(1, N_SIGNALS - 1):
+                sig[i, c] = 0.0 if not np.isfinite(sig[i, c]) else sig[i, c]
+
+        # reward (see ContactParams for the weights)
+        f_env, f_ref = sig[i, S_FENV], sig[i, S_FREF]
+        r = 0.0
+        if f_env <= 0.0:
+            e = (sig[i, S_XREF] - sig[i, S_X]) / p[TRACK_SCALE]
+            r -= p[W_TRACK] * e * e
+        elif not np.isnan(f_ref):
+            ex = max(0.0, f_env - f_ref) / p[FORCE_SCALE]
+            r -= p[W_FORCE] * ex * ex
+        da = action[i] - prev_action[i]
+        r -= p[W_RATE] * da * da
+        if code != 0:
+            r -= p[FAIL_PENALTY]
+        reward[i] = r
+        prev_action[i] = action[i]
+        _measure_and_observe(p, i, k[i], sig, key, buf, prev_action, obs)

@@ -1,0 +1,123 @@
+"""Episode metrics: pure functions from a recorded trajectory to numbers.
+
+A trajectory is a mapping of equal-length arrays sampled at the control rate, one sample per env
+step (the ``info`` signals of ``step``, see the env docstrings). Benchmark tables, tests, the CLI
+and plots all call these functions; nothing else computes a metric.
+
+A metric that does not apply to an episode (a force metric without a force limit) is ``None``,
+never NaN.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from scipy import signal as sps
+
+#: Samples before this time are a start-up transient and are not scored [s].
+T_SETTLE = 0.25
+#: Window after each contact onset in which the impact is scored instead of the limit [s].
+ONSET_WINDOW = 0.02
+#: Frequency above which control power counts as high-frequency (chattering) [Hz].
+HF_CUTOFF = 50.0
+#: Cost of an episode that ended in a failure (large but finite, so IQMs stay defined).
+COST_FAILURE = 1000.0
+#: Normalisers of the contact cost: 1 mm of tracking RMSE and 1 N of exceedance RMS weigh the
+#: same; control activity enters through u_tv relative to 1e5 unit/s.
+CONTACT_COST_SCALES = {"track_rmse": 1e-3, "force_exceed_rms": 1.0, "u_tv": 1e5}
+
+
+def rms(a: np.ndarray) -> float:
+    """sqrt(mean(a^2)); 0.0 for an empty array."""
+    a = np.asarray(a, dtype=np.float64)
+    return float(np.sqrt(np.mean(a * a))) if a.size else 0.0
+
+
+def contact_onsets(f_env: np.ndarray) -> np.ndarray:
+    """Indices k where contact starts: f_env[k] > 0 and (k == 0 or f_env[k-1] <= 0)."""
+    c = np.asarray(f_env) > 0.0
+    prev = np.concatenate(([False], c[:-1]))
+    return np.flatnonzero(c & ~prev)
+
+
+def onset_window_mask(t: np.ndarray, f_env: np.ndarray, window: float = ONSET_WINDOW) -> np.ndarray:
+    """True for samples within ``window`` seconds after a contact onset (onset included)."""
+    t = np.asarray(t, dtype=np.float64)
+    mask = np.zeros(t.shape, dtype=bool)
+    for k in contact_onsets(f_env):
+        mask |= (t >= t[k]) & (t < t[k] + window - 1e-12)
+    return mask
+
+
+def total_variation_rate(u: np.ndarray, dt: float) -> float:
+    """u_tv = sum_k |u_k - u_{k-1}| / (n dt), the total variation of u per second."""
+    u = np.asarray(u, dtype=np.float64)
+    return float(np.abs(np.diff(u)).sum() / (u.size * dt)) if u.size > 1 else 0.0
+
+
+def high_frequency_share(u: np.ndarray, dt: float, cutoff: float = HF_CUTOFF) -> float:
+    """u_hf = share of the (mean-removed) periodogram power of u above ``cutoff`` Hz."""
+    u = np.asarray(u, dtype=np.float64)
+    if u.size < 4:
+        return 0.0
+    freq, power = sps.periodogram(u, fs=1.0 / dt, detrend="constant")
+    total = power[1:].sum()
+    return float(power[freq > cutoff].sum() / total) if total > 0 else 0.0
+
+
+def saturation_fraction(u: np.ndarray, u_max: float) -> float:
+    """sat_frac = share of samples with |u| >= u_max (to 1e-9 relative)."""
+    u = np.asarray(u, dtype=np.float64)
+    return float(np.mean(np.abs(u) >= u_max * (1.0 - 1e-9))) if u.size else 0.0
+
+
+def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
+                    failed: bool = False) -> dict[str, float | None]:
+    """Metrics of one contact-task episode (design.md, "Metrics").
+
+    * ``track_rmse``, ``track_max`` [m]: RMS and max of |x_ref - x| over samples out of contact
+      (f_env == 0) with t >= ``T_SETTLE``.
+    * ``force_exceed_rms``, ``force_exceed_max`` [N]: RMS and max of max(0, f_env - f_ref) over
+      contact samples outside the ``ONSET_WINDOW`` after each contact onset, where a force limit
+      is active (f_ref finite); ``None`` when no limit is active in the episode.
+    * ``impact_peak`` [N]: max f_env inside the onset windows (0 without contact).
+    * ``u_tv`` [unit/s]: total variation of u per second; ``u_hf``: share of u's power above
+      ``HF_CUTOFF`` Hz; ``sat_frac``: share of steps at the actuator limit; ``u_rms`` [unit].
+    * ``contact_frac``: share of samples in contact.
+    * ``cost`` = track_rmse / 1 mm + force_exceed_rms / 1 N (when a limit is active) +
+      u_tv / 1e5 unit/s; ``COST_FAILURE`` for a failed episode.
+    """
+    t = np.asarray(traj["t"], dtype=np.float64)
+    x, x_ref = np.asarray(traj["x"]), np.asarray(traj["x_ref"])
+    f_env, f_ref = np.asarray(traj["f_env"]), np.asarray(traj["f_ref"])
+    u = np.asarray(traj["u"])
+    contact = f_env > 0.0
+    free = ~contact & (t >= T_SETTLE)
+    err = np.abs(x_ref - x)[free]
+    window = onset_window_mask(t, f_env)
+    limited = np.isfinite(f_ref)
+    out: dict[str, float | None] = {
+        "track_rmse": rms(err),
+        "track_max": float(err.max()) if err.size else 0.0,
+    }
+    if limited.any():
+        sel = contact & ~window & limited
+        exceed = np.maximum(0.0, f_env[sel] - f_ref[sel])
+        out["force_exceed_rms"] = rms(exceed)
+        out["force_exceed_max"] = float(exceed.max()) if exceed.size else 0.0
+    else:
+        out["force_exceed_rms"] = out["force_exceed_max"] = None
+    out["impact_peak"] = float(f_env[window].max()) if window.any() else 0.0
+    out["u_tv"] = total_variation_rate(u, dt)
+    out["u_hf"] = high_frequency_share(u, dt)
+    out["sat_frac"] = saturation_fraction(u, u_max)
+    out["u_rms"] = rms(u)
+    out["contact_frac"] = float(contact.mean()) if contact.size else 0.0
+    s = CONTACT_COST_SCALES
+    cost = out["track_rmse"] / s["track_rmse"] + out["u_tv"] / s["u_tv"]
+    if out["force_exceed_rms"] is not None:
+        cost += out["force_exceed_rms"] / s["force_exceed_rms"]
+    out["cost"] = COST_FAILURE if failed else float(cost)
+    out["failed"] = float(failed)
+    return out
