@@ -23,6 +23,11 @@ class ConfigError(ValueError):
 
 def parse_value(text: str) -> Any:
     """Parse the right-hand side of ``--set key=value`` as a YAML scalar or list."""
+    for number in (int, float):  # YAML 1.1 reads "3e-4" as a string
+        try:
+            return number(text)
+        except ValueError:
+            pass
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -96,7 +101,7 @@ def replace_fields(obj: T, overrides: Mapping[str, Any], what: str = "field") ->
             raise ConfigError(
                 f"unknown {what} {name!r}{_suggest(name, fields)}; accepted: "
                 f"{', '.join(fields)}")
-        clean[name] = coerce(name, value, getattr(obj, name))
+        clean[name] = coerce(f"{what} {name!r}", value, getattr(obj, name))
     try:
         return dataclasses.replace(obj, **clean)  # type: ignore[type-var]
     except ValueError as exc:

@@ -1,0 +1,54 @@
+"""Plots of recorded episodes (matplotlib, no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from agents.rollout import Trajectory, atomic_write_bytes  # noqa: E402
+
+
+def _title(traj: Trajectory) -> str:
+    m = traj.meta
+    return f"{m['task']} / {m['scenario']} / {m['controller']} / seed {m['seed']}"
+
+
+def plot_contact(traj: Trajectory) -> plt.Figure:
+    """Position, reference and obstacle; force and force limit; control u (paper Fig. 3)."""
+    s = traj.signals
+    t = s["t"]
+    fig, ax = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True, constrained_layout=True)
+    ax[0].plot(t, s["x_ref"], "--", color="tab:green", label="x_ref")
+    ax[0].plot(t, s["x"], color="tab:blue", label="x")
+    ax[0].plot(t, s["x_env"], color="0.5", label="x_env (obstacle)")
+    ax[0].set_ylabel("position [m]")
+    ax[0].legend(loc="upper right", fontsize=8)
+    ax[1].plot(t, s["f_env"], color="tab:red", label="f_env")
+    if np.isfinite(s["f_ref"]).any():
+        ax[1].plot(t, s["f_ref"], "--", color="k", label="f_ref (limit)")
+    ax[1].set_ylabel("contact force [N]")
+    ax[1].legend(loc="upper right", fontsize=8)
+    ax[2].plot(t, s["u"], color="tab:purple", lw=0.8, label="u")
+    ax[2].set_ylabel("control u [unit]")
+    ax[2].set_xlabel("time [s]")
+    ax[0].set_title(_title(traj))
+    for a in ax:
+        a.grid(alpha=0.3)
+    return fig
+
+
+PLOTTERS = {"contact": plot_contact}
+
+
+def save_plot(traj: Trajectory, path: Path) -> None:
+    fig = PLOTTERS[traj.meta["task"]](traj)
+    suffix = Path(path).suffix.lstrip(".") or "png"
+    try:
+        atomic_write_bytes(Path(path), lambda tmp: fig.savefig(tmp, dpi=110, format=suffix))
+    finally:
+        plt.close(fig)
