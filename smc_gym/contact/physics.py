@@ -9,9 +9,11 @@ the interval, the measurement (with noise and delay), the observation and the re
 Gymnasium env is the ``num_envs == 1`` case of the same call, so the single and vector envs
 cannot drift apart.
 
-Integration is semi-implicit (symplectic) Euler: ``v += a dt; x += v dt``. It is first order,
-keeps the undamped contact spring from gaining energy, and with the default substeps halving
-``sim_dt`` changes a 2 s trajectory by well under 1e-4 m (``tests/test_physics.py``).
+Integration is velocity Verlet (half kick, drift, half kick) per substep: exact for a constant
+force (free motion is the closed form to rounding), second order while the forces are smooth,
+and symplectic, so the undamped contact spring gains no energy. With the default substeps,
+halving ``sim_dt`` changes a 2 s closed-loop trajectory by less than 1e-4 m
+(``tests/test_contact_physics.py``).
 
 Friction is a Karnopp stick/slip model (our reading of the garbled Sec. 3.2 text, see
 :class:`smc_gym.contact.params.ContactParams`): at rest the mass sticks while
@@ -174,6 +176,13 @@ def friction_accel(P, m, v, f_app, dt):
     return v_new
 
 
+@njit(cache=True)
+def applied_force(P, t, u, x, v):
+    """Every force on the mass except friction: K_t u - F_dis - f_env [N]."""
+    xe, ve = obstacle(P, t)
+    return gain(P, t) * u - disturbance(P, t) - contact_force(P, x, v, xe, ve)
+
+
 # --- counter-based Gaussian noise ------------------------------------------------------------
 
 @njit(cache=True)
@@ -261,18 +270,23 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
     (index into :data:`FAILURES`, 0 = none). ``action`` must already be clipped to [-1, 1].
     """
     sim_dt = control_dt / n_sub
+    half = 0.5 * sim_dt
     for i in range(P.shape[0]):
         p = P[i]
         u = p[U_MAX] * action[i]
         x, v = state[i, 0], state[i, 1]
         t0 = k[i] * control_dt
+        # velocity Verlet (kick-drift-kick): exact for a constant force, second order for smooth
+        # forces, and symplectic for the contact spring; friction acts in each half kick.
+        m = mass(p, t0)
+        f_app = applied_force(p, t0, u, x, v)
         for s in range(n_sub):
-            t = t0 + s * sim_dt
-            m = mass(p, t)
-            xe, ve = obstacle(p, t)
-            f_app = gain(p, t) * u - disturbance(p, t) - contact_force(p, x, v, xe, ve)
-            v = friction_accel(p, m, v, f_app, sim_dt)
+            v = friction_accel(p, m, v, f_app, half)
             x = x + v * sim_dt
+            t = t0 + (s + 1) * sim_dt
+            m = mass(p, t)
+            f_app = applied_force(p, t, u, x, v)
+            v = friction_accel(p, m, v, f_app, half)
         k[i] += 1
         state[i, 0], state[i, 1] = x, v
         _signals(p, i, k[i] * control_dt, x, v, u, sig)
