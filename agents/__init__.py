@@ -1,1 +1,1 @@
-"""Learning, evaluation, benchmark and the ``smc-gym`` CLI (imports ``smc_gym`` and ``baselines``)."""
+"""Learning, evaluation, benchmark and the ``smc-gym`` CLI (uses ``smc_gym`` and ``baselines``)."""

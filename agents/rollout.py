@@ -45,7 +45,7 @@ def versions() -> dict[str, str]:
 def run_episode(task: str, controller: str, scenario: str, seed: int,
                 env_overrides: dict[str, Any] | None = None,
                 controller_overrides: dict[str, Any] | None = None) -> Trajectory:
-    """One episode of ``controller`` on ``scenario`` with ``seed``; raises ConfigError on bad keys."""
+    """One episode of ``controller`` on ``scenario`` with ``seed`` (ConfigError on bad keys)."""
     spec = TASK_SPECS[task]
     env = gym.make(spec.env_id, scenario=scenario, **(env_overrides or {}))
     base = env.unwrapped

@@ -50,7 +50,8 @@ class Contact1DEnv(gym.Env):
     ``ValueError``.
 
     ## Observation space
-    ``Box(-inf, inf, (8,), float32)``, each entry a signal divided by its scale:
+    ``Box(8,)`` float32, each entry a signal divided by its scale, measured entries clipped to
+    +-100 (reached only by a diverging episode):
 
     | idx | name | signal | scale |
     |---|---|---|---|
@@ -81,7 +82,7 @@ class Contact1DEnv(gym.Env):
 
     ## Info
     Every step: the true signals ``t, x, v, x_ref, v_ref, x_env, f_env, f_ref, u`` (SI;
-    ``f_ref`` is NaN where no limit is active), ``clipped`` (this action was clipped) and
+    ``f_ref`` is +inf where no limit is active), ``clipped`` (this action was clipped) and
     ``n_clipped``. Reset: the same signals plus ``params`` (every field of the episode's
     ``ContactParams``), ``scenario`` and ``nominal`` (what a controller may know).
 
@@ -109,7 +110,7 @@ class Contact1DEnv(gym.Env):
         self.sim = ContactSim(1, self.params.control_dt, self.params.n_substeps,
                               int(self.scenario.max_of("delay_steps", self.overrides)))
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (ph.OBS_DIM,), np.float32)
+        self.observation_space = spaces.Box(ph.OBS_LOW, ph.OBS_HIGH, dtype=np.float32)
         self._action = np.zeros(1)
         self._zero = np.zeros(1, dtype=np.int64)
         self._n_clipped = 0

@@ -46,7 +46,9 @@ W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, FAIL_PENALTY = 34, 35, 36, 3
 N_PARAMS = 40
 
 # Columns of the signal matrix (float64, shape (num_envs, N_SIGNALS)): the true physical
-# signals of ``info`` at the end of a step. ``F_REF`` is NaN where no force limit is active.
+# signals of ``info`` at the end of a step. ``F_REF`` is +inf where no force limit is active:
+# NaN would be the usual "not applicable", but NaN != NaN breaks every equality check on infos
+# (gymnasium's determinism checker among them), and +inf is exactly a limit that never binds.
 SIGNALS = ("t", "x", "v", "x_ref", "v_ref", "x_env", "f_env", "f_ref", "u")
 S_T, S_X, S_V, S_XREF, S_VREF, S_XENV, S_FENV, S_FREF, S_U = range(len(SIGNALS))
 N_SIGNALS = len(SIGNALS)
@@ -64,6 +66,11 @@ OBS_FIELDS = (
 )
 OBS_DIM = len(OBS_FIELDS)
 OBS_SCALE = np.array([s for _, s in OBS_FIELDS])
+X_SCALE, V_SCALE, F_SCALE = OBS_SCALE[0], OBS_SCALE[1], OBS_SCALE[2]
+#: Scaled observations are clipped to +-OBS_BOUND (reached only by a diverging episode).
+OBS_BOUND = 100.0
+OBS_LOW = np.array([-OBS_BOUND] * 6 + [0.0, -1.0], dtype=np.float32)
+OBS_HIGH = np.array([OBS_BOUND] * 6 + [1.0, 1.0], dtype=np.float32)
 
 # Failure codes written by the kernel.
 FAILURES = ("", "non-finite state", "left the workspace |x| > x_limit")
@@ -151,9 +158,9 @@ def reference(P, t):
 
 @njit(cache=True)
 def force_limit(P, t):
-    """f_ref = F0 (1 + 0.25 sin(10 pi t)); NaN when no limit is active (F0 == 0)."""
+    """f_ref = F0 (1 + 0.25 sin(10 pi t)); +inf (a limit that never binds) when F0 == 0."""
     if P[F0] <= 0.0:
-        return np.nan
+        return np.inf
     return P[F0] * (1.0 + P[FREF_AMP] * np.sin(P[FREF_W] * t))
 
 
@@ -205,6 +212,11 @@ def gauss(key, step, channel):
 # --- the batched step ------------------------------------------------------------------------
 
 @njit(cache=True)
+def _bound(value):
+    return min(OBS_BOUND, max(-OBS_BOUND, value))
+
+
+@njit(cache=True)
 def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
     """Write noisy measurement into the delay ring buffer and the observation of env ``i``."""
     depth = buf.shape[1]
@@ -217,13 +229,13 @@ def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
         d = k
     read = (k - d) % depth
     f_ref = sig[i, S_FREF]
-    limit = not np.isnan(f_ref)
-    obs[i, 0] = buf[i, read, 0] / 0.5
-    obs[i, 1] = buf[i, read, 1] / 5.0
-    obs[i, 2] = buf[i, read, 2] / 100.0
-    obs[i, 3] = sig[i, S_XREF] / 0.5
-    obs[i, 4] = sig[i, S_VREF] / 5.0
-    obs[i, 5] = f_ref / 100.0 if limit else 0.0
+    limit = np.isfinite(f_ref)
+    obs[i, 0] = _bound(buf[i, read, 0] / X_SCALE)
+    obs[i, 1] = _bound(buf[i, read, 1] / V_SCALE)
+    obs[i, 2] = _bound(buf[i, read, 2] / F_SCALE)
+    obs[i, 3] = sig[i, S_XREF] / X_SCALE
+    obs[i, 4] = sig[i, S_VREF] / V_SCALE
+    obs[i, 5] = f_ref / F_SCALE if limit else 0.0
     obs[i, 6] = 1.0 if limit else 0.0
     obs[i, 7] = prev_action[i]
 
@@ -308,7 +320,7 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
         if f_env <= 0.0:
             e = (sig[i, S_XREF] - sig[i, S_X]) / p[TRACK_SCALE]
             r -= p[W_TRACK] * e * e
-        elif not np.isnan(f_ref):
+        elif np.isfinite(f_ref):
             ex = max(0.0, f_env - f_ref) / p[FORCE_SCALE]
             r -= p[W_FORCE] * ex * ex
         da = action[i] - prev_action[i]
