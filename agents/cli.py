@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 from pathlib import Path
 from typing import Any, NoReturn
@@ -99,6 +100,7 @@ def cmd_simulate(args: argparse.Namespace) -> None:
     env_kw, ctrl_kw = _overrides(args.set)
     TASK_SPECS[args.task].scenarios.get(args.scenario)  # fail before any work
     traj = run_episode(args.task, args.controller, args.scenario, args.seed, env_kw, ctrl_kw)
+    traj.meta["command"] = args.command
     m = traj.metrics()
     if out:
         save_npz(traj, out)
@@ -192,7 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    args.command = shlex.join(["smc-gym", *argv])
     try:
         args.func(args)
     except (UsageError, ConfigError) as exc:

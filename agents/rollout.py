@@ -6,6 +6,7 @@ import dataclasses
 import json
 import os
 import platform
+import shlex
 import sys
 import tempfile
 from pathlib import Path
@@ -94,7 +95,7 @@ def atomic_write_bytes(path: Path, write) -> None:
 
 def save_npz(traj: Trajectory, path: Path) -> None:
     """The trajectory arrays plus ``meta`` (a JSON string) in one ``.npz``."""
-    meta = json.dumps(traj.meta | {"command": " ".join(sys.argv)})
+    meta = json.dumps({"command": shlex.join(sys.argv)} | traj.meta)
 
     def write(tmp: str) -> None:
         with open(tmp, "wb") as fh:

@@ -1,0 +1,109 @@
+"""The smc-gym CLI: each verb, and each kind of bad input (one line, exit code 2)."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from agents.cli import main
+from agents.rollout import load_npz
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_list_shows_tasks_scenarios_and_controllers(capsys):
+    code, out, _ = run(capsys, "list")
+    assert code == 0
+    for word in ("contact", "paper-limit12", "randomized", "heldout", "smc-paper", "relay"):
+        assert word in out
+
+
+def test_simulate_writes_npz_and_plot(capsys, tmp_path):
+    npz, png = tmp_path / "run.npz", tmp_path / "run.png"
+    code, out, err = run(capsys, "simulate", "--task", "contact", "--controller", "smc",
+                         "--scenario", "nominal-limit12", "--seed", "0", "--out", str(npz),
+                         "--plot", str(png))
+    assert code == 0, err
+    assert "track_rmse" in out and "force_exceed_rms" in out
+    traj = load_npz(npz)
+    assert traj.meta["scenario"] == "nominal-limit12" and traj.meta["controller"] == "smc"
+    assert {"t", "x", "v", "x_ref", "v_ref", "x_env", "f_env", "f_ref", "u", "sigma"} <= set(
+        traj.signals)
+    assert len(traj.signals["t"]) == 2000
+    assert traj.meta["versions"]["smc_gym"] and "simulate" in traj.meta["command"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*.tmp"))  # atomic writes leave no temporaries
+
+
+def test_simulate_json_and_overrides(capsys):
+    code, out, _ = run(capsys, "simulate", "--scenario", "nominal", "--json",
+                       "--set", "env.obstacle=false", "--set", "controller.C=200",
+                       "--set", "env.sim_dt=5e-5")
+    assert code == 0
+    data = json.loads(out)
+    assert data["metrics"]["contact_frac"] == 0.0  # the obstacle really was switched off
+    assert data["metrics"]["force_exceed_rms"] is None
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["simulate", "--scenario", "nope"], "unknown contact scenario 'nope'; accepted: paper"),
+    (["simulate", "--controller", "nope"], "unknown contact controller 'nope'; accepted: smc"),
+    (["simulate", "--set", "env.mass_scal=1"], "did you mean 'mass_scale'"),
+    (["simulate", "--set", "controller.CC=1"], "unknown smc controller field 'CC'"),
+    (["simulate", "--set", "env.m0=heavy"], "'m0': expected float, got str"),
+    (["simulate", "--set", "env.friction=3"], "'friction': expected bool"),
+    (["simulate", "--set", "oops"], "--set expects key=value"),
+    (["simulate", "--set", "agent.lr=1"], "section one of env, controller"),
+    (["simulate", "--set", "env.sim_dt=3e-4"], "integer multiple"),
+    (["simulate", "--out", "/nonexistent-dir/x.npz"], "does not exist"),
+    (["simulate", "--out", "run.txt"], "must end with one of .npz"),
+    (["simulate", "--plot", "."], "must end with one of"),
+])
+def test_bad_input_is_one_line_exit_2(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert needle in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_unwritable_path(capsys, tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if (locked / "probe").exists() or __import__("os").access(locked, 2):
+            pytest.skip("running as a user that can write anywhere")
+        code, _, err = run(capsys, "simulate", "--out", str(locked / "x.npz"))
+        assert code == 2 and "not writable" in err
+    finally:
+        locked.chmod(0o700)
+
+
+def test_existing_output_survives_a_failed_run(capsys, tmp_path):
+    npz = tmp_path / "keep.npz"
+    npz.write_bytes(b"precious")
+    code, _, _ = run(capsys, "simulate", "--out", str(npz), "--set", "env.m0=-1")
+    assert code == 2 and npz.read_bytes() == b"precious"
+
+
+def test_console_script_argparse_errors_are_one_line():
+    for argv in (["simulate", "--seed", "x"], ["simulate", "--task", "nope"], ["fly"]):
+        p = subprocess.run([sys.executable, "-m", "agents.cli", *argv], capture_output=True,
+                           text=True)
+        assert p.returncode == 2
+        assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+        assert "invalid" in p.stderr or "choose from" in p.stderr
+
+
+def test_demo_meets_targets(capsys, tmp_path):
+    code, out, err = run(capsys, "demo", "--out-dir", str(tmp_path))
+    assert code == 0, out + err
+    assert "MISSED" not in out and out.count("met") >= 3
+    assert len(list(tmp_path.glob("contact_*.png"))) == 4
+    assert np.isfinite(float(out.split("paper-limit12")[1].split()[1]))
