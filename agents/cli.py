@@ -77,6 +77,7 @@ def _overrides(items: list[str]) -> tuple[dict, dict]:
 
 def cmd_list(args: argparse.Namespace) -> None:
     from baselines import CONTROLLERS
+    from smc_gym.scenarios import range_table
     from smc_gym.tasks import TASK_SPECS
 
     for name, spec in TASK_SPECS.items():
@@ -89,6 +90,10 @@ def cmd_list(args: argparse.Namespace) -> None:
         print("  controllers:")
         for cname, c in CONTROLLERS[name].items():
             print(f"    {cname:18s} {c.description}")
+        if args.ranges:
+            sampled = [sc for sc in spec.scenarios if sc.ranges]
+            print("  sampled ranges:")
+            print("\n".join("    " + line for line in range_table(sampled).splitlines()))
 
 
 def cmd_simulate(args: argparse.Namespace) -> None:
@@ -173,6 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("list", help="list tasks, scenarios and controllers")
     p.add_argument("--task", choices=tasks)
+    p.add_argument("--ranges", action="store_true", help="also print the sampled-range tables")
     p.set_defaults(func=cmd_list)
 
     p = sub.add_parser("simulate", help="run one episode of a controller and print its metrics")

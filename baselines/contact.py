@@ -67,6 +67,7 @@ class SMCParams:
     eta_F: float = 0.1      # [m/(s N)] force-loop gain, Sec. 3.2
     alpha: float = 0.0      # [m/(s N)] compliance; the paper's compliant run uses 0.25
     theta_max: float = 50.0  # [m/s] bound of the force-loop output (0.5 m of position at C=100)
+    sigma_cap: float = 0.0  # [m/s] in limited contact keep sigma <= sigma_cap via theta; 0: off
     paper_sign: bool = False  # use the printed (1 - D T) factors (diverges; for the record)
 
 
@@ -126,9 +127,15 @@ class ContactSMC:
         # First step of an episode: no previous sample, so take sigma(k-1) = sigma(k).
         sigma_F_prev = np.where(self._fresh, sigma_F, self.sigma_F)
         theta = self.theta + p.eta_F * (self._a_F * sigma_F - sigma_F_prev)
-        theta = np.where(limit, np.clip(theta, 0.0, p.theta_max), 0.0)
-        sigma = (p.C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"]) - theta
-                 - p.alpha * s["f_env"])
+        sigma_x = p.C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"]) - p.alpha * s["f_env"]
+        lo = 0.0
+        if p.sigma_cap > 0:
+            # Anti-windup of the reference modification: while pressing on the obstacle under a
+            # limit, theta keeps sigma near the manifold instead of letting the blocked position
+            # error drive sigma (and u) deep into saturation; an exceedance is then met at once.
+            lo = np.where(limit & (s["f_env"] > 0), np.maximum(0.0, sigma_x - p.sigma_cap), 0.0)
+        theta = np.where(limit, np.clip(np.maximum(theta, lo), 0.0, p.theta_max), 0.0)
+        sigma = sigma_x - theta
         sigma_prev = np.where(self._fresh, sigma, self.sigma)
         u_max = self.nominal.u_max
         u = np.clip(self.u + self.eta * (self._a * sigma - sigma_prev), -u_max, u_max)

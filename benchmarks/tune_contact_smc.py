@@ -44,10 +44,10 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="a small grid")
     ap.add_argument("--out", default="tune_contact_smc.json")
     args = ap.parse_args()
-    grid = {"C": [150.0, 300.0], "lam": [0.4, 0.6], "D": [300.0],
-            "eta_F": [0.2, 0.5], "D_F": [300.0]} if args.quick else {
+    grid = {"C": [150.0, 300.0], "lam": [0.4], "D": [300.0], "eta_F": [0.2, 0.5],
+            "D_F": [1000.0], "sigma_cap": [0.0, 0.5]} if args.quick else {
         "C": [100.0, 150.0, 250.0, 400.0], "lam": [0.3, 0.5, 0.7], "D": [100.0, 300.0, 1000.0],
-        "eta_F": [0.1, 0.3, 0.6, 1.0], "D_F": [100.0, 300.0, 1000.0]}
+        "eta_F": [0.2, 0.5, 1.0], "D_F": [300.0, 1000.0, 3000.0], "sigma_cap": [0.0, 0.5]}
     cands = [dict(zip(grid, v), eta=0.0) for v in itertools.product(*grid.values())]
     with Pool(2) as pool:
         results = list(tqdm(pool.imap(score, cands), total=len(cands), desc="tuning"))

@@ -115,3 +115,25 @@ class ScenarioRegistry(Generic[P]):
 
     def __iter__(self):
         return iter(self._items.values())
+
+
+def _fmt_value(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        else str(value)
+
+
+def range_table(scenarios: list[Scenario]) -> str:
+    """Markdown table of every field sampled by any of ``scenarios`` (one column each)."""
+    import dataclasses
+
+    names = list(dict.fromkeys(n for sc in scenarios for n in sc.ranges))
+    units = {f.name: f.metadata.get("unit", "") for f in dataclasses.fields(scenarios[0].defaults)}
+    head = "| field | unit | default | " + " | ".join(sc.name for sc in scenarios) + " |"
+    rows = [head, "|" + "---|" * (3 + len(scenarios))]
+    for name in names:
+        cells = [sc.ranges[name].describe() if name in sc.ranges else "default"
+                 for sc in scenarios]
+        rows.append(f"| `{name}` | {units.get(name, '')} | "
+                    f"{_fmt_value(getattr(scenarios[0].defaults, name))} | "
+                    + " | ".join(cells) + " |")
+    return "\n".join(rows)

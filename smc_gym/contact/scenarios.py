@@ -10,8 +10,8 @@
 | ``randomized`` | 1e-3 s | see table | training distribution, :data:`RANDOMIZED` |
 | ``heldout`` | 1e-3 s | see table | wider ranges plus delay and other references, :data:`HELDOUT` |
 
-``python -m smc_gym.contact.scenarios`` prints the range table of ``randomized`` and
-``heldout`` (the README keeps a copy).
+``smc-gym list --ranges`` prints the range table of ``randomized`` and ``heldout`` (the README
+keeps a copy); ``smc_gym.scenarios.range_table`` builds it.
 """
 
 from __future__ import annotations
@@ -82,26 +82,3 @@ SCENARIOS.add(Scenario(
     name="heldout", task=TASK, defaults=_DEFAULTS, ranges=HELDOUT,
     description="evaluation only: wider ranges, measurement delay (0-2 steps), "
                 "multisine/square references, more noise"))
-
-
-def range_table() -> str:
-    """Markdown table of every sampled field of ``randomized`` and ``heldout``."""
-    rows = ["| field | unit | default | randomized | heldout |", "|---|---|---|---|---|"]
-    from smc_gym.contact.params import param_fields
-
-    fields = param_fields()
-    for name in dict.fromkeys([*RANDOMIZED, *HELDOUT]):
-        default = getattr(_DEFAULTS, name)
-        rows.append(
-            f"| `{name}` | {fields[name].metadata['unit']} | {default:g} | "
-            f"{RANDOMIZED[name].describe() if name in RANDOMIZED else 'default'} | "
-            f"{HELDOUT[name].describe() if name in HELDOUT else 'default'} |"
-            if not isinstance(default, str) else
-            f"| `{name}` | - | {default} | "
-            f"{RANDOMIZED[name].describe() if name in RANDOMIZED else 'default'} | "
-            f"{HELDOUT[name].describe() if name in HELDOUT else 'default'} |")
-    return "\n".join(rows)
-
-
-if __name__ == "__main__":
-    print(range_table())
