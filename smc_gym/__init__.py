@@ -3,6 +3,9 @@
 Importing the package registers the Gymnasium environments:
 
 * ``smc_gym/Contact1D-v0``: 1-DOF mass in contact with a moving obstacle (paper Sec. 3.2).
+
+``gym.make_vec(env_id, num_envs=N)`` returns the native vector env of a task (all sub-envs in one
+call of the compiled physics); ``vectorization_mode="sync"`` gives Gymnasium's ``SyncVectorEnv``.
 """
 
 from __future__ import annotations
@@ -14,4 +17,5 @@ __version__ = "0.1.0"
 TASKS = ("contact",)
 
 if "smc_gym/Contact1D-v0" not in registry:
-    register(id="smc_gym/Contact1D-v0", entry_point="smc_gym.contact.env:Contact1DEnv")
+    register(id="smc_gym/Contact1D-v0", entry_point="smc_gym.contact.env:Contact1DEnv",
+             vector_entry_point="smc_gym.contact.vector_env:Contact1DVectorEnv")

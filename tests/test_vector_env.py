@@ -1,0 +1,178 @@
+"""Native vector env of the contact task against N single envs (SyncVectorEnv), bit for bit."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+from smc_gym.contact.vector_env import Contact1DVectorEnv
+
+ENV_ID = "smc_gym/Contact1D-v0"
+# Short episodes and a narrow workspace, so a few hundred steps hold several truncations and
+# failures (terminations) at different times in different sub-envs.
+SHORT = dict(time_limit=0.03, x_limit=0.05)
+
+
+def assert_same(a, b, path="info"):
+    """Equal values, dtypes and keys, recursively; floats compared bit for bit."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict), path
+        assert sorted(a) == sorted(b), f"{path}: keys {sorted(a)} != {sorted(b)}"
+        for k in a:
+            assert_same(a[k], b[k], f"{path}[{k!r}]")
+        return
+    if isinstance(a, tuple):
+        assert isinstance(b, tuple) and len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_same(x, y, f"{path}[{i}]")
+        return
+    if isinstance(a, np.ndarray) and a.dtype == object:
+        assert b.dtype == object and a.shape == b.shape, path
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_same(x, y, f"{path}[{i}]")
+        return
+    if isinstance(a, np.ndarray):
+        assert isinstance(b, np.ndarray) and a.dtype == b.dtype and a.shape == b.shape, \
+            f"{path}: {a.dtype}{a.shape} != {getattr(b, 'dtype', type(b))}{np.shape(b)}"
+        assert a.tobytes() == b.tobytes(), f"{path}: {a} != {b}"
+        return
+    assert type(a) is type(b) and a == b, f"{path}: {a!r} != {b!r}"
+
+
+def _actions(rng, n, steps):
+    # Out-of-range values exercise clipping and its counter.
+    return rng.uniform(-1.5, 1.5, size=(steps, n, 1)).astype(np.float32)
+
+
+@pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
+@pytest.mark.parametrize("scenario", ["randomized", "heldout"])
+def test_vector_env_reproduces_sync_vector_env_bit_for_bit(mode, scenario):
+    n, steps = 5, 150
+    kw = dict(scenario=scenario, autoreset_mode=mode, **SHORT)
+    native = gym.make_vec(ENV_ID, num_envs=n, **kw)
+    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": AutoresetMode(mode)},
+                        scenario=scenario, **SHORT)
+    assert isinstance(native, Contact1DVectorEnv)
+    assert native.metadata["autoreset_mode"] == AutoresetMode(mode)
+    assert native.single_observation_space == sync.single_observation_space
+    assert native.action_space == sync.action_space
+    for out_native, out_sync in zip(native.reset(seed=7), sync.reset(seed=7), strict=True):
+        assert_same(out_native, out_sync, "reset")
+    n_term = n_trunc = 0
+    for k, action in enumerate(_actions(np.random.default_rng(0), n, steps)):
+        got, want = native.step(action), sync.step(action)
+        for name, x, y in zip(("obs", "reward", "terminated", "truncated", "info"), got, want,
+                              strict=True):
+            assert_same(x, y, f"step {k} {name}")
+        n_term += int(got[2].sum())
+        n_trunc += int(got[3].sum())
+    # the comparison covered several episodes of every kind
+    assert n_term >= 3 and n_trunc >= 3
+
+
+def test_disabled_autoreset_with_reset_mask_matches_sync():
+    n = 4
+    native = gym.make_vec(ENV_ID, num_envs=n, scenario="randomized", autoreset_mode="Disabled",
+                          **SHORT)
+    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync", scenario="randomized",
+                        vector_kwargs={"autoreset_mode": AutoresetMode.DISABLED}, **SHORT)
+    assert_same(native.reset(seed=[3, 1, 4, 1]), sync.reset(seed=[3, 1, 4, 1]), "reset")
+    resets = 0
+    for action in _actions(np.random.default_rng(1), n, 120):
+        got, want = native.step(action), sync.step(action)
+        assert_same(got, want, "step")
+        ended = got[2] | got[3]
+        if ended.any():
+            resets += 1
+            assert_same(native.reset(options={"reset_mask": ended}),
+                        sync.reset(options={"reset_mask": ended}), "masked reset")
+    assert resets >= 3
+    native.step(np.zeros((n, 1), np.float32))
+    with pytest.raises(ValueError, match="reset_mask"):
+        # an ended sub-env that is not reset may not be stepped with autoreset disabled
+        for _ in range(60):
+            native.step(np.zeros((n, 1), np.float32))
+
+
+def test_sub_env_i_is_single_env_seeded_seed_plus_i_over_episodes():
+    n, seed = 3, 11
+    vec = Contact1DVectorEnv(num_envs=n, scenario="heldout", time_limit=0.02)
+    obs, _ = vec.reset(seed=seed)
+    rng = np.random.default_rng(5)
+    actions = rng.uniform(-1, 1, size=(65, n, 1)).astype(np.float32)
+    traj = [[obs[i].copy()] for i in range(n)]
+    xs = [[] for _ in range(n)]
+    for a in actions:
+        obs, _, _, _, info = vec.step(a)
+        for i in range(n):
+            traj[i].append(obs[i].copy())
+            xs[i].append(info["x"][i])
+    for i in range(n):
+        env = gym.make(ENV_ID, scenario="heldout", time_limit=0.02)
+        o, _ = env.reset(seed=seed + i)
+        want, want_x, done = [o], [], False
+        for a in actions[:, i]:
+            if done:  # next-step autoreset: the action is ignored, the new episode starts
+                o, info = env.reset()
+                done = False
+            else:
+                o, _, term, trunc, info = env.step(a)
+                done = term or trunc
+            want.append(o)
+            want_x.append(info["x"])
+        assert np.array_equal(np.array(traj[i]), np.array(want))
+        assert np.array(xs[i]).tobytes() == np.array(want_x).tobytes()
+    assert len({vec.params[i].mass_scale for i in range(n)}) == n  # per-env parameters
+
+
+def test_seeds_give_identical_runs_and_differ_between_seeds():
+    def run(seed):
+        vec = Contact1DVectorEnv(num_envs=4, scenario="randomized")
+        vec.reset(seed=seed)
+        out = [vec.step(np.full((4, 1), 0.3, np.float32))[0] for _ in range(20)]
+        return np.array(out)
+
+    assert run(2).tobytes() == run(2).tobytes()
+    assert run(2).tobytes() != run(3).tobytes()
+
+
+def test_bad_input_raises_value_error():
+    vec = Contact1DVectorEnv(num_envs=2)
+    with pytest.raises(ValueError, match="reset"):
+        vec.step(np.zeros((2, 1)))
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match=r"sub-env 1 must be finite.*nan"):
+        vec.step(np.array([[0.0], [np.nan]], np.float32))
+    with pytest.raises(ValueError, match="shape"):
+        vec.step(np.zeros(3))
+    with pytest.raises(ValueError, match="num_envs=2"):
+        vec.reset(seed=[1, 2, 3])
+    with pytest.raises(ValueError, match="reset_mask"):
+        vec.reset(options={"reset_mask": np.zeros(2, dtype=bool)})
+    with pytest.raises(ValueError, match="num_envs"):
+        Contact1DVectorEnv(num_envs=0)
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        Contact1DVectorEnv(num_envs=1, autoreset_mode="Sometimes")
+    with pytest.raises(ValueError, match="scenario"):
+        Contact1DVectorEnv(num_envs=1, scenario="nope")
+
+
+def test_clipping_is_counted_per_sub_env():
+    vec = Contact1DVectorEnv(num_envs=2)
+    vec.reset(seed=0)
+    for _ in range(3):
+        _, _, _, _, info = vec.step(np.array([[2.0], [0.5]], np.float32))
+    assert info["clipped"].tolist() == [True, False]
+    assert info["n_clipped"].tolist() == [3, 0]
+    assert info["u"].tolist() == [100.0, 50.0]  # clipped to u_max
+
+
+def test_make_vec_returns_native_env_and_render():
+    vec = gym.make_vec(ENV_ID, num_envs=2, render_mode="rgb_array")
+    assert isinstance(vec.unwrapped, Contact1DVectorEnv)
+    vec.reset(seed=0)
+    frames = vec.render()
+    assert len(frames) == 2 and frames[0].shape == (120, 400, 3)
