@@ -131,6 +131,15 @@ def test_divergence_terminates_with_failure():
     assert np.isfinite(obs).all() and np.isfinite(r) and r <= -100
 
 
+def test_non_finite_state_terminates_with_finite_outputs():
+    env = gym.make(ENV_ID, m0=1e-300, friction=False)
+    env.reset(seed=0)
+    obs, r, term, _, info = env.step(np.ones(1, np.float32))
+    assert term and info["failure"] == "non-finite state"
+    assert np.isfinite(obs).all() and np.isfinite(r)
+    assert all(np.isfinite(info[k]) for k in SIGNALS if k != "f_ref")
+
+
 def test_f_ref_inf_without_limit_and_flag_in_observation():
     env = gym.make(ENV_ID, scenario="nominal")
     obs, info = env.reset(seed=0)

@@ -309,10 +309,9 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
         elif abs(x) > p[X_LIMIT]:
             code = 2
         failure[i] = code
-        if code == 1:  # keep every output finite: freeze the state where it was
+        if code == 1:  # never hand out NaN: report the lost state as 0 and terminate
             state[i, 0], state[i, 1] = 0.0, 0.0
-            for c in range(1, N_SIGNALS - 1):
-                sig[i, c] = 0.0 if not np.isfinite(sig[i, c]) else sig[i, c]
+            sig[i, S_X] = sig[i, S_V] = sig[i, S_FENV] = 0.0
 
         # reward (see ContactParams for the weights)
         f_env, f_ref = sig[i, S_FENV], sig[i, S_FREF]
