@@ -1,0 +1,53 @@
+"""Batched evaluation against one-at-a-time episodes (agents.rollout.run_episode)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from agents.evaluate import evaluate_batched, rollout_batched
+from agents.rollout import run_episode
+
+
+@pytest.mark.parametrize("controller,scenario,env_overrides", [
+    ("smc", "heldout", {"time_limit": 0.5}),          # delay, noise, other references
+    ("zero", "randomized", {"time_limit": 0.4}),      # episodes fail, each at its own time
+])
+def test_batched_rollout_equals_run_episode_bit_for_bit(controller, scenario, env_overrides):
+    seeds = [0, 5, 1, 9, 3]
+    batched = rollout_batched("contact", controller, scenario, seeds,
+                              env_overrides=env_overrides, batch_size=3)
+    lengths = set()
+    for seed, traj in zip(seeds, batched, strict=True):
+        ref = run_episode("contact", controller, scenario, seed, env_overrides=env_overrides)
+        assert sorted(traj.signals) == sorted(ref.signals)
+        for k, v in ref.signals.items():
+            assert traj.signals[k].tobytes() == v.tobytes(), k
+        assert traj.meta["failure"] == ref.meta["failure"]
+        assert traj.meta["params"] == ref.meta["params"]
+        assert traj.metrics() == ref.metrics()
+        lengths.add(len(traj.signals["t"]))
+    if controller == "zero":
+        assert len(lengths) > 2 and sum(bool(t.meta["failure"]) for t in batched) >= 3
+
+
+def test_evaluate_batched_gives_run_episode_metrics_per_seed():
+    seeds = [2, 4]
+    got = evaluate_batched("contact", "smc", "nominal-limit12", seeds,
+                           env_overrides={"time_limit": 0.6})
+    for seed, m in zip(seeds, got, strict=True):
+        want = run_episode("contact", "smc", "nominal-limit12", seed,
+                           env_overrides={"time_limit": 0.6}).metrics()
+        assert m == {"seed": seed, **want}
+        assert m["force_exceed_rms"] is not None and np.isfinite(m["cost"])
+
+
+def test_bad_input_raises_value_error():
+    with pytest.raises(ValueError, match="non-empty"):
+        evaluate_batched("contact", "smc", "nominal", [])
+    with pytest.raises(ValueError, match="non-negative"):
+        evaluate_batched("contact", "smc", "nominal", [1, -2])
+    with pytest.raises(ValueError, match="batch_size"):
+        evaluate_batched("contact", "smc", "nominal", [1], batch_size=0)
+    with pytest.raises(ValueError, match="unknown task"):
+        evaluate_batched("nope", "smc", "nominal", [1])
