@@ -8,6 +8,7 @@ that is overridden is no longer sampled.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
@@ -75,9 +76,14 @@ class Scenario(Generic[P]):
         params = replace_fields(self.defaults, self.fixed, what=f"{self.task} env field")
         return replace_fields(params, dict(overrides or {}), what=f"{self.task} env field")
 
+    @functools.cached_property
+    def _fixed_params(self) -> P:
+        # every reset of every env starts from this; building it once halves the cost of sample
+        return replace_fields(self.defaults, self.fixed, what=f"{self.task} env field")
+
     def sample(self, rng: np.random.Generator, overrides: Mapping[str, Any] | None = None) -> P:
         overrides = dict(overrides or {})
-        params = replace_fields(self.defaults, self.fixed, what=f"{self.task} env field")
+        params = self._fixed_params
         # Always draw every range, so an override does not shift the draws of other fields.
         drawn = {name: dist.sample(rng) for name, dist in self.ranges.items()}
         drawn.update(overrides)

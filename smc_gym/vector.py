@@ -311,12 +311,41 @@ class SimVectorEnv(VectorEnv):
 
     def _put_reset_info(self, infos: dict[str, Any], idx: np.ndarray) -> None:
         n = self.num_envs
-        if not hasattr(self, "_param_names"):
-            self._param_names = tuple(f.name for f in dataclasses.fields(self.params[idx[0]]))
+        if not hasattr(self, "_param_groups"):
+            self._param_groups = _field_groups(self.params[int(idx[0])])
             self._nominal_info = dataclasses.asdict(self.nominal)
-        # Every field is a scalar, so this is ``dataclasses.asdict`` without its deep copies.
-        names = self._param_names
-        put_info(infos, "params", idx,
-                 [{f: getattr(self.params[i], f) for f in names} for i in idx], n)
+        # The layout of ``put_info`` for the dict of parameter fields, built one block per dtype
+        # (a field is a row of its block) because autoresets happen on many steps.
+        sub = infos.get("params", {})
+        plist = [self.params[i] for i in idx]
+        for dtype, names in self._param_groups:
+            if dtype is object:
+                for name in names:
+                    put_info(sub, name, idx, [getattr(p, name) for p in plist], n)
+                continue
+            block = np.zeros((len(names), n), dtype=dtype)
+            block[:, idx] = np.array([[getattr(p, f) for f in names] for p in plist],
+                                     dtype=dtype).T
+            masks = np.zeros((len(names), n), dtype=np.bool_)
+            masks[:, idx] = True
+            for j, name in enumerate(names):
+                sub[name], sub[f"_{name}"] = block[j], masks[j]
+        infos["params"] = sub
+        mask = infos.get("_params", np.zeros(n, dtype=np.bool_))
+        mask[idx] = True
+        infos["_params"] = mask
         put_info(infos, "scenario", idx, [self.scenario.name] * len(idx), n)
         put_info(infos, "nominal", idx, [self._nominal_info] * len(idx), n)
+
+
+def _field_groups(params: Any) -> list[tuple[Any, tuple[str, ...]]]:
+    """Fields of a parameter dataclass grouped by the info array dtype ``put_info`` gives them."""
+    groups: dict[Any, list[str]] = {}
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if type(value) in (int, float, bool) or isinstance(value, np.number):
+            dtype = np.dtype(type(value))
+        else:
+            dtype = object
+        groups.setdefault(dtype, []).append(f.name)
+    return [(d, tuple(names)) for d, names in groups.items()]
