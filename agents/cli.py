@@ -139,6 +139,8 @@ FORCE_TARGET = 2.0   # [N]
 
 
 def cmd_demo(args: argparse.Namespace) -> None:
+    from tqdm import tqdm
+
     from agents.plots import save_plot
     from agents.rollout import run_episode
 
@@ -147,7 +149,7 @@ def cmd_demo(args: argparse.Namespace) -> None:
     _writable(str(out_dir / "probe.png"), (".png",), "--out-dir")
     rows = []
     ok = True
-    for scenario, ctrl_kw, label in DEMO_RUNS:
+    for scenario, ctrl_kw, label in tqdm(DEMO_RUNS, desc="demo", leave=False, disable=None):
         traj = run_episode("contact", "smc", scenario, 0, controller_overrides=ctrl_kw)
         m = traj.metrics()
         passed = m["track_rmse"] <= TRACK_TARGET and (

@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from scipy import signal as sps
 
 #: Samples before this time are a start-up transient and are not scored [s].
 T_SETTLE = 0.25
@@ -58,6 +57,8 @@ def total_variation_rate(u: np.ndarray, dt: float) -> float:
 
 def high_frequency_share(u: np.ndarray, dt: float, cutoff: float = HF_CUTOFF) -> float:
     """u_hf = share of the (mean-removed) periodogram power of u above ``cutoff`` Hz."""
+    from scipy import signal as sps  # imported here: scipy.signal takes seconds to import
+
     u = np.asarray(u, dtype=np.float64)
     if u.size < 4:
         return 0.0
