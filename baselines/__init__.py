@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from baselines import bilateral as _bilateral
 from baselines import contact as _contact
 from baselines.protocol import Controller
 from smc_gym.config import ConfigError, replace_fields
@@ -31,6 +32,20 @@ CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
                                 "relay SMC u = U sign(sigma) (chattering reference)"),
         "pd": ControllerSpec(_contact.ContactPD, _contact.PDParams(), "PD position control"),
         "zero": ControllerSpec(_contact.ContactZero, _contact.ZeroParams(), "u = 0"),
+    },
+    "bilateral": {
+        "smc": ControllerSpec(_bilateral.BilateralSMC, _bilateral.TUNED,
+                              "bilateral SMC of eqs. 16-18, discrete eq. 6, tuned "
+                              "(docs/tuning_bilateral.md)"),
+        "smc-deadbeat": ControllerSpec(_bilateral.BilateralSMC, _bilateral.DEADBEAT,
+                                       "untuned SMC: full one-step gain of eq. 6 (chatters on steel)"),
+        "dob": ControllerSpec(_bilateral.BilateralDOB, _bilateral.DOBParams(),
+                              "acceleration-based bilateral control with disturbance observers"),
+        "force-reflect": ControllerSpec(_bilateral.BilateralForceReflect,
+                                        _bilateral.ForceReflectParams(),
+                                        "position-force teleoperation: slave PD, master reflects f_e"),
+        "zero": ControllerSpec(_bilateral.BilateralZero, _bilateral.ZeroParams(),
+                               "f_m = f_s = 0"),
     },
 }
 

@@ -3,6 +3,8 @@
 Importing the package registers the Gymnasium environments:
 
 * ``smc_gym/Contact1D-v0``: 1-DOF mass in contact with a moving obstacle (paper Sec. 3.2).
+* ``smc_gym/Bilateral1D-v0``: master/slave bilateral control with an operator and a wall
+  (paper Sec. 3.4).
 
 ``gym.make_vec(env_id, num_envs=N)`` returns the native vector env of a task (all sub-envs in one
 call of the compiled physics); ``vectorization_mode="sync"`` gives Gymnasium's ``SyncVectorEnv``.
@@ -14,8 +16,11 @@ from gymnasium.envs.registration import register, registry
 
 __version__ = "0.1.0"
 
-TASKS = ("contact",)
+TASKS = ("contact", "bilateral")
 
 if "smc_gym/Contact1D-v0" not in registry:
     register(id="smc_gym/Contact1D-v0", entry_point="smc_gym.contact.env:Contact1DEnv",
              vector_entry_point="smc_gym.contact.vector_env:Contact1DVectorEnv")
+
+if "smc_gym/Bilateral1D-v0" not in registry:
+    register(id="smc_gym/Bilateral1D-v0", entry_point="smc_gym.bilateral.env:Bilateral1DEnv")

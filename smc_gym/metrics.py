@@ -122,3 +122,76 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     out["cost"] = COST_FAILURE if failed else float(cost)
     out["failed"] = float(failed)
     return out
+
+
+# --- bilateral task ------------------------------------------------------------------------------
+
+#: Normalisers of the bilateral cost: 1 % of normalised position error, 1 % of normalised force
+#: error, 0.1 N of force felt in free motion and 1e4 N/s of actuator total variation (both sides
+#: summed) each cost 1.
+BILATERAL_COST_SCALES = {"pos_nrmse": 0.01, "force_nrmse": 0.01, "free_force_rms": 0.1,
+                         "u_tv": 1e4}
+
+
+def passivity_energy(f_h: np.ndarray, v_m: np.ndarray, f_e: np.ndarray, v_s: np.ndarray,
+                     dt: float) -> np.ndarray:
+    """E(n) = dt sum_{k<=n} (f_h v_m - f_e v_s) [J]: energy put into the two-port so far.
+
+    f_h v_m is the power the operator puts into the master, f_e v_s the power the slave puts
+    into the environment (all positive towards the wall). A passive teleoperator (with zero
+    initial stored energy) keeps E(n) >= 0 for all n.
+    """
+    p = (np.asarray(f_h, dtype=np.float64) * np.asarray(v_m, dtype=np.float64)
+         - np.asarray(f_e, dtype=np.float64) * np.asarray(v_s, dtype=np.float64))
+    return dt * np.cumsum(p)
+
+
+def bilateral_metrics(traj: Mapping[str, np.ndarray], dt: float, alpha: float, beta: float,
+                      f_max_m: float, f_max_s: float,
+                      failed: bool = False) -> dict[str, float | None]:
+    """Metrics of one bilateral-task episode (design.md, "Metrics"); ``contact`` = f_e > 0.
+
+    * ``pos_rmse`` [m] = RMS(x_m - alpha x_s) over all samples; ``pos_nrmse`` = pos_rmse /
+      RMS(x_m) (``None`` if the master never moved).
+    * ``force_rmse`` [N] = RMS(f_h - beta f_e) over contact samples; ``force_nrmse`` =
+      force_rmse / RMS(beta f_e) over the same samples (both ``None`` without contact).
+    * ``free_force_rms`` [N] = RMS(f_h) out of contact: what the operator feels in free
+      motion (ideal 0); ``None`` if always in contact.
+    * ``passivity_min`` [J] = min(0, min_n E(n)) with E of :func:`passivity_energy`: 0 for a
+      passive episode, negative when the system generated energy.
+    * ``u_tv_m``, ``u_tv_s`` [N/s]: total variation per second of u_m, u_s; ``sat_frac_m``,
+      ``sat_frac_s``: share of steps at the actuator limit.
+    * ``contact_frac``: share of samples in contact.
+    * ``cost`` = pos_nrmse / 0.01 + force_nrmse / 0.01 + free_force_rms / 0.1 N +
+      (u_tv_m + u_tv_s) / 1e4 N/s, terms that are ``None`` left out; ``COST_FAILURE`` for a
+      failed episode.
+    """
+    x_m, x_s = np.asarray(traj["x_m"], dtype=np.float64), np.asarray(traj["x_s"], np.float64)
+    f_h, f_e = np.asarray(traj["f_h"], dtype=np.float64), np.asarray(traj["f_e"], np.float64)
+    contact = f_e > 0.0
+    out: dict[str, float | None] = {}
+    out["pos_rmse"] = rms(x_m - alpha * x_s)
+    scale = rms(x_m)
+    out["pos_nrmse"] = out["pos_rmse"] / scale if scale > 0 else None
+    if contact.any():
+        out["force_rmse"] = rms((f_h - beta * f_e)[contact])
+        ref = rms(beta * f_e[contact])
+        out["force_nrmse"] = out["force_rmse"] / ref if ref > 0 else None
+    else:
+        out["force_rmse"] = out["force_nrmse"] = None
+    out["free_force_rms"] = rms(f_h[~contact]) if (~contact).any() else None
+    energy = passivity_energy(f_h, traj["v_m"], f_e, traj["v_s"], dt)
+    out["passivity_min"] = float(min(0.0, energy.min())) if energy.size else 0.0
+    out["u_tv_m"] = total_variation_rate(traj["u_m"], dt)
+    out["u_tv_s"] = total_variation_rate(traj["u_s"], dt)
+    out["sat_frac_m"] = saturation_fraction(traj["u_m"], f_max_m)
+    out["sat_frac_s"] = saturation_fraction(traj["u_s"], f_max_s)
+    out["contact_frac"] = float(contact.mean()) if contact.size else 0.0
+    s = BILATERAL_COST_SCALES
+    cost = (out["u_tv_m"] + out["u_tv_s"]) / s["u_tv"]
+    for name in ("pos_nrmse", "force_nrmse", "free_force_rms"):
+        if out[name] is not None:
+            cost += out[name] / s[name]
+    out["cost"] = COST_FAILURE if failed else float(cost)
+    out["failed"] = float(failed)
+    return out

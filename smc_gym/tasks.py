@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 
 from smc_gym import metrics
+from smc_gym.bilateral import physics as bilateral_physics
+from smc_gym.bilateral.scenarios import SCENARIOS as BILATERAL_SCENARIOS
 from smc_gym.contact import physics as contact_physics
 from smc_gym.contact.scenarios import SCENARIOS as CONTACT_SCENARIOS
 from smc_gym.scenarios import ScenarioRegistry
@@ -34,7 +36,15 @@ def _contact_score(signals, params, failed):
                                    failed=failed)
 
 
+def _bilateral_score(signals, params, failed):
+    return metrics.bilateral_metrics(signals, dt=params["control_dt"], alpha=params["alpha"],
+                                     beta=params["beta"], f_max_m=params["f_max_m"],
+                                     f_max_s=params["f_max_s"], failed=failed)
+
+
 TASK_SPECS: dict[str, TaskSpec] = {
     "contact": TaskSpec("contact", "smc_gym/Contact1D-v0", contact_physics.SIGNALS,
                         CONTACT_SCENARIOS, _contact_score),
+    "bilateral": TaskSpec("bilateral", "smc_gym/Bilateral1D-v0", bilateral_physics.SIGNALS,
+                          BILATERAL_SCENARIOS, _bilateral_score),
 }

@@ -1,0 +1,171 @@
+"""``smc_gym/Bilateral1D-v0``: master/slave bilateral teleoperation, one agent drives both."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from smc_gym.bilateral import physics as ph
+from smc_gym.bilateral.params import BilateralNominal, BilateralParams
+from smc_gym.bilateral.scenarios import SCENARIOS
+from smc_gym.bilateral.sim import BilateralSim
+from smc_gym.contact.env import check_action
+from smc_gym.scenarios import Scenario
+
+
+class Bilateral1DEnv(gym.Env):
+    """Bilateral control of a 1-DOF master/slave pair with an operator and a wall.
+
+    ## Description
+    The bilateral system of Sec. 3.4 of Šabanović, "SMC Framework in Motion Control Systems":
+    two motors (the bench of Sec. 3.4 on a linear axis, m = 0.831 kg, |f| <= 85 N, friction;
+    see :mod:`smc_gym.bilateral.params`). An operator holds the master: a hand impedance
+    (m_h, b_h, k_h) = (0.5 kg, 20 N s/m, 500 N/m) pulled along an intended motion x_d(t) that
+    approaches the wall, presses ``op_depth`` = 2 cm beyond it, holds and withdraws; it applies
+    f_h = k_h (x_d - x_m) + b_h (x_d' - x_m') - m_h x_m''. The slave meets a wall at
+    x_w = 4 cm: f_e = max(0, k_e (x_s - x_w) + b_e x_s') (``sponge`` 1e3 N/m, ``steel``
+    1e6 N/m). The goal is transparency: x_m = alpha x_s and f_h = beta f_e, with f_h the force
+    of the operator on the master and f_e the force of the slave on the wall, both positive
+    towards the wall.
+
+    ## Action space
+    ``Box(-1, 1, (2,), float32)``: (f_m, f_s) = (f_max_m a[0], f_max_s a[1]) [N], held over the
+    control interval. Actions outside [-1, 1] are clipped and counted (``info["n_clipped"]``);
+    a non-finite action raises ``ValueError``.
+
+    ## Observation space
+    ``Box(low, high, (18,), float32)``: the master side's 9 entries followed by the slave
+    side's 9 (the PettingZoo env gives each agent its own half). Each entry is a signal
+    divided by its scale, clipped to +-100 (reached only by a diverging episode):
+
+    | idx (master, slave) | name | signal | scale |
+    |---|---|---|---|
+    | 0, 9 | x_own | own encoder position (quantised) | 0.1 m |
+    | 1, 10 | v_own | own velocity, backward difference of encoder positions over 1 step | 1 m/s |
+    | 2, 11 | f_own | own force sensor (f_h on the master, f_e on the slave), noisy | 10 N |
+    | 3, 12 | x_remote | other side's position, through the channel (delayed) | 0.1 m |
+    | 4, 13 | v_remote | other side's velocity, delayed | 1 m/s |
+    | 5, 14 | f_remote | other side's force, delayed | 10 N |
+    | 6, 15 | alpha | position scaling | 1 |
+    | 7, 16 | beta | force scaling | 1 |
+    | 8, 17 | prev_action | this side's previous action | 1 |
+
+    What crosses the channel is each side's (x, v, f) measurement, ``delay_steps`` control
+    steps late in each direction (0 by default). ``smc_gym.bilateral.decode_observation`` turns
+    an observation back into SI signals.
+
+    ## Rewards
+    Per step, with e_x = (x_m - alpha x_s) / pos_scale and e_F = (f_h - beta f_e) /
+    force_scale on the true signals: ``-(w_pos e_x^2 + w_force e_F^2) - w_rate (da_m^2 +
+    da_s^2) - failure_penalty [on failure]``. Defaults: w_pos = w_force = 1, pos_scale =
+    1 mm, force_scale = 1 N, w_rate = 0.01, failure_penalty = 100 (all configurable).
+
+    ## Starting state
+    Both devices at rest at x = 0, the operator at x_d = 0, at t = 0; the scenario's
+    parameters are sampled from ``np_random`` and returned in ``info["params"]``.
+
+    ## Episode end
+    Truncated at ``time_limit`` (3.6 s). Terminated on a failure (non-finite state, |x| >
+    ``x_limit`` = 0.5 m or |v| > ``v_limit`` = 5 m/s), with ``info["failure"]`` saying why.
+
+    ## Info
+    Every step: the true signals ``t, x_m, v_m, x_s, v_s, x_d, f_h, f_e, u_m, u_s`` (SI; u_m,
+    u_s are the applied actuator forces), ``rewards`` (master, slave), ``clipped`` and
+    ``n_clipped``. Reset: the same signals plus ``params``, ``scenario`` and ``nominal``.
+
+    ## Arguments
+    ``gym.make("smc_gym/Bilateral1D-v0", scenario="sponge", **overrides)``: ``scenario`` is one
+    of ``smc_gym.bilateral.SCENARIOS.names()``; any ``BilateralParams`` field can be
+    overridden by keyword, which pins it.
+
+    ## Version history
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, scenario: str = "sponge", render_mode: str | None = None,
+                 **overrides: Any) -> None:
+        self.scenario: Scenario[BilateralParams] = SCENARIOS.get(scenario)
+        self.overrides = dict(overrides)
+        self.params: BilateralParams = self.scenario.base(self.overrides)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
+                             f"None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.nominal = BilateralNominal.from_params(self.params)
+        self.sim = BilateralSim(1, self.params.control_dt, self.params.n_substeps,
+                                int(self.scenario.max_of("delay_steps", self.overrides)))
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space = spaces.Box(ph.OBS_LOW, ph.OBS_HIGH, dtype=np.float32)
+        self._action = np.zeros((1, 2))
+        self._zero = np.zeros(1, dtype=np.int64)
+        self._n_clipped = 0
+
+    # -- Gymnasium API --------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.params = self.scenario.sample(self.np_random, self.overrides)
+        key = self.np_random.integers(0, 2**63 - 1, size=1).astype(np.uint64)
+        self.sim.reset(self._zero, [self.params], key)
+        self._n_clipped = 0
+        info = self._signals()
+        info.update(params=dataclasses.asdict(self.params), scenario=self.scenario.name,
+                    nominal=dataclasses.asdict(self.nominal))
+        return self.sim.obs[0].copy(), info
+
+    def step(self, action):
+        a = check_action(action, (2,))
+        clipped = bool(np.any(a < -1.0) or np.any(a > 1.0))
+        if clipped:
+            self._n_clipped += 1
+            a = np.clip(a, -1.0, 1.0)
+        self._action[0] = a
+        self.sim.step(self._action)
+        info = self._signals()
+        info["rewards"] = {"master": float(self.sim.reward[0, ph.R_MASTER]),
+                           "slave": float(self.sim.reward[0, ph.R_SLAVE])}
+        info["clipped"] = clipped
+        info["n_clipped"] = self._n_clipped
+        code = int(self.sim.failure[0])
+        terminated = code != 0
+        if terminated:
+            info["failure"] = ph.FAILURES[code]
+        truncated = not terminated and int(self.sim.k[0]) >= self.params.max_steps
+        return (self.sim.obs[0].copy(), float(self.sim.reward[0, ph.R_GYM]), terminated,
+                truncated, info)
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        return render_frame(self.sim.sig[0], self.params)
+
+    # -- helpers --------------------------------------------------------------------------------
+    def _signals(self) -> dict[str, float]:
+        return dict(zip(ph.SIGNALS, self.sim.sig[0].tolist()))
+
+
+def render_frame(sig: np.ndarray, params: BilateralParams, width: int = 400,
+                 height: int = 160) -> np.ndarray:
+    """RGB frame: master (top, blue) with the operator target (green), slave (bottom, orange)
+    with the wall (grey)."""
+    img = np.full((height, width, 3), 255, dtype=np.uint8)
+    lo, hi = -0.05, 0.15
+
+    def col(pos: float) -> int:
+        return int(np.clip((pos - lo) / (hi - lo) * (width - 1), 0, width - 1))
+
+    top, bot = height // 4, 3 * height // 4
+    c = col(sig[ph.S_XM])
+    img[top - 12:top + 12, max(0, c - 6):c + 1] = (40, 90, 200)
+    d = col(sig[ph.S_XD])
+    img[top + 14:top + 24, max(0, d - 1):d + 2] = (30, 160, 60)
+    if params.wall:
+        img[bot - 20:bot + 20, col(params.x_w):] = (170, 170, 170)
+    c = col(sig[ph.S_XS])
+    img[bot - 12:bot + 12, max(0, c - 6):c + 1] = (220, 120, 30)
+    return img

@@ -1,0 +1,243 @@
+"""Parameters of the bilateral task (paper Sec. 3.4, eqs. 16-18), SI units.
+
+Units: **linear**. The paper's bench (Sec. 3.4) is two rotary brushless motors; we map each to
+a linear axis through a capstan of radius ``PULLEY_RADIUS`` = 10 mm (our choice: the paper
+gives no transmission). With it the rotor inertia J = 831 g cm^2 becomes a moving mass
+m = J / r^2 = 0.831 kg, the torque K_T i_max = 85 mNm/A * 10 A (continuous current of the DES
+70/10 amplifier) becomes f_max = 85 N, and the 10 000 ppr encoder read in quadrature
+(40 000 counts/rev) gives a position resolution of 2 pi r / 40 000 = 1.571e-6 m.
+
+Every field of :class:`BilateralParams` carries its unit, meaning and source. A scenario
+(``smc_gym.bilateral.scenarios``) fixes or samples some fields; any field can be overridden by
+keyword to ``gym.make`` or by ``--set env.<field>=...``.
+
+Sign convention (fixed for the whole task)
+------------------------------------------
+* Positions x_m, x_s increase towards the wall, which sits on the slave side at x = x_w.
+* ``f_h`` is the force the operator applies to the master handle, positive in +x.
+* ``f_e`` is the force the slave applies to the environment, positive when pushing into the
+  wall (f_e >= 0, the wall never pulls).
+* Ideal (transparent) response: ``x_m = alpha x_s`` and ``f_h = beta f_e``.
+
+In the paper's notation (S_i: m_i x_i'' + n_i = f_i - g_iext) g_sext = f_e and g_mext = -f_h,
+so the paper's "forces equal with opposite signs", g_mext + beta g_sext = 0, is f_h = beta f_e.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+def _f(default: Any, unit: str, doc: str, source: str = "") -> Any:
+    return field(default=default, metadata={"unit": unit, "doc": doc, "source": source})
+
+
+#: Capstan radius of the linear mapping of the rotary bench [m] (our choice, see module doc).
+PULLEY_RADIUS = 0.01
+#: Rotor inertia of the bench motors [kg m^2] (Sec. 3.4: J = 831 g cm^2).
+ROTOR_INERTIA = 831e-7
+#: Torque constant [N m/A] (Sec. 3.4: K_T = 85 mNm/A).
+TORQUE_CONSTANT = 0.085
+#: Continuous current of the Maxon DES 70/10 amplifier [A] (Sec. 3.4 names the amplifier).
+AMP_CURRENT = 10.0
+#: Encoder pulses per revolution (Sec. 3.4: 10 000 ppr), read in quadrature (x4).
+ENCODER_PPR = 10_000
+
+_MASS = ROTOR_INERTIA / PULLEY_RADIUS**2                  # 0.831 kg
+_F_MAX = TORQUE_CONSTANT * AMP_CURRENT / PULLEY_RADIUS     # 85 N
+_ENC_RES = 2 * np.pi * PULLEY_RADIUS / (4 * ENCODER_PPR)  # 1.571e-6 m
+
+#: Operator motion shapes accepted by ``BilateralParams.op_shape``.
+OP_SHAPES = ("ramp_hold", "tap", "press_sine")
+
+
+@dataclass(frozen=True)
+class BilateralParams:
+    """All parameters of one bilateral-task episode (SI units, linear axis; see module doc).
+
+    Operator model (issue 3; the paper gives no values): the hand is an impedance m_h, b_h, k_h
+    pulled along an intended motion x_d(t)::
+
+        f_h = k_h (x_d - x_m) + b_h (x_d' - x_m') - m_h x_m''
+
+    Defaults m_h = 0.5 kg, b_h = 20 N s/m, k_h = 500 N/m lie inside the ranges commonly measured
+    for a relaxed-to-firm grasp of a haptic handle (hand/arm mass 0.3-2 kg, damping 5-40 N s/m,
+    stiffness 100-1500 N/m); ``randomized`` and ``heldout`` sample around them.
+
+    Intended motion x_d (master coordinates): it starts at 0 and aims ``op_depth`` beyond the
+    wall as seen from the master, x_hold = alpha x_w + op_depth, so the operator presses with
+    about k_h op_depth once the slave is stopped. Shapes (``op_shape``):
+
+    * ``ramp_hold``: rest until ``op_start``; approach: smoothstep to the wall as seen from the
+      master, alpha x_w, in ``op_move`` (arriving with zero intended speed, as a careful
+      operator does); press: smoothstep to x_hold in ``op_press``; hold for ``op_hold``;
+      release (press reversed) and withdraw (approach reversed) to 0; rest. (Move in, hold,
+      withdraw.)
+    * ``tap``: raised-cosine taps x_hold (1 - cos(2 pi (t - op_start) / op_period)) / 2;
+    * ``press_sine``: ``ramp_hold`` with ``op_sine_amp`` sin(op_sine_freq t) added while
+      holding (a pressing hand that modulates its force).
+
+    ``tap`` runs into the wall at speed, so its contact starts with an impact that no 1 ms
+    controller can reflect to the operator; it is a ``heldout`` shape.
+
+    Environment: a wall at x_w on the slave side, f_e = max(0, k_e (x_s - x_w) + b_e x_s')
+    while x_s > x_w (a unilateral spring-damper). Presets: ``sponge`` k_e = 1e3 N/m,
+    b_e = 10 N s/m; ``steel`` k_e = 1e6 N/m, b_e = 50 N s/m (stiff enough that the untuned
+    eq.-6 SMC, ``smc-deadbeat``, chatters against it at control_dt = 1 ms while it is fine on
+    the sponge; tested).
+
+    Friction on each motor: Karnopp stick/slip with Coulomb level ``fric_c_*``, breakaway
+    ``fric_breakaway`` times that and viscous ``fric_b_*`` (values typical of a 400 W
+    brushless motor with bearings, a few mN m at the shaft; not given in the paper).
+    """
+
+    # --- time -----------------------------------------------------------------------------
+    control_dt: float = _f(1e-3, "s", "control interval (one env step)",
+                           "Sec. 3.4: 1 msec control output sampling")
+    sim_dt: float = _f(1e-5, "s", "physics substep; control_dt must be a multiple of it")
+    time_limit: float = _f(3.6, "s", "episode length (truncation)")
+
+    # --- master and slave plants -------------------------------------------------------------
+    m_m0: float = _f(_MASS, "kg", "nominal master mass J / r^2",
+                     "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
+    m_s0: float = _f(_MASS, "kg", "nominal slave mass J / r^2",
+                     "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
+    mass_scale_m: float = _f(1.0, "1", "true master mass = mass_scale_m m_m0 (unknown to "
+                             "controllers)")
+    mass_scale_s: float = _f(1.0, "1", "true slave mass = mass_scale_s m_s0 (unknown to "
+                             "controllers)")
+    f_max_m: float = _f(_F_MAX, "N", "master actuator limit |f_m| <= f_max_m",
+                        "Sec. 3.4: K_T = 85 mNm/A, DES 70/10 (10 A), r = PULLEY_RADIUS")
+    f_max_s: float = _f(_F_MAX, "N", "slave actuator limit |f_s| <= f_max_s", "Sec. 3.4")
+    friction: bool = _f(True, "-", "motor friction on/off")
+    fric_c_m: float = _f(0.4, "N", "master Coulomb friction")
+    fric_b_m: float = _f(0.5, "N s/m", "master viscous friction")
+    fric_c_s: float = _f(0.4, "N", "slave Coulomb friction")
+    fric_breakaway: float = _f(1.25, "1", "breakaway (static) friction = fric_breakaway x "
+                               "Coulomb level, both motors")
+    fric_b_s: float = _f(0.5, "N s/m", "slave viscous friction")
+
+    # --- operator (see class docstring) -----------------------------------------------------
+    m_h: float = _f(0.5, "kg", "operator hand mass")
+    b_h: float = _f(20.0, "N s/m", "operator hand damping")
+    k_h: float = _f(500.0, "N/m", "operator hand stiffness")
+    op_shape: str = _f("ramp_hold", "-", f"intended motion shape, one of {OP_SHAPES}")
+    op_depth: float = _f(0.02, "m", "how far beyond the wall (master coordinates) x_d aims")
+    op_start: float = _f(0.2, "s", "time the operator starts moving")
+    op_move: float = _f(0.8, "s", "duration of the approach and of the withdraw ramps")
+    op_press: float = _f(0.3, "s", "duration of the press and of the release ramps")
+    op_hold: float = _f(1.0, "s", "duration of the hold")
+    op_period: float = _f(1.0, "s", "period of one tap (op_shape 'tap')")
+    op_sine_amp: float = _f(0.005, "m", "amplitude of the modulation while holding "
+                            "(op_shape 'press_sine')")
+    op_sine_freq: float = _f(2 * np.pi * 2.0, "rad/s", "angular frequency of that modulation")
+
+    # --- environment (wall on the slave side) -------------------------------------------------
+    wall: bool = _f(True, "-", "wall on/off (off: free motion)")
+    x_w: float = _f(0.04, "m", "wall position (slave coordinates)")
+    k_e: float = _f(1e3, "N/m", "wall stiffness", "Sec. 3.4: sponge (soft) or steel rod (hard)")
+    b_e: float = _f(10.0, "N s/m", "wall damping", "Sec. 3.4")
+
+    # --- scaling ----------------------------------------------------------------------------
+    alpha: float = _f(1.0, "1", "position scaling: ideal x_m = alpha x_s", "Sec. 3.4, eq. 16")
+    beta: float = _f(1.0, "1", "force scaling: ideal f_h = beta f_e", "Sec. 3.4, eq. 16")
+
+    # --- sensing ----------------------------------------------------------------------------
+    enc_res: float = _f(_ENC_RES, "m", "encoder resolution (0: no quantisation)",
+                        "Sec. 3.4: 10 000 ppr, quadrature, r = PULLEY_RADIUS")
+    noise_f: float = _f(0.05, "N", "std of the force-sensor noise (f_h and f_e)")
+    delay_steps: int = _f(0, "steps", "communication delay master <-> slave, each direction")
+
+    # --- episode end ------------------------------------------------------------------------
+    x_limit: float = _f(0.5, "m", "workspace |x_m|, |x_s| <= x_limit; leaving it is a failure")
+    v_limit: float = _f(5.0, "m/s", "|v_m|, |v_s| <= v_limit; exceeding it is a failure (a "
+                        "real bench would trip its over-speed protection)")
+
+    # --- reward -----------------------------------------------------------------------------
+    w_pos: float = _f(1.0, "1", "weight of ((x_m - alpha x_s) / pos_scale)^2")
+    pos_scale: float = _f(1e-3, "m", "position error that costs w_pos per step")
+    w_force: float = _f(1.0, "1", "weight of ((f_h - beta f_e) / force_scale)^2")
+    force_scale: float = _f(1.0, "N", "force error that costs w_force per step")
+    w_rate: float = _f(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]")
+    w_shared: float = _f(0.5, "1", "PettingZoo: share of the other agent's transparency term "
+                         "in each agent's reward")
+    failure_penalty: float = _f(100.0, "1", "reward subtracted on the failure step")
+
+    def __post_init__(self) -> None:
+        validate_params(self)
+
+    @property
+    def n_substeps(self) -> int:
+        return int(round(self.control_dt / self.sim_dt))
+
+    @property
+    def max_steps(self) -> int:
+        return int(round(self.time_limit / self.control_dt))
+
+    @property
+    def x_contact(self) -> float:
+        """Master position at which the slave reaches the wall in the ideal response [m]."""
+        return self.alpha * self.x_w
+
+    @property
+    def x_hold(self) -> float:
+        """Master position the operator aims at while holding [m]."""
+        return self.alpha * self.x_w + self.op_depth
+
+
+def validate_params(p: BilateralParams) -> None:
+    """Raise ``ValueError`` (one line) for a physically meaningless parameter set."""
+    if p.control_dt <= 0 or p.sim_dt <= 0:
+        raise ValueError(f"control_dt and sim_dt must be > 0, got {p.control_dt}, {p.sim_dt}")
+    n = p.control_dt / p.sim_dt
+    if abs(n - round(n)) > 1e-6 or round(n) < 1:
+        raise ValueError(
+            f"control_dt ({p.control_dt}) must be an integer multiple of sim_dt ({p.sim_dt})")
+    if p.time_limit < p.control_dt:
+        raise ValueError(f"time_limit must be >= control_dt, got {p.time_limit}")
+    for name in ("m_m0", "m_s0", "mass_scale_m", "mass_scale_s", "f_max_m", "f_max_s",
+                 "alpha", "beta", "x_limit", "v_limit", "op_move", "op_press", "op_period",
+                 "pos_scale", "force_scale"):
+        if not getattr(p, name) > 0:
+            raise ValueError(f"{name} must be > 0, got {getattr(p, name)}")
+    for name in ("m_h", "b_h", "k_h", "k_e", "b_e", "enc_res", "noise_f", "fric_c_m",
+                 "fric_b_m", "fric_c_s", "fric_b_s", "op_hold", "op_start", "op_sine_amp",
+                 "w_pos", "w_force", "w_rate", "w_shared", "failure_penalty"):
+        if getattr(p, name) < 0:
+            raise ValueError(f"{name} must be >= 0, got {getattr(p, name)}")
+    if p.fric_breakaway < 1.0:
+        raise ValueError(f"fric_breakaway must be >= 1 (static >= Coulomb), got "
+                         f"{p.fric_breakaway}")
+    if p.op_shape not in OP_SHAPES:
+        raise ValueError(f"op_shape must be one of {', '.join(OP_SHAPES)}, got {p.op_shape!r}")
+    if p.delay_steps < 0:
+        raise ValueError(f"delay_steps must be >= 0, got {p.delay_steps}")
+
+
+def param_fields() -> dict[str, dataclasses.Field]:
+    return {f.name: f for f in dataclasses.fields(BilateralParams)}
+
+
+@dataclass(frozen=True)
+class BilateralNominal:
+    """What a controller may know besides the observation: the nominal model.
+
+    Nominal masses (no ``mass_scale_*``), actuator limits and the sample time. The scalings
+    alpha and beta are task settings that may change per episode, so controllers read them
+    from the observation, not from here.
+    """
+
+    m_m0: float
+    m_s0: float
+    f_max_m: float
+    f_max_s: float
+    control_dt: float
+
+    @classmethod
+    def from_params(cls, p: BilateralParams) -> BilateralNominal:
+        return cls(m_m0=p.m_m0, m_s0=p.m_s0, f_max_m=p.f_max_m, f_max_s=p.f_max_s,
+                   control_dt=p.control_dt)

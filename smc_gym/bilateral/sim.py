@@ -1,0 +1,60 @@
+"""Batched simulator of the bilateral task: the state and buffers the kernel works on.
+
+:class:`BilateralSim` is shared by the single Gymnasium env (``num_envs == 1``), the PettingZoo
+env (a view of a Gymnasium env) and the native vector env. It owns no randomness: parameters
+and noise keys are handed to :meth:`reset` by the env, which draws them from its
+``np_random``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from smc_gym.bilateral import physics as ph
+from smc_gym.bilateral.params import BilateralParams
+
+
+class BilateralSim:
+    """State of ``num_envs`` bilateral-task environments sharing ``control_dt``/``sim_dt``."""
+
+    def __init__(self, num_envs: int, control_dt: float, n_substeps: int, max_delay: int) -> None:
+        self.num_envs = num_envs
+        self.control_dt = float(control_dt)
+        self.n_substeps = int(n_substeps)
+        self.max_delay = int(max_delay)
+        self.P = np.zeros((num_envs, ph.N_PARAMS))
+        self.state = np.zeros((num_envs, ph.N_STATE))
+        self.k = np.zeros(num_envs, dtype=np.int64)
+        self.key = np.zeros(num_envs, dtype=np.uint64)
+        self.buf = np.zeros((num_envs, self.max_delay + 1, ph.N_MEAS))
+        self.prev_action = np.zeros((num_envs, 2))
+        self.sig = np.zeros((num_envs, ph.N_SIGNALS))
+        self.obs = np.zeros((num_envs, ph.OBS_DIM), dtype=np.float32)
+        self.reward = np.zeros((num_envs, 3))
+        self.failure = np.zeros(num_envs, dtype=np.int64)
+
+    def reset(self, idx: np.ndarray, params: Sequence[BilateralParams], keys: np.ndarray) -> None:
+        """Start new episodes in envs ``idx`` with the given parameters and noise keys."""
+        idx = np.asarray(idx, dtype=np.int64)
+        for j, i in enumerate(idx):
+            p = params[j]
+            if p.control_dt != self.control_dt or p.n_substeps != self.n_substeps:
+                raise ValueError("all envs of a batch must share control_dt and sim_dt")
+            if p.delay_steps > self.max_delay:
+                raise ValueError(f"delay_steps {p.delay_steps} exceeds the channel buffer "
+                                 f"({self.max_delay})")
+            self.P[i] = ph.pack_params(p)
+            self.state[i] = 0.0  # both devices start at rest at x = 0
+        self.key[idx] = keys
+        self.failure[idx] = 0
+        self.reward[idx] = 0.0
+        ph.bilateral_reset(self.P, idx, self.state, self.k, self.key, self.buf, self.prev_action,
+                           self.control_dt, self.sig, self.obs)
+
+    def step(self, action: np.ndarray) -> None:
+        """Advance all envs by one control interval; ``action`` (num_envs, 2) in [-1, 1]."""
+        ph.bilateral_step(self.P, action, self.state, self.k, self.key, self.buf,
+                          self.prev_action, self.control_dt, self.n_substeps, self.sig, self.obs,
+                          self.reward, self.failure)

@@ -1,0 +1,139 @@
+"""The bilateral task as a PettingZoo parallel env: agents ``master`` and ``slave``.
+
+``parallel_env(**kwargs)`` takes the arguments of ``smc_gym/Bilateral1D-v0`` (``scenario``,
+``render_mode`` and any ``BilateralParams`` field) plus ``max_cycles`` (an extra step limit;
+``None`` keeps the scenario's ``time_limit``).
+
+The env is a view of one :class:`smc_gym.bilateral.env.Bilateral1DEnv` (``.gym_env``): one
+simulator, one seed stream, so the same actions give the same trajectory in both APIs
+(``tests/test_pz_bilateral.py``).
+
+Agents, spaces, rewards
+-----------------------
+* ``master`` acts on the master actuator, ``slave`` on the slave actuator; each action is
+  ``Box(-1, 1, (1,), float32)`` (f = f_max a).
+* Each observation is ``Box(low, high, (9,), float32)``, that side's half of the single-agent
+  observation: its own encoder position, velocity and force sensor (fresh), the other side's
+  position, velocity and force as delivered by the channel (``delay_steps`` late), alpha, beta
+  and its own previous action. Layout: ``smc_gym.bilateral.SIDE_OBS_FIELDS``.
+* Rewards, with J_x = w_pos ((x_m - alpha x_s)/pos_scale)^2 and J_F = w_force ((f_h - beta
+  f_e)/force_scale)^2: the master answers for force reflection, the slave for position
+  tracking, and each carries ``w_shared`` (default 0.5) of the other's term::
+
+      r_master = -(J_F + w_shared J_x) - w_rate (da_m)^2 - failure_penalty [on failure]
+      r_slave  = -(J_x + w_shared J_F) - w_rate (da_s)^2 - failure_penalty [on failure]
+
+  With ``w_shared = 1`` both agents get the full transparency term (fully cooperative).
+* Both agents end together: on a failure both are terminated, at the time limit both are
+  truncated. ``infos[agent]`` holds the true signals of the step (same as the Gym env).
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from smc_gym.bilateral import SIDE_OBS_DIM
+from smc_gym.bilateral.env import Bilateral1DEnv
+from smc_gym.bilateral.physics import SIDE_OBS_HIGH, SIDE_OBS_LOW
+
+AGENTS = ("master", "slave")
+
+
+class BilateralParallelEnv(ParallelEnv):
+    """Bilateral teleoperation with a master agent and a slave agent (see module docstring)."""
+
+    metadata = {"name": "bilateral_v0", "render_modes": ["rgb_array"],
+                "is_parallelizable": True, "render_fps": 50}
+
+    def __init__(self, scenario: str = "sponge", render_mode: str | None = None,
+                 max_cycles: int | None = None, **overrides: Any) -> None:
+        if max_cycles is not None and (not isinstance(max_cycles, int) or max_cycles < 1):
+            raise ValueError(f"max_cycles must be a positive int or None, got {max_cycles!r}")
+        self.gym_env = Bilateral1DEnv(scenario=scenario, render_mode=render_mode, **overrides)
+        self.render_mode = render_mode
+        self.max_cycles = max_cycles
+        self.possible_agents = list(AGENTS)
+        self.agents: list[str] = []
+        self._obs_spaces = {a: spaces.Box(SIDE_OBS_LOW, SIDE_OBS_HIGH, dtype=np.float32)
+                            for a in AGENTS}
+        self._act_spaces = {a: spaces.Box(-1.0, 1.0, (1,), np.float32) for a in AGENTS}
+        self._cycles = 0
+
+    @property
+    def nominal(self):
+        return self.gym_env.nominal
+
+    @property
+    def params(self):
+        return self.gym_env.params
+
+    @functools.cache  # noqa: B019 - PettingZoo wants the same object back
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self._obs_spaces[self._check_agent(agent)]
+
+    @functools.cache  # noqa: B019
+    def action_space(self, agent: str) -> spaces.Box:
+        return self._act_spaces[self._check_agent(agent)]
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        obs, info = self.gym_env.reset(seed=seed, options=options)
+        if seed is not None:  # the spaces' own sampling follows the env seed, as Gymnasium's
+            for i, a in enumerate(AGENTS):
+                self._act_spaces[a].seed(seed + 1 + i)
+                self._obs_spaces[a].seed(seed + 11 + i)
+        self.agents = list(AGENTS)
+        self._cycles = 0
+        return self._split(obs), {a: dict(info) for a in AGENTS}
+
+    def step(self, actions: dict[str, Any]):
+        if not self.agents:
+            raise ValueError("step() called on a finished episode; call reset() first")
+        missing = [a for a in AGENTS if a not in actions]
+        if missing:
+            raise ValueError(f"actions must contain every live agent {list(AGENTS)}, missing "
+                             f"{missing}")
+        a = np.concatenate([np.asarray(actions[ag], dtype=np.float64).reshape(-1)
+                            for ag in AGENTS])
+        if a.shape != (2,):
+            raise ValueError(f"each action must have shape (1,), got "
+                             f"{[np.shape(actions[ag]) for ag in AGENTS]}")
+        obs, _, terminated, truncated, info = self.gym_env.step(a)
+        self._cycles += 1
+        if self.max_cycles is not None and self._cycles >= self.max_cycles:
+            truncated = not terminated
+        rewards = {ag: float(info["rewards"][ag]) for ag in AGENTS}
+        terms = dict.fromkeys(AGENTS, bool(terminated))
+        truncs = dict.fromkeys(AGENTS, bool(truncated))
+        infos = {ag: dict(info) for ag in AGENTS}
+        if terminated or truncated:
+            self.agents = []
+        return self._split(obs), rewards, terms, truncs, infos
+
+    def render(self):
+        return self.gym_env.render()
+
+    def close(self) -> None:
+        self.gym_env.close()
+
+    # -- helpers --------------------------------------------------------------------------------
+    @staticmethod
+    def _split(obs: np.ndarray) -> dict[str, np.ndarray]:
+        return {"master": obs[:SIDE_OBS_DIM].copy(), "slave": obs[SIDE_OBS_DIM:].copy()}
+
+    def _check_agent(self, agent: str) -> str:
+        if agent not in AGENTS:
+            raise ValueError(f"unknown agent {agent!r}; accepted: {', '.join(AGENTS)}")
+        return agent
+
+
+def parallel_env(**kwargs: Any) -> BilateralParallelEnv:
+    """A :class:`BilateralParallelEnv`; keyword arguments as ``smc_gym/Bilateral1D-v0``."""
+    return BilateralParallelEnv(**kwargs)
+
+
+env = parallel_env  # PettingZoo modules conventionally expose ``env`` as well

@@ -1,0 +1,145 @@
+"""Physics of the bilateral task: the kernel against hand-derived behaviour."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from smc_gym.bilateral import physics as ph
+from smc_gym.bilateral.params import PULLEY_RADIUS, BilateralParams
+from smc_gym.bilateral.scenarios import SCENARIOS
+from smc_gym.bilateral.sim import BilateralSim
+
+
+def run(params: BilateralParams, action=(0.0, 0.0), steps: int | None = None, key: int = 7):
+    sim = BilateralSim(1, params.control_dt, params.n_substeps, params.delay_steps)
+    sim.reset(np.zeros(1, dtype=np.int64), [params], np.array([key], dtype=np.uint64))
+    a = np.array([action], dtype=np.float64)
+    rows, obs = [sim.sig[0].copy()], [sim.obs[0].copy()]
+    for _ in range(steps or params.max_steps):
+        sim.step(a)
+        rows.append(sim.sig[0].copy())
+        obs.append(sim.obs[0].copy())
+    return np.array(rows), np.array(obs), sim
+
+
+def test_bench_constants_follow_sec_3_4():
+    p = BilateralParams()
+    assert p.m_m0 == pytest.approx(831e-7 / PULLEY_RADIUS**2)      # J / r^2 = 0.831 kg
+    assert p.f_max_m == pytest.approx(0.085 * 10.0 / PULLEY_RADIUS)  # K_T i_max / r = 85 N
+    assert p.enc_res == pytest.approx(2 * np.pi * PULLEY_RADIUS / 40_000)
+    assert p.control_dt == 1e-3
+
+
+def test_free_slave_accelerates_as_newton_says():
+    p = BilateralParams(friction=False, wall=False, enc_res=0.0, noise_f=0.0)
+    sig, _, _ = run(p, action=(0.0, 0.1), steps=100)
+    t = sig[:, ph.S_T]
+    a = 0.1 * p.f_max_s / p.m_s0
+    np.testing.assert_allclose(sig[:, ph.S_VS], a * t, rtol=1e-9, atol=1e-12)
+    # semi-implicit Euler: x is a t^2 / 2 to first order in sim_dt
+    np.testing.assert_allclose(sig[-1, ph.S_XS], 0.5 * a * t[-1] ** 2, rtol=1e-3)
+
+
+def test_operator_force_includes_hand_mass():
+    # Master pushed by its motor with the operator at rest (x_d = 0 until op_start): the hand
+    # is dragged along, so f_h = -k_h x_m - b_h v_m - m_h a_m.
+    p = BilateralParams(friction=False, wall=False, enc_res=0.0, noise_f=0.0, op_start=10.0,
+                        time_limit=20.0)
+    sig, _, _ = run(p, action=(0.05, 0.0), steps=20)
+    x, v = sig[-1, ph.S_XM], sig[-1, ph.S_VM]
+    f_m = 0.05 * p.f_max_m
+    a = (f_m - p.k_h * x - p.b_h * v) / (p.m_m0 + p.m_h)
+    assert sig[-1, ph.S_FH] == pytest.approx(-p.k_h * x - p.b_h * v - p.m_h * a, rel=1e-3)
+
+
+def test_wall_pushes_never_pulls():
+    p = SCENARIOS.get("sponge").base({"friction": False, "noise_f": 0.0})
+    assert ph.wall_force(ph.pack_params(p), p.x_w - 1e-3, 1.0) == 0.0
+    assert ph.wall_force(ph.pack_params(p), p.x_w + 1e-3, 0.0) == pytest.approx(p.k_e * 1e-3)
+    assert ph.wall_force(ph.pack_params(p), p.x_w + 1e-6, -10.0) == 0.0  # leaving fast
+
+
+def test_steel_holds_the_slave_at_the_wall():
+    p = SCENARIOS.get("steel").base({"noise_f": 0.0})
+    sig, _, _ = run(p, action=(0.0, 0.2), steps=3000)  # 17 N; bounces die out in ~2 s
+    assert sig[-1, ph.S_XS] == pytest.approx(p.x_w + 0.2 * p.f_max_s / p.k_e, abs=2e-6)
+    assert sig[-1, ph.S_FE] == pytest.approx(0.2 * p.f_max_s - p.fric_c_s, abs=0.6)
+
+
+def test_friction_sticks_below_breakaway():
+    p = BilateralParams(wall=False, op_start=10.0, time_limit=20.0)
+    below = 0.9 * p.fric_breakaway * p.fric_c_s / p.f_max_s
+    sig, _, _ = run(p, action=(0.0, below), steps=50)
+    assert np.all(sig[:, ph.S_XS] == 0.0)
+    sig, _, _ = run(p, action=(0.0, 1.2 * p.fric_breakaway * p.fric_c_s / p.f_max_s), steps=50)
+    assert sig[-1, ph.S_XS] > 0.0
+
+
+def test_encoder_quantises_and_velocity_is_backward_difference():
+    p = BilateralParams(wall=False, noise_f=0.0)
+    sig, obs, _ = run(p, action=(0.0, 0.05), steps=50)
+    x_meas = obs[:, 9] * 0.1  # slave's own position
+    counts = x_meas / p.enc_res
+    np.testing.assert_allclose(counts, np.round(counts), atol=1e-3)  # float32 observation
+    assert np.max(np.abs(x_meas - sig[:, ph.S_XS])) <= 0.5 * p.enc_res + 1e-8
+    v_meas = obs[1:, 10]
+    np.testing.assert_allclose(v_meas, np.diff(x_meas) / p.control_dt, rtol=1e-4, atol=1e-5)
+
+
+def test_channel_delay_each_way():
+    p = BilateralParams(wall=False, noise_f=0.0, delay_steps=3)
+    sig, obs, _ = run(p, action=(0.02, 0.04), steps=40)
+    x_m_own = obs[:, 0]            # master's own x
+    x_m_at_slave = obs[:, 12]      # master's x as the slave receives it
+    x_s_own, x_s_at_master = obs[:, 9], obs[:, 3]
+    np.testing.assert_array_equal(x_m_at_slave[3:], x_m_own[:-3])
+    np.testing.assert_array_equal(x_s_at_master[3:], x_s_own[:-3])
+    assert np.all(x_m_at_slave[:4] == x_m_own[0])  # before t = 0 reads as the first sample
+
+
+def test_operator_motion_moves_in_holds_withdraws():
+    p = BilateralParams()
+    P = ph.pack_params(p)
+    t0, t1 = p.op_start, p.op_start + p.op_move
+    t2, t3 = t1 + p.op_press, t1 + p.op_press + p.op_hold
+    assert ph.operator_motion(P, 0.0) == (0.0, 0.0)
+    assert ph.operator_motion(P, t1)[0] == pytest.approx(p.alpha * p.x_w)
+    assert ph.operator_motion(P, 0.5 * (t2 + t3)) == (pytest.approx(p.x_hold), 0.0)
+    assert ph.operator_motion(P, t3 + p.op_press + p.op_move + 0.01)[0] == pytest.approx(0.0)
+    ts = np.linspace(0, p.time_limit, 3001)
+    xs = np.array([ph.operator_motion(P, t)[0] for t in ts])
+    vs = np.array([ph.operator_motion(P, t)[1] for t in ts])
+    np.testing.assert_allclose(np.gradient(xs, ts), vs, atol=2e-3)  # v_d is x_d'
+    assert t0 < t2
+
+
+@pytest.mark.parametrize("shape", ["tap", "press_sine"])
+def test_other_operator_shapes_are_consistent(shape):
+    p = BilateralParams(op_shape=shape)
+    P = ph.pack_params(p)
+    ts = np.linspace(0, p.time_limit, 4001)
+    xs = np.array([ph.operator_motion(P, t)[0] for t in ts])
+    vs = np.array([ph.operator_motion(P, t)[1] for t in ts])
+    np.testing.assert_allclose(np.gradient(xs, ts), vs, atol=5e-3)
+    assert xs.max() > p.x_contact
+
+
+def test_halving_sim_dt_changes_little():
+    base = SCENARIOS.get("sponge").base({"noise_f": 0.0, "enc_res": 0.0, "time_limit": 1.5})
+    fine = SCENARIOS.get("sponge").base({"noise_f": 0.0, "enc_res": 0.0, "time_limit": 1.5,
+                                         "sim_dt": 5e-6})
+    a, _, _ = run(base, action=(0.0, 0.0))
+    b, _, _ = run(fine, action=(0.0, 0.0))
+    assert np.max(np.abs(a[:, ph.S_XM] - b[:, ph.S_XM])) < 1e-4
+
+
+def test_non_finite_state_is_a_failure_with_finite_outputs():
+    p = BilateralParams(wall=False)
+    sim = BilateralSim(1, p.control_dt, p.n_substeps, 0)
+    sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+    sim.P[0, ph.FMAX_S] = np.inf  # an infinite actuator force
+    sim.step(np.array([[0.0, 0.5]]))
+    assert sim.failure[0] == 1
+    assert np.all(np.isfinite(sim.sig)) and np.all(np.isfinite(sim.obs))
+    assert np.all(np.isfinite(sim.reward))
