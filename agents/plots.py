@@ -42,7 +42,38 @@ def plot_contact(traj: Trajectory) -> plt.Figure:
     return fig
 
 
-PLOTTERS = {"contact": plot_contact}
+def plot_bilateral(traj: Trajectory) -> plt.Figure:
+    """Master and slave positions; operator and environment forces; controls (paper Fig. 7)."""
+    s = traj.signals
+    p = traj.meta["params"]
+    alpha, beta = p["alpha"], p["beta"]
+    t = s["t"]
+    fig, ax = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True, constrained_layout=True)
+    ax[0].plot(t, s["x_d"] * 1e3, ":", color="tab:green", label="x_d (operator intent)")
+    ax[0].plot(t, s["x_m"] * 1e3, color="tab:blue", label="x_m (master)")
+    ax[0].plot(t, alpha * s["x_s"] * 1e3, "--", color="tab:orange",
+               label=f"alpha x_s (slave, alpha={alpha:g})")
+    if p.get("wall"):
+        ax[0].axhline(alpha * p["x_w"] * 1e3, color="0.5", lw=0.8, label="alpha x_w (wall)")
+    ax[0].set_ylabel("position [mm]")
+    ax[0].legend(loc="upper right", fontsize=8)
+    ax[1].plot(t, s["f_h"], color="tab:blue", label="f_h (operator on master)")
+    ax[1].plot(t, beta * s["f_e"], "--", color="tab:red",
+               label=f"beta f_e (slave on environment, beta={beta:g})")
+    ax[1].set_ylabel("force [N]")
+    ax[1].legend(loc="upper right", fontsize=8)
+    ax[2].plot(t, s["u_m"], color="tab:blue", lw=0.8, label="u_m")
+    ax[2].plot(t, s["u_s"], color="tab:orange", lw=0.8, label="u_s")
+    ax[2].set_ylabel("actuator force [N]")
+    ax[2].set_xlabel("time [s]")
+    ax[2].legend(loc="upper right", fontsize=8)
+    ax[0].set_title(_title(traj))
+    for a in ax:
+        a.grid(alpha=0.3)
+    return fig
+
+
+PLOTTERS = {"contact": plot_contact, "bilateral": plot_bilateral}
 
 
 def save_plot(traj: Trajectory, path: Path) -> None:

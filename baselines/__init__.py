@@ -37,13 +37,14 @@ CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
         "smc": ControllerSpec(_bilateral.BilateralSMC, _bilateral.TUNED,
                               "bilateral SMC of eqs. 16-18, discrete eq. 6, tuned "
                               "(docs/tuning_bilateral.md)"),
-        "smc-deadbeat": ControllerSpec(_bilateral.BilateralSMC, _bilateral.DEADBEAT,
-                                       "untuned SMC: full one-step gain of eq. 6 (chatters on steel)"),
+        "smc-deadbeat": ControllerSpec(
+            _bilateral.BilateralSMC, _bilateral.DEADBEAT,
+            "untuned SMC: full one-step gain of eq. 6 (chatters on steel)"),
         "dob": ControllerSpec(_bilateral.BilateralDOB, _bilateral.DOBParams(),
                               "acceleration-based bilateral control with disturbance observers"),
-        "force-reflect": ControllerSpec(_bilateral.BilateralForceReflect,
-                                        _bilateral.ForceReflectParams(),
-                                        "position-force teleoperation: slave PD, master reflects f_e"),
+        "force-reflect": ControllerSpec(
+            _bilateral.BilateralForceReflect, _bilateral.ForceReflectParams(),
+            "position-force teleoperation: slave PD, master reflects f_e"),
         "zero": ControllerSpec(_bilateral.BilateralZero, _bilateral.ZeroParams(),
                                "f_m = f_s = 0"),
     },
