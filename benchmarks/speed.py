@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import time
 from collections.abc import Callable
@@ -182,7 +183,8 @@ def markdown(res: dict[str, Any], command: str) -> str:
         if env_id in s:
             us = s[env_id]["us_per_step"]
             lines.append(f"| single-env step, `{env_id.split('/')[1]}` via `gym.make` | "
-                         f"{us:.1f} us | Pendulum-v1: {pend:.1f} us | {pend / us:.2f}x faster |")
+                         f"{us:.1f} us | Pendulum-v1: {pend:.1f} us | "
+                         f"{pend / us:.2f}x Pendulum's speed |")
     sync = v["sync_64"]
     for n in VECTOR_SIZES:
         sps = v[f"native_{n}"]
@@ -230,7 +232,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     _ = smc_gym
 
     res: dict[str, Any] = {"repeats": repeats, "command": command, "versions": versions(),
-                           "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}, "
+                           "machine": f"{platform.machine()}, {os.cpu_count()} logical CPUs, "
                            f"Python {platform.python_version()}"}
     ids = ["Pendulum-v1", CONTACT] + ([BILATERAL] if _bilateral_available() else [])
     single = {}

@@ -78,7 +78,7 @@ class Scenario(Generic[P]):
 
     @functools.cached_property
     def _fixed_params(self) -> P:
-        # every reset of every env starts from this; building it once halves the cost of sample
+        # every reset of every env starts from this; building it once saves ~30% of sample()
         return replace_fields(self.defaults, self.fixed, what=f"{self.task} env field")
 
     def sample(self, rng: np.random.Generator, overrides: Mapping[str, Any] | None = None) -> P:
