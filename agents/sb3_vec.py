@@ -164,6 +164,9 @@ class SB3VecEnv(VecEnv):
             values, mask = infos[key], infos.get(f"_{key}")
             for i in range(self.num_envs):
                 if (only is None or only[i]) and (mask is None or mask[i]):
+                    if isinstance(values, dict):  # e.g. the bilateral env's "rewards"
+                        out[i][key] = _unbatch(values, i)
+                        continue
                     item = values[i]
                     out[i][key] = item.item() if isinstance(item, np.generic) else item
 

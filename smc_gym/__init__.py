@@ -23,4 +23,5 @@ if "smc_gym/Contact1D-v0" not in registry:
              vector_entry_point="smc_gym.contact.vector_env:Contact1DVectorEnv")
 
 if "smc_gym/Bilateral1D-v0" not in registry:
-    register(id="smc_gym/Bilateral1D-v0", entry_point="smc_gym.bilateral.env:Bilateral1DEnv")
+    register(id="smc_gym/Bilateral1D-v0", entry_point="smc_gym.bilateral.env:Bilateral1DEnv",
+             vector_entry_point="smc_gym.bilateral.vector_env:Bilateral1DVectorEnv")

@@ -94,6 +94,8 @@ class SimVectorEnv(VectorEnv):
 
     signals: tuple[str, ...] = ()
     failures: tuple[str, ...] = ("",)
+    #: column of ``sim.reward`` that is the Gymnasium reward (None: ``sim.reward`` is 1-D)
+    reward_column: int | None = None
 
     # -- set-up ---------------------------------------------------------------------------------
     def _setup(self, num_envs: int, single_action_space: spaces.Box,
@@ -133,6 +135,9 @@ class SimVectorEnv(VectorEnv):
 
     def _episode_steps(self, params: Any) -> int:
         return int(params.max_steps)
+
+    def _put_step_info(self, infos: dict[str, Any], live: np.ndarray) -> None:
+        """Task-specific keys of a step's ``info`` for sub-envs ``live`` (a bool mask)."""
 
     # -- seeding --------------------------------------------------------------------------------
     @property
@@ -226,7 +231,8 @@ class SimVectorEnv(VectorEnv):
         sim = self.sim
         terminated = sim.failure != 0
         truncated = ~terminated & (sim.k >= self._max_steps)
-        rewards = sim.reward.copy()
+        rewards = (sim.reward.copy() if self.reward_column is None
+                   else sim.reward[:, self.reward_column].copy())
         infos: dict[str, Any] = {}
         ended = terminated | truncated
         if mode is AutoresetMode.SAME_STEP and ended.any():
@@ -240,6 +246,7 @@ class SimVectorEnv(VectorEnv):
                 put_info(final_info, name, done, sim.sig[done, c].tolist(), n)
             put_info(final_info, "clipped", done, clipped[done].tolist(), n)
             put_info(final_info, "n_clipped", done, self._n_clipped[done].tolist(), n)
+            self._put_step_info(final_info, ended)
             term = np.flatnonzero(terminated)
             put_info(final_info, "failure", term,
                      [self.failures[c] for c in sim.failure[term]], n)
@@ -266,6 +273,7 @@ class SimVectorEnv(VectorEnv):
         clipped_info = clipped & live
         infos["clipped"], infos["_clipped"] = clipped_info, live
         infos["n_clipped"], infos["_n_clipped"] = np.where(live, self._n_clipped, 0), live.copy()
+        self._put_step_info(infos, live)
         if terminated_top.any():
             term = np.flatnonzero(terminated_top)
             put_info(infos, "failure", term, [self.failures[c] for c in sim.failure[term]], n)

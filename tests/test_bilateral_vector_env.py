@@ -1,0 +1,185 @@
+"""Native vector env of the bilateral task against SyncVectorEnv / single envs, bit for bit,
+and the batched tools on top of it (evaluation of every baseline, the SB3 adapter)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from agents.evaluate import evaluate_batched, rollout_batched
+from agents.rollout import run_episode
+from agents.sb3_vec import SB3VecEnv
+from baselines import CONTROLLERS
+from smc_gym.bilateral.vector_env import Bilateral1DVectorEnv
+from tests.test_vector_env import assert_same
+
+ENV_ID = "smc_gym/Bilateral1D-v0"
+# Short episodes and a narrow workspace: a few hundred steps hold several truncations and
+# failures (terminations) at different times in different sub-envs.
+SHORT = dict(time_limit=0.03, x_limit=0.003)
+
+
+def _actions(rng, n, steps):
+    # Out-of-range values exercise clipping and its counter.
+    return rng.uniform(-1.5, 1.5, size=(steps, n, 2)).astype(np.float32)
+
+
+@pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
+@pytest.mark.parametrize("scenario", ["randomized", "heldout"])
+def test_vector_env_reproduces_sync_vector_env_bit_for_bit(mode, scenario):
+    n, steps = 5, 150
+    native = gym.make_vec(ENV_ID, num_envs=n, scenario=scenario, autoreset_mode=mode, **SHORT)
+    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": AutoresetMode(mode)},
+                        scenario=scenario, **SHORT)
+    assert isinstance(native, Bilateral1DVectorEnv)
+    assert native.metadata["autoreset_mode"] == AutoresetMode(mode)
+    assert native.single_observation_space == sync.single_observation_space
+    assert native.action_space == sync.action_space
+    for out_native, out_sync in zip(native.reset(seed=7), sync.reset(seed=7), strict=True):
+        assert_same(out_native, out_sync, "reset")
+    n_term = n_trunc = 0
+    for k, action in enumerate(_actions(np.random.default_rng(0), n, steps)):
+        got, want = native.step(action), sync.step(action)
+        for name, x, y in zip(("obs", "reward", "terminated", "truncated", "info"), got, want,
+                              strict=True):
+            assert_same(x, y, f"step {k} {name}")
+        n_term += int(got[2].sum())
+        n_trunc += int(got[3].sum())
+    assert n_term >= 3 and n_trunc >= 3  # several episodes of every kind
+
+
+def test_disabled_autoreset_with_reset_mask_matches_sync():
+    n = 4
+    native = gym.make_vec(ENV_ID, num_envs=n, scenario="heldout", autoreset_mode="Disabled",
+                          **SHORT)
+    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync", scenario="heldout",
+                        vector_kwargs={"autoreset_mode": AutoresetMode.DISABLED}, **SHORT)
+    assert_same(native.reset(seed=[3, 1, 4, 1]), sync.reset(seed=[3, 1, 4, 1]), "reset")
+    resets = 0
+    for action in _actions(np.random.default_rng(1), n, 120):
+        got, want = native.step(action), sync.step(action)
+        assert_same(got, want, "step")
+        ended = got[2] | got[3]
+        if ended.any():
+            resets += 1
+            assert_same(native.reset(options={"reset_mask": ended}),
+                        sync.reset(options={"reset_mask": ended}), "masked reset")
+    assert resets >= 3
+
+
+def test_sub_env_i_is_single_env_seeded_seed_plus_i_over_episodes():
+    n, seed = 3, 11
+    vec = Bilateral1DVectorEnv(num_envs=n, scenario="heldout", time_limit=0.02)
+    obs, _ = vec.reset(seed=seed)
+    actions = np.random.default_rng(5).uniform(-1, 1, size=(65, n, 2)).astype(np.float32)
+    traj = [[obs[i].copy()] for i in range(n)]
+    fh = [[] for _ in range(n)]
+    for a in actions:
+        obs, _, _, _, info = vec.step(a)
+        for i in range(n):
+            traj[i].append(obs[i].copy())
+            fh[i].append(info["f_h"][i])
+    for i in range(n):
+        env = gym.make(ENV_ID, scenario="heldout", time_limit=0.02)
+        o, _ = env.reset(seed=seed + i)
+        want, want_fh, done = [o], [], False
+        for a in actions[:, i]:
+            if done:  # next-step autoreset: the action is ignored, the new episode starts
+                o, info = env.reset()
+                done = False
+            else:
+                o, _, term, trunc, info = env.step(a)
+                done = term or trunc
+            want.append(o)
+            want_fh.append(info["f_h"])
+        assert np.array(traj[i]).tobytes() == np.array(want).tobytes()
+        assert np.array(fh[i]).tobytes() == np.array(want_fh).tobytes()
+    assert len({vec.params[i].k_e for i in range(n)}) == n  # per-env parameters
+
+
+def test_seeds_reproduce_and_bad_input_raises():
+    def run(seed):
+        vec = Bilateral1DVectorEnv(num_envs=3, scenario="randomized")
+        vec.reset(seed=seed)
+        return np.array([vec.step(np.full((3, 2), 0.3, np.float32))[0] for _ in range(20)])
+
+    assert run(2).tobytes() == run(2).tobytes()
+    assert run(2).tobytes() != run(3).tobytes()
+    vec = Bilateral1DVectorEnv(num_envs=2)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match=r"sub-env 0 must be finite.*inf"):
+        vec.step(np.array([[np.inf, 0.0], [0.0, 0.0]], np.float32))
+    with pytest.raises(ValueError, match="shape"):
+        vec.step(np.zeros((2, 1)))
+    with pytest.raises(ValueError, match="scenario"):
+        Bilateral1DVectorEnv(num_envs=1, scenario="nope")
+
+
+def test_clipping_counted_per_sub_env_and_render():
+    vec = gym.make_vec(ENV_ID, num_envs=2, render_mode="rgb_array")
+    vec.reset(seed=0)
+    for _ in range(3):
+        _, _, _, _, info = vec.step(np.array([[2.0, 0.1], [0.5, -0.5]], np.float32))
+    assert info["clipped"].tolist() == [True, False]
+    assert info["n_clipped"].tolist() == [3, 0]
+    f_max = vec.unwrapped.params[0].f_max_m
+    assert info["u_m"].tolist() == [f_max, 0.5 * f_max]
+    frames = vec.render()
+    assert len(frames) == 2 and frames[0].shape == (160, 400, 3)
+
+
+@pytest.mark.parametrize("controller", sorted(CONTROLLERS["bilateral"]))
+def test_every_bilateral_baseline_runs_batched_equal_to_one_at_a_time(controller):
+    # no PettingZoo: the batched controller acts on (N, 18) observations of the vector env
+    seeds, overrides = [0, 7, 3], {"time_limit": 0.4}
+    batched = rollout_batched("bilateral", controller, "heldout", seeds,
+                              env_overrides=overrides, batch_size=2)
+    for seed, traj in zip(seeds, batched, strict=True):
+        ref = run_episode("bilateral", controller, "heldout", seed, env_overrides=overrides)
+        assert sorted(traj.signals) == sorted(ref.signals)
+        for k, v in ref.signals.items():
+            assert traj.signals[k].tobytes() == v.tobytes(), (controller, seed, k)
+        assert traj.meta["params"] == ref.meta["params"]
+        assert traj.metrics() == ref.metrics()
+
+
+def test_evaluate_batched_bilateral_smc_metrics():
+    got = evaluate_batched("bilateral", "smc", "sponge", [1, 2], env_overrides={"time_limit": 1.5})
+    for m in got:
+        want = run_episode("bilateral", "smc", "sponge", m["seed"],
+                           env_overrides={"time_limit": 1.5}).metrics()
+        assert m == {"seed": m["seed"], **want}
+        assert np.isfinite(m["cost"]) and m["pos_rmse"] < 1e-3  # SMC tracks the master
+
+
+@pytest.mark.parametrize("mode", ["SameStep", "NextStep"])
+def test_sb3_adapter_matches_dummy_vec_env(mode):
+    n = 3
+    ours = SB3VecEnv(gym.make_vec(ENV_ID, num_envs=n, scenario="randomized",
+                                  autoreset_mode=mode, **SHORT), info_keys=("rewards", "f_e"))
+    ref = DummyVecEnv([lambda: gym.make(ENV_ID, scenario="randomized", **SHORT)
+                       for _ in range(n)])
+    assert ours.seed(5) == ref.seed(5)
+    assert ours.reset().tobytes() == ref.reset().tobytes()
+    rng = np.random.default_rng(2)
+    dones = 0
+    for _ in range(100):
+        a = rng.uniform(-1, 1, size=(n, 2)).astype(np.float32)
+        o1, r1, d1, i1 = ours.step(a)
+        o2, r2, d2, i2 = ref.step(a)
+        assert o1.tobytes() == o2.tobytes() and r1.tobytes() == r2.tobytes()
+        assert np.array_equal(d1, d2)
+        for k in range(n):
+            assert i1[k]["TimeLimit.truncated"] == i2[k]["TimeLimit.truncated"]
+            if d2[k]:
+                dones += 1
+                assert (i1[k]["terminal_observation"].tobytes()
+                        == i2[k]["terminal_observation"].tobytes())
+                assert ours.reset_infos[k]["params"] == ref.reset_infos[k]["params"]
+            else:
+                assert i1[k]["rewards"] == i2[k]["rewards"] and i1[k]["f_e"] == i2[k]["f_e"]
+    assert dones >= 5
