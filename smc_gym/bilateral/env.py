@@ -13,7 +13,7 @@ from smc_gym.bilateral import physics as ph
 from smc_gym.bilateral.params import BilateralNominal, BilateralParams
 from smc_gym.bilateral.scenarios import SCENARIOS
 from smc_gym.bilateral.sim import BilateralSim
-from smc_gym.contact.env import check_action
+from smc_gym.contact.env import action_values
 from smc_gym.scenarios import Scenario
 
 
@@ -105,6 +105,7 @@ class Bilateral1DEnv(gym.Env):
         self._action = np.zeros((1, 2))
         self._zero = np.zeros(1, dtype=np.int64)
         self._n_clipped = 0
+        self._max_steps = self.params.max_steps
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -113,31 +114,29 @@ class Bilateral1DEnv(gym.Env):
         key = self.np_random.integers(0, 2**63 - 1, size=1).astype(np.uint64)
         self.sim.reset(self._zero, [self.params], key)
         self._n_clipped = 0
+        self._max_steps = self.params.max_steps
         info = self._signals()
         info.update(params=dataclasses.asdict(self.params), scenario=self.scenario.name,
                     nominal=dataclasses.asdict(self.nominal))
         return self.sim.obs[0].copy(), info
 
     def step(self, action):
-        a = check_action(action, (2,))
-        clipped = bool(np.any(a < -1.0) or np.any(a > 1.0))
+        a, clipped = action_values(action, (2,))
         if clipped:
             self._n_clipped += 1
-            a = np.clip(a, -1.0, 1.0)
         self._action[0] = a
         self.sim.step(self._action)
         info = self._signals()
-        info["rewards"] = {"master": float(self.sim.reward[0, ph.R_MASTER]),
-                           "slave": float(self.sim.reward[0, ph.R_SLAVE])}
+        r = self.sim.reward[0].tolist()
+        info["rewards"] = {"master": r[ph.R_MASTER], "slave": r[ph.R_SLAVE]}
         info["clipped"] = clipped
         info["n_clipped"] = self._n_clipped
         code = int(self.sim.failure[0])
         terminated = code != 0
         if terminated:
             info["failure"] = ph.FAILURES[code]
-        truncated = not terminated and int(self.sim.k[0]) >= self.params.max_steps
-        return (self.sim.obs[0].copy(), float(self.sim.reward[0, ph.R_GYM]), terminated,
-                truncated, info)
+        truncated = not terminated and int(self.sim.k[0]) >= self._max_steps
+        return self.sim.obs[0].copy(), r[ph.R_GYM], terminated, truncated, info
 
     def render(self):
         if self.render_mode != "rgb_array":

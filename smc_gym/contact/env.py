@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from math import isfinite
 from typing import Any
 
 import gymnasium as gym
@@ -14,6 +15,29 @@ from smc_gym.contact.params import ContactNominal, ContactParams
 from smc_gym.contact.scenarios import SCENARIOS
 from smc_gym.contact.sim import ContactSim
 from smc_gym.scenarios import Scenario
+
+
+def action_values(action: Any, shape: tuple[int, ...]) -> tuple[list[float], bool]:
+    """``action`` as a flat list of Python floats, clipped to [-1, 1], and whether it was clipped.
+
+    ``ValueError`` naming the value if it is non-finite or misshaped. This runs on every step of
+    a single env, so an array of the right shape takes a path of plain Python floats (a third
+    of the time of the NumPy calls it replaces; the values are the same: float32 -> float64 is
+    exact, and so is clipping).
+    """
+    if type(action) is np.ndarray and action.shape == shape:
+        values = action.tolist()
+    else:
+        values = check_action(action, shape).reshape(-1).tolist()
+    clipped = False
+    for j, x in enumerate(values):
+        if not isfinite(x):
+            raise ValueError(f"action must be finite, got {np.asarray(action).tolist()}")
+        if x < -1.0:
+            values[j], clipped = -1.0, True
+        elif x > 1.0:
+            values[j], clipped = 1.0, True
+    return values, clipped
 
 
 def check_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
@@ -114,6 +138,7 @@ class Contact1DEnv(gym.Env):
         self._action = np.zeros(1)
         self._zero = np.zeros(1, dtype=np.int64)
         self._n_clipped = 0
+        self._max_steps = self.params.max_steps
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -122,27 +147,26 @@ class Contact1DEnv(gym.Env):
         key = self.np_random.integers(0, 2**63 - 1, size=1).astype(np.uint64)
         self.sim.reset(self._zero, [self.params], key)
         self._n_clipped = 0
+        self._max_steps = self.params.max_steps
         info = self._signals()
         info.update(params=dataclasses.asdict(self.params), scenario=self.scenario.name,
                     nominal=dataclasses.asdict(self.nominal))
         return self.sim.obs[0].copy(), info
 
     def step(self, action):
-        a = check_action(action, (1,))[0]
-        clipped = a < -1.0 or a > 1.0
+        (a,), clipped = action_values(action, (1,))
         if clipped:
             self._n_clipped += 1
-            a = -1.0 if a < -1.0 else 1.0
         self._action[0] = a
         self.sim.step(self._action)
         info = self._signals()
-        info["clipped"] = bool(clipped)
+        info["clipped"] = clipped
         info["n_clipped"] = self._n_clipped
         code = int(self.sim.failure[0])
         terminated = code != 0
         if terminated:
             info["failure"] = ph.FAILURES[code]
-        truncated = not terminated and int(self.sim.k[0]) >= self.params.max_steps
+        truncated = not terminated and int(self.sim.k[0]) >= self._max_steps
         return self.sim.obs[0].copy(), float(self.sim.reward[0]), terminated, truncated, info
 
     def render(self):
