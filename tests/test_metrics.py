@@ -91,3 +91,4 @@ def test_metrics_are_finite_on_an_empty_free_set():
     tr = _traj(100)  # all samples before T_SETTLE
     m = M.contact_metrics(tr, DT, 100.0)
     assert all(v is None or np.isfinite(v) for v in m.values())
+
