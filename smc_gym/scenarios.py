@@ -8,6 +8,7 @@ that is overridden is no longer sampled.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -15,7 +16,7 @@ from typing import Any, Generic, TypeVar
 
 import numpy as np
 
-from smc_gym.config import ConfigError, replace_fields
+from smc_gym.config import ConfigError, coerce, replace_fields
 
 P = TypeVar("P")
 
@@ -25,8 +26,15 @@ class Uniform:
     low: float
     high: float
 
+    def affine(self) -> tuple[float, float]:
+        """(offset, span): a draw is ``offset + span * rng.random()``."""
+        return float(self.low), float(self.high) - float(self.low)
+
     def sample(self, rng: np.random.Generator) -> float:
-        return float(rng.uniform(self.low, self.high))
+        # rng.uniform(low, high) computes the same in C; written out so that a batch of
+        # draws (``_SamplePlan``) is this expression on rng.random(k), bit for bit everywhere
+        offset, span = self.affine()
+        return offset + span * rng.random()
 
     def describe(self) -> str:
         return f"U[{self.low:g}, {self.high:g}]"
@@ -37,8 +45,14 @@ class LogUniform:
     low: float
     high: float
 
+    def affine(self) -> tuple[float, float]:
+        """(offset, span) of the log: a draw is ``exp(offset + span * rng.random())``."""
+        lo, hi = float(np.log(self.low)), float(np.log(self.high))
+        return lo, hi - lo
+
     def sample(self, rng: np.random.Generator) -> float:
-        return float(np.exp(rng.uniform(np.log(self.low), np.log(self.high))))
+        offset, span = self.affine()
+        return float(np.exp(offset + span * rng.random()))
 
     def describe(self) -> str:
         return f"logU[{self.low:g}, {self.high:g}]"
@@ -82,12 +96,33 @@ class Scenario(Generic[P]):
         return replace_fields(self.defaults, self.fixed, what=f"{self.task} env field")
 
     def sample(self, rng: np.random.Generator, overrides: Mapping[str, Any] | None = None) -> P:
+        """Parameters of one episode drawn from ``rng`` (see the module docstring)."""
+        # Every reset of every sub-env of a vector env calls this, so a per-overrides plan
+        # (:class:`_SamplePlan`) does the checking once; it draws the same numbers from ``rng``
+        # and returns the same parameters as ``_sample_checked``, which handles the rest.
+        try:
+            key = tuple(sorted((overrides or {}).items()))
+            plan = self._plans.get(key)
+        except TypeError:  # an unhashable override value
+            return self._sample_checked(rng, overrides)
+        if plan is None:
+            plan = self._plans[key] = _SamplePlan.build(self, dict(overrides or {}))
+        if plan is False:
+            return self._sample_checked(rng, overrides)
+        return plan.sample(rng)
+
+    def _sample_checked(self, rng: np.random.Generator,
+                        overrides: Mapping[str, Any] | None = None) -> P:
         overrides = dict(overrides or {})
         params = self._fixed_params
         # Always draw every range, so an override does not shift the draws of other fields.
         drawn = {name: dist.sample(rng) for name, dist in self.ranges.items()}
         drawn.update(overrides)
         return replace_fields(params, drawn, what=f"{self.task} env field")
+
+    @functools.cached_property
+    def _plans(self) -> dict[tuple, Any]:
+        return {}
 
     def max_of(self, name: str, overrides: Mapping[str, Any] | None = None) -> Any:
         """Largest value field ``name`` can take in this scenario (sizes of delay buffers)."""
@@ -99,6 +134,85 @@ class Scenario(Generic[P]):
         if isinstance(dist, Choice):
             return max(dist.values)
         return dist.high
+
+
+class _SamplePlan:
+    """``Scenario.sample`` for one set of overrides, with every check done once.
+
+    Consecutive ``Uniform``/``LogUniform`` ranges are drawn by one ``rng.random(k)`` call, the
+    same doubles as k calls of ``rng.random()``, and mapped by the same Python expression as
+    their ``sample`` (``tests/test_scenarios_sampling.py``). The drawn values have
+    the field types already (floats for float fields, pre-coerced ``Choice`` values), so the
+    parameters are built from the checked base values without ``dataclasses.replace``; the
+    dataclass's own ``__post_init__`` validation still runs on every sample.
+    """
+
+    def __init__(self, base: Any, groups: list, keep: frozenset[str], what: str) -> None:
+        self.base_items = {f.name: getattr(base, f.name) for f in dataclasses.fields(base)}
+        self.cls = type(base)
+        self.groups = groups
+        self.keep = keep  # names drawn but pinned by an override: the draw is discarded
+        self.what = what
+        self.post_init = getattr(self.cls, "__post_init__", None)
+
+    @classmethod
+    def build(cls, scenario: Scenario, overrides: dict[str, Any]) -> _SamplePlan | bool:
+        """The plan, or False where only the general path is exact (it then raises or not)."""
+        what = f"{scenario.task} env field"
+        base = replace_fields(scenario._fixed_params, overrides, what=what)
+        fields = {f.name for f in dataclasses.fields(base)}
+        groups: list = []
+        for name, dist in scenario.ranges.items():
+            if name not in fields:
+                return False
+            default = getattr(base, name)
+            if isinstance(dist, Uniform | LogUniform):
+                if isinstance(dist, LogUniform) and not (dist.low > 0 and dist.high > 0):
+                    return False
+                offset, span = dist.affine()
+                if type(default) is not float or not (np.isfinite(offset)
+                                                      and np.isfinite(span)):
+                    return False
+                if not groups or groups[-1][0] != "u":
+                    groups.append(("u", [], [], [], []))
+                g = groups[-1]
+                g[1].append(name)
+                g[2].append(offset)
+                g[3].append(span)
+                g[4].append(isinstance(dist, LogUniform))
+            elif isinstance(dist, Choice):
+                try:
+                    values = tuple(coerce(f"{what} {name!r}", v.item() if isinstance(
+                        v, np.generic) else v, default) for v in dist.values)
+                except ConfigError:
+                    return False
+                groups.append(("c", name, values))
+            else:
+                return False
+        return cls(base, groups, frozenset(overrides), what)
+
+    def sample(self, rng: np.random.Generator) -> Any:
+        drawn: dict[str, Any] = {}
+        for g in self.groups:
+            if g[0] == "u":
+                # k calls of rng.random() are rng.random(k); then Uniform/LogUniform.sample
+                for name, offset, span, log, r in zip(g[1], g[2], g[3], g[4],
+                                                      rng.random(len(g[1])).tolist()):
+                    x = offset + span * r
+                    drawn[name] = float(np.exp(x)) if log else x
+            else:
+                drawn[g[1]] = g[2][int(rng.integers(len(g[2])))]
+        for name in self.keep:
+            drawn.pop(name, None)
+        params = object.__new__(self.cls)
+        params.__dict__.update(self.base_items)
+        params.__dict__.update(drawn)
+        if self.post_init is not None:
+            try:
+                self.post_init(params)
+            except ValueError as exc:
+                raise ConfigError(str(exc)) from None
+        return params
 
 
 class ScenarioRegistry(Generic[P]):

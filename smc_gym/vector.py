@@ -24,6 +24,7 @@ A task subclass provides the simulator (``self.sim``, with the attributes of
 from __future__ import annotations
 
 import dataclasses
+import operator
 from collections.abc import Sequence
 from typing import Any
 
@@ -303,46 +304,62 @@ class SimVectorEnv(VectorEnv):
         self._pending[idx] = False
 
     def _put_signals(self, infos: dict[str, Any], idx: np.ndarray | None = None) -> None:
-        """The true signals of every sub-env (of ``idx`` only, zeros elsewhere, if given)."""
+        """The true signals of every sub-env (of ``idx`` only, zeros elsewhere, if given).
+
+        Each signal is a row of one ``(n_signals, num_envs)`` block, each mask a row of another:
+        two allocations per step instead of two per signal.
+        """
         sig = self.sim.sig
         n = self.num_envs
+        if idx is None:
+            values = np.ascontiguousarray(sig.T)
+            masks = np.ones((len(self.signals), n), dtype=np.bool_)
+        else:
+            values = np.zeros((len(self.signals), n))
+            values[:, idx] = sig[idx].T
+            masks = np.zeros((len(self.signals), n), dtype=np.bool_)
+            masks[:, idx] = True
         for c, name in enumerate(self.signals):
-            if idx is None:
-                infos[name] = sig[:, c].copy()
-                infos[f"_{name}"] = np.ones(n, dtype=np.bool_)
-            else:
-                values = np.zeros(n)
-                values[idx] = sig[idx, c]
-                mask = np.zeros(n, dtype=np.bool_)
-                mask[idx] = True
-                infos[name], infos[f"_{name}"] = values, mask
+            infos[name], infos[f"_{name}"] = values[c], masks[c]
 
     def _put_reset_info(self, infos: dict[str, Any], idx: np.ndarray) -> None:
+        """``params``, ``scenario`` and ``nominal`` of sub-envs ``idx``, in ``put_info``'s layout.
+
+        Autoresets happen on many steps, so the numeric parameter fields are built as one block
+        per dtype (a field is a row of its block) and the masks as one block.
+        """
         n = self.num_envs
         if not hasattr(self, "_param_groups"):
-            self._param_groups = _field_groups(self.params[int(idx[0])])
+            self._param_groups = [(dtype, names, operator.attrgetter(*names))
+                                  for dtype, names in _field_groups(self.params[int(idx[0])])]
+            self._n_param_fields = sum(len(names) for _, names, _ in self._param_groups)
             self._nominal_info = dataclasses.asdict(self.nominal)
-        # The layout of ``put_info`` for the dict of parameter fields, built one block per dtype
-        # (a field is a row of its block) because autoresets happen on many steps.
-        sub = infos.get("params", {})
+        sub: dict[str, Any] = {}
         plist = [self.params[i] for i in idx]
-        for dtype, names in self._param_groups:
+        masks = np.zeros((self._n_param_fields, n), dtype=np.bool_)
+        masks[:, idx] = True
+        row = 0
+        for dtype, names, get in self._param_groups:
+            values = [get(p) for p in plist]
+            if len(names) == 1:  # attrgetter of one name returns the value, not a tuple
+                values = [(v,) for v in values]
             if dtype is object:
-                for name in names:
-                    put_info(sub, name, idx, [getattr(p, name) for p in plist], n)
+                for j, name in enumerate(names):
+                    put_info(sub, name, idx, [v[j] for v in values], n)
+                    row += 1
                 continue
             block = np.zeros((len(names), n), dtype=dtype)
-            block[:, idx] = np.array([[getattr(p, f) for f in names] for p in plist],
-                                     dtype=dtype).T
-            masks = np.zeros((len(names), n), dtype=np.bool_)
-            masks[:, idx] = True
+            block[:, idx] = np.array(values, dtype=dtype).T
             for j, name in enumerate(names):
-                sub[name], sub[f"_{name}"] = block[j], masks[j]
+                sub[name], sub[f"_{name}"] = block[j], masks[row]
+                row += 1
         infos["params"] = sub
         mask = infos.get("_params", np.zeros(n, dtype=np.bool_))
         mask[idx] = True
         infos["_params"] = mask
-        put_info(infos, "scenario", idx, [self.scenario.name] * len(idx), n)
+        scenario = np.full(n, None, dtype=object)
+        scenario[idx] = self.scenario.name
+        infos["scenario"], infos["_scenario"] = scenario, mask.copy()
         put_info(infos, "nominal", idx, [self._nominal_info] * len(idx), n)
 
 

@@ -43,7 +43,9 @@ REF_SHAPE, REF_AMP, REF_W, REF_PHASE = 21, 22, 23, 24
 F0, FREF_AMP, FREF_W = 25, 26, 27
 U_MAX, NOISE_X, NOISE_V, NOISE_F, DELAY, X_LIMIT = 28, 29, 30, 31, 32, 33
 W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, FAIL_PENALTY = 34, 35, 36, 37, 38, 39
-N_PARAMS = 40
+# cos and sin of w * sim_dt for the frequencies the substeps rotate (see ``contact_step``)
+ROT_M, ROT_KT, ROT_DIS1, ROT_DIS2, ROT_XE = 40, 42, 44, 46, 48
+N_PARAMS = 50
 
 # Columns of the signal matrix (float64, shape (num_envs, N_SIGNALS)): the true physical
 # signals of ``info`` at the end of a step. ``F_REF`` is +inf where no force limit is active:
@@ -104,6 +106,10 @@ def pack_params(params: ContactParams) -> np.ndarray:
     row[W_TRACK], row[TRACK_SCALE] = p.w_track, p.track_scale
     row[W_FORCE], row[FORCE_SCALE] = p.w_force, p.force_scale
     row[W_RATE], row[FAIL_PENALTY] = p.w_rate, p.failure_penalty
+    sim_dt = p.control_dt / p.n_substeps  # the kernel's substep, to the bit
+    for col, w in ((ROT_M, p.m_var_freq), (ROT_KT, p.kt_var_freq), (ROT_DIS1, p.dis_w1),
+                   (ROT_DIS2, p.dis_w2), (ROT_XE, p.obs_freq)):
+        row[col], row[col + 1] = np.cos(w * sim_dt), np.sin(w * sim_dt)
     return row
 
 
@@ -167,20 +173,47 @@ def force_limit(P, t):
 @njit(cache=True)
 def friction_accel(P, m, v, f_app, dt):
     """New velocity after one substep under applied force ``f_app`` with Karnopp friction."""
+    return _kick(P, v, f_app, dt / m)
+
+
+@njit(cache=True)
+def _kick(P, v, f_app, h):
+    """``friction_accel`` with ``h = dt / m``: the kernel's substeps share one division."""
     if P[FRIC_ON] == 0.0:
-        return v + f_app / m * dt
+        return v + f_app * h
     f_s = P[F_S]
     if v == 0.0:
         if abs(f_app) <= f_s:
             return 0.0  # stuck: friction balances the applied force
         # breakaway: friction is at its static level, opposing the applied force
-        return (f_app - np.sign(f_app) * f_s) / m * dt
-    f_fric = ((P[F_C] + (f_s - P[F_C]) * np.exp(-P[F_STRIBECK] * abs(v))) * np.sign(v)
-              + P[F_VISC] * v)
-    v_new = v + (f_app - f_fric) / m * dt
+        return (f_app - np.sign(f_app) * f_s) * h
+    if v > 0.0:
+        f_fric = P[F_C] + (f_s - P[F_C]) * np.exp(-P[F_STRIBECK] * v) + P[F_VISC] * v
+    else:
+        f_fric = -(P[F_C] + (f_s - P[F_C]) * np.exp(P[F_STRIBECK] * v)) + P[F_VISC] * v
+    v_new = v + (f_app - f_fric) * h
     if v_new * v < 0.0:
         return 0.0  # friction cannot reverse the motion within a substep: come to rest
     return v_new
+
+
+@njit(cache=True)
+def _rotate(c, s, P, col):
+    """(cos, sin) of angle + w sim_dt from those of angle: cos/sin(w sim_dt) in P[col:col+2]."""
+    cd, sd = P[col], P[col + 1]
+    return c * cd - s * sd, s * cd + c * sd
+
+
+@njit(cache=True)
+def _mass_and_force(P, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe):
+    """m and K_t u - F_dis - f_env from the cos/sin of the model's phases (as mass(),
+    gain(), disturbance(), obstacle() and contact_force(), term for term)."""
+    m = P[M0] * (1.0 + P[M_AMP] * c_m)
+    kt = P[KT0] * (1.0 + P[KT_AMP] * c_kt)
+    dis = P[DIS_AMP] * (1.0 + c_d1 + s_d2)
+    xe = P[XE0] * (1.0 + P[XE_AMP] * s_xe)
+    ve = P[XE0] * P[XE_AMP] * P[XE_W] * c_xe
+    return m, kt * u - dis - contact_force(P, x, v, xe, ve)
 
 
 @njit(cache=True)
@@ -288,17 +321,31 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
         u = p[U_MAX] * action[i]
         x, v = state[i, 0], state[i, 1]
         t0 = k[i] * control_dt
+        # The time-varying terms are cosines and sines of w t. They are exact at the start of
+        # the interval; each substep advances them by the rotation of w sim_dt (cos/sin stored
+        # in P), which replaces six trig calls per substep by 20 multiply-adds. Over n_sub
+        # substeps the rotation drifts by a few ulps, and the next interval starts exact again.
+        c_m, s_m = np.cos(p[M_W] * t0), np.sin(p[M_W] * t0)
+        c_kt, s_kt = np.cos(p[KT_W] * t0), np.sin(p[KT_W] * t0)
+        c_d1, s_d1 = np.cos(p[DIS_W1] * t0), np.sin(p[DIS_W1] * t0)
+        c_d2, s_d2 = np.cos(p[DIS_W2] * t0), np.sin(p[DIS_W2] * t0)
+        ph_xe = p[XE_W] * t0 + p[XE_PHASE]
+        c_xe, s_xe = np.cos(ph_xe), np.sin(ph_xe)
         # velocity Verlet (kick-drift-kick): exact for a constant force, second order for smooth
         # forces, and symplectic for the contact spring; friction acts in each half kick.
-        m = mass(p, t0)
-        f_app = applied_force(p, t0, u, x, v)
-        for s in range(n_sub):
-            v = friction_accel(p, m, v, f_app, half)
+        m, f_app = _mass_and_force(p, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe)
+        h = half / m
+        for _ in range(n_sub):
+            v = _kick(p, v, f_app, h)
             x = x + v * sim_dt
-            t = t0 + (s + 1) * sim_dt
-            m = mass(p, t)
-            f_app = applied_force(p, t, u, x, v)
-            v = friction_accel(p, m, v, f_app, half)
+            c_m, s_m = _rotate(c_m, s_m, p, ROT_M)
+            c_kt, s_kt = _rotate(c_kt, s_kt, p, ROT_KT)
+            c_d1, s_d1 = _rotate(c_d1, s_d1, p, ROT_DIS1)
+            c_d2, s_d2 = _rotate(c_d2, s_d2, p, ROT_DIS2)
+            c_xe, s_xe = _rotate(c_xe, s_xe, p, ROT_XE)
+            m, f_app = _mass_and_force(p, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe)
+            h = half / m  # the second half kick of this substep and the first of the next
+            v = _kick(p, v, f_app, h)
         k[i] += 1
         state[i, 0], state[i, 1] = x, v
         _signals(p, i, k[i] * control_dt, x, v, u, sig)
