@@ -130,7 +130,7 @@ class SimVectorEnv(VectorEnv):
         self._started = False
 
     # -- what a task provides -------------------------------------------------------------------
-    def _draw(self, rng: np.random.Generator) -> tuple[Any, np.ndarray]:
+    def _draw(self, rng: np.random.Generator) -> tuple[Any, int]:
         """Parameters and noise key of one episode, drawn as the single env's ``reset`` does."""
         raise NotImplementedError
 
@@ -294,9 +294,8 @@ class SimVectorEnv(VectorEnv):
     def _reset_envs(self, idx: np.ndarray) -> None:
         params, keys = [], np.zeros(len(idx), dtype=np.uint64)
         for j, i in enumerate(idx):
-            p, key = self._draw(self._rng(int(i)))
+            p, keys[j] = self._draw(self._rng(int(i)))
             params.append(p)
-            keys[j] = key[0]
             self.params[i] = p
             self._max_steps[i] = self._episode_steps(p)
         self.sim.reset(idx, params, keys)
@@ -326,33 +325,36 @@ class SimVectorEnv(VectorEnv):
         """``params``, ``scenario`` and ``nominal`` of sub-envs ``idx``, in ``put_info``'s layout.
 
         Autoresets happen on many steps, so the numeric parameter fields are built as one block
-        per dtype (a field is a row of its block) and the masks as one block.
+        per dtype (a field is a column of its block) and the masks as one block.
         """
         n = self.num_envs
         if not hasattr(self, "_param_groups"):
-            self._param_groups = [(dtype, names, operator.attrgetter(*names))
+            self._param_groups = [(dtype, [(name, f"_{name}") for name in names],
+                                   operator.attrgetter(*names))
                                   for dtype, names in _field_groups(self.params[int(idx[0])])]
             self._n_param_fields = sum(len(names) for _, names, _ in self._param_groups)
             self._nominal_info = dataclasses.asdict(self.nominal)
         sub: dict[str, Any] = {}
         plist = [self.params[i] for i in idx]
-        masks = np.zeros((self._n_param_fields, n), dtype=np.bool_)
-        masks[:, idx] = True
-        row = 0
+        # (num_envs, n_fields) blocks: the rows of the reset sub-envs are all that is written,
+        # and each field is a (strided) column view
+        masks = np.zeros((n, self._n_param_fields), dtype=np.bool_)
+        masks[idx] = True
+        col = 0
         for dtype, names, get in self._param_groups:
             values = [get(p) for p in plist]
             if len(names) == 1:  # attrgetter of one name returns the value, not a tuple
                 values = [(v,) for v in values]
             if dtype is object:
-                for j, name in enumerate(names):
+                for j, (name, _) in enumerate(names):
                     put_info(sub, name, idx, [v[j] for v in values], n)
-                    row += 1
+                col += len(names)
                 continue
-            block = np.zeros((len(names), n), dtype=dtype)
-            block[:, idx] = np.array(values, dtype=dtype).T
-            for j, name in enumerate(names):
-                sub[name], sub[f"_{name}"] = block[j], masks[row]
-                row += 1
+            block = np.zeros((n, len(names)), dtype=dtype)
+            block[idx] = values
+            for j, (name, mask_name) in enumerate(names):
+                sub[name], sub[mask_name] = block[:, j], masks[:, col]
+                col += 1
         infos["params"] = sub
         mask = infos.get("_params", np.zeros(n, dtype=np.bool_))
         mask[idx] = True
@@ -360,7 +362,15 @@ class SimVectorEnv(VectorEnv):
         scenario = np.full(n, None, dtype=object)
         scenario[idx] = self.scenario.name
         infos["scenario"], infos["_scenario"] = scenario, mask.copy()
-        put_info(infos, "nominal", idx, [self._nominal_info] * len(idx), n)
+        nominal: dict[str, Any] = {}
+        for name, value in self._nominal_info.items():  # the same for every sub-env
+            if type(value) in (int, float, bool):
+                arr = np.zeros(n, dtype=type(value))
+                arr[idx] = value
+                nominal[name], nominal[f"_{name}"] = arr, mask.copy()
+            else:
+                put_info(nominal, name, idx, [value] * len(idx), n)
+        infos["nominal"], infos["_nominal"] = nominal, mask.copy()
 
 
 def _field_groups(params: Any) -> list[tuple[Any, tuple[str, ...]]]:

@@ -103,7 +103,7 @@ FAILURES = ("", "non-finite state", "left the workspace |x| > x_limit",
 def pack_params(params: BilateralParams) -> np.ndarray:
     """One row of ``P`` from a parameter set, with the on/off switches folded in."""
     p = params
-    row = np.zeros(N_PARAMS)
+    row = [0.0] * N_PARAMS  # a list, then one array: a quarter of the time
     row[M_M], row[M_S] = p.m_m0 * p.mass_scale_m, p.m_s0 * p.mass_scale_s
     row[FMAX_M], row[FMAX_S] = p.f_max_m, p.f_max_s
     row[FRIC_ON] = 1.0 if p.friction else 0.0
@@ -123,7 +123,7 @@ def pack_params(params: BilateralParams) -> np.ndarray:
     row[W_POS], row[POS_SCALE], row[W_FORCE], row[FORCE_SCALE] = (
         p.w_pos, p.pos_scale, p.w_force, p.force_scale)
     row[W_RATE], row[W_SHARED], row[FAIL_PENALTY] = p.w_rate, p.w_shared, p.failure_penalty
-    return row
+    return np.array(row)
 
 
 # --- model pieces (scalar, compiled) ---------------------------------------------------------

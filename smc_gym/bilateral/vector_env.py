@@ -15,10 +15,12 @@ from smc_gym.vector import SimVectorEnv
 
 
 def draw_episode(scenario: Any, rng: np.random.Generator,
-                 overrides: dict[str, Any]) -> tuple[BilateralParams, np.ndarray]:
+                 overrides: dict[str, Any]) -> tuple[BilateralParams, int]:
     """Parameters and noise key of one episode, in the order ``Bilateral1DEnv.reset`` draws them."""
     params = scenario.sample(rng, overrides)
-    key = rng.integers(0, 2**63 - 1, size=1).astype(np.uint64)
+    # the scalar draw is the single env's ``integers(0, 2**63 - 1, size=1)[0]`` (tested), in a
+    # quarter of the time
+    key = int(rng.integers(0, 2**63 - 1))
     return params, key
 
 
@@ -96,7 +98,7 @@ class Bilateral1DVectorEnv(SimVectorEnv):
         self.sim = BilateralSim(self.num_envs, base.control_dt, base.n_substeps,
                                 template.sim.max_delay)
 
-    def _draw(self, rng: np.random.Generator) -> tuple[BilateralParams, np.ndarray]:
+    def _draw(self, rng: np.random.Generator) -> tuple[BilateralParams, int]:
         return draw_episode(self.scenario, rng, self.overrides)
 
     def _put_step_info(self, infos: dict[str, Any], live: np.ndarray) -> None:

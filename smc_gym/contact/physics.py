@@ -28,6 +28,8 @@ pure function of the seed and the step: a vector env reproduces single envs exac
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -81,7 +83,7 @@ FAILURES = ("", "non-finite state", "left the workspace |x| > x_limit")
 def pack_params(params: ContactParams) -> np.ndarray:
     """One row of ``P`` from a parameter set, with the on/off switches folded in."""
     p = params
-    row = np.zeros(N_PARAMS)
+    row = [0.0] * N_PARAMS  # a list, then one array: a quarter of the time
     row[M0] = p.m0 * p.mass_scale
     row[M_AMP] = p.m_var_amp if p.param_variation else 0.0
     row[M_W] = p.m_var_freq
@@ -109,8 +111,8 @@ def pack_params(params: ContactParams) -> np.ndarray:
     sim_dt = p.control_dt / p.n_substeps  # the kernel's substep, to the bit
     for col, w in ((ROT_M, p.m_var_freq), (ROT_KT, p.kt_var_freq), (ROT_DIS1, p.dis_w1),
                    (ROT_DIS2, p.dis_w2), (ROT_XE, p.obs_freq)):
-        row[col], row[col + 1] = np.cos(w * sim_dt), np.sin(w * sim_dt)
-    return row
+        row[col], row[col + 1] = math.cos(w * sim_dt), math.sin(w * sim_dt)
+    return np.array(row)
 
 
 # --- model pieces (scalar, compiled) ---------------------------------------------------------
