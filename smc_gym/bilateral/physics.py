@@ -189,13 +189,19 @@ def wall_force(P, x_s, v_s):
 @njit(cache=True)
 def friction_step(on, fc, fs, fb, m, v, f_app, dt):
     """New velocity after one substep of mass ``m`` under ``f_app`` with Karnopp friction."""
+    return _kick(on, fc, fs, fb, v, f_app, dt / m)
+
+
+@njit(cache=True)
+def _kick(on, fc, fs, fb, v, f_app, h):
+    """``friction_step`` with ``h = dt / m``, which the kernel computes once per step."""
     if on == 0.0:
-        return v + f_app / m * dt
+        return v + f_app * h
     if v == 0.0:
         if abs(f_app) <= fs:
             return 0.0  # stuck: friction balances the applied force
-        return (f_app - np.sign(f_app) * fs) / m * dt  # breakaway at the static level
-    v_new = v + (f_app - fc * np.sign(v) - fb * v) / m * dt
+        return (f_app - np.sign(f_app) * fs) * h  # breakaway at the static level
+    v_new = v + (f_app - fc * np.sign(v) - fb * v) * h
     if v_new * v < 0.0:
         return 0.0  # friction cannot reverse the motion within a substep: come to rest
     return v_new
@@ -300,22 +306,22 @@ def bilateral_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub
         u_m = p[FMAX_M] * action[i, 0]
         u_s = p[FMAX_S] * action[i, 1]
         x_m, v_m, x_s, v_s = state[i, X_MC], state[i, V_MC], state[i, X_SC], state[i, V_SC]
-        a_m = state[i, A_MC]
-        m_eff = p[M_M] + p[M_H]
+        v_m_prev = v_m
+        # the masses are constant over an episode: one division each per step, not per substep
+        h_m = sim_dt / (p[M_M] + p[M_H])
+        h_s = sim_dt / p[M_S]
         t0 = k[i] * control_dt
         for s in range(n_sub):
             t = t0 + s * sim_dt
             xd, vd = operator_motion(p, t)
             f_app_m = u_m + p[K_H] * (xd - x_m) + p[B_H] * (vd - v_m)
-            v_new = friction_step(p[FRIC_ON], p[FC_M], p[FS_M], p[FB_M], m_eff, v_m, f_app_m,
-                                  sim_dt)
-            a_m = (v_new - v_m) / sim_dt
-            v_m = v_new
+            v_m_prev = v_m
+            v_m = _kick(p[FRIC_ON], p[FC_M], p[FS_M], p[FB_M], v_m, f_app_m, h_m)
             x_m = x_m + v_m * sim_dt
             f_app_s = u_s - wall_force(p, x_s, v_s)
-            v_s = friction_step(p[FRIC_ON], p[FC_S], p[FS_S], p[FB_S], p[M_S], v_s, f_app_s,
-                                sim_dt)
+            v_s = _kick(p[FRIC_ON], p[FC_S], p[FS_S], p[FB_S], v_s, f_app_s, h_s)
             x_s = x_s + v_s * sim_dt
+        a_m = (v_m - v_m_prev) / sim_dt  # the hand-mass force of f_h uses the last substep's
         k[i] += 1
         code = 0
         if not (np.isfinite(x_m) and np.isfinite(v_m) and np.isfinite(x_s)
