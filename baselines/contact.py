@@ -67,12 +67,14 @@ class SMCParams:
     eta_F: float = 0.1      # [m/(s N)] force-loop gain, Sec. 3.2
     alpha: float = 0.0      # [m/(s N)] compliance; the paper's compliant run uses 0.25
     theta_max: float = 50.0  # [m/s] bound of the force-loop output (0.5 m of position at C=100)
+    contact_threshold: float = 0.0  # [N] measured f_env above this counts as interaction
     sigma_cap: float = 0.0  # [m/s] in limited contact keep sigma <= sigma_cap via theta; 0: off
     paper_sign: bool = False  # use the printed (1 - D T) factors (diverges; for the record)
 
 
 PAPER = SMCParams()
-TUNED = SMCParams(C=150.0, D=300.0, eta=0.0, lam=0.4, D_F=300.0, eta_F=0.2)
+TUNED = SMCParams(C=150.0, D=300.0, eta=0.0, lam=0.3, D_F=3000.0, eta_F=0.2,
+                  contact_threshold=2.0)
 
 
 @dataclass(frozen=True)
@@ -113,19 +115,23 @@ class ContactSMC:
         self.theta = np.zeros(n)
         self.sigma_F = np.zeros(n)
         self._fresh = np.ones(n, dtype=bool)
+        self._interacting = np.zeros(n, dtype=bool)
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         m = as_mask(mask, self.num_envs)
         self.u[m] = self.sigma[m] = self.theta[m] = self.sigma_F[m] = 0.0
         self._fresh[m] = True
+        self._interacting[m] = False
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         p = self.params
         s = decode_observation(obs)
-        limit = s["limit"] > 0.5
+        # The force loop acts only during interaction (Sec. 3.1: theta = 0 when the systems are
+        # not in interaction); a threshold keeps sensor noise from faking an interaction.
+        limit = (s["limit"] > 0.5) & (s["f_env"] > p.contact_threshold)
         sigma_F = np.where(limit, s["f_env"] - s["f_ref"], 0.0)
         # First step of an episode: no previous sample, so take sigma(k-1) = sigma(k).
-        sigma_F_prev = np.where(self._fresh, sigma_F, self.sigma_F)
+        sigma_F_prev = np.where(self._fresh | ~self._interacting, sigma_F, self.sigma_F)
         theta = self.theta + p.eta_F * (self._a_F * sigma_F - sigma_F_prev)
         sigma_x = p.C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"]) - p.alpha * s["f_env"]
         lo = 0.0
@@ -133,13 +139,14 @@ class ContactSMC:
             # Anti-windup of the reference modification: while pressing on the obstacle under a
             # limit, theta keeps sigma near the manifold instead of letting the blocked position
             # error drive sigma (and u) deep into saturation; an exceedance is then met at once.
-            lo = np.where(limit & (s["f_env"] > 0), np.maximum(0.0, sigma_x - p.sigma_cap), 0.0)
+            lo = np.where(limit, np.maximum(0.0, sigma_x - p.sigma_cap), 0.0)
         theta = np.where(limit, np.clip(np.maximum(theta, lo), 0.0, p.theta_max), 0.0)
         sigma = sigma_x - theta
         sigma_prev = np.where(self._fresh, sigma, self.sigma)
         u_max = self.nominal.u_max
         u = np.clip(self.u + self.eta * (self._a * sigma - sigma_prev), -u_max, u_max)
         self.u, self.sigma, self.theta, self.sigma_F = u, sigma, theta, sigma_F
+        self._interacting = limit
         self._fresh[:] = False
         return (u / u_max)[:, None]
 
