@@ -11,7 +11,8 @@ ratios taken in the same run mean anything):
 2. env-steps per second of the native vector env (``gym.make_vec``, one kernel call for all
    sub-envs) at N = 1, 64, 1024, 8192 against Gymnasium's ``SyncVectorEnv`` of the single env
    at N = 64, on the ``randomized`` scenario (parameter variation, sampled parameters, sensor
-   noise), random actions, autoreset on;
+   noise), random actions, autoreset on; the same for ``Bilateral1D-v0`` at N = 1024 against
+   its ``SyncVectorEnv`` at N = 64;
 3. evaluating the ``smc`` baseline on ``--episodes`` full episodes: batched
    (``agents.evaluate.evaluate_batched``) against one at a time (``agents.rollout.run_episode``,
    timed on ``--serial-episodes`` of them and extrapolated, which the output says);
@@ -21,6 +22,8 @@ ratios taken in the same run mean anything):
 
 Prints a table, writes JSON (``--out``) and a markdown table beside it (``.md``) for the README.
 The process runs on one core: the kernels are single-threaded and torch is set to one thread.
+The 1-minute load average before and after the run is part of the output: on a loaded machine
+every figure is slower, the ratios less so.
 """
 
 from __future__ import annotations
@@ -56,6 +59,13 @@ def _median_time(fn: Callable[[], int], repeats: int, desc: str) -> tuple[float,
         work = fn()
         times.append(time.perf_counter() - t)
     return float(np.median(times)), work
+
+
+def _load_average() -> float | None:
+    try:
+        return round(os.getloadavg()[0], 2)
+    except (AttributeError, OSError):  # not available on this platform
+        return None
 
 
 def _bilateral_available() -> bool:
@@ -175,7 +185,7 @@ def markdown(res: dict[str, Any], command: str) -> str:
     lines = [
         "## Speed", "",
         f"Measured with `{command}` (one process, one core, medians over "
-        f"{res['repeats']} repeats; {res['machine']}).", "",
+        f"{res['repeats']} repeats; {res['machine']}; {_load_text(res)}).", "",
         "| measurement | smc-gym | reference | ratio |", "|---|---|---|---|",
     ]
     pend = s["Pendulum-v1"]["us_per_step"]
@@ -190,6 +200,11 @@ def markdown(res: dict[str, Any], command: str) -> str:
         sps = v[f"native_{n}"]
         lines.append(f"| native vector env, N = {n}, env-steps/s | {sps:,.0f} | SyncVectorEnv "
                      f"N = {SYNC_N}: {sync:,.0f} | {sps / sync:.1f}x |")
+    if "bilateral_native_1024" in v:
+        lines.append(f"| native vector env `Bilateral1D-v0`, N = 1024, env-steps/s | "
+                     f"{v['bilateral_native_1024']:,.0f} | SyncVectorEnv N = {SYNC_N}: "
+                     f"{v['bilateral_sync_64']:,.0f} | "
+                     f"{v['bilateral_ratio_1024_vs_sync_64']:.1f}x |")
     lines.append(f"| SMC evaluation, {e['episodes']} episodes | {e['batched_s']:.1f} s batched | "
                  f"{e['serial_extrapolated_s']:.0f} s one at a time (extrapolated from "
                  f"{e['serial_measured_episodes']}) | {e['speedup']:.0f}x |")
@@ -232,6 +247,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     _ = smc_gym
 
     res: dict[str, Any] = {"repeats": repeats, "command": command, "versions": versions(),
+                           "load_average_1min": {"start": _load_average()},
                            "machine": f"{platform.machine()}, {os.cpu_count()} logical CPUs, "
                            f"Python {platform.python_version()}"}
     ids = ["Pendulum-v1", CONTACT] + ([BILATERAL] if _bilateral_available() else [])
@@ -257,9 +273,21 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                                         f"SyncVectorEnv N={SYNC_N}")
     for n in VECTOR_SIZES:
         vec[f"ratio_{n}_vs_sync_64"] = vec[f"native_{n}"] / vec["sync_64"]
+    if BILATERAL in single:
+        env = gym.make_vec(BILATERAL, num_envs=1024, scenario=VEC_SCENARIO)
+        vec["bilateral_native_1024"] = vector_steps_per_s(
+            env, max(20, vec_env_steps // (4 * 1024)), repeats, "bilateral native N=1024")
+        sync = gym.make_vec(BILATERAL, num_envs=SYNC_N, vectorization_mode="sync",
+                            scenario=VEC_SCENARIO)
+        vec["bilateral_sync_64"] = vector_steps_per_s(
+            sync, max(20, vec_env_steps // (40 * SYNC_N)), repeats,
+            f"bilateral SyncVectorEnv N={SYNC_N}")
+        vec["bilateral_ratio_1024_vs_sync_64"] = (vec["bilateral_native_1024"]
+                                                  / vec["bilateral_sync_64"])
     res["vector"] = vec
     res["smc_eval"] = smc_evaluation(episodes, serial_episodes, 1 if q else 3)
     res["ppo"] = ppo_steps_per_s(args.ppo_envs, ppo_timesteps, 1 if q else 3)
+    res["load_average_1min"]["end"] = _load_average()
 
     print(_table(res))
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -274,8 +302,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     return res
 
 
+def _load_text(res: dict[str, Any]) -> str:
+    load = res.get("load_average_1min", {})
+    if load.get("start") is None:
+        return "load average not available"
+    return f"1-min load average {load['start']} at the start, {load.get('end')} at the end"
+
+
 def _table(res: dict[str, Any]) -> str:
     rows = [("measurement", "value", "reference / ratio")]
+    rows.append(("machine", res["machine"], _load_text(res)))
     s = res["single_env"]
     pend = s["Pendulum-v1"]["us_per_step"]
     rows.append(("single step Pendulum-v1", f"{pend:.2f} us", ""))
@@ -291,6 +327,12 @@ def _table(res: dict[str, Any]) -> str:
         target = " (targets: >= 50x, >= 1e6/s)" if n == 1024 else ""
         rows.append((f"native vector N={n}", f"{v[f'native_{n}']:,.0f} steps/s",
                      f"{v[f'ratio_{n}_vs_sync_64']:.1f}x Sync{target}"))
+    if "bilateral_native_1024" in v:
+        rows.append((f"bilateral SyncVectorEnv N={SYNC_N}",
+                     f"{v['bilateral_sync_64']:,.0f} steps/s", ""))
+        rows.append(("bilateral native vector N=1024",
+                     f"{v['bilateral_native_1024']:,.0f} steps/s",
+                     f"{v['bilateral_ratio_1024_vs_sync_64']:.1f}x Sync"))
     e = res["smc_eval"]
     rows.append((f"SMC eval {e['episodes']} episodes, batched", f"{e['batched_s']:.2f} s",
                  f"{e['speedup']:.1f}x faster"))
