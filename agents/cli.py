@@ -127,15 +127,36 @@ def cmd_simulate(args: argparse.Namespace) -> None:
                 print(f"wrote {what} {p}")
 
 
-#: (scenario, controller overrides, label) of the demo, with the README's targets.
+#: (task, scenario, controller overrides, label, scored against the targets) of the demo.
 DEMO_RUNS = (
-    ("paper", {}, "smc"),
-    ("paper", {"alpha": 0.25}, "smc alpha=0.25"),
-    ("paper-limit40", {}, "smc"),
-    ("paper-limit12", {}, "smc"),
+    ("contact", "paper", {}, "smc", True),
+    ("contact", "paper", {"alpha": 0.25}, "smc alpha=0.25", False),
+    ("contact", "paper-limit40", {}, "smc", True),
+    ("contact", "paper-limit12", {}, "smc", True),
+    ("bilateral", "sponge", {}, "smc", True),
+    ("bilateral", "steel", {}, "smc", True),
 )
-TRACK_TARGET = 2e-3  # [m]
-FORCE_TARGET = 2.0   # [N]
+#: The README's targets: metric -> (upper bound, unit), per task.
+DEMO_TARGETS = {
+    "contact": {"track_rmse": (2e-3, "m"), "force_exceed_rms": (2.0, "N")},
+    "bilateral": {"pos_nrmse": (0.05, ""), "force_nrmse": (0.05, "")},
+}
+DEMO_COLUMNS = {
+    "contact": ["scenario", "controller", "track_rmse", "track_max", "force_exceed_rms",
+                "impact_peak", "u_tv", "sat_frac", "target", "plot"],
+    "bilateral": ["scenario", "controller", "pos_nrmse", "force_nrmse", "passivity_min",
+                  "u_tv_m", "u_tv_s", "target", "plot"],
+}
+DEMO_TITLES = {
+    "contact": "Discrete-time SMC on the paper's contact scenarios (Sec. 3.2; seed 0, 2 s, "
+               "T = 1e-4 s)",
+    "bilateral": "Bilateral SMC of eqs. 16-18 (Sec. 3.4; seed 0, control_dt = 1 ms)",
+}
+
+
+def meets(metrics: dict[str, Any], targets: dict[str, tuple[float, str]]) -> bool:
+    """Every target metric that applies (is not None) is at or below its bound."""
+    return all(metrics[k] is None or metrics[k] <= bound for k, (bound, _) in targets.items())
 
 
 def cmd_demo(args: argparse.Namespace) -> None:
@@ -147,24 +168,25 @@ def cmd_demo(args: argparse.Namespace) -> None:
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     _writable(str(out_dir / "probe.png"), (".png",), "--out-dir")
-    rows = []
+    rows: dict[str, list[dict[str, Any]]] = {task: [] for task in DEMO_TARGETS}
     ok = True
-    for scenario, ctrl_kw, label in tqdm(DEMO_RUNS, desc="demo", leave=False, disable=None):
-        traj = run_episode("contact", "smc", scenario, 0, controller_overrides=ctrl_kw)
+    for task, scenario, ctrl_kw, label, scored in tqdm(DEMO_RUNS, desc="demo", leave=False,
+                                                       disable=None):
+        traj = run_episode(task, "smc", scenario, 0, controller_overrides=ctrl_kw)
         m = traj.metrics()
-        passed = m["track_rmse"] <= TRACK_TARGET and (
-            m["force_exceed_rms"] is None or m["force_exceed_rms"] <= FORCE_TARGET)
-        ok &= passed or bool(ctrl_kw)
-        name = f"contact_{scenario}" + ("_alpha" if ctrl_kw else "") + ".png"
+        passed = meets(m, DEMO_TARGETS[task]) and not m["failed"]
+        ok &= passed or not scored
+        name = f"{task}_{scenario}" + ("_alpha" if ctrl_kw else "") + ".png"
         save_plot(traj, out_dir / name)
-        rows.append({"scenario": scenario, "controller": label, **m,
-                     "target": "-" if ctrl_kw else ("met" if passed else "MISSED"),
-                     "plot": str(out_dir / name)})
-    print("Discrete-time SMC on the paper's contact scenarios (seed 0, 2 s, T = 1e-4 s)")
-    print(format_table(rows, ["scenario", "controller", "track_rmse", "track_max",
-                              "force_exceed_rms", "impact_peak", "u_tv", "sat_frac", "target",
-                              "plot"]))
-    print(f"targets: track_rmse <= {TRACK_TARGET:g} m, force_exceed_rms <= {FORCE_TARGET:g} N")
+        rows[task].append({"scenario": scenario, "controller": label, **m,
+                           "target": ("met" if passed else "MISSED") if scored else "-",
+                           "plot": str(out_dir / name)})
+    for task, task_rows in rows.items():
+        print(DEMO_TITLES[task])
+        print(format_table(task_rows, DEMO_COLUMNS[task]))
+        print("targets: " + ", ".join(f"{k} <= {bound:g} {unit}".rstrip()
+                                      for k, (bound, unit) in DEMO_TARGETS[task].items()))
+        print()
     if not ok:
         raise SystemExit(1)
 
@@ -195,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override env.<field> or controller.<field> (repeatable)")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("demo", help="SMC on the paper's contact scenarios: metrics and plots")
+    p = sub.add_parser("demo", help="SMC on the paper's scenarios of both tasks: metrics, plots")
     p.add_argument("--out-dir", default="demo")
     p.set_defaults(func=cmd_demo)
     return ap

@@ -104,6 +104,7 @@ def test_console_script_argparse_errors_are_one_line():
 def test_demo_meets_targets(capsys, tmp_path):
     code, out, err = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0, out + err
-    assert "MISSED" not in out and out.count("met") >= 3
+    assert "MISSED" not in out and out.count(" met ") == 5
     assert len(list(tmp_path.glob("contact_*.png"))) == 4
+    assert len(list(tmp_path.glob("bilateral_*.png"))) == 2
     assert np.isfinite(float(out.split("paper-limit12")[1].split()[1]))
