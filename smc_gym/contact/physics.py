@@ -15,6 +15,11 @@ and symplectic, so the undamped contact spring gains no energy. With the default
 halving ``sim_dt`` changes a 2 s closed-loop trajectory by less than 1e-4 m
 (``tests/test_contact_physics.py``).
 
+The time-varying terms (mass, gain, disturbance, obstacle) are cosines and sines of w t. They
+are evaluated exactly at the start of each control interval, then advanced over the substeps by
+the rotation of w sim_dt (its cos and sin are columns of ``P``, computed at reset), which is
+exact up to a few ulps per interval and replaces six trig calls per substep by 20 multiply-adds.
+
 Friction is a Karnopp stick/slip model (our reading of the garbled Sec. 3.2 text, see
 :class:`smc_gym.contact.params.ContactParams`): at rest the mass sticks while
 ``|K_t u - F_dis - f_env| < F_s``; in motion friction is the Stribeck curve plus viscous
