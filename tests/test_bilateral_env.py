@@ -143,9 +143,9 @@ def test_bad_override_is_a_one_line_config_error():
 
 def test_scenarios_listed_and_range_table():
     assert {"free", "sponge", "steel", "randomized", "heldout"} <= set(SCENARIOS.names())
-    from smc_gym.bilateral.scenarios import range_table
+    from smc_gym.scenarios import range_table
 
-    table = range_table()
+    table = range_table([SCENARIOS.get("randomized"), SCENARIOS.get("heldout")])
     assert "`k_e`" in table and "`delay_steps`" in table
 
 

@@ -2,22 +2,18 @@
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from smc_gym.bilateral import physics as ph
 from smc_gym.bilateral.params import BilateralNominal, BilateralParams
 from smc_gym.bilateral.scenarios import SCENARIOS
 from smc_gym.bilateral.sim import BilateralSim
-from smc_gym.contact.env import action_values
-from smc_gym.scenarios import Scenario
+from smc_gym.env_base import SimEnv
 
 
-class Bilateral1DEnv(gym.Env):
+class Bilateral1DEnv(SimEnv):
     """Bilateral control of a 1-DOF master/slave pair with an operator and a wall.
 
     ## Description
@@ -86,66 +82,25 @@ class Bilateral1DEnv(gym.Env):
     * v0: initial release.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    scenarios = SCENARIOS
+    nominal_cls = BilateralNominal
+    sim_cls = BilateralSim
+    physics = ph
+    act_dim = 2
 
     def __init__(self, scenario: str = "sponge", render_mode: str | None = None,
                  **overrides: Any) -> None:
-        self.scenario: Scenario[BilateralParams] = SCENARIOS.get(scenario)
-        self.overrides = dict(overrides)
-        self.params: BilateralParams = self.scenario.base(self.overrides)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
-                             f"None, got {render_mode!r}")
-        self.render_mode = render_mode
-        self.nominal = BilateralNominal.from_params(self.params)
-        self.sim = BilateralSim(1, self.params.control_dt, self.params.n_substeps,
-                                int(self.scenario.max_of("delay_steps", self.overrides)))
-        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.observation_space = spaces.Box(ph.OBS_LOW, ph.OBS_HIGH, dtype=np.float32)
-        self._action = np.zeros((1, 2))
-        self._zero = np.zeros(1, dtype=np.int64)
-        self._n_clipped = 0
-        self._max_steps = self.params.max_steps
+        super().__init__(scenario, render_mode, **overrides)
 
-    # -- Gymnasium API --------------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        self.params = self.scenario.sample(self.np_random, self.overrides)
-        key = self.np_random.integers(0, 2**63 - 1, size=1).astype(np.uint64)
-        self.sim.reset(self._zero, [self.params], key)
-        self._n_clipped = 0
-        self._max_steps = self.params.max_steps
-        info = self._signals()
-        info.update(params=dataclasses.asdict(self.params), scenario=self.scenario.name,
-                    nominal=dataclasses.asdict(self.nominal))
-        return self.sim.obs[0].copy(), info
-
-    def step(self, action):
-        a, clipped = action_values(action, (2,))
-        if clipped:
-            self._n_clipped += 1
-        self._action[0] = a
-        self.sim.step(self._action)
-        info = self._signals()
+    def _reward(self, info: dict[str, Any]) -> float:
         r = self.sim.reward[0].tolist()
         info["rewards"] = {"master": r[ph.R_MASTER], "slave": r[ph.R_SLAVE]}
-        info["clipped"] = clipped
-        info["n_clipped"] = self._n_clipped
-        code = int(self.sim.failure[0])
-        terminated = code != 0
-        if terminated:
-            info["failure"] = ph.FAILURES[code]
-        truncated = not terminated and int(self.sim.k[0]) >= self._max_steps
-        return self.sim.obs[0].copy(), r[ph.R_GYM], terminated, truncated, info
+        return r[ph.R_GYM]
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
         return render_frame(self.sim.sig[0], self.params)
-
-    # -- helpers --------------------------------------------------------------------------------
-    def _signals(self) -> dict[str, float]:
-        return dict(zip(ph.SIGNALS, self.sim.sig[0].tolist()))
 
 
 def render_frame(sig: np.ndarray, params: BilateralParams, width: int = 400,

@@ -25,16 +25,11 @@ so the paper's "forces equal with opposite signs", g_mext + beta g_sext = 0, is 
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
-
-def _f(default: Any, unit: str, doc: str, source: str = "") -> Any:
-    return field(default=default, metadata={"unit": unit, "doc": doc, "source": source})
-
+from smc_gym.params_base import EpisodeTiming, pfield, validate_timing
 
 #: Capstan radius of the linear mapping of the rotary bench [m] (our choice, see module doc).
 PULLEY_RADIUS = 0.01
@@ -56,7 +51,7 @@ OP_SHAPES = ("ramp_hold", "tap", "press_sine")
 
 
 @dataclass(frozen=True)
-class BilateralParams:
+class BilateralParams(EpisodeTiming):
     """All parameters of one bilateral-task episode (SI units, linear axis; see module doc).
 
     Operator model (issue 3; the paper gives no values): the hand is an impedance m_h, b_h, k_h
@@ -96,87 +91,80 @@ class BilateralParams:
     """
 
     # --- time -----------------------------------------------------------------------------
-    control_dt: float = _f(1e-3, "s", "control interval (one env step)",
-                           "Sec. 3.4: 1 msec control output sampling")
-    sim_dt: float = _f(1e-5, "s", "physics substep; control_dt must be a multiple of it")
-    time_limit: float = _f(3.6, "s", "episode length (truncation)")
+    control_dt: float = pfield(1e-3, "s", "control interval (one env step)",
+                               "Sec. 3.4: 1 msec control output sampling")
+    sim_dt: float = pfield(1e-5, "s", "physics substep; control_dt must be a multiple of it")
+    time_limit: float = pfield(3.6, "s", "episode length (truncation)")
 
     # --- master and slave plants -------------------------------------------------------------
-    m_m0: float = _f(_MASS, "kg", "nominal master mass J / r^2",
-                     "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
-    m_s0: float = _f(_MASS, "kg", "nominal slave mass J / r^2",
-                     "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
-    mass_scale_m: float = _f(1.0, "1", "true master mass = mass_scale_m m_m0 (unknown to "
-                             "controllers)")
-    mass_scale_s: float = _f(1.0, "1", "true slave mass = mass_scale_s m_s0 (unknown to "
-                             "controllers)")
-    f_max_m: float = _f(_F_MAX, "N", "master actuator limit |f_m| <= f_max_m",
-                        "Sec. 3.4: K_T = 85 mNm/A, DES 70/10 (10 A), r = PULLEY_RADIUS")
-    f_max_s: float = _f(_F_MAX, "N", "slave actuator limit |f_s| <= f_max_s", "Sec. 3.4")
-    friction: bool = _f(True, "-", "motor friction on/off")
-    fric_c_m: float = _f(0.4, "N", "master Coulomb friction")
-    fric_b_m: float = _f(0.5, "N s/m", "master viscous friction")
-    fric_c_s: float = _f(0.4, "N", "slave Coulomb friction")
-    fric_breakaway: float = _f(1.25, "1", "breakaway (static) friction = fric_breakaway x "
-                               "Coulomb level, both motors")
-    fric_b_s: float = _f(0.5, "N s/m", "slave viscous friction")
+    m_m0: float = pfield(_MASS, "kg", "nominal master mass J / r^2",
+                         "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
+    m_s0: float = pfield(_MASS, "kg", "nominal slave mass J / r^2",
+                         "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
+    mass_scale_m: float = pfield(1.0, "1", "true master mass = mass_scale_m m_m0 (unknown to "
+                                 "controllers)")
+    mass_scale_s: float = pfield(1.0, "1", "true slave mass = mass_scale_s m_s0 (unknown to "
+                                 "controllers)")
+    f_max_m: float = pfield(_F_MAX, "N", "master actuator limit |f_m| <= f_max_m",
+                            "Sec. 3.4: K_T = 85 mNm/A, DES 70/10 (10 A), r = PULLEY_RADIUS")
+    f_max_s: float = pfield(_F_MAX, "N", "slave actuator limit |f_s| <= f_max_s", "Sec. 3.4")
+    friction: bool = pfield(True, "-", "motor friction on/off")
+    fric_c_m: float = pfield(0.4, "N", "master Coulomb friction")
+    fric_b_m: float = pfield(0.5, "N s/m", "master viscous friction")
+    fric_c_s: float = pfield(0.4, "N", "slave Coulomb friction")
+    fric_breakaway: float = pfield(1.25, "1", "breakaway (static) friction = fric_breakaway x "
+                                   "Coulomb level, both motors")
+    fric_b_s: float = pfield(0.5, "N s/m", "slave viscous friction")
 
     # --- operator (see class docstring) -----------------------------------------------------
-    m_h: float = _f(0.5, "kg", "operator hand mass")
-    b_h: float = _f(20.0, "N s/m", "operator hand damping")
-    k_h: float = _f(500.0, "N/m", "operator hand stiffness")
-    op_shape: str = _f("ramp_hold", "-", f"intended motion shape, one of {OP_SHAPES}")
-    op_depth: float = _f(0.02, "m", "how far beyond the wall (master coordinates) x_d aims")
-    op_start: float = _f(0.2, "s", "time the operator starts moving")
-    op_move: float = _f(0.8, "s", "duration of the approach and of the withdraw ramps")
-    op_press: float = _f(0.3, "s", "duration of the press and of the release ramps")
-    op_hold: float = _f(1.0, "s", "duration of the hold")
-    op_period: float = _f(1.0, "s", "period of one tap (op_shape 'tap')")
-    op_sine_amp: float = _f(0.005, "m", "amplitude of the modulation while holding "
-                            "(op_shape 'press_sine')")
-    op_sine_freq: float = _f(2 * np.pi * 2.0, "rad/s", "angular frequency of that modulation")
+    m_h: float = pfield(0.5, "kg", "operator hand mass")
+    b_h: float = pfield(20.0, "N s/m", "operator hand damping")
+    k_h: float = pfield(500.0, "N/m", "operator hand stiffness")
+    op_shape: str = pfield("ramp_hold", "-", f"intended motion shape, one of {OP_SHAPES}")
+    op_depth: float = pfield(0.02, "m", "how far beyond the wall (master coordinates) x_d aims")
+    op_start: float = pfield(0.2, "s", "time the operator starts moving")
+    op_move: float = pfield(0.8, "s", "duration of the approach and of the withdraw ramps")
+    op_press: float = pfield(0.3, "s", "duration of the press and of the release ramps")
+    op_hold: float = pfield(1.0, "s", "duration of the hold")
+    op_period: float = pfield(1.0, "s", "period of one tap (op_shape 'tap')")
+    op_sine_amp: float = pfield(0.005, "m", "amplitude of the modulation while holding "
+                                "(op_shape 'press_sine')")
+    op_sine_freq: float = pfield(2 * np.pi * 2.0, "rad/s", "angular frequency of that modulation")
 
     # --- environment (wall on the slave side) -------------------------------------------------
-    wall: bool = _f(True, "-", "wall on/off (off: free motion)")
-    x_w: float = _f(0.04, "m", "wall position (slave coordinates)")
-    k_e: float = _f(1e3, "N/m", "wall stiffness", "Sec. 3.4: sponge (soft) or steel rod (hard)")
-    b_e: float = _f(10.0, "N s/m", "wall damping", "Sec. 3.4")
+    wall: bool = pfield(True, "-", "wall on/off (off: free motion)")
+    x_w: float = pfield(0.04, "m", "wall position (slave coordinates)")
+    k_e: float = pfield(1e3, "N/m", "wall stiffness", "Sec. 3.4: sponge (soft) or steel rod (hard)")
+    b_e: float = pfield(10.0, "N s/m", "wall damping", "Sec. 3.4")
 
     # --- scaling ----------------------------------------------------------------------------
-    alpha: float = _f(1.0, "1", "position scaling: ideal x_m = alpha x_s", "Sec. 3.4, eq. 16")
-    beta: float = _f(1.0, "1", "force scaling: ideal f_h = beta f_e", "Sec. 3.4, eq. 16")
+    alpha: float = pfield(1.0, "1", "position scaling: ideal x_m = alpha x_s", "Sec. 3.4, eq. 16")
+    beta: float = pfield(1.0, "1", "force scaling: ideal f_h = beta f_e", "Sec. 3.4, eq. 16")
 
     # --- sensing ----------------------------------------------------------------------------
-    enc_res: float = _f(_ENC_RES, "m", "encoder resolution (0: no quantisation)",
-                        "Sec. 3.4: 10 000 ppr, quadrature, r = PULLEY_RADIUS")
-    noise_f: float = _f(0.05, "N", "std of the force-sensor noise (f_h and f_e)")
-    delay_steps: int = _f(0, "steps", "communication delay master <-> slave, each direction")
+    enc_res: float = pfield(_ENC_RES, "m", "encoder resolution (0: no quantisation)",
+                            "Sec. 3.4: 10 000 ppr, quadrature, r = PULLEY_RADIUS")
+    noise_f: float = pfield(0.05, "N", "std of the force-sensor noise (f_h and f_e)")
+    delay_steps: int = pfield(0, "steps", "communication delay master <-> slave, each direction")
 
     # --- episode end ------------------------------------------------------------------------
-    x_limit: float = _f(0.5, "m", "workspace |x_m|, |x_s| <= x_limit; leaving it is a failure")
-    v_limit: float = _f(5.0, "m/s", "|v_m|, |v_s| <= v_limit; exceeding it is a failure (a "
-                        "real bench would trip its over-speed protection)")
+    x_limit: float = pfield(0.5, "m", "workspace |x_m|, |x_s| <= x_limit; leaving it is a failure")
+    v_limit: float = pfield(5.0, "m/s", "|v_m|, |v_s| <= v_limit; exceeding it is a failure (a "
+                            "real bench would trip its over-speed protection)")
 
     # --- reward -----------------------------------------------------------------------------
-    w_pos: float = _f(1.0, "1", "weight of ((x_m - alpha x_s) / pos_scale)^2")
-    pos_scale: float = _f(1e-3, "m", "position error that costs w_pos per step")
-    w_force: float = _f(1.0, "1", "weight of ((f_h - beta f_e) / force_scale)^2")
-    force_scale: float = _f(1.0, "N", "force error that costs w_force per step")
-    w_rate: float = _f(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]")
-    w_shared: float = _f(0.5, "1", "PettingZoo: share of the other agent's transparency term "
-                         "in each agent's reward")
-    failure_penalty: float = _f(100.0, "1", "reward subtracted on the failure step")
+    w_pos: float = pfield(1.0, "1", "weight of ((x_m - alpha x_s) / pos_scale)^2")
+    pos_scale: float = pfield(1e-3, "m", "position error that costs w_pos per step")
+    w_force: float = pfield(1.0, "1", "weight of ((f_h - beta f_e) / force_scale)^2")
+    force_scale: float = pfield(1.0, "N", "force error that costs w_force per step")
+    w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]")
+    w_shared: float = pfield(0.5, "1", "PettingZoo: share of the other agent's transparency term "
+                             "in each agent's reward")
+    failure_penalty: float = pfield(100.0, "1", "reward subtracted on the failure step")
 
     def __post_init__(self) -> None:
         validate_params(self)
 
-    @property
-    def n_substeps(self) -> int:
-        return int(round(self.control_dt / self.sim_dt))
-
-    @property
-    def max_steps(self) -> int:
-        return int(round(self.time_limit / self.control_dt))
 
     @property
     def x_contact(self) -> float:
@@ -191,14 +179,7 @@ class BilateralParams:
 
 def validate_params(p: BilateralParams) -> None:
     """Raise ``ValueError`` (one line) for a physically meaningless parameter set."""
-    if p.control_dt <= 0 or p.sim_dt <= 0:
-        raise ValueError(f"control_dt and sim_dt must be > 0, got {p.control_dt}, {p.sim_dt}")
-    n = p.control_dt / p.sim_dt
-    if abs(n - round(n)) > 1e-6 or round(n) < 1:
-        raise ValueError(
-            f"control_dt ({p.control_dt}) must be an integer multiple of sim_dt ({p.sim_dt})")
-    if p.time_limit < p.control_dt:
-        raise ValueError(f"time_limit must be >= control_dt, got {p.time_limit}")
+    validate_timing(p)
     for name in ("m_m0", "m_s0", "mass_scale_m", "mass_scale_s", "f_max_m", "f_max_s",
                  "alpha", "beta", "x_limit", "v_limit", "op_move", "op_press", "op_period",
                  "pos_scale", "force_scale"):
@@ -217,9 +198,6 @@ def validate_params(p: BilateralParams) -> None:
     if p.delay_steps < 0:
         raise ValueError(f"delay_steps must be >= 0, got {p.delay_steps}")
 
-
-def param_fields() -> dict[str, dataclasses.Field]:
-    return {f.name: f for f in dataclasses.fields(BilateralParams)}
 
 
 @dataclass(frozen=True)

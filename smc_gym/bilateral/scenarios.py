@@ -15,7 +15,7 @@ All at control_dt = 1 ms (the bench's control output), default sensing (encoder 
 
 from __future__ import annotations
 
-from smc_gym.bilateral.params import BilateralParams, param_fields
+from smc_gym.bilateral.params import BilateralParams
 from smc_gym.scenarios import Choice, LogUniform, Scenario, ScenarioRegistry, Uniform
 
 TASK = "bilateral"
@@ -84,21 +84,3 @@ SCENARIOS.add(Scenario(
     description="evaluation only: wider ranges, communication delay 0-5 steps each way, "
                 "tap/press_sine operator motions, stiffer walls, more noise"))
 
-
-def range_table() -> str:
-    """Markdown table of every sampled field of ``randomized`` and ``heldout``."""
-    fields = param_fields()
-    rows = ["| field | unit | default | randomized | heldout |", "|---|---|---|---|---|"]
-    for name in dict.fromkeys([*RANDOMIZED, *HELDOUT]):
-        default = getattr(_DEFAULTS, name)
-        unit = fields[name].metadata["unit"]
-        shown = default if isinstance(default, str) else f"{default:g}"
-        rows.append(
-            f"| `{name}` | {unit} | {shown} | "
-            f"{RANDOMIZED[name].describe() if name in RANDOMIZED else 'default'} | "
-            f"{HELDOUT[name].describe() if name in HELDOUT else 'default'} |")
-    return "\n".join(rows)
-
-
-if __name__ == "__main__":
-    print(range_table())

@@ -2,57 +2,20 @@
 
 from __future__ import annotations
 
-import dataclasses
-from math import isfinite
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from smc_gym.contact import physics as ph
-from smc_gym.contact.params import ContactNominal, ContactParams
+from smc_gym.contact.params import ContactNominal
 from smc_gym.contact.scenarios import SCENARIOS
 from smc_gym.contact.sim import ContactSim
-from smc_gym.scenarios import Scenario
+from smc_gym.env_base import SimEnv, action_values, check_action
+
+__all__ = ["Contact1DEnv", "action_values", "check_action", "render_frame"]
 
 
-def action_values(action: Any, shape: tuple[int, ...]) -> tuple[list[float], bool]:
-    """``action`` as a flat list of Python floats, clipped to [-1, 1], and whether it was clipped.
-
-    ``ValueError`` naming the value if it is non-finite or misshaped. This runs on every step of
-    a single env, so an array of the right shape takes a path of plain Python floats (a third
-    of the time of the NumPy calls it replaces; the values are the same: float32 -> float64 is
-    exact, and so is clipping).
-    """
-    if type(action) is np.ndarray and action.shape == shape:
-        values = action.tolist()
-    else:
-        values = check_action(action, shape).reshape(-1).tolist()
-    clipped = False
-    for j, x in enumerate(values):
-        if not isfinite(x):
-            raise ValueError(f"action must be finite, got {np.asarray(action).tolist()}")
-        if x < -1.0:
-            values[j], clipped = -1.0, True
-        elif x > 1.0:
-            values[j], clipped = 1.0, True
-    return values, clipped
-
-
-def check_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
-    """Float64 copy of ``action``; ``ValueError`` naming the value if non-finite or misshaped."""
-    a = np.asarray(action, dtype=np.float64)
-    if a.shape != shape:
-        a = a.reshape(shape) if a.size == int(np.prod(shape)) else None
-        if a is None:
-            raise ValueError(f"action must have shape {shape}, got {np.shape(action)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"action must be finite, got {np.asarray(action).tolist()}")
-    return a
-
-
-class Contact1DEnv(gym.Env):
+class Contact1DEnv(SimEnv):
     """Track a position reference with a 1-DOF mass that hits a moving obstacle.
 
     ## Description
@@ -119,65 +82,20 @@ class Contact1DEnv(gym.Env):
     * v0: initial release.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    scenarios = SCENARIOS
+    nominal_cls = ContactNominal
+    sim_cls = ContactSim
+    physics = ph
+    act_dim = 1
 
     def __init__(self, scenario: str = "nominal", render_mode: str | None = None,
                  **overrides: Any) -> None:
-        self.scenario: Scenario[ContactParams] = SCENARIOS.get(scenario)
-        self.overrides = dict(overrides)
-        self.params: ContactParams = self.scenario.base(self.overrides)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
-                             f"None, got {render_mode!r}")
-        self.render_mode = render_mode
-        self.nominal = ContactNominal.from_params(self.params)
-        self.sim = ContactSim(1, self.params.control_dt, self.params.n_substeps,
-                              int(self.scenario.max_of("delay_steps", self.overrides)))
-        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
-        self.observation_space = spaces.Box(ph.OBS_LOW, ph.OBS_HIGH, dtype=np.float32)
-        self._action = np.zeros(1)
-        self._zero = np.zeros(1, dtype=np.int64)
-        self._n_clipped = 0
-        self._max_steps = self.params.max_steps
-
-    # -- Gymnasium API --------------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        self.params = self.scenario.sample(self.np_random, self.overrides)
-        key = self.np_random.integers(0, 2**63 - 1, size=1).astype(np.uint64)
-        self.sim.reset(self._zero, [self.params], key)
-        self._n_clipped = 0
-        self._max_steps = self.params.max_steps
-        info = self._signals()
-        info.update(params=dataclasses.asdict(self.params), scenario=self.scenario.name,
-                    nominal=dataclasses.asdict(self.nominal))
-        return self.sim.obs[0].copy(), info
-
-    def step(self, action):
-        (a,), clipped = action_values(action, (1,))
-        if clipped:
-            self._n_clipped += 1
-        self._action[0] = a
-        self.sim.step(self._action)
-        info = self._signals()
-        info["clipped"] = clipped
-        info["n_clipped"] = self._n_clipped
-        code = int(self.sim.failure[0])
-        terminated = code != 0
-        if terminated:
-            info["failure"] = ph.FAILURES[code]
-        truncated = not terminated and int(self.sim.k[0]) >= self._max_steps
-        return self.sim.obs[0].copy(), float(self.sim.reward[0]), terminated, truncated, info
+        super().__init__(scenario, render_mode, **overrides)
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
         return render_frame(self.sim.sig[0])
-
-    # -- helpers --------------------------------------------------------------------------------
-    def _signals(self) -> dict[str, float]:
-        row = self.sim.sig[0].tolist()
-        return dict(zip(ph.SIGNALS, row))
 
 
 def render_frame(sig: np.ndarray, width: int = 400, height: int = 120) -> np.ndarray:

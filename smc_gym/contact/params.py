@@ -8,23 +8,18 @@ field values plus sampling ranges for some fields; any field can be overridden b
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
-
-def _f(default: Any, unit: str, doc: str, source: str = "") -> Any:
-    return field(default=default, metadata={"unit": unit, "doc": doc, "source": source})
-
+from smc_gym.params_base import EpisodeTiming, pfield, validate_timing
 
 #: Reference shapes accepted by ``ContactParams.ref_shape``.
 REF_SHAPES = ("sine", "multisine", "square")
 
 
 @dataclass(frozen=True)
-class ContactParams:
+class ContactParams(EpisodeTiming):
     """All parameters of one contact-task episode (SI units).
 
     The friction of Sec. 3.2 is printed garbled ("F_r = (11.25 + 3.75 e^{-5|v|} F_0) sign(v)",
@@ -46,104 +41,91 @@ class ContactParams:
     """
 
     # --- time -----------------------------------------------------------------------------
-    control_dt: float = _f(1e-3, "s", "control interval (one env step); the paper uses 1e-4",
-                           "Sec. 3.2: T = 0.0001 s")
-    sim_dt: float = _f(1e-4, "s", "physics substep; control_dt must be a multiple of it")
-    time_limit: float = _f(2.0, "s", "episode length (truncation)")
+    control_dt: float = pfield(1e-3, "s", "control interval (one env step); the paper uses 1e-4",
+                               "Sec. 3.2: T = 0.0001 s")
+    sim_dt: float = pfield(1e-4, "s", "physics substep; control_dt must be a multiple of it")
+    time_limit: float = pfield(2.0, "s", "episode length (truncation)")
 
     # --- plant (eq. 10) ---------------------------------------------------------------------
-    m0: float = _f(0.1, "kg", "nominal mass", "Sec. 3.2: m = 0.1(1 + 0.25 cos 64.28t)")
-    m_var_amp: float = _f(0.25, "1", "relative amplitude of the mass variation", "Sec. 3.2")
-    m_var_freq: float = _f(64.28, "rad/s", "angular frequency of the mass variation", "Sec. 3.2")
-    kt0: float = _f(0.64, "N/unit", "nominal actuator gain K_t",
-                    "Sec. 3.2: K_t = 0.64(1 + 0.2 cos 128.28t)")
-    kt_var_amp: float = _f(0.2, "1", "relative amplitude of the gain variation", "Sec. 3.2")
-    kt_var_freq: float = _f(128.28, "rad/s", "angular frequency of the gain variation",
-                            "Sec. 3.2")
-    param_variation: bool = _f(True, "-", "time variation of m and K_t on/off", "Sec. 3.2")
-    mass_scale: float = _f(1.0, "1", "true mass = mass_scale * m(t) (unknown to controllers)")
-    gain_scale: float = _f(1.0, "1", "true gain = gain_scale * K_t(t) (unknown to controllers)")
-    u_max: float = _f(100.0, "unit", "actuator limit |u| <= u_max", "Sec. 3.2: -100 < u < 100")
-    x0: float = _f(0.0, "m", "initial position")
-    v0: float = _f(0.0, "m/s", "initial velocity")
+    m0: float = pfield(0.1, "kg", "nominal mass", "Sec. 3.2: m = 0.1(1 + 0.25 cos 64.28t)")
+    m_var_amp: float = pfield(0.25, "1", "relative amplitude of the mass variation", "Sec. 3.2")
+    m_var_freq: float = pfield(64.28, "rad/s", "angular frequency of the mass variation",
+                               "Sec. 3.2")
+    kt0: float = pfield(0.64, "N/unit", "nominal actuator gain K_t",
+                        "Sec. 3.2: K_t = 0.64(1 + 0.2 cos 128.28t)")
+    kt_var_amp: float = pfield(0.2, "1", "relative amplitude of the gain variation", "Sec. 3.2")
+    kt_var_freq: float = pfield(128.28, "rad/s", "angular frequency of the gain variation",
+                                "Sec. 3.2")
+    param_variation: bool = pfield(True, "-", "time variation of m and K_t on/off", "Sec. 3.2")
+    mass_scale: float = pfield(1.0, "1", "true mass = mass_scale * m(t) (unknown to controllers)")
+    gain_scale: float = pfield(1.0, "1", "true gain = gain_scale * K_t(t) (unknown to controllers)")
+    u_max: float = pfield(100.0, "unit", "actuator limit |u| <= u_max", "Sec. 3.2: -100 < u < 100")
+    x0: float = pfield(0.0, "m", "initial position")
+    v0: float = pfield(0.0, "m/s", "initial velocity")
 
     # --- disturbance ----------------------------------------------------------------------
-    disturbance: bool = _f(True, "-", "disturbance F_dis on/off", "Sec. 3.2")
-    dis_amp: float = _f(15.0, "N", "F_dis = dis_amp (1 + cos(dis_w1 t) + sin(dis_w2 t))",
-                        "Sec. 3.2: F_dis = 15(1 + cos 4pi t + sin 12pi t)")
-    dis_w1: float = _f(4 * np.pi, "rad/s", "first disturbance frequency", "Sec. 3.2")
-    dis_w2: float = _f(12 * np.pi, "rad/s", "second disturbance frequency", "Sec. 3.2")
+    disturbance: bool = pfield(True, "-", "disturbance F_dis on/off", "Sec. 3.2")
+    dis_amp: float = pfield(15.0, "N", "F_dis = dis_amp (1 + cos(dis_w1 t) + sin(dis_w2 t))",
+                            "Sec. 3.2: F_dis = 15(1 + cos 4pi t + sin 12pi t)")
+    dis_w1: float = pfield(4 * np.pi, "rad/s", "first disturbance frequency", "Sec. 3.2")
+    dis_w2: float = pfield(12 * np.pi, "rad/s", "second disturbance frequency", "Sec. 3.2")
 
     # --- friction (our reading, see class docstring) --------------------------------------
-    friction: bool = _f(True, "-", "stiction/Stribeck/viscous friction on/off", "Sec. 3.2")
-    fric_coulomb: float = _f(11.25, "N", "Coulomb (sliding) friction level F_c", "Sec. 3.2")
-    fric_static: float = _f(15.0, "N", "breakaway (stiction) level F_s = F_c + 3.75",
-                            "Sec. 3.2: |...| < 15, 11.25 + 3.75")
-    fric_stribeck: float = _f(5.0, "s/m", "Stribeck decay rate 1/v_s in exp(-|v|/v_s)",
-                              "Sec. 3.2: e^{-5|v|}")
-    fric_viscous: float = _f(0.5, "N s/m", "viscous friction b", "Sec. 3.2: 0.5 v")
+    friction: bool = pfield(True, "-", "stiction/Stribeck/viscous friction on/off", "Sec. 3.2")
+    fric_coulomb: float = pfield(11.25, "N", "Coulomb (sliding) friction level F_c", "Sec. 3.2")
+    fric_static: float = pfield(15.0, "N", "breakaway (stiction) level F_s = F_c + 3.75",
+                                "Sec. 3.2: |...| < 15, 11.25 + 3.75")
+    fric_stribeck: float = pfield(5.0, "s/m", "Stribeck decay rate 1/v_s in exp(-|v|/v_s)",
+                                  "Sec. 3.2: e^{-5|v|}")
+    fric_viscous: float = pfield(0.5, "N s/m", "viscous friction b", "Sec. 3.2: 0.5 v")
 
     # --- moving obstacle --------------------------------------------------------------------
-    obstacle: bool = _f(True, "-", "moving obstacle on/off", "Sec. 3.2")
-    obs_x0: float = _f(0.15, "m", "x_env = obs_x0 (1 + obs_amp sin(obs_freq t + obs_phase))",
-                       "Sec. 3.2: x_e = 0.15(1 + 0.3 sin 8pi t)")
-    obs_amp: float = _f(0.3, "1", "relative amplitude of the obstacle motion", "Sec. 3.2")
-    obs_freq: float = _f(8 * np.pi, "rad/s", "angular frequency of the obstacle", "Sec. 3.2")
-    obs_phase: float = _f(0.0, "rad", "phase of the obstacle motion")
-    env_stiffness: float = _f(1000.0, "N/m", "contact stiffness",
-                              "Sec. 3.2: F_e = 1000(x - x_e) + 5(v - v_e)")
-    env_damping: float = _f(5.0, "N s/m", "contact damping", "Sec. 3.2")
+    obstacle: bool = pfield(True, "-", "moving obstacle on/off", "Sec. 3.2")
+    obs_x0: float = pfield(0.15, "m", "x_env = obs_x0 (1 + obs_amp sin(obs_freq t + obs_phase))",
+                           "Sec. 3.2: x_e = 0.15(1 + 0.3 sin 8pi t)")
+    obs_amp: float = pfield(0.3, "1", "relative amplitude of the obstacle motion", "Sec. 3.2")
+    obs_freq: float = pfield(8 * np.pi, "rad/s", "angular frequency of the obstacle", "Sec. 3.2")
+    obs_phase: float = pfield(0.0, "rad", "phase of the obstacle motion")
+    env_stiffness: float = pfield(1000.0, "N/m", "contact stiffness",
+                                  "Sec. 3.2: F_e = 1000(x - x_e) + 5(v - v_e)")
+    env_damping: float = pfield(5.0, "N s/m", "contact damping", "Sec. 3.2")
 
     # --- references -------------------------------------------------------------------------
-    ref_shape: str = _f("sine", "-", f"position reference shape, one of {REF_SHAPES}")
-    ref_amp: float = _f(0.35, "m", "reference amplitude", "Sec. 3.2: x_ref = 0.35 sin 2pi t")
-    ref_freq: float = _f(2 * np.pi, "rad/s", "reference angular frequency", "Sec. 3.2")
-    ref_phase: float = _f(0.0, "rad", "reference phase")
-    force_limit: float = _f(0.0, "N", "F0 of f_ref = F0 (1 + fref_amp sin(fref_freq t)); "
-                            "0 means no force limit", "Sec. 3.2: F0 = 40, 12")
-    fref_amp: float = _f(0.25, "1", "relative amplitude of the force limit", "Sec. 3.2")
-    fref_freq: float = _f(10 * np.pi, "rad/s", "angular frequency of the force limit",
-                          "Sec. 3.2: F_ref = F0(1 + 0.25 sin 10pi t)")
+    ref_shape: str = pfield("sine", "-", f"position reference shape, one of {REF_SHAPES}")
+    ref_amp: float = pfield(0.35, "m", "reference amplitude", "Sec. 3.2: x_ref = 0.35 sin 2pi t")
+    ref_freq: float = pfield(2 * np.pi, "rad/s", "reference angular frequency", "Sec. 3.2")
+    ref_phase: float = pfield(0.0, "rad", "reference phase")
+    force_limit: float = pfield(0.0, "N", "F0 of f_ref = F0 (1 + fref_amp sin(fref_freq t)); "
+                                "0 means no force limit", "Sec. 3.2: F0 = 40, 12")
+    fref_amp: float = pfield(0.25, "1", "relative amplitude of the force limit", "Sec. 3.2")
+    fref_freq: float = pfield(10 * np.pi, "rad/s", "angular frequency of the force limit",
+                              "Sec. 3.2: F_ref = F0(1 + 0.25 sin 10pi t)")
 
     # --- sensing ----------------------------------------------------------------------------
-    noise_x: float = _f(0.0, "m", "std of the position measurement noise")
-    noise_v: float = _f(0.0, "m/s", "std of the velocity measurement noise")
-    noise_f: float = _f(0.0, "N", "std of the contact-force measurement noise")
-    delay_steps: int = _f(0, "steps", "measurement delay in control steps")
+    noise_x: float = pfield(0.0, "m", "std of the position measurement noise")
+    noise_v: float = pfield(0.0, "m/s", "std of the velocity measurement noise")
+    noise_f: float = pfield(0.0, "N", "std of the contact-force measurement noise")
+    delay_steps: int = pfield(0, "steps", "measurement delay in control steps")
 
     # --- episode end ------------------------------------------------------------------------
-    x_limit: float = _f(2.0, "m", "workspace |x| <= x_limit; leaving it is a failure")
+    x_limit: float = pfield(2.0, "m", "workspace |x| <= x_limit; leaving it is a failure")
 
     # --- reward -----------------------------------------------------------------------------
-    w_track: float = _f(1.0, "1", "weight of ((x_ref - x)/track_scale)^2 out of contact")
-    track_scale: float = _f(0.01, "m", "tracking error that costs w_track per step")
-    w_force: float = _f(1.0, "1", "weight of (max(0, f_env - f_ref)/force_scale)^2 in contact")
-    force_scale: float = _f(10.0, "N", "force-limit exceedance that costs w_force per step")
-    w_rate: float = _f(0.01, "1", "weight of (a_k - a_{k-1})^2, a the action in [-1, 1]")
-    failure_penalty: float = _f(100.0, "1", "reward subtracted on the failure step")
+    w_track: float = pfield(1.0, "1", "weight of ((x_ref - x)/track_scale)^2 out of contact")
+    track_scale: float = pfield(0.01, "m", "tracking error that costs w_track per step")
+    w_force: float = pfield(1.0, "1", "weight of (max(0, f_env - f_ref)/force_scale)^2 in contact")
+    force_scale: float = pfield(10.0, "N", "force-limit exceedance that costs w_force per step")
+    w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2, a the action in [-1, 1]")
+    failure_penalty: float = pfield(100.0, "1", "reward subtracted on the failure step")
 
     def __post_init__(self) -> None:
         validate_params(self)
 
-    @property
-    def n_substeps(self) -> int:
-        return int(round(self.control_dt / self.sim_dt))
-
-    @property
-    def max_steps(self) -> int:
-        return int(round(self.time_limit / self.control_dt))
 
 
 def validate_params(p: ContactParams) -> None:
     """Raise ``ValueError`` (one line) for a physically meaningless parameter set."""
-    if p.control_dt <= 0 or p.sim_dt <= 0:
-        raise ValueError(f"control_dt and sim_dt must be > 0, got {p.control_dt}, {p.sim_dt}")
-    n = p.control_dt / p.sim_dt
-    if abs(n - round(n)) > 1e-6 or round(n) < 1:
-        raise ValueError(
-            f"control_dt ({p.control_dt}) must be an integer multiple of sim_dt ({p.sim_dt})")
-    if p.time_limit < p.control_dt:
-        raise ValueError(f"time_limit must be >= control_dt, got {p.time_limit}")
+    validate_timing(p)
     for name in ("m0", "kt0", "mass_scale", "gain_scale", "u_max", "x_limit"):
         if not getattr(p, name) > 0:
             raise ValueError(f"{name} must be > 0, got {getattr(p, name)}")
@@ -159,9 +141,6 @@ def validate_params(p: ContactParams) -> None:
         if getattr(p, name) < 0:
             raise ValueError(f"{name} must be >= 0, got {getattr(p, name)}")
 
-
-def param_fields() -> dict[str, dataclasses.Field]:
-    return {f.name: f for f in dataclasses.fields(ContactParams)}
 
 
 @dataclass(frozen=True)
