@@ -55,6 +55,17 @@ def action_values(action: Any, shape: tuple[int, ...]) -> tuple[list[float], boo
     return values, clipped
 
 
+def draw_episode(scenario: Scenario, rng: np.random.Generator,
+                 overrides: dict[str, Any]) -> tuple[Any, int]:
+    """Parameters and measurement-noise key of one episode, drawn from ``rng``.
+
+    The single env and every sub-env of a native vector env draw their episodes through this
+    one function, which is why sub-env ``i`` reproduces a single env with the same seed.
+    """
+    params = scenario.sample(rng, overrides)
+    return params, int(rng.integers(0, 2**63 - 1))
+
+
 class SimEnv(gym.Env):
     """Single env over a batched simulator (see the task envs for the documentation)."""
 
@@ -89,9 +100,8 @@ class SimEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        self.params = self.scenario.sample(self.np_random, self.overrides)
-        key = self.np_random.integers(0, 2**63 - 1, size=1).astype(np.uint64)
-        self.sim.reset(self._zero, [self.params], key)
+        self.params, key = draw_episode(self.scenario, self.np_random, self.overrides)
+        self.sim.reset(self._zero, [self.params], np.array([key], dtype=np.uint64))
         self._n_clipped = 0
         self._max_steps = self.params.max_steps
         info = self._signals()
@@ -115,6 +125,16 @@ class SimEnv(gym.Env):
             info["failure"] = self.physics.FAILURES[code]
         truncated = not terminated and int(self.sim.k[0]) >= self._max_steps
         return self.sim.obs[0].copy(), reward, terminated, truncated, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        return self.render_frame(self.sim.sig[0], self.params)
+
+    @staticmethod
+    def render_frame(sig: np.ndarray, params: Any) -> np.ndarray:
+        """RGB frame of one row of signals (a task draws its own picture)."""
+        raise NotImplementedError
 
     def _reward(self, info: dict[str, Any]) -> float:
         """The step's reward; a task may add per-agent rewards to ``info``."""

@@ -17,8 +17,9 @@ so that a native vector env is a drop-in replacement for ``SyncVectorEnv`` of th
 * **info**: the single env's ``info`` keys as arrays of shape ``(num_envs,)``, each with its
   boolean mask ``info["_key"]`` saying which sub-envs report it (``VectorEnv._add_info``).
 
-A task subclass provides the simulator (``self.sim``, with the attributes of
-:class:`smc_gym.contact.sim.ContactSim`), the single env's spaces and :meth:`_draw`.
+A task subclass names its single env (``single_env_cls``, a :class:`smc_gym.env_base.SimEnv`);
+the vector env takes the spaces, nominal model, simulator class, signal names and episode draws
+from it, so the two cannot disagree.
 """
 
 from __future__ import annotations
@@ -26,13 +27,15 @@ from __future__ import annotations
 import dataclasses
 import operator
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+
+from smc_gym.env_base import SimEnv, draw_episode
 
 Seed = int | Sequence[int | None] | None
 
@@ -86,17 +89,28 @@ def put_info(infos: dict[str, Any], key: str, idx: np.ndarray, values: Sequence[
 
 
 class SimVectorEnv(VectorEnv):
-    """Base class of the native vector envs (see the module docstring).
+    """Base class of the native vector envs (see the module docstring)."""
 
-    Subclasses set ``self.sim`` (a batched simulator), ``self.scenario``, ``self.overrides``,
-    ``self.nominal``, ``signals`` and ``failures`` (tuples of names), then call
-    :meth:`_setup` with the single env's spaces, and implement :meth:`_draw`.
-    """
-
-    signals: tuple[str, ...] = ()
-    failures: tuple[str, ...] = ("",)
+    #: the task's single env
+    single_env_cls: ClassVar[type[SimEnv]]
     #: column of ``sim.reward`` that is the Gymnasium reward (None: ``sim.reward`` is 1-D)
     reward_column: int | None = None
+
+    def __init__(self, num_envs: int, scenario: str,
+                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+                 render_mode: str | None = None, **overrides: Any) -> None:
+        # The single env validates the arguments and defines the spaces and the nominal model.
+        template = self.single_env_cls(scenario=scenario, **overrides)
+        self.scenario = template.scenario
+        self.overrides = dict(template.overrides)
+        self.nominal = template.nominal
+        self.signals = template.physics.SIGNALS
+        self.failures = template.physics.FAILURES
+        self._setup(num_envs, template.action_space, template.observation_space,
+                    autoreset_mode, render_mode)
+        base = template.params
+        self.sim = template.sim_cls(self.num_envs, base.control_dt, base.n_substeps,
+                                    template.sim.max_delay)
 
     # -- set-up ---------------------------------------------------------------------------------
     def _setup(self, num_envs: int, single_action_space: spaces.Box,
@@ -132,7 +146,7 @@ class SimVectorEnv(VectorEnv):
     # -- what a task provides -------------------------------------------------------------------
     def _draw(self, rng: np.random.Generator) -> tuple[Any, int]:
         """Parameters and noise key of one episode, drawn as the single env's ``reset`` does."""
-        raise NotImplementedError
+        return draw_episode(self.scenario, rng, self.overrides)
 
     def _episode_steps(self, params: Any) -> int:
         return int(params.max_steps)
@@ -288,7 +302,7 @@ class SimVectorEnv(VectorEnv):
         return tuple(self._render_row(i) for i in range(self.num_envs))
 
     def _render_row(self, i: int) -> np.ndarray:
-        raise NotImplementedError
+        return self.single_env_cls.render_frame(self.sim.sig[i], self.params[i])
 
     # -- helpers --------------------------------------------------------------------------------
     def _reset_envs(self, idx: np.ndarray) -> None:

@@ -97,10 +97,9 @@ class Bilateral1DEnv(SimEnv):
         info["rewards"] = {"master": r[ph.R_MASTER], "slave": r[ph.R_SLAVE]}
         return r[ph.R_GYM]
 
-    def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        return render_frame(self.sim.sig[0], self.params)
+    @staticmethod
+    def render_frame(sig: np.ndarray, params: Any) -> np.ndarray:
+        return render_frame(sig, params)
 
 
 def render_frame(sig: np.ndarray, params: BilateralParams, width: int = 400,

@@ -8,20 +8,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from smc_gym.bilateral import physics as ph
-from smc_gym.bilateral.env import Bilateral1DEnv, render_frame
-from smc_gym.bilateral.params import BilateralParams
-from smc_gym.bilateral.sim import BilateralSim
+from smc_gym.bilateral.env import Bilateral1DEnv
 from smc_gym.vector import SimVectorEnv
-
-
-def draw_episode(scenario: Any, rng: np.random.Generator,
-                 overrides: dict[str, Any]) -> tuple[BilateralParams, int]:
-    """Parameters and noise key of one episode, in the order ``Bilateral1DEnv.reset`` draws them."""
-    params = scenario.sample(rng, overrides)
-    # the scalar draw is the single env's ``integers(0, 2**63 - 1, size=1)[0]`` (tested), in a
-    # quarter of the time
-    key = int(rng.integers(0, 2**63 - 1))
-    return params, key
 
 
 class Bilateral1DVectorEnv(SimVectorEnv):
@@ -79,27 +67,13 @@ class Bilateral1DVectorEnv(SimVectorEnv):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
-    signals = ph.SIGNALS
-    failures = ph.FAILURES
+    single_env_cls = Bilateral1DEnv
     reward_column = ph.R_GYM
 
     def __init__(self, num_envs: int = 1, scenario: str = "sponge",
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, **overrides: Any) -> None:
-        # The single env validates the arguments and defines the spaces and the nominal model,
-        # so the vector env cannot disagree with it.
-        template = Bilateral1DEnv(scenario=scenario, **overrides)
-        self.scenario = template.scenario
-        self.overrides = dict(template.overrides)
-        self.nominal = template.nominal
-        self._setup(num_envs, template.action_space, template.observation_space,
-                    autoreset_mode, render_mode)
-        base = template.params
-        self.sim = BilateralSim(self.num_envs, base.control_dt, base.n_substeps,
-                                template.sim.max_delay)
-
-    def _draw(self, rng: np.random.Generator) -> tuple[BilateralParams, int]:
-        return draw_episode(self.scenario, rng, self.overrides)
+        super().__init__(num_envs, scenario, autoreset_mode, render_mode, **overrides)
 
     def _put_step_info(self, infos: dict[str, Any], live: np.ndarray) -> None:
         reward = self.sim.reward
@@ -109,5 +83,3 @@ class Bilateral1DVectorEnv(SimVectorEnv):
             sub[f"_{name}"] = live.copy()
         infos["rewards"], infos["_rewards"] = sub, live.copy()
 
-    def _render_row(self, i: int) -> np.ndarray:
-        return render_frame(self.sim.sig[i], self.params[i])

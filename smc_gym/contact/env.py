@@ -92,10 +92,9 @@ class Contact1DEnv(SimEnv):
                  **overrides: Any) -> None:
         super().__init__(scenario, render_mode, **overrides)
 
-    def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        return render_frame(self.sim.sig[0])
+    @staticmethod
+    def render_frame(sig: np.ndarray, params: Any) -> np.ndarray:
+        return render_frame(sig)
 
 
 def render_frame(sig: np.ndarray, width: int = 400, height: int = 120) -> np.ndarray:

@@ -4,24 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from smc_gym.contact import physics as ph
-from smc_gym.contact.env import Contact1DEnv, render_frame
-from smc_gym.contact.params import ContactParams
-from smc_gym.contact.sim import ContactSim
+from smc_gym.contact.env import Contact1DEnv
 from smc_gym.vector import SimVectorEnv
-
-
-def draw_episode(scenario: Any, rng: np.random.Generator,
-                 overrides: dict[str, Any]) -> tuple[ContactParams, int]:
-    """Parameters and noise key of one episode, in the order ``Contact1DEnv.reset`` draws them."""
-    params = scenario.sample(rng, overrides)
-    # the scalar draw is the single env's ``integers(0, 2**63 - 1, size=1)[0]`` (tested), in a
-    # quarter of the time
-    key = int(rng.integers(0, 2**63 - 1))
-    return params, key
 
 
 class Contact1DVectorEnv(SimVectorEnv):
@@ -78,26 +64,11 @@ class Contact1DVectorEnv(SimVectorEnv):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
-    signals = ph.SIGNALS
-    failures = ph.FAILURES
+    single_env_cls = Contact1DEnv
 
     def __init__(self, num_envs: int = 1, scenario: str = "nominal",
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, **overrides: Any) -> None:
-        # The single env validates the arguments and defines the spaces and the nominal model,
-        # so the vector env cannot disagree with it.
-        template = Contact1DEnv(scenario=scenario, **overrides)
-        self.scenario = template.scenario
-        self.overrides = dict(template.overrides)
-        self.nominal = template.nominal
-        self._setup(num_envs, template.action_space, template.observation_space,
-                    autoreset_mode, render_mode)
-        base = template.params
-        self.sim = ContactSim(self.num_envs, base.control_dt, base.n_substeps,
-                              template.sim.max_delay)
+        super().__init__(num_envs, scenario, autoreset_mode, render_mode, **overrides)
 
-    def _draw(self, rng: np.random.Generator) -> tuple[ContactParams, int]:
-        return draw_episode(self.scenario, rng, self.overrides)
 
-    def _render_row(self, i: int) -> np.ndarray:
-        return render_frame(self.sim.sig[i])
