@@ -71,36 +71,6 @@ def test_disabled_autoreset_with_reset_mask_matches_sync():
     assert resets >= 3
 
 
-def test_sub_env_i_is_single_env_seeded_seed_plus_i_over_episodes():
-    n, seed = 3, 11
-    vec = Bilateral1DVectorEnv(num_envs=n, scenario="heldout", time_limit=0.02)
-    obs, _ = vec.reset(seed=seed)
-    actions = np.random.default_rng(5).uniform(-1, 1, size=(65, n, 2)).astype(np.float32)
-    traj = [[obs[i].copy()] for i in range(n)]
-    fh = [[] for _ in range(n)]
-    for a in actions:
-        obs, _, _, _, info = vec.step(a)
-        for i in range(n):
-            traj[i].append(obs[i].copy())
-            fh[i].append(info["f_h"][i])
-    for i in range(n):
-        env = gym.make(ENV_ID, scenario="heldout", time_limit=0.02)
-        o, _ = env.reset(seed=seed + i)
-        want, want_fh, done = [o], [], False
-        for a in actions[:, i]:
-            if done:  # next-step autoreset: the action is ignored, the new episode starts
-                o, info = env.reset()
-                done = False
-            else:
-                o, _, term, trunc, info = env.step(a)
-                done = term or trunc
-            want.append(o)
-            want_fh.append(info["f_h"])
-        assert np.array(traj[i]).tobytes() == np.array(want).tobytes()
-        assert np.array(fh[i]).tobytes() == np.array(want_fh).tobytes()
-    assert len({vec.params[i].k_e for i in range(n)}) == n  # per-env parameters
-
-
 def test_seeds_reproduce_and_bad_input_raises():
     def run(seed):
         vec = Bilateral1DVectorEnv(num_envs=3, scenario="randomized")

@@ -1,4 +1,4 @@
-"""Native vector env of the contact task against N single envs (SyncVectorEnv), bit for bit."""
+"""Native vector envs against N single envs (SyncVectorEnv), bit for bit."""
 
 from __future__ import annotations
 
@@ -97,23 +97,25 @@ def test_disabled_autoreset_with_reset_mask_matches_sync():
             native.step(np.zeros((n, 1), np.float32))
 
 
-def test_sub_env_i_is_single_env_seeded_seed_plus_i_over_episodes():
+@pytest.mark.parametrize("env_id,signal", [("smc_gym/Contact1D-v0", "x"),
+                                            ("smc_gym/Bilateral1D-v0", "f_h")])
+def test_sub_env_i_is_single_env_seeded_seed_plus_i_over_episodes(env_id, signal):
     n, seed = 3, 11
-    vec = Contact1DVectorEnv(num_envs=n, scenario="heldout", time_limit=0.02)
+    vec = gym.make_vec(env_id, num_envs=n, scenario="heldout", time_limit=0.02)
     obs, _ = vec.reset(seed=seed)
-    rng = np.random.default_rng(5)
-    actions = rng.uniform(-1, 1, size=(65, n, 1)).astype(np.float32)
+    act_dim = vec.single_action_space.shape[0]
+    actions = np.random.default_rng(5).uniform(-1, 1, size=(65, n, act_dim)).astype(np.float32)
     traj = [[obs[i].copy()] for i in range(n)]
-    xs = [[] for _ in range(n)]
+    sig = [[] for _ in range(n)]
     for a in actions:
         obs, _, _, _, info = vec.step(a)
         for i in range(n):
             traj[i].append(obs[i].copy())
-            xs[i].append(info["x"][i])
+            sig[i].append(info[signal][i])
     for i in range(n):
-        env = gym.make(ENV_ID, scenario="heldout", time_limit=0.02)
+        env = gym.make(env_id, scenario="heldout", time_limit=0.02)
         o, _ = env.reset(seed=seed + i)
-        want, want_x, done = [o], [], False
+        want, want_sig, done = [o], [], False
         for a in actions[:, i]:
             if done:  # next-step autoreset: the action is ignored, the new episode starts
                 o, info = env.reset()
@@ -122,10 +124,10 @@ def test_sub_env_i_is_single_env_seeded_seed_plus_i_over_episodes():
                 o, _, term, trunc, info = env.step(a)
                 done = term or trunc
             want.append(o)
-            want_x.append(info["x"])
-        assert np.array_equal(np.array(traj[i]), np.array(want))
-        assert np.array(xs[i]).tobytes() == np.array(want_x).tobytes()
-    assert len({vec.params[i].mass_scale for i in range(n)}) == n  # per-env parameters
+            want_sig.append(info[signal])
+        assert np.array(traj[i]).tobytes() == np.array(want).tobytes()
+        assert np.array(sig[i]).tobytes() == np.array(want_sig).tobytes()
+    assert len({repr(p) for p in vec.unwrapped.params}) == n  # per-env parameters
 
 
 def test_seeds_give_identical_runs_and_differ_between_seeds():
