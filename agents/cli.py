@@ -19,6 +19,8 @@ import sys
 from pathlib import Path
 from typing import Any, NoReturn
 
+import numpy as np
+
 from smc_gym.config import ConfigError, parse_assignments, split_sections
 
 EXIT_USAGE = 2
@@ -49,6 +51,13 @@ def _writable(path: str | None, suffixes: tuple[str, ...], what: str) -> Path | 
     if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise UsageError(f"{what} {path!r} is not writable")
     return p
+
+
+def _seed(text: str) -> int:
+    value = int(text) if text.lstrip("-").isdigit() else -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"invalid seed {text!r}: expected an integer >= 0")
+    return value
 
 
 def _fmt(v: Any) -> str:
@@ -103,7 +112,9 @@ def cmd_simulate(args: argparse.Namespace) -> None:
     out = _writable(args.out, (".npz",), "--out")
     plot = _writable(args.plot, (".png", ".pdf", ".svg"), "--plot")
     env_kw, ctrl_kw = _overrides(args.set)
-    TASK_SPECS[args.task].scenarios.get(args.scenario)  # fail before any work
+    spec = TASK_SPECS[args.task]
+    args.scenario = args.scenario or spec.default_scenario
+    spec.scenarios.get(args.scenario)  # fail before any work
     traj = run_episode(args.task, args.controller, args.scenario, args.seed, env_kw, ctrl_kw)
     traj.meta["command"] = args.command
     m = traj.metrics()
@@ -208,8 +219,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="run one episode of a controller and print its metrics")
     p.add_argument("--task", choices=tasks, default="contact")
     p.add_argument("--controller", default="smc", help="see `smc-gym list`")
-    p.add_argument("--scenario", default="nominal", help="see `smc-gym list`")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--scenario", help="see `smc-gym list` (default: nominal for contact, "
+                   "sponge for bilateral)")
+    p.add_argument("--seed", type=_seed, default=0, help="episode seed, an integer >= 0")
     p.add_argument("--out", help="write the trajectory to this .npz")
     p.add_argument("--plot", help="write a plot to this .png/.pdf/.svg")
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
@@ -228,7 +240,10 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     args.command = shlex.join(["smc-gym", *argv])
     try:
-        args.func(args)
+        # Overflow in a controller is caught where it matters (a non-finite action raises a
+        # ValueError naming it), so NumPy's warnings would only add lines to the one-line error.
+        with np.errstate(all="ignore"):
+            args.func(args)
     except (UsageError, ConfigError) as exc:
         print(f"smc-gym: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -70,6 +70,7 @@ import numpy as np
 
 from baselines.protocol import as_mask
 from smc_gym.bilateral import SIDE_OBS_DIM, BilateralNominal, decode_side
+from smc_gym.params_base import require
 
 SIDES = ("master", "slave")
 
@@ -88,6 +89,14 @@ class BilateralSMCParams:
     m_h_hat: float = 0.25  # [kg] assumed hand mass added to the nominal master mass
     rho_F: float = 0.3     # [1] assumed ratio of environment to operator share of the force-
     #                        channel gain; schedules Q_m with alpha, beta (see docstring)
+
+    def __post_init__(self) -> None:
+        require(self, positive=("Q_x", "C_x", "Q_m"), nonnegative=("D_x", "D_F", "m_h_hat",
+                                                                    "rho_F"))
+        # lam < 0 flips a channel's sign: allowed on purpose (the tests show it is unstable)
+        for name in ("lam_x", "lam_F"):
+            if getattr(self, name) == 0:
+                raise ValueError(f"{name} must be non-zero, got 0")
 
 
 TUNED = BilateralSMCParams()
@@ -108,6 +117,9 @@ class DOBParams:
     kf: float = 1.0       # [m/(s^2 N)] common-mode force gain, 1/kf = virtual mass [kg]
     g_dob: float = 300.0  # [rad/s] DOB cut-off
 
+    def __post_init__(self) -> None:
+        require(self, positive=("g_dob",), nonnegative=("kp", "kv", "kf"))
+
 
 @dataclass(frozen=True)
 class ForceReflectParams:
@@ -115,6 +127,9 @@ class ForceReflectParams:
 
     kp: float = 20000.0   # [N/m]
     kd: float = 200.0     # [N s/m]
+
+    def __post_init__(self) -> None:
+        require(self, nonnegative=("kp", "kd"))
 
 
 @dataclass(frozen=True)

@@ -53,6 +53,7 @@ import numpy as np
 
 from baselines.protocol import as_mask
 from smc_gym.contact import ContactNominal, decode_observation
+from smc_gym.params_base import require
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,12 @@ class SMCParams:
     sigma_cap: float = 0.0  # [m/s] in limited contact keep sigma <= sigma_cap via theta; 0: off
     paper_sign: bool = False  # use the printed (1 - D T) factors (diverges; for the record)
 
+    def __post_init__(self) -> None:
+        require(self, positive=("C",), nonnegative=("D", "D_F", "eta_F", "alpha", "theta_max",
+                                                    "contact_threshold", "sigma_cap"))
+        if self.eta <= 0 and not self.lam > 0:
+            raise ValueError(f"lam must be > 0 when eta is derived (eta <= 0), got {self.lam}")
+
 
 PAPER = SMCParams()
 TUNED = SMCParams(C=150.0, D=300.0, eta=0.0, lam=0.3, D_F=3000.0, eta_F=0.2,
@@ -82,11 +89,17 @@ class RelayParams:
     C: float = 100.0   # [1/s] sliding-function slope
     U: float = 100.0   # [unit] relay amplitude
 
+    def __post_init__(self) -> None:
+        require(self, positive=("C", "U"))
+
 
 @dataclass(frozen=True)
 class PDParams:
     kp: float = 8000.0   # [unit/m]
     kd: float = 80.0     # [unit s/m]
+
+    def __post_init__(self) -> None:
+        require(self, nonnegative=("kp", "kd"))
 
 
 @dataclass(frozen=True)

@@ -23,8 +23,9 @@ from tqdm import tqdm
 
 from agents.evaluate import evaluate_batched
 from agents.rollout import run_episode
+from agents.seeds import check_training_seed
 
-TUNE_SEEDS = tuple(range(16))
+TUNE_SEEDS = tuple(check_training_seed(s) for s in range(16))
 DETERMINISTIC = ("paper-limit40", "paper-limit12", "nominal-limit12")
 
 
@@ -39,7 +40,8 @@ def score(cand: dict) -> dict:
             "failed": int(sum(m["failed"] for m in det + rnd)),
             "rand_cost_mean": float(np.mean([m["cost"] for m in rnd])),
             "rand_cost_median": float(np.median([m["cost"] for m in rnd])),
-            "rand_track_median": float(np.median([m["track_rmse"] for m in rnd]))}
+            "rand_track_median": float(np.median([m["track_rmse"] for m in rnd
+                                                  if m["track_rmse"] is not None]))}
 
 
 def admissible(r: dict) -> bool:

@@ -87,7 +87,12 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
       ``HF_CUTOFF`` Hz; ``sat_frac``: share of steps at the actuator limit; ``u_rms`` [unit].
     * ``contact_frac``: share of samples in contact.
     * ``cost`` = track_rmse / 1 mm + force_exceed_rms / 1 N (when a limit is active) +
-      u_tv / 1e5 unit/s; ``COST_FAILURE`` for a failed episode.
+      u_tv / 1e5 unit/s, terms that are ``None`` left out; ``None`` when neither error term
+      applies (an episode too short to score); ``COST_FAILURE`` for a failed episode.
+
+    ``track_rmse`` and ``track_max`` are ``None`` when no sample is out of contact after
+    ``T_SETTLE``. A failed episode's metrics cover the samples before the failure; rank failed
+    episodes by ``cost`` (and count them with ``failed``), not by their error metrics.
     """
     t = np.asarray(traj["t"], dtype=np.float64)
     x, x_ref = np.asarray(traj["x"]), np.asarray(traj["x_ref"])
@@ -99,8 +104,8 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     window = onset_window_mask(t, f_env)
     limited = np.isfinite(f_ref)
     out: dict[str, float | None] = {
-        "track_rmse": rms(err),
-        "track_max": float(err.max()) if err.size else 0.0,
+        "track_rmse": rms(err) if err.size else None,
+        "track_max": float(err.max()) if err.size else None,
     }
     if limited.any():
         sel = contact & ~window & limited
@@ -116,10 +121,9 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     out["u_rms"] = rms(u)
     out["contact_frac"] = float(contact.mean()) if contact.size else 0.0
     s = CONTACT_COST_SCALES
-    cost = out["track_rmse"] / s["track_rmse"] + out["u_tv"] / s["u_tv"]
-    if out["force_exceed_rms"] is not None:
-        cost += out["force_exceed_rms"] / s["force_exceed_rms"]
-    out["cost"] = COST_FAILURE if failed else float(cost)
+    errors = [out[k] / s[k] for k in ("track_rmse", "force_exceed_rms") if out[k] is not None]
+    cost = sum(errors) + out["u_tv"] / s["u_tv"] if errors else None
+    out["cost"] = COST_FAILURE if failed else cost
     out["failed"] = float(failed)
     return out
 

@@ -33,16 +33,26 @@ class EpisodeTiming:
         return int(round(self.time_limit / self.control_dt))
 
 
+def _is_multiple(a: float, b: float) -> bool:
+    n = a / b
+    return round(n) >= 1 and abs(n - round(n)) <= 1e-6
+
+
 def validate_timing(p: EpisodeTiming) -> None:
-    """``ValueError`` (one line) unless sim_dt divides control_dt and time_limit >= control_dt."""
+    """``ValueError`` (one line) unless sim_dt divides control_dt, control_dt divides
+    time_limit, and a measurement or channel delay fits in the episode."""
     if p.control_dt <= 0 or p.sim_dt <= 0:
         raise ValueError(f"control_dt and sim_dt must be > 0, got {p.control_dt}, {p.sim_dt}")
-    n = p.control_dt / p.sim_dt
-    if abs(n - round(n)) > 1e-6 or round(n) < 1:
+    if not _is_multiple(p.control_dt, p.sim_dt):
         raise ValueError(
             f"control_dt ({p.control_dt}) must be an integer multiple of sim_dt ({p.sim_dt})")
-    if p.time_limit < p.control_dt:
-        raise ValueError(f"time_limit must be >= control_dt, got {p.time_limit}")
+    if not _is_multiple(p.time_limit, p.control_dt):
+        raise ValueError(f"time_limit ({p.time_limit}) must be a positive integer multiple of "
+                         f"control_dt ({p.control_dt})")
+    delay = getattr(p, "delay_steps", 0)
+    if not 0 <= delay <= p.max_steps:
+        raise ValueError(f"delay_steps must be in 0..{p.max_steps} (the episode's steps), "
+                         f"got {delay}")
 
 
 def require(p: Any, positive: tuple[str, ...] = (), nonnegative: tuple[str, ...] = ()) -> None:

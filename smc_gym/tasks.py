@@ -26,6 +26,8 @@ class TaskSpec:
     scenarios: ScenarioRegistry
     #: (signals, params as dict, failed) -> metrics dict
     score: Callable[[Mapping[str, np.ndarray], Mapping[str, Any], bool], dict]
+    #: the env's default scenario
+    default_scenario: str
 
     def metrics(self, traj: Any) -> dict[str, float | None]:
         return self.score(traj.signals, traj.meta["params"], bool(traj.meta.get("failure")))
@@ -44,7 +46,7 @@ def _bilateral_score(signals, params, failed):
 
 TASK_SPECS: dict[str, TaskSpec] = {
     "contact": TaskSpec("contact", "smc_gym/Contact1D-v0", contact_physics.SIGNALS,
-                        CONTACT_SCENARIOS, _contact_score),
+                        CONTACT_SCENARIOS, _contact_score, "nominal"),
     "bilateral": TaskSpec("bilateral", "smc_gym/Bilateral1D-v0", bilateral_physics.SIGNALS,
-                          BILATERAL_SCENARIOS, _bilateral_score),
+                          BILATERAL_SCENARIOS, _bilateral_score, "sponge"),
 }

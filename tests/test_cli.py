@@ -64,12 +64,24 @@ def test_simulate_json_and_overrides(capsys):
     (["simulate", "--out", "/nonexistent-dir/x.npz"], "does not exist"),
     (["simulate", "--out", "run.txt"], "must end with one of .npz"),
     (["simulate", "--plot", "."], "must end with one of"),
+    (["simulate", "--set", "env.track_scale=0"], "track_scale must be > 0"),
+    (["simulate", "--set", "env.delay_steps=10000000000"], "delay_steps must be in 0..2000"),
+    (["simulate", "--set", "env.time_limit=0.0035"], "integer multiple of control_dt"),
+    (["simulate", "--set", "env.m_var_amp=1"], "m_var_amp must be in [0, 1)"),
+    (["simulate", "--set", "controller.C=0"], "C must be > 0"),
+    (["simulate", "--task", "bilateral", "--set", "controller.Q_x=0"], "Q_x must be > 0"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, argv, needle):
     code, out, err = run(capsys, *argv)
     assert code == 2
     assert needle in err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_default_scenario_follows_the_task(capsys):
+    code, out, err = run(capsys, "simulate", "--task", "bilateral")
+    assert code == 0, err
+    assert out.startswith("bilateral / sponge / smc / seed 0")
 
 
 def test_unwritable_path(capsys, tmp_path):
@@ -93,7 +105,8 @@ def test_existing_output_survives_a_failed_run(capsys, tmp_path):
 
 
 def test_console_script_argparse_errors_are_one_line():
-    for argv in (["simulate", "--seed", "x"], ["simulate", "--task", "nope"], ["fly"]):
+    for argv in (["simulate", "--seed", "x"], ["simulate", "--seed", "-1"],
+                 ["simulate", "--task", "nope"], ["fly"]):
         p = subprocess.run([sys.executable, "-m", "agents.cli", *argv], capture_output=True,
                            text=True)
         assert p.returncode == 2

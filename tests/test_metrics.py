@@ -87,8 +87,14 @@ def test_cost_combines_normalised_terms_and_failure():
     assert failed["cost"] == M.COST_FAILURE and failed["failed"] == 1.0
 
 
-def test_metrics_are_finite_on_an_empty_free_set():
-    tr = _traj(100)  # all samples before T_SETTLE
+def test_nothing_to_score_is_none_not_a_perfect_zero():
+    tr = _traj(100, x_ref=np.full(100, 0.5))  # all samples before T_SETTLE
     m = M.contact_metrics(tr, DT, 100.0)
+    assert m["track_rmse"] is None and m["track_max"] is None and m["cost"] is None
     assert all(v is None or np.isfinite(v) for v in m.values())
+    # always in contact under a limit: the exceedance is still scored
+    tr = _traj(1000, f_env=np.full(1000, 15.0), f_ref=np.full(1000, 10.0))
+    m = M.contact_metrics(tr, DT, 100.0)
+    assert m["track_rmse"] is None and m["force_exceed_rms"] == pytest.approx(5.0)
+    assert m["cost"] == pytest.approx(5.0)
 

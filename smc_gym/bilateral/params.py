@@ -193,10 +193,10 @@ def validate_params(p: BilateralParams) -> None:
     if p.fric_breakaway < 1.0:
         raise ValueError(f"fric_breakaway must be >= 1 (static >= Coulomb), got "
                          f"{p.fric_breakaway}")
+    if p.alpha > 100 or p.beta > 100:  # they are observed unscaled, within +-100
+        raise ValueError(f"alpha and beta must be <= 100, got {p.alpha}, {p.beta}")
     if p.op_shape not in OP_SHAPES:
         raise ValueError(f"op_shape must be one of {', '.join(OP_SHAPES)}, got {p.op_shape!r}")
-    if p.delay_steps < 0:
-        raise ValueError(f"delay_steps must be >= 0, got {p.delay_steps}")
 
 
 

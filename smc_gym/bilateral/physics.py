@@ -18,7 +18,8 @@ sides' observations and the rewards. The Gymnasium env, the PettingZoo env and t
 are all views of the same call.
 
 Integration is semi-implicit Euler (``v += a dt; x += v dt``), with the default sim_dt = 10 us
-giving omega dt < 0.01 for the steel wall (omega = sqrt(k_e / m_s) = 600 rad/s).
+giving omega dt ~ 0.011 for the steel wall (omega = sqrt(k_e / m_s) ~ 1100 rad/s; stable below
+2): halving sim_dt on ``steel`` changes force_nrmse by about 1e-4.
 
 Friction is the Karnopp stick/slip model of the contact task: a motor at rest sticks while the
 net applied force is below the breakaway level; in motion it is Coulomb plus viscous; a substep
@@ -84,6 +85,7 @@ SIDE_OBS_FIELDS = (
 )
 SIDE_OBS_DIM = len(SIDE_OBS_FIELDS)
 SIDE_OBS_SCALE = np.array([s for _, s in SIDE_OBS_FIELDS])
+X_SCALE, V_SCALE, F_SCALE = SIDE_OBS_SCALE[0], SIDE_OBS_SCALE[1], SIDE_OBS_SCALE[2]
 #: The single-agent observation is the master's side followed by the slave's side.
 OBS_DIM = 2 * SIDE_OBS_DIM
 #: Scaled observations are clipped to +-OBS_BOUND (reached only by a diverging episode).
@@ -258,12 +260,12 @@ def _measure_and_observe(P, i, k, control_dt, sig, state, key, buf, prev_action,
         own = 3 * side
         rem = 3 * (1 - side)
         o = n * side
-        obs[i, o + 0] = _bound(buf[i, slot, own + 0] / 0.1)
-        obs[i, o + 1] = _bound(buf[i, slot, own + 1] / 1.0)
-        obs[i, o + 2] = _bound(buf[i, slot, own + 2] / 10.0)
-        obs[i, o + 3] = _bound(buf[i, read, rem + 0] / 0.1)
-        obs[i, o + 4] = _bound(buf[i, read, rem + 1] / 1.0)
-        obs[i, o + 5] = _bound(buf[i, read, rem + 2] / 10.0)
+        obs[i, o + 0] = _bound(buf[i, slot, own + 0] / X_SCALE)
+        obs[i, o + 1] = _bound(buf[i, slot, own + 1] / V_SCALE)
+        obs[i, o + 2] = _bound(buf[i, slot, own + 2] / F_SCALE)
+        obs[i, o + 3] = _bound(buf[i, read, rem + 0] / X_SCALE)
+        obs[i, o + 4] = _bound(buf[i, read, rem + 1] / V_SCALE)
+        obs[i, o + 5] = _bound(buf[i, read, rem + 2] / F_SCALE)
         obs[i, o + 6] = P[ALPHA]
         obs[i, o + 7] = P[BETA]
         obs[i, o + 8] = prev_action[i, side]

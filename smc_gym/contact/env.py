@@ -37,8 +37,8 @@ class Contact1DEnv(SimEnv):
     ``ValueError``.
 
     ## Observation space
-    ``Box(8,)`` float32, each entry a signal divided by its scale, measured entries clipped to
-    +-100 (reached only by a diverging episode):
+    ``Box(8,)`` float32, each entry a signal divided by its scale and clipped to +-100 (reached
+    only by a diverging episode or extreme overrides):
 
     | idx | name | signal | scale |
     |---|---|---|---|

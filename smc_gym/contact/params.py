@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smc_gym.params_base import EpisodeTiming, pfield, validate_timing
+from smc_gym.params_base import EpisodeTiming, pfield, require, validate_timing
 
 #: Reference shapes accepted by ``ContactParams.ref_shape``.
 REF_SHAPES = ("sine", "multisine", "square")
@@ -126,21 +126,19 @@ class ContactParams(EpisodeTiming):
 def validate_params(p: ContactParams) -> None:
     """Raise ``ValueError`` (one line) for a physically meaningless parameter set."""
     validate_timing(p)
-    for name in ("m0", "kt0", "mass_scale", "gain_scale", "u_max", "x_limit"):
-        if not getattr(p, name) > 0:
-            raise ValueError(f"{name} must be > 0, got {getattr(p, name)}")
+    require(p, positive=("m0", "kt0", "mass_scale", "gain_scale", "u_max", "x_limit",
+                         "track_scale", "force_scale"),
+            nonnegative=("dis_amp", "fric_coulomb", "fric_static", "fric_stribeck",
+                         "fric_viscous", "env_stiffness", "env_damping", "ref_amp",
+                         "force_limit", "noise_x", "noise_v", "noise_f", "delay_steps",
+                         "w_track", "w_force", "w_rate", "failure_penalty"))
+    for name in ("m_var_amp", "kt_var_amp", "fref_amp"):  # keep m, K_t, f_ref positive
+        if not 0 <= getattr(p, name) < 1:
+            raise ValueError(f"{name} must be in [0, 1), got {getattr(p, name)}")
     if p.ref_shape not in REF_SHAPES:
         raise ValueError(f"ref_shape must be one of {', '.join(REF_SHAPES)}, got {p.ref_shape!r}")
     if p.fric_static < p.fric_coulomb:
         raise ValueError("fric_static must be >= fric_coulomb")
-    if p.delay_steps < 0:
-        raise ValueError(f"delay_steps must be >= 0, got {p.delay_steps}")
-    if p.force_limit < 0:
-        raise ValueError(f"force_limit must be >= 0 (0 = no limit), got {p.force_limit}")
-    for name in ("noise_x", "noise_v", "noise_f", "env_stiffness", "env_damping"):
-        if getattr(p, name) < 0:
-            raise ValueError(f"{name} must be >= 0, got {getattr(p, name)}")
-
 
 
 @dataclass(frozen=True)

@@ -273,9 +273,9 @@ def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
     obs[i, 0] = _bound(buf[i, read, 0] / X_SCALE)
     obs[i, 1] = _bound(buf[i, read, 1] / V_SCALE)
     obs[i, 2] = _bound(buf[i, read, 2] / F_SCALE)
-    obs[i, 3] = sig[i, S_XREF] / X_SCALE
-    obs[i, 4] = sig[i, S_VREF] / V_SCALE
-    obs[i, 5] = f_ref / F_SCALE if limit else 0.0
+    obs[i, 3] = _bound(sig[i, S_XREF] / X_SCALE)
+    obs[i, 4] = _bound(sig[i, S_VREF] / V_SCALE)
+    obs[i, 5] = _bound(f_ref / F_SCALE) if limit else 0.0
     obs[i, 6] = 1.0 if limit else 0.0
     obs[i, 7] = prev_action[i]
 
