@@ -24,7 +24,12 @@ _ = smc_gym  # registers the envs
 
 @dataclasses.dataclass
 class Trajectory:
-    """One episode: ``signals`` name -> array (one sample per step) and its metadata."""
+    """One episode: ``signals`` name -> array (one row per step) and its metadata.
+
+    Row k holds the true signals at the end of step k (``t`` = (k + 1) control_dt), ``u`` is the
+    input held over that step, and controller diagnostics (``sigma``, ...) are the values the
+    controller computed that input from, at the start of the step.
+    """
 
     signals: dict[str, np.ndarray]
     meta: dict[str, Any]

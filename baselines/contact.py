@@ -21,9 +21,9 @@ D T sigma(k))``. With reference minus actual, sigma changes sign and so does the
 The paper prints ``(1 - D T)``. Combined with sigma = reference minus actual (and eta > 0), the
 sigma dynamics with the ideal gain ``eta = m / (T K_t)`` become ``sigma(k+1) = (1 + D T)
 sigma(k)``, which diverges; with ``(1 + D T)`` they become ``sigma(k+1) = (1 - D T) sigma(k)``.
-``tests/test_baselines.py`` runs both signs on the paper scenario and checks that the printed one
-diverges. The law is a discrete PI controller on sigma: proportional gain eta, integral gain
-eta D [1/s], independent of T.
+``tests/test_contact_baselines.py`` runs both signs on the paper scenario and checks that the
+printed one diverges. The law is a discrete PI controller on sigma: proportional gain eta,
+integral gain eta D [1/s], independent of T.
 
 The force loop of Sec. 3.1 has the same structure with ``sigma_F = f_env - f_ref``::
 
@@ -32,8 +32,11 @@ The force loop of Sec. 3.1 has the same structure with ``sigma_F = f_env - f_ref
 A positive theta lowers the position the mass settles at (``C (x_ref - x) = theta`` in sliding
 mode), so theta must grow when the force exceeds its reference: the same sign correction.
 Because f_ref is a *limit*, not a force to track, theta is saturated to ``[0, theta_max]``: it can
-only pull the mass back. Out of contact sigma_F = -f_ref < 0, so theta winds down to 0, which is
-the paper's "theta = 0 when not in interaction" without a switch that would kick u.
+only pull the mass back. The loop acts only during interaction (measured f_env above
+``contact_threshold``); otherwise theta = 0, the paper's "theta = 0 when the systems are not in
+interaction", and the loop restarts from sigma_F(k-1) = sigma_F(k) at the next contact. Under a
+limit theta is already back at about 0 when contact ends (it follows f_env - f_ref, and the force
+falls below the limit before the mass separates), so the switch does not kick u.
 
 Presets
 -------

@@ -15,7 +15,7 @@ from baselines.bilateral import (
     SMCSide,
     make_side_controller,
 )
-from smc_gym.bilateral import SIDE_OBS_DIM, BilateralNominal
+from smc_gym.bilateral import SIDE_OBS_DIM, SIDE_OBS_SCALE, BilateralNominal
 from smc_gym.config import ConfigError
 
 #: README / issue 3 targets, measured at control_dt = 1 ms.
@@ -26,20 +26,43 @@ def nominal() -> BilateralNominal:
     return gym.make("smc_gym/Bilateral1D-v0").unwrapped.nominal
 
 
+def _side_obs(sig: dict[str, float], side: str) -> np.ndarray:
+    """One side's scaled observation (layout of ``SIDE_OBS_FIELDS``) from true signals."""
+    own, rem = (("x_m", "v_m", "f_h"), ("x_s", "v_s", "f_e")) if side == "master" else \
+        (("x_s", "v_s", "f_e"), ("x_m", "v_m", "f_h"))
+    raw = [sig[k] for k in own + rem] + [sig["alpha"], sig["beta"], 0.0]
+    return (np.array(raw) / SIDE_OBS_SCALE).astype(np.float32)[None, :]
+
+
 @pytest.mark.parametrize("alpha,beta", [(1.0, 1.0), (2.0, 0.5), (0.5, 3.0)])
-def test_eq18_inverts_the_eq17_projection(alpha, beta):
-    # f_x = Q_x (f_m/m_m - alpha f_s/m_s), f_F = Q_m (f_m/m_m + beta f_s/m_s)  (eq. 17)
-    m_m, m_s, Q_x, Q_m = 0.8, 1.1, 1.0, 300.0
-    rng = np.random.default_rng(0)
-    f_x, f_F = rng.normal(size=2) * 100
-    f_m = m_m / (alpha + beta) * (beta / Q_x * f_x + alpha / Q_m * f_F)   # eq. 18
-    f_s = m_s / (alpha + beta) * (f_F / Q_m - f_x / Q_x)
-    assert Q_x * (f_m / m_m - alpha * f_s / m_s) == pytest.approx(f_x)
-    assert Q_m * (f_m / m_m + beta * f_s / m_s) == pytest.approx(f_F)
-    # the force channel alone moves (x_m, x_s) along (alpha, 1): zeta_x is untouched
-    fm_F = m_m / (alpha + beta) * alpha / Q_m
-    fs_F = m_s / (alpha + beta) / Q_m
-    assert fm_F / m_m - alpha * fs_F / m_s == pytest.approx(0.0)
+def test_smc_halves_apply_eq18_to_the_eq6_channel_increments(alpha, beta):
+    # Run the two halves for two samples and check that the force increments they apply map back
+    # through eq. 17, f_x = Q_x (f_m/m_m - alpha f_s/m_s) and f_F = Q_m (f_m/m_m + beta f_s/m_s),
+    # to the eq. 6 increments of the two channels, computed here from the manifolds of eq. 16.
+    nom = nominal()
+    p = TUNED
+    T = nom.control_dt
+    master, slave = (SMCSide(nom, side, 1, p) for side in ("master", "slave"))
+    steps = [dict(x_m=0.010, v_m=0.02, f_h=1.0, x_s=0.009, v_s=0.01, f_e=0.5),
+             dict(x_m=0.011, v_m=0.03, f_h=1.2, x_s=0.0095, v_s=0.02, f_e=0.4)]
+    forces, sigmas = [], []
+    for sig in steps:
+        sig.update(alpha=alpha, beta=beta)
+        f_m = master.act(_side_obs(sig, "master"))[0, 0] * nom.f_max_m
+        f_s = slave.act(_side_obs(sig, "slave"))[0, 0] * nom.f_max_s
+        forces.append((f_m, f_s))
+        sigmas.append((p.Q_x * (sig["v_m"] - alpha * sig["v_s"])
+                       + p.C_x * (sig["x_m"] - alpha * sig["x_s"]),
+                       sig["f_h"] - beta * sig["f_e"]))
+    (sx0, sf0), (sx1, sf1) = sigmas
+    d_fx = -(p.lam_x / T) * ((1 + p.D_x * T) * sx1 - sx0)
+    d_fF = (p.lam_F / T) * ((1 + p.D_F * T) * sf1 - sf0)
+    d_fm, d_fs = forces[1][0] - forces[0][0], forces[1][1] - forces[0][1]
+    assert abs(d_fm) > 1e-3 and abs(d_fs) > 1e-3 and max(map(abs, forces[1])) < 80  # no clipping
+    m_m, m_s = nom.m_m0 + p.m_h_hat, nom.m_s0
+    Q_m = master.q_m(np.array(alpha), np.array(beta))
+    assert p.Q_x * (d_fm / m_m - alpha * d_fs / m_s) == pytest.approx(d_fx, rel=1e-5)
+    assert Q_m * (d_fm / m_m + beta * d_fs / m_s) == pytest.approx(d_fF, rel=1e-5)
 
 
 @pytest.mark.parametrize("scenario", ["sponge", "steel"])
