@@ -1,12 +1,12 @@
-"""Native vector env of the bilateral task against SyncVectorEnv / single envs, bit for bit,
-and the batched tools on top of it (evaluation of every baseline, the SB3 adapter)."""
+"""Native vector env of the bilateral task: its own checks and the batched tools on top of it
+(evaluation of every baseline, the SB3 adapter). Equality with SyncVectorEnv and with single
+envs is tested for both tasks in ``tests/test_vector_env.py``."""
 
 from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from agents.evaluate import evaluate_batched, rollout_batched
@@ -14,61 +14,11 @@ from agents.rollout import run_episode
 from agents.sb3_vec import SB3VecEnv
 from baselines import CONTROLLERS
 from smc_gym.bilateral.vector_env import Bilateral1DVectorEnv
-from tests.test_vector_env import assert_same
 
 ENV_ID = "smc_gym/Bilateral1D-v0"
 # Short episodes and a narrow workspace: a few hundred steps hold several truncations and
 # failures (terminations) at different times in different sub-envs.
 SHORT = dict(time_limit=0.03, x_limit=0.003)
-
-
-def _actions(rng, n, steps):
-    # Out-of-range values exercise clipping and its counter.
-    return rng.uniform(-1.5, 1.5, size=(steps, n, 2)).astype(np.float32)
-
-
-@pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
-@pytest.mark.parametrize("scenario", ["randomized", "heldout"])
-def test_vector_env_reproduces_sync_vector_env_bit_for_bit(mode, scenario):
-    n, steps = 5, 150
-    native = gym.make_vec(ENV_ID, num_envs=n, scenario=scenario, autoreset_mode=mode, **SHORT)
-    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
-                        vector_kwargs={"autoreset_mode": AutoresetMode(mode)},
-                        scenario=scenario, **SHORT)
-    assert isinstance(native, Bilateral1DVectorEnv)
-    assert native.metadata["autoreset_mode"] == AutoresetMode(mode)
-    assert native.single_observation_space == sync.single_observation_space
-    assert native.action_space == sync.action_space
-    for out_native, out_sync in zip(native.reset(seed=7), sync.reset(seed=7), strict=True):
-        assert_same(out_native, out_sync, "reset")
-    n_term = n_trunc = 0
-    for k, action in enumerate(_actions(np.random.default_rng(0), n, steps)):
-        got, want = native.step(action), sync.step(action)
-        for name, x, y in zip(("obs", "reward", "terminated", "truncated", "info"), got, want,
-                              strict=True):
-            assert_same(x, y, f"step {k} {name}")
-        n_term += int(got[2].sum())
-        n_trunc += int(got[3].sum())
-    assert n_term >= 3 and n_trunc >= 3  # several episodes of every kind
-
-
-def test_disabled_autoreset_with_reset_mask_matches_sync():
-    n = 4
-    native = gym.make_vec(ENV_ID, num_envs=n, scenario="heldout", autoreset_mode="Disabled",
-                          **SHORT)
-    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync", scenario="heldout",
-                        vector_kwargs={"autoreset_mode": AutoresetMode.DISABLED}, **SHORT)
-    assert_same(native.reset(seed=[3, 1, 4, 1]), sync.reset(seed=[3, 1, 4, 1]), "reset")
-    resets = 0
-    for action in _actions(np.random.default_rng(1), n, 120):
-        got, want = native.step(action), sync.step(action)
-        assert_same(got, want, "step")
-        ended = got[2] | got[3]
-        if ended.any():
-            resets += 1
-            assert_same(native.reset(options={"reset_mask": ended}),
-                        sync.reset(options={"reset_mask": ended}), "masked reset")
-    assert resets >= 3
 
 
 def test_seeds_reproduce_and_bad_input_raises():

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
+from smc_gym.bilateral.vector_env import Bilateral1DVectorEnv
 from smc_gym.contact.vector_env import Contact1DVectorEnv
 
 ENV_ID = "smc_gym/Contact1D-v0"
@@ -41,28 +42,38 @@ def assert_same(a, b, path="info"):
     assert type(a) is type(b) and a == b, f"{path}: {a!r} != {b!r}"
 
 
-def _actions(rng, n, steps):
+#: env id, short-episode overrides and native class of each task
+TASKS = {
+    "contact": (ENV_ID, SHORT, Contact1DVectorEnv),
+    "bilateral": ("smc_gym/Bilateral1D-v0", dict(time_limit=0.03, x_limit=0.003),
+                  Bilateral1DVectorEnv),
+}
+
+
+def _actions(rng, n, steps, act_dim=1):
     # Out-of-range values exercise clipping and its counter.
-    return rng.uniform(-1.5, 1.5, size=(steps, n, 1)).astype(np.float32)
+    return rng.uniform(-1.5, 1.5, size=(steps, n, act_dim)).astype(np.float32)
 
 
+@pytest.mark.parametrize("task", list(TASKS))
 @pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
 @pytest.mark.parametrize("scenario", ["randomized", "heldout"])
-def test_vector_env_reproduces_sync_vector_env_bit_for_bit(mode, scenario):
+def test_vector_env_reproduces_sync_vector_env_bit_for_bit(task, mode, scenario):
+    env_id, short, cls = TASKS[task]
     n, steps = 5, 150
-    kw = dict(scenario=scenario, autoreset_mode=mode, **SHORT)
-    native = gym.make_vec(ENV_ID, num_envs=n, **kw)
-    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
+    native = gym.make_vec(env_id, num_envs=n, scenario=scenario, autoreset_mode=mode, **short)
+    sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync",
                         vector_kwargs={"autoreset_mode": AutoresetMode(mode)},
-                        scenario=scenario, **SHORT)
-    assert isinstance(native, Contact1DVectorEnv)
+                        scenario=scenario, **short)
+    assert isinstance(native, cls)
     assert native.metadata["autoreset_mode"] == AutoresetMode(mode)
     assert native.single_observation_space == sync.single_observation_space
     assert native.action_space == sync.action_space
     for out_native, out_sync in zip(native.reset(seed=7), sync.reset(seed=7), strict=True):
         assert_same(out_native, out_sync, "reset")
     n_term = n_trunc = 0
-    for k, action in enumerate(_actions(np.random.default_rng(0), n, steps)):
+    act_dim = native.single_action_space.shape[0]
+    for k, action in enumerate(_actions(np.random.default_rng(0), n, steps, act_dim)):
         got, want = native.step(action), sync.step(action)
         for name, x, y in zip(("obs", "reward", "terminated", "truncated", "info"), got, want,
                               strict=True):
@@ -73,15 +84,18 @@ def test_vector_env_reproduces_sync_vector_env_bit_for_bit(mode, scenario):
     assert n_term >= 3 and n_trunc >= 3
 
 
-def test_disabled_autoreset_with_reset_mask_matches_sync():
+@pytest.mark.parametrize("task", list(TASKS))
+def test_disabled_autoreset_with_reset_mask_matches_sync(task):
+    env_id, short, _ = TASKS[task]
     n = 4
-    native = gym.make_vec(ENV_ID, num_envs=n, scenario="randomized", autoreset_mode="Disabled",
-                          **SHORT)
-    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync", scenario="randomized",
-                        vector_kwargs={"autoreset_mode": AutoresetMode.DISABLED}, **SHORT)
+    native = gym.make_vec(env_id, num_envs=n, scenario="heldout", autoreset_mode="Disabled",
+                          **short)
+    sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync", scenario="heldout",
+                        vector_kwargs={"autoreset_mode": AutoresetMode.DISABLED}, **short)
     assert_same(native.reset(seed=[3, 1, 4, 1]), sync.reset(seed=[3, 1, 4, 1]), "reset")
+    act_dim = native.single_action_space.shape[0]
     resets = 0
-    for action in _actions(np.random.default_rng(1), n, 120):
+    for action in _actions(np.random.default_rng(1), n, 120, act_dim):
         got, want = native.step(action), sync.step(action)
         assert_same(got, want, "step")
         ended = got[2] | got[3]
@@ -90,11 +104,11 @@ def test_disabled_autoreset_with_reset_mask_matches_sync():
             assert_same(native.reset(options={"reset_mask": ended}),
                         sync.reset(options={"reset_mask": ended}), "masked reset")
     assert resets >= 3
-    native.step(np.zeros((n, 1), np.float32))
+    native.step(np.zeros((n, act_dim), np.float32))
     with pytest.raises(ValueError, match="reset_mask"):
         # an ended sub-env that is not reset may not be stepped with autoreset disabled
         for _ in range(60):
-            native.step(np.zeros((n, 1), np.float32))
+            native.step(np.zeros((n, act_dim), np.float32))
 
 
 @pytest.mark.parametrize("env_id,signal", [("smc_gym/Contact1D-v0", "x"),
