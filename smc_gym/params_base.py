@@ -63,3 +63,14 @@ def require(p: Any, positive: tuple[str, ...] = (), nonnegative: tuple[str, ...]
     for name in nonnegative:
         if getattr(p, name) < 0:
             raise ValueError(f"{name} must be >= 0, got {getattr(p, name)}")
+
+
+def check_batch_member(p: EpisodeTiming, control_dt: float, n_substeps: int,
+                       max_delay: int) -> None:
+    """``ValueError`` unless episode parameters ``p`` fit a batched simulator built for
+    ``control_dt``, ``n_substeps`` and a delay buffer of ``max_delay`` steps."""
+    if p.control_dt != control_dt or p.n_substeps != n_substeps:
+        raise ValueError("all envs of a batch must share control_dt and sim_dt")
+    delay = getattr(p, "delay_steps", 0)
+    if delay > max_delay:
+        raise ValueError(f"delay_steps {delay} exceeds the delay buffer ({max_delay})")

@@ -14,6 +14,7 @@ import numpy as np
 
 from smc_gym.bilateral import physics as ph
 from smc_gym.bilateral.params import BilateralParams
+from smc_gym.params_base import check_batch_member
 
 
 class BilateralSim:
@@ -40,11 +41,7 @@ class BilateralSim:
         idx = np.asarray(idx, dtype=np.int64)
         for j, i in enumerate(idx):
             p = params[j]
-            if p.control_dt != self.control_dt or p.n_substeps != self.n_substeps:
-                raise ValueError("all envs of a batch must share control_dt and sim_dt")
-            if p.delay_steps > self.max_delay:
-                raise ValueError(f"delay_steps {p.delay_steps} exceeds the channel buffer "
-                                 f"({self.max_delay})")
+            check_batch_member(p, self.control_dt, self.n_substeps, self.max_delay)
             self.P[i] = ph.pack_params(p)
             self.state[i] = 0.0  # both devices start at rest at x = 0
         self.key[idx] = keys
