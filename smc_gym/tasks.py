@@ -1,5 +1,5 @@
 """The tasks of smc-gym and what tools need to know about each: env id, signals, scenarios and
-the metrics function (so the CLI, benchmarks and plots are written once for all tasks)."""
+the metrics function (so the CLI, the benchmark and plots are written once for all tasks)."""
 
 from __future__ import annotations
 

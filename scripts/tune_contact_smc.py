@@ -1,6 +1,6 @@
 """Grid search that produced the tuned ``smc`` preset of the contact task (docs/tuning.md).
 
-    python -m benchmarks.tune_contact_smc [--quick] [--out tune_contact_smc.json]
+    python -m scripts.tune_contact_smc [--quick] [--out tune_contact_smc.json]
 
 Each candidate runs on the deterministic force-limit scenarios (``paper-limit40``,
 ``paper-limit12``, ``nominal-limit12``) and on ``randomized`` with *training* seeds 0-15

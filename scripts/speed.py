@@ -1,6 +1,6 @@
 """Speed of the smc-gym envs against their peers, measured in one process and one run.
 
-    python -m benchmarks.speed [--quick] [--out runs/speed/speed.json]
+    python -m scripts.speed [--quick] [--out runs/speed/speed.json]
 
 Four measurements, each the median over ``--repeats`` repeats (the machine is shared, so only
 ratios taken in the same run mean anything):
@@ -219,7 +219,7 @@ def markdown(res: dict[str, Any], command: str) -> str:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    ap = argparse.ArgumentParser(prog="python -m benchmarks.speed", description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m scripts.speed", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true",
                     help="fewer steps, repeats and episodes (about a minute)")
@@ -243,7 +243,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     single_steps = 2000 if q else 10000
     vec_env_steps = 100_000 if q else 400_000  # env-steps per repeat, split over N
     ppo_timesteps = args.ppo_envs * 128 * (2 if q else 8)
-    command = "python -m benchmarks.speed" + (" --quick" if q else "")
+    command = "python -m scripts.speed" + (" --quick" if q else "")
     _ = smc_gym
 
     res: dict[str, Any] = {"repeats": repeats, "command": command, "versions": versions(),
