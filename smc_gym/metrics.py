@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
+from numba import njit
 
 #: Samples before this time are a start-up transient and are not scored [s].
 T_SETTLE = 0.25
@@ -25,6 +26,74 @@ COST_FAILURE = 1000.0
 #: Normalisers of the contact cost: 1 mm of tracking RMSE and 1 N of exceedance RMS weigh the
 #: same; control activity enters through u_tv relative to 1e5 unit/s.
 CONTACT_COST_SCALES = {"track_rmse": 1e-3, "force_exceed_rms": 1.0, "u_tv": 1e5}
+
+
+@njit(cache=True)
+def contact_sample_errors(t: float, x: float, x_ref: float, x_env: float, f_env: float,
+                          f_ref: float, f_star: float, obstacle_on: bool):
+    """Scored errors of one contact-task sample: ``(e_pos [m], exceed [N], deficit [N])``.
+
+    This one function defines what the contact task scores; the metrics below aggregate it over
+    an episode and the physics kernel's reward applies it to every step, so the reward mirrors
+    the metric by construction. With ``inside`` = the reference is inside the obstacle (obstacle
+    on and x_ref > x_env) and ``contact`` = f_env > 0:
+
+    * ``e_pos`` (t >= ``T_SETTLE``; the start-up transient is not scored):
+      - reference outside the obstacle: ``x_ref - x``, in contact or not. Pressing while the
+        reference is free costs.
+      - reference inside, mass off the obstacle: ``max(0, x_env - x)``, the distance to the
+        obstacle surface, the nearest point the mass can reach. Staying away costs, and a rare
+        loss of contact is charged what the controller could have done, not the depth of the
+        reference inside the obstacle.
+      - reference inside, in contact, no force limit: ``max(0, x - x_ref)``. How hard to press
+        is the controller's choice (compliance), pressing past the reference is not.
+      - reference inside, in contact, under a limit: 0; the force is scored instead.
+    * ``exceed = max(0, f_env - f_ref)`` at every contact sample under a limit, from t = 0 and
+      right after contact onsets too: exceeding the limit is a safety violation, with no grace
+      period.
+    * ``deficit = max(0, f_star - f_env)`` (t >= ``T_SETTLE``) in contact with the reference
+      inside under a limit. ``f_star`` (a signal of the env) is the force tracking would need,
+      capped at the limit and at what the actuator can deliver: ``min(f_ref, k_env (x_ref -
+      x_env), K_t(t) u_max - F_dis(t) - F_c)`` with the true parameters. The paper's force-limit
+      controller presses up to the limit (Fig. 3), so a light touch under a limit costs, but a
+      target out of the actuator's reach does not.
+
+    exceed and deficit are never both non-zero (f_star <= f_ref).
+    """
+    scored = t >= T_SETTLE
+    contact = f_env > 0.0
+    limited = f_ref < np.inf
+    inside = obstacle_on and x_ref > x_env
+    e_pos = 0.0
+    if scored:
+        if not inside:
+            e_pos = x_ref - x
+        elif not contact:
+            e_pos = max(0.0, x_env - x)
+        elif not limited:
+            e_pos = max(0.0, x - x_ref)
+    exceed = max(0.0, f_env - f_ref) if contact and limited else 0.0
+    deficit = max(0.0, f_star - f_env) if scored and contact and limited and inside else 0.0
+    return e_pos, exceed, deficit
+
+
+@njit(cache=True)
+def _contact_errors(t, x, x_ref, x_env, f_env, f_ref, f_star, obstacle_on):
+    n = t.shape[0]
+    out = np.zeros((3, n))
+    for k in range(n):
+        out[0, k], out[1, k], out[2, k] = contact_sample_errors(
+            t[k], x[k], x_ref[k], x_env[k], f_env[k], f_ref[k], f_star[k], obstacle_on)
+    return out
+
+
+def contact_errors(traj: Mapping[str, np.ndarray], obstacle: bool = True
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`contact_sample_errors` of every sample of a trajectory: (e_pos, exceed, deficit)."""
+    cols = [np.ascontiguousarray(traj[k], dtype=np.float64)
+            for k in ("t", "x", "x_ref", "x_env", "f_env", "f_ref", "f_star")]
+    e = _contact_errors(*cols, bool(obstacle))
+    return e[0], e[1], e[2]
 
 
 def rms(a: np.ndarray) -> float:
