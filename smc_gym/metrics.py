@@ -17,15 +17,15 @@ from numba import njit
 
 #: Samples before this time are a start-up transient and are not scored [s].
 T_SETTLE = 0.25
-#: Window after each contact onset in which the impact is scored instead of the limit [s].
+#: Window after each contact onset in which the impact peak is reported [s].
 ONSET_WINDOW = 0.02
 #: Frequency above which control power counts as high-frequency (chattering) [Hz].
 HF_CUTOFF = 50.0
 #: Cost of an episode that ended in a failure (large but finite, so IQMs stay defined).
 COST_FAILURE = 1000.0
-#: Normalisers of the contact cost: 1 mm of tracking RMSE and 1 N of exceedance RMS weigh the
+#: Normalisers of the contact cost: 1 mm of tracking RMSE and 1 N of force error RMS weigh the
 #: same; control activity enters through u_tv relative to 1e5 unit/s.
-CONTACT_COST_SCALES = {"track_rmse": 1e-3, "force_exceed_rms": 1.0, "u_tv": 1e5}
+CONTACT_COST_SCALES = {"track_rmse": 1e-3, "force_rms": 1.0, "u_tv": 1e5}
 
 
 @njit(cache=True)
@@ -143,46 +143,59 @@ def saturation_fraction(u: np.ndarray, u_max: float) -> float:
 
 
 def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
-                    failed: bool = False) -> dict[str, float | None]:
+                    failed: bool = False, obstacle: bool = True) -> dict[str, float | None]:
     """Metrics of one contact-task episode (design.md, "Metrics").
 
-    * ``track_rmse``, ``track_max`` [m]: RMS and max of |x_ref - x| over samples out of contact
-      (f_env == 0) with t >= ``T_SETTLE``.
-    * ``force_exceed_rms``, ``force_exceed_max`` [N]: RMS and max of max(0, f_env - f_ref) over
-      contact samples outside the ``ONSET_WINDOW`` after each contact onset, where a force limit
-      is active (f_ref finite); ``None`` when no limit is active in the episode.
-    * ``impact_peak`` [N]: max f_env inside the onset windows (0 without contact).
+    Per sample, :func:`contact_sample_errors` gives the scored position error ``e_pos``, the
+    force-limit exceedance and the force deficit. From them:
+
+    * ``track_rmse``, ``track_max`` [m]: RMS and max of |e_pos| over every sample with t >=
+      ``T_SETTLE``. The denominator is the number of those samples, whatever the controller
+      does, so moving samples from one kind to another (pressing, avoiding) cannot dilute the
+      error. ``None`` only if the episode ended before ``T_SETTLE``.
+    * ``force_exceed_rms``, ``force_exceed_max`` [N]: RMS and max of the exceedance
+      max(0, f_env - f_ref) over contact samples, from t = 0, onset windows included (0 when
+      the mass never touched); ``None`` when no force limit is active in the episode.
+    * ``force_deficit_rms`` [N]: RMS of the deficit over the contact samples with the reference
+      inside the obstacle; ``None`` without a limit.
+    * ``force_rms`` [N]: sqrt of the mean of (exceed + deficit)^2 over all samples of an episode
+      with a limit (fixed denominator, like ``track_rmse``); 0 without a limit.
+    * ``impact_peak`` [N]: max f_env inside the ``ONSET_WINDOW`` after each contact onset (0
+      without contact), reported so a reader sees the impacts.
     * ``u_tv`` [unit/s]: total variation of u per second; ``u_hf``: share of u's power above
       ``HF_CUTOFF`` Hz; ``sat_frac``: share of steps at the actuator limit; ``u_rms`` [unit].
     * ``contact_frac``: share of samples in contact.
-    * ``cost`` = track_rmse / 1 mm + force_exceed_rms / 1 N (when a limit is active) +
-      u_tv / 1e5 unit/s, terms that are ``None`` left out; ``None`` when neither error term
-      applies (an episode too short to score); ``COST_FAILURE`` for a failed episode.
+    * ``cost`` = track_rmse / 1 mm + force_rms / 1 N + u_tv / 1e5 unit/s, always a finite
+      number: a term with no samples (an episode shorter than ``T_SETTLE``) adds 0, and a
+      failed episode costs ``COST_FAILURE`` whatever its samples.
 
-    ``track_rmse`` and ``track_max`` are ``None`` when no sample is out of contact after
-    ``T_SETTLE``. A failed episode's metrics cover the samples before the failure; rank failed
-    episodes by ``cost`` (and count them with ``failed``), not by their error metrics.
+    A failed episode's metrics cover the samples before the failure; rank failed episodes by
+    ``cost`` (and count them with ``failed``), not by their error metrics.
     """
     t = np.asarray(traj["t"], dtype=np.float64)
-    x, x_ref = np.asarray(traj["x"]), np.asarray(traj["x_ref"])
     f_env, f_ref = np.asarray(traj["f_env"]), np.asarray(traj["f_ref"])
     u = np.asarray(traj["u"])
+    e_pos, exceed, deficit = contact_errors(traj, obstacle)
     contact = f_env > 0.0
-    free = ~contact & (t >= T_SETTLE)
-    err = np.abs(x_ref - x)[free]
-    window = onset_window_mask(t, f_env)
+    scored = t >= T_SETTLE
     limited = np.isfinite(f_ref)
-    out: dict[str, float | None] = {
-        "track_rmse": rms(err) if err.size else None,
-        "track_max": float(err.max()) if err.size else None,
-    }
-    if limited.any():
-        sel = contact & ~window & limited
-        exceed = np.maximum(0.0, f_env[sel] - f_ref[sel])
-        out["force_exceed_rms"] = rms(exceed)
-        out["force_exceed_max"] = float(exceed.max()) if exceed.size else 0.0
+    out: dict[str, float | None] = {}
+    if scored.any():
+        out["track_rmse"] = rms(e_pos[scored])
+        out["track_max"] = float(np.abs(e_pos[scored]).max())
     else:
-        out["force_exceed_rms"] = out["force_exceed_max"] = None
+        out["track_rmse"] = out["track_max"] = None
+    if limited.any():
+        sel = contact & limited
+        out["force_exceed_rms"] = rms(exceed[sel])
+        out["force_exceed_max"] = float(exceed.max())
+        inside = sel & scored & (np.asarray(traj["x_ref"]) > np.asarray(traj["x_env"]))
+        out["force_deficit_rms"] = rms(deficit[inside]) if obstacle else 0.0
+        out["force_rms"] = rms((exceed + deficit)[limited])
+    else:
+        out["force_exceed_rms"] = out["force_exceed_max"] = out["force_deficit_rms"] = None
+        out["force_rms"] = 0.0
+    window = onset_window_mask(t, f_env)
     out["impact_peak"] = float(f_env[window].max()) if window.any() else 0.0
     out["u_tv"] = total_variation_rate(u, dt)
     out["u_hf"] = high_frequency_share(u, dt)
@@ -190,9 +203,9 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     out["u_rms"] = rms(u)
     out["contact_frac"] = float(contact.mean()) if contact.size else 0.0
     s = CONTACT_COST_SCALES
-    errors = [out[k] / s[k] for k in ("track_rmse", "force_exceed_rms") if out[k] is not None]
-    cost = sum(errors) + out["u_tv"] / s["u_tv"] if errors else None
-    out["cost"] = COST_FAILURE if failed else cost
+    cost = ((out["track_rmse"] or 0.0) / s["track_rmse"] + out["force_rms"] / s["force_rms"]
+            + out["u_tv"] / s["u_tv"])
+    out["cost"] = COST_FAILURE if failed else float(cost)
     out["failed"] = float(failed)
     return out
 

@@ -35,7 +35,7 @@ class TaskSpec:
 
 def _contact_score(signals, params, failed):
     return metrics.contact_metrics(signals, dt=params["control_dt"], u_max=params["u_max"],
-                                   failed=failed)
+                                   failed=failed, obstacle=params["obstacle"])
 
 
 def _bilateral_score(signals, params, failed):
