@@ -1,7 +1,10 @@
-"""Batched evaluation: one vectorised rollout of an analytic controller over many seeds.
+"""Batched evaluation: one vectorised rollout of a controller over many seeds.
 
-:func:`rollout_batched` runs ``len(seeds)`` episodes at once in the task's native vector env
-(``gym.make_vec``), with one batched controller acting on all of them, and returns one
+A controller is given by name (a baseline of ``baselines.CONTROLLERS``) or by a factory
+``factory(nominal, num_envs) -> Controller``: a learned policy, a hybrid and a baseline go
+through the same path. :func:`rollout_batched` runs ``len(seeds)`` episodes at once in the
+task's native vector env (``gym.make_vec``), with one batched controller acting on all of them,
+and returns one
 :class:`~agents.rollout.Trajectory` per seed, equal bit for bit to what
 :func:`agents.rollout.run_episode` records for that seed (``tests/test_evaluate.py``).
 :func:`evaluate_batched` scores them with the task's metrics function (``smc_gym.metrics``
@@ -11,7 +14,7 @@ through ``smc_gym.tasks.TASK_SPECS``); nothing here computes a metric itself.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -19,10 +22,35 @@ import numpy as np
 
 import smc_gym
 from agents.rollout import Trajectory, _jsonable, versions
-from baselines import make_controller
+from baselines import Controller, make_controller
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs
+
+#: ``factory(nominal, num_envs)`` -> a batched controller (``baselines.Controller``).
+ControllerFactory = Callable[[Any, int], Controller]
+ControllerRef = str | ControllerFactory
+
+
+def controller_label(controller: ControllerRef) -> str:
+    """The name recorded in a trajectory's metadata: the baseline name or the factory's
+    ``label`` attribute (its ``repr`` without one)."""
+    if isinstance(controller, str):
+        return controller
+    return str(getattr(controller, "label", repr(controller)))
+
+
+def build_controller(task: str, controller: ControllerRef, nominal: Any, num_envs: int,
+                     overrides: dict[str, Any] | None = None) -> Controller:
+    """A controller for ``num_envs`` envs from a baseline name or a factory."""
+    if isinstance(controller, str):
+        return make_controller(task, controller, nominal, num_envs, **(overrides or {}))
+    if overrides:
+        raise ValueError("controller overrides apply to baselines given by name only")
+    if not callable(controller):
+        raise TypeError(f"controller must be a baseline name or a factory "
+                        f"(nominal, num_envs) -> Controller, got {type(controller).__name__}")
+    return controller(nominal, num_envs)
 
 
 def _check_seeds(seeds: Sequence[int]) -> list[int]:
@@ -48,7 +76,7 @@ def _nominal(venv: gym.vector.VectorEnv) -> Any:
     return base.nominal if hasattr(base, "nominal") else base.get_attr("nominal")[0]
 
 
-def rollout_batched(task: str, controller: str, scenario: str, seeds: Sequence[int],
+def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: Sequence[int],
                     env_overrides: dict[str, Any] | None = None,
                     controller_overrides: dict[str, Any] | None = None,
                     batch_size: int = 512, progress: bool = False) -> list[Trajectory]:
@@ -66,7 +94,8 @@ def rollout_batched(task: str, controller: str, scenario: str, seeds: Sequence[i
     if progress:
         from tqdm import tqdm
 
-        chunks = tqdm(chunks, desc=f"evaluate {controller} on {scenario}", unit="batch",
+        chunks = tqdm(chunks, desc=f"evaluate {controller_label(controller)} on {scenario}",
+                      unit="batch",
                       leave=False)
     out: list[Trajectory] = []
     for chunk in chunks:
@@ -75,14 +104,14 @@ def rollout_batched(task: str, controller: str, scenario: str, seeds: Sequence[i
     return out
 
 
-def _rollout_chunk(task: str, controller: str, scenario: str, seeds: list[int],
+def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: list[int],
                    env_overrides: dict[str, Any],
                    controller_overrides: dict[str, Any]) -> list[Trajectory]:
     spec = TASK_SPECS[task]
     n = len(seeds)
     venv = gym.make_vec(spec.env_id, num_envs=n, scenario=scenario, **env_overrides)
     nominal = _nominal(venv)
-    ctrl = make_controller(task, controller, nominal, n, **controller_overrides)
+    ctrl = build_controller(task, controller, nominal, n, controller_overrides)
     obs, _ = venv.reset(seed=seeds)
     params = _per_env(venv, "params")  # frozen dataclasses: safe to keep across autoresets
     ctrl.reset()
@@ -111,7 +140,8 @@ def _rollout_chunk(task: str, controller: str, scenario: str, seeds: list[int],
     venv.close()
     signals = {k: np.stack(v) for k, v in rows.items()}
     diag = {k: np.stack(v) for k, v in diag_rows.items()}
-    meta_common = {"task": task, "controller": controller, "scenario": scenario,
+    meta_common = {"task": task, "controller": controller_label(controller),
+                   "scenario": scenario,
                    "env_overrides": env_overrides, "controller_overrides": controller_overrides,
                    "nominal": dataclasses.asdict(nominal), "versions": versions()}
     trajs = []
@@ -125,7 +155,7 @@ def _rollout_chunk(task: str, controller: str, scenario: str, seeds: list[int],
     return trajs
 
 
-def evaluate_batched(task: str, controller: str, scenario: str, seeds: Sequence[int],
+def evaluate_batched(task: str, controller: ControllerRef, scenario: str, seeds: Sequence[int],
                      env_overrides: dict[str, Any] | None = None,
                      controller_overrides: dict[str, Any] | None = None,
                      batch_size: int = 512, progress: bool = False) -> list[dict[str, Any]]:

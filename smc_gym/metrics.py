@@ -243,6 +243,9 @@ def bilateral_metrics(traj: Mapping[str, np.ndarray], dt: float, alpha: float, b
       force_rmse / RMS(beta f_e) over the same samples (both ``None`` without contact).
     * ``free_force_rms`` [N] = RMS(f_h) out of contact: what the operator feels in free
       motion (ideal 0); ``None`` if always in contact.
+    * ``impact_force_err`` [N]: max |f_h - beta f_e| inside the ``ONSET_WINDOW`` after each
+      contact onset (0 without contact): reported so a reader sees how much of
+      ``force_nrmse`` (which keeps every contact sample, impacts included) comes from impacts.
     * ``passivity_min`` [J] = min(0, min_n E(n)) with E of :func:`passivity_energy`: 0 for a
       passive episode, negative when the system generated energy.
     * ``u_tv_m``, ``u_tv_s`` [N/s]: total variation per second of u_m, u_s; ``sat_frac_m``,
@@ -266,6 +269,9 @@ def bilateral_metrics(traj: Mapping[str, np.ndarray], dt: float, alpha: float, b
     else:
         out["force_rmse"] = out["force_nrmse"] = None
     out["free_force_rms"] = rms(f_h[~contact]) if (~contact).any() else None
+    window = onset_window_mask(traj["t"], f_e)
+    out["impact_force_err"] = (float(np.abs(f_h - beta * f_e)[window].max()) if window.any()
+                               else 0.0)
     energy = passivity_energy(f_h, traj["v_m"], f_e, traj["v_s"], dt)
     out["passivity_min"] = float(min(0.0, energy.min())) if energy.size else 0.0
     out["u_tv_m"] = total_variation_rate(traj["u_m"], dt)

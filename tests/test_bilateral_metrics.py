@@ -113,3 +113,15 @@ def test_cost_is_the_documented_weighted_sum():
               + (m["u_tv_m"] + m["u_tv_s"]) / s["u_tv"])
     assert m["cost"] == pytest.approx(expect)
     assert metrics(tr, failed=True)["cost"] == 1000.0
+
+
+def test_impact_force_error_is_the_peak_inside_onset_windows():
+    n = 1000
+    k = np.arange(n)
+    f_e = np.where(k >= 500, 4.0, 0.0)
+    f_h = f_e.copy()
+    f_h[505] = 10.0   # 6 N error 5 ms after the onset: the impact
+    f_h[700] = 20.0   # a larger error long after the onset is not an impact
+    m = metrics(traj(f_e=f_e, f_h=f_h))
+    assert m["impact_force_err"] == pytest.approx(6.0)
+    assert metrics(traj())["impact_force_err"] == 0.0
