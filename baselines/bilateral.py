@@ -89,6 +89,10 @@ class BilateralSMCParams:
     m_h_hat: float = 0.25  # [kg] assumed hand mass added to the nominal master mass
     rho_F: float = 0.3     # [1] assumed ratio of environment to operator share of the force-
     #                        channel gain; schedules Q_m with alpha, beta (see docstring)
+    #: f(k-1) of the increment law: False, the controller's own previous output; True, the
+    #: applied previous action read from the observation (for residual hybrids,
+    #: agents/residual.py).
+    integrate_applied: bool = False
 
     def __post_init__(self) -> None:
         require(self, positive=("Q_x", "C_x", "Q_m"), nonnegative=("D_x", "D_F", "m_h_hat",
@@ -198,7 +202,8 @@ class SMCSide:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         p, T = self.params, self.nominal.control_dt
-        s = _view(self.side, decode_side(obs))
+        own = decode_side(obs)
+        s = _view(self.side, own)
         sigma_x, sigma_F = self.manifolds(s)
         # First step of an episode: no previous sample, so sigma(k-1) = sigma(k).
         sx_prev = np.where(self._fresh, sigma_x, self.sigma_x)
@@ -211,7 +216,8 @@ class SMCSide:
             d_f = self.mass / (a + b) * (b * d_fx / p.Q_x + a * d_fF / Q_m)
         else:
             d_f = self.mass / (a + b) * (d_fF / Q_m - d_fx / p.Q_x)
-        f = np.clip(self.f + d_f, -self.f_max, self.f_max)
+        f_prev = own["prev_action"] * self.f_max if p.integrate_applied else self.f
+        f = np.clip(f_prev + d_f, -self.f_max, self.f_max)
         self.f, self.sigma_x, self.sigma_F = f, sigma_x, sigma_F
         self._fresh[:] = False
         return (f / self.f_max)[:, None]

@@ -74,6 +74,10 @@ class SMCParams:
     contact_threshold: float = 0.0  # [N] measured f_env above this counts as interaction
     sigma_cap: float = 0.0  # [m/s] in limited contact keep sigma <= sigma_cap via theta; 0: off
     paper_sign: bool = False  # use the printed (1 - D T) factors (diverges; for the record)
+    #: u(k-1) of the increment law: False, the controller's own previous output; True, the
+    #: applied previous action read from the observation (what a residual hybrid may want,
+    #: agents/residual.py). Alone the two differ only by the float32 rounding of the action.
+    integrate_applied: bool = False
 
     def __post_init__(self) -> None:
         require(self, positive=("C",), nonnegative=("D", "D_F", "eta_F", "alpha", "theta_max",
@@ -160,7 +164,8 @@ class ContactSMC:
         sigma = sigma_x - theta
         sigma_prev = np.where(self._fresh, sigma, self.sigma)
         u_max = self.nominal.u_max
-        u = np.clip(self.u + self.eta * (self._a * sigma - sigma_prev), -u_max, u_max)
+        u_prev = s["prev_action"] * u_max if p.integrate_applied else self.u
+        u = np.clip(u_prev + self.eta * (self._a * sigma - sigma_prev), -u_max, u_max)
         self.u, self.sigma, self.theta, self.sigma_F = u, sigma, theta, sigma_F
         self._interacting = limit
         self._fresh[:] = False

@@ -1,0 +1,143 @@
+"""A trained policy as a controller: loaded from a run folder, batched like the baselines.
+
+:func:`controller_factory` turns a reference into ``(task, factory, label)``: a baseline name
+(``"smc"``) or a run folder (``runs/contact_ppo/1``), so a learned policy, a residual hybrid
+and a baseline all go through ``agents.evaluate.rollout_batched`` the same way::
+
+    task, factory, label = controller_factory("runs/contact_ppo/1")
+    metrics = evaluate_batched(task, factory, "heldout", eval_seeds(100))
+
+Observations are normalised with the statistics saved at training time (``vecnormalize.pkl``)
+and actions are the policy's deterministic output, clipped to [-1, 1].
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from smc_gym.config import ConfigError
+
+#: what a run folder holds (agents.train writes them)
+MODEL = "model.zip"
+BEST_MODEL = "best_model.zip"
+NORM = "vecnormalize.pkl"
+BEST_NORM = "best_vecnormalize.pkl"
+CONFIG = "config.yaml"
+
+
+class PolicyController:
+    """``act(obs)`` = clip(policy(normalise(obs)), -1, 1), batched over ``num_envs``."""
+
+    def __init__(self, model: Any, normalizer: Any | None, task: str, num_envs: int) -> None:
+        self.model, self.normalizer = model, normalizer
+        self.task, self.num_envs = task, num_envs
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        """Stateless (an MLP policy): nothing to forget."""
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        o = np.asarray(obs, dtype=np.float32)
+        if self.normalizer is not None:
+            o = self.normalizer.normalize_obs(o)
+        action, _ = self.model.predict(o, deterministic=True)
+        action = np.asarray(action, dtype=np.float64).reshape(o.shape[0], -1)
+        if not np.all(np.isfinite(action)):
+            raise FloatingPointError("the policy produced a non-finite action; the model or "
+                                     "its normalisation statistics are corrupt")
+        return np.clip(action, -1.0, 1.0)
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return {}
+
+
+def load_normalizer(path: Path) -> Any | None:
+    """The saved ``VecNormalize`` (statistics only, no env) or ``None`` if there is none."""
+    if not path.exists():
+        return None
+    try:
+        with path.open("rb") as f:
+            norm = pickle.load(f)  # noqa: S301 - a file this project wrote into the run folder
+    except Exception as exc:  # a truncated or foreign file
+        raise ConfigError(f"cannot read normalisation statistics {str(path)!r}: {exc}") from None
+    norm.training = False
+    norm.norm_reward = False
+    return norm
+
+
+def read_run_config(run_dir: str | Path) -> dict[str, Any]:
+    p = Path(run_dir)
+    cfg_path = p / CONFIG
+    if not cfg_path.is_file():
+        raise ConfigError(f"{str(p)!r} is not a run folder (no {CONFIG}); give a run folder "
+                          f"such as runs/<name>/<seed> or a baseline name")
+    try:
+        cfg = yaml.safe_load(cfg_path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(f"cannot read {str(cfg_path)!r}: {exc}") from None
+    if not isinstance(cfg, dict) or "task" not in cfg or "algo" not in cfg:
+        raise ConfigError(f"{str(cfg_path)!r} is not a run config")
+    return cfg
+
+
+def load_model(run_dir: str | Path, which: str = "best") -> tuple[Any, Any | None]:
+    """The model and normalizer of a run: ``which`` = ``"best"`` (by validation cost; the
+    final model if no validation ran) or ``"final"``."""
+    import torch  # noqa: F401  (the rl extra)
+    from stable_baselines3 import PPO, SAC, TD3
+
+    p = Path(run_dir)
+    cfg = read_run_config(p)
+    algo = {"ppo": PPO, "sac": SAC, "td3": TD3}[cfg["algo"]["name"]]
+    model_path, norm_path = p / MODEL, p / NORM
+    if which == "best" and (p / BEST_MODEL).is_file():
+        model_path, norm_path = p / BEST_MODEL, p / BEST_NORM
+    if not model_path.is_file():
+        raise ConfigError(f"run folder {str(p)!r} has no trained model ({MODEL}); finish or "
+                          f"resume its training first")
+    try:
+        model = algo.load(model_path, device="cpu")
+    except Exception as exc:
+        raise ConfigError(f"cannot load model {str(model_path)!r}: {exc}") from None
+    return model, load_normalizer(norm_path)
+
+
+def run_factory(run_dir: str | Path, which: str = "best"):
+    """``(task, factory(nominal, num_envs), label)`` of a trained run (hybrids included)."""
+    from agents.residual import HybridController, base_controller
+
+    cfg = read_run_config(run_dir)
+    model, norm = load_model(run_dir, which)
+    task, res = cfg["task"], cfg.get("residual", {})
+
+    def factory(nominal: Any, num_envs: int):
+        policy = PolicyController(model, norm, task, num_envs)
+        if not res.get("enabled"):
+            return policy
+        base = base_controller(task, nominal, num_envs, res["base"], res["integrate"])
+        return HybridController(base, policy, res["authority"], res["side"])
+
+    label = f"{cfg['name']}/{cfg['train']['seed']}"
+    factory.label = label  # type: ignore[attr-defined]
+    return task, factory, label
+
+
+def controller_factory(ref: str, task: str | None = None):
+    """``(task, controller, label)`` of a baseline name (with ``task``) or a run folder."""
+    from baselines import CONTROLLERS
+
+    if Path(ref).is_dir():
+        run_task, factory, label = run_factory(ref)
+        if task is not None and task != run_task:
+            raise ConfigError(f"run {ref!r} was trained on task {run_task}, not {task}")
+        return run_task, factory, label
+    if task is None:
+        raise ConfigError(f"{ref!r} is not a run folder; a baseline name needs --task")
+    if ref not in CONTROLLERS[task]:
+        raise ConfigError(f"unknown {task} controller or run folder {ref!r}; accepted: "
+                          f"{', '.join(CONTROLLERS[task])} or a run folder runs/<name>/<seed>")
+    return task, ref, ref

@@ -1,0 +1,255 @@
+"""Residual-on-SMC hybrids: ``u = sat(u_SMC(o) + lambda a_pi(o, u_SMC))``.
+
+A residual policy acts on the task's observation with the base controller's action appended
+(so the problem stays Markov: the policy sees what it corrects) and outputs a correction
+``a_pi`` in [-1, 1]; ``authority`` (lambda) bounds how far it can move the command. The applied
+action is clipped to the actuator range.
+
+Three views of one rule (:func:`hybrid_action`), so they cannot disagree:
+
+* :class:`ResidualEnv`, a single Gymnasium env (registered as ``smc_gym/Contact1DResidual-v0``
+  and ``smc_gym/Bilateral1DResidual-v0``, for plain SB3 and rl_zoo3 users);
+* :class:`ResidualVectorEnv`, the same over a task's native vector env (what training uses);
+* :class:`HybridController`, a batched controller for evaluation, which adds a learned
+  residual policy to the base controller.
+
+With a residual of zero the hybrid is the base controller, bit for bit
+(``tests/test_residual.py``).
+
+**What the SMC integrates.** The discrete SMC is an increment law, ``u(k) = u(k-1) + ...``. By
+default (``integrate="own"``) it adds the increment to its *own* previous output: its integral
+action then sees a persistent residual as a disturbance and slowly cancels it, which keeps the
+hybrid close to the SMC (safe, but it limits what the residual can change). With
+``integrate="applied"`` the SMC adds to the *applied* previous action (the observation's
+``prev_action``), so a persistent correction stays. Both are offered; the shipped configs say
+which they use.
+
+**Bilateral sides.** ``side="both"`` corrects both actuators; ``"slave"`` or ``"master"``
+corrects one side, the other is the plain SMC (the residual action then has one entry).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from baselines import Controller, make_controller
+from smc_gym.config import ConfigError
+from smc_gym.tasks import TASK_SPECS
+
+INTEGRATE = ("own", "applied")
+SIDES = {"contact": ("both",), "bilateral": ("both", "master", "slave")}
+_SIDE_COLUMNS = {"both": None, "master": [0], "slave": [1]}
+
+
+def check_residual(task: str, authority: float, integrate: str, side: str) -> None:
+    """``ConfigError`` (one line) for settings a hybrid cannot have."""
+    if task not in TASK_SPECS:
+        raise ConfigError(f"unknown task {task!r}; accepted: {', '.join(TASK_SPECS)}")
+    if isinstance(authority, bool) or not isinstance(authority, int | float) \
+            or not 0.0 <= float(authority) <= 2.0:
+        raise ConfigError(f"residual authority must be a number in [0, 2], got {authority!r}")
+    if integrate not in INTEGRATE:
+        raise ConfigError(f"residual integrate must be one of {', '.join(INTEGRATE)}, "
+                          f"got {integrate!r}")
+    if side not in SIDES[task]:
+        raise ConfigError(f"residual side for task {task} must be one of "
+                          f"{', '.join(SIDES[task])}, got {side!r}")
+
+
+def base_controller(task: str, nominal: Any, num_envs: int, base: str = "smc",
+                    integrate: str = "own", overrides: dict | None = None) -> Controller:
+    """The base controller of a hybrid, with the ``integrate`` choice applied."""
+    kw = dict(overrides or {})
+    if integrate == "applied":
+        kw["integrate_applied"] = True
+    return make_controller(task, base, nominal, num_envs, **kw)
+
+
+def hybrid_action(a_base: np.ndarray, a_res: np.ndarray, authority: float,
+                  side: str = "both") -> np.ndarray:
+    """``clip(a_base + authority * a_res, -1, 1)`` on the corrected columns (float64)."""
+    a = np.array(a_base, dtype=np.float64, copy=True)
+    cols = _SIDE_COLUMNS[side]
+    res = np.clip(np.asarray(a_res, dtype=np.float64), -1.0, 1.0).reshape(a.shape[0], -1)
+    if cols is None:
+        a = a + authority * res
+    else:
+        a[:, cols] = a[:, cols] + authority * res
+    return np.clip(a, -1.0, 1.0)
+
+
+def _residual_dim(act_dim: int, side: str) -> int:
+    return act_dim if side == "both" else 1
+
+
+def _augmented_space(obs_space: spaces.Box, act_dim: int) -> spaces.Box:
+    low = np.concatenate([obs_space.low, -np.ones(act_dim, dtype=np.float32)])
+    high = np.concatenate([obs_space.high, np.ones(act_dim, dtype=np.float32)])
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+def augment(obs: np.ndarray, a_base: np.ndarray) -> np.ndarray:
+    """The residual policy's observation: the task's observation, then the base action."""
+    return np.concatenate([np.asarray(obs, dtype=np.float32),
+                           np.asarray(a_base, dtype=np.float32)], axis=-1)
+
+
+class ResidualEnv(gym.Wrapper):
+    """A task's single env driven by ``sat(u_SMC + authority * a)``; ``a`` is the action.
+
+    ``gym.make("smc_gym/Contact1DResidual-v0", scenario=..., authority=0.2, integrate="own",
+    **env_overrides)``. Observation: the task's observation followed by the base controller's
+    action (``act_dim`` more entries in [-1, 1]). ``info["u_base"]`` is that action.
+    """
+
+    def __init__(self, task: str, scenario: str | None = None, authority: float = 0.2,
+                 integrate: str = "own", side: str = "both", base: str = "smc",
+                 **env_overrides: Any) -> None:
+        check_residual(task, authority, integrate, side)
+        spec = TASK_SPECS[task]
+        env = gym.make(spec.env_id, scenario=scenario or spec.default_scenario,
+                       disable_env_checker=True, **env_overrides).unwrapped
+        super().__init__(env)
+        self.task, self.authority, self.side = task, float(authority), side
+        self.ctrl = base_controller(task, env.nominal, 1, base, integrate)
+        act_dim = env.action_space.shape[0]
+        self.observation_space = _augmented_space(env.observation_space, act_dim)
+        self.action_space = spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, side),), np.float32)
+        self._a_base = np.zeros((1, act_dim))
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.ctrl.reset()
+        self._a_base = self.ctrl.act(obs[None, :])
+        info["u_base"] = self._a_base[0].copy()
+        return augment(obs, self._a_base[0]), info
+
+    def step(self, action):
+        res = np.asarray(action, dtype=np.float64)
+        if res.size != self.action_space.shape[0] or not np.all(np.isfinite(res)):
+            raise ValueError(f"residual action must be {self.action_space.shape[0]} finite "
+                             f"numbers, got {np.asarray(action).tolist()}")
+        applied = hybrid_action(self._a_base, res.reshape(1, -1), self.authority, self.side)
+        obs, reward, terminated, truncated, info = self.env.step(
+            applied[0].astype(np.float32))
+        self._a_base = self.ctrl.act(obs[None, :])
+        info["u_base"] = self._a_base[0].copy()
+        return augment(obs, self._a_base[0]), reward, terminated, truncated, info
+
+
+class ResidualVectorEnv(VectorEnv):
+    """:class:`ResidualEnv` over a task's native vector env (same-step autoreset).
+
+    Sub-env ``i`` reproduces a :class:`ResidualEnv` seeded alike. ``info["final_obs"]`` of an
+    ended episode is augmented with the base action computed from it, by a copy of the base
+    controller, so the terminal value is bootstrapped from a consistent observation.
+    """
+
+    def __init__(self, task: str, num_envs: int, scenario: str | None = None,
+                 authority: float = 0.2, integrate: str = "own", side: str = "both",
+                 base: str = "smc", **env_overrides: Any) -> None:
+        check_residual(task, authority, integrate, side)
+        spec = TASK_SPECS[task]
+        env_overrides.pop("autoreset_mode", None)
+        self.venv = gym.make_vec(spec.env_id, num_envs=num_envs,
+                                 scenario=scenario or spec.default_scenario,
+                                 autoreset_mode=AutoresetMode.SAME_STEP, **env_overrides)
+        base_env = self.venv.unwrapped
+        self.task, self.authority, self.side = task, float(authority), side
+        self.num_envs = num_envs
+        self.nominal = base_env.nominal
+        self.ctrl = base_controller(task, self.nominal, num_envs, base, integrate)
+        act_dim = self.venv.single_action_space.shape[0]
+        self.single_observation_space = _augmented_space(self.venv.single_observation_space,
+                                                         act_dim)
+        self.single_action_space = spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, side),),
+                                              np.float32)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space,
+                                                              num_envs)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.metadata = {**self.venv.metadata, "autoreset_mode": AutoresetMode.SAME_STEP}
+        self._a_base = np.zeros((num_envs, act_dim))
+
+    @property
+    def params(self):
+        return self.venv.unwrapped.params
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = self.venv.reset(seed=seed, options=options)
+        self.ctrl.reset()
+        self._a_base = self.ctrl.act(obs)
+        return augment(obs, self._a_base), info
+
+    def step(self, actions):
+        res = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        if not np.all(np.isfinite(res)):
+            raise ValueError("residual actions must be finite")
+        applied = hybrid_action(self._a_base, res, self.authority, self.side)
+        obs, reward, terminated, truncated, info = self.venv.step(
+            applied.astype(np.float32).reshape(self.venv.action_space.shape))
+        done = np.asarray(terminated) | np.asarray(truncated)
+        if done.any():
+            final = np.array(obs, dtype=np.float32, copy=True)
+            for i in np.flatnonzero(done):
+                final[i] = info["final_obs"][i]
+            # a copy acts on the last observations, so the live controller's state is intact
+            a_final = copy.deepcopy(self.ctrl).act(final)
+            out = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(done):
+                out[i] = augment(final[i], a_final[i])
+            info["final_obs"] = out
+            self.ctrl.reset(done)
+        self._a_base = self.ctrl.act(obs)
+        return augment(obs, self._a_base), reward, terminated, truncated, info
+
+    def close(self, **kwargs: Any) -> None:
+        self.venv.close()
+
+
+class HybridController:
+    """Batched controller ``sat(base(o) + authority * policy(o, base(o)))`` for evaluation.
+
+    ``policy`` maps augmented observations ``(num_envs, obs_dim + act_dim)`` to residual
+    actions; a policy that returns zeros gives the base controller exactly.
+    """
+
+    def __init__(self, base: Controller, policy: Any, authority: float,
+                 side: str = "both") -> None:
+        self.base, self.policy = base, policy
+        self.authority, self.side = float(authority), side
+        self.task, self.num_envs = base.task, base.num_envs
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        self.base.reset(mask)
+        if hasattr(self.policy, "reset"):
+            self.policy.reset(mask)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        a_base = self.base.act(obs)
+        res = self.policy.act(augment(obs, a_base))
+        return hybrid_action(a_base, res, self.authority, self.side)
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return self.base.diagnostics()
+
+
+def contact_residual_env(**kwargs: Any) -> ResidualEnv:
+    return ResidualEnv("contact", **kwargs)
+
+
+def bilateral_residual_env(**kwargs: Any) -> ResidualEnv:
+    return ResidualEnv("bilateral", **kwargs)
+
+
+def contact_residual_vector_env(num_envs: int, **kwargs: Any) -> ResidualVectorEnv:
+    return ResidualVectorEnv("contact", num_envs, **kwargs)
+
+
+def bilateral_residual_vector_env(num_envs: int, **kwargs: Any) -> ResidualVectorEnv:
+    return ResidualVectorEnv("bilateral", num_envs, **kwargs)

@@ -1,0 +1,424 @@
+"""Train a stable-baselines3 agent from a resolved run config (``agents.train_config``).
+
+Read from top to bottom, a run is:
+
+1. seeds: ``train.seed`` (checked against the evaluation seeds) seeds torch, the algorithm and
+   the training envs; validation uses its own fixed seeds (``VALIDATION_SEEDS``), evaluation the
+   reserved evaluation seeds, and neither is ever used for training;
+2. envs: the task's native vector env (or the residual hybrid over it) in same-step autoreset
+   mode, through :class:`agents.sb3_vec.SB3VecEnv`, ``VecMonitor`` and ``VecNormalize``;
+3. learning in chunks of one rollout (PPO) or ``OFF_POLICY_CHUNK`` steps per env (SAC, TD3):
+   between chunks the runner validates, checkpoints and checks for Ctrl-C, so an interrupted run
+   stops on a chunk boundary and ``--resume`` continues with no lost or repeated env step;
+4. at the end: the final model, the best model by validation cost, ``eval.json`` (the policy
+   and the SMC on the same evaluation seeds) and ``compute.json``.
+
+The run folder ``runs/<name>/<seed>/`` holds ``config.yaml`` (resolved), ``command.txt``,
+``versions.json``, ``model.zip``, ``vecnormalize.pkl``, ``best_model.zip`` and
+``best_vecnormalize.pkl``, ``progress.csv``, ``checkpoint/``, ``eval.json``, ``compute.json`` and
+``tb/`` when tensorboard is installed. Every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import pickle
+import shutil
+import signal
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from agents.evaluate import evaluate_batched, summarize
+from agents.policy import BEST_MODEL, BEST_NORM, CONFIG, MODEL, NORM, PolicyController
+from agents.rollout import atomic_write_bytes, versions
+from agents.seeds import check_training_seed, eval_seeds
+from smc_gym.config import ConfigError
+from smc_gym.tasks import TASK_SPECS
+
+#: validation seeds: fixed, below the evaluation seeds and above every training env seed
+VALIDATION_SEED_BASE = 990_000
+#: env i of a run with training seed s starts from seed s * ENV_SEED_STRIDE + i
+ENV_SEED_STRIDE = 4096
+#: env steps per env between two checks of an off-policy run
+OFF_POLICY_CHUNK = 256
+PROGRESS_FIELDS = ("steps", "seconds", "cpu_seconds", "env_seconds", "train_reward",
+                   "train_ep_len", "val_cost_mean", "val_cost_median", "val_failures")
+
+
+def validation_seeds(n: int) -> list[int]:
+    return list(range(VALIDATION_SEED_BASE, VALIDATION_SEED_BASE + n))
+
+
+def run_dir_for(cfg: dict[str, Any], root: str | Path = "runs") -> Path:
+    return Path(root) / cfg["name"] / str(cfg["train"]["seed"])
+
+
+# --- files ---------------------------------------------------------------------------------------
+
+def write_text(path: Path, text: str) -> None:
+    atomic_write_bytes(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def write_json(path: Path, data: Any) -> None:
+    write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
+
+
+def _save_model(model: Any, path: Path) -> None:
+    # the temporary name has a suffix, so SB3 does not append ".zip" to it
+    atomic_write_bytes(path, lambda tmp: model.save(tmp))
+
+
+def _save_norm(env: Any, path: Path) -> None:
+    # VecNormalize pickles its statistics without the env (its __getstate__)
+    atomic_write_bytes(path, lambda tmp: env.save(tmp))
+
+
+# --- envs and algorithms -------------------------------------------------------------------------
+
+class EnvTimer:
+    """Seconds spent inside the vector env's ``step_wait`` (env plus adapter)."""
+
+    def __init__(self, venv: Any) -> None:
+        self.venv, self.seconds = venv, 0.0
+        inner = venv.step_wait
+
+        def timed():
+            t0 = time.perf_counter()
+            out = inner()
+            self.seconds += time.perf_counter() - t0
+            return out
+
+        venv.step_wait = timed
+
+
+def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
+    """``(VecNormalize env, EnvTimer)`` for a run (statistics loaded from ``norm_path``)."""
+    import gymnasium as gym
+    from gymnasium.vector import AutoresetMode
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from agents.residual import ResidualVectorEnv
+    from agents.sb3_vec import SB3VecEnv
+
+    spec = TASK_SPECS[cfg["task"]]
+    n, res = cfg["train"]["num_envs"], cfg["residual"]
+    if res["enabled"]:
+        venv = ResidualVectorEnv(cfg["task"], n, cfg["scenario"], res["authority"],
+                                 res["integrate"], res["side"], res["base"], **cfg["env"])
+    else:
+        venv = gym.make_vec(spec.env_id, num_envs=n, scenario=cfg["scenario"],
+                            autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])
+    sb3 = SB3VecEnv(venv)
+    timer = EnvTimer(sb3)
+    sb3.seed(cfg["train"]["seed"] * ENV_SEED_STRIDE)
+    mon = VecMonitor(sb3)
+    nm = cfg["normalize"]
+    gamma = cfg["algo"].get("gamma", 0.99)
+    if norm_path is not None and norm_path.exists():
+        env = VecNormalize.load(str(norm_path), mon)
+        env.training = True
+    else:
+        env = VecNormalize(mon, norm_obs=nm["obs"], norm_reward=nm["reward"],
+                           clip_obs=nm["clip_obs"], clip_reward=nm["clip_reward"], gamma=gamma)
+    return env, timer
+
+
+def _policy_kwargs(raw: dict[str, Any] | None, residual: bool, algo: str) -> dict[str, Any]:
+    import torch
+
+    kw = dict(raw or {})
+    if "activation_fn" in kw:
+        kw["activation_fn"] = {
+            "tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU,
+            "leaky_relu": torch.nn.LeakyReLU, "gelu": torch.nn.GELU, "silu": torch.nn.SiLU,
+        }[kw["activation_fn"]]
+    return kw
+
+
+def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
+    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    a = dict(cfg["algo"])
+    name = a.pop("name")
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
+    a["policy_kwargs"] = _policy_kwargs(a.get("policy_kwargs"), cfg["residual"]["enabled"],
+                                        name)
+    std = a.pop("action_noise_std", None)
+    if std:
+        dim = env.action_space.shape[0]
+        a["action_noise"] = NormalActionNoise(np.zeros(dim), np.full(dim, float(std)))
+    model = cls("MlpPolicy", env, seed=cfg["train"]["seed"], device="cpu", verbose=0,
+                tensorboard_log=str(tb_dir) if tb_dir else None, **a)
+    if cfg["residual"]["enabled"]:
+        zero_final_layer(model)
+    return model
+
+
+def zero_final_layer(model: Any) -> None:
+    """Make the deterministic policy output exactly zero: an untrained hybrid is the SMC.
+
+    The last linear layer of the actor gets zero weights and bias (PPO: ``action_net``; SAC:
+    ``actor.mu``; TD3: the last linear layer of ``actor.mu`` and of its target). Gradients
+    still reach it, so learning starts from the SMC instead of from a random correction.
+    """
+    import torch
+
+    def zero(layer: torch.nn.Module) -> None:
+        with torch.no_grad():
+            layer.weight.zero_()
+            layer.bias.zero_()
+
+    pol = model.policy
+    if hasattr(pol, "action_net"):
+        zero(pol.action_net)
+        return
+    for actor in (pol.actor, getattr(pol, "actor_target", None)):
+        if actor is None:
+            continue
+        mu = actor.mu
+        linear = [m for m in mu.modules() if isinstance(m, torch.nn.Linear)] \
+            if isinstance(mu, torch.nn.Sequential) else [mu]
+        zero(linear[-1])
+
+
+def _load_model(cfg: dict[str, Any], path: Path, env: Any, tb_dir: Path | None):
+    from stable_baselines3 import PPO, SAC, TD3
+
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[cfg["algo"]["name"]]
+    return cls.load(path, env=env, device="cpu",
+                    tensorboard_log=str(tb_dir) if tb_dir else None)
+
+
+def _chunk(cfg: dict[str, Any]) -> int:
+    n = cfg["train"]["num_envs"]
+    if cfg["algo"]["name"] == "ppo":
+        return cfg["algo"].get("n_steps", 2048) * n
+    return OFF_POLICY_CHUNK * n
+
+
+# --- validation ----------------------------------------------------------------------------------
+
+def policy_factory(cfg: dict[str, Any], model: Any, env: Any):
+    """``factory(nominal, num_envs)`` of the current policy (hybrid if residual)."""
+    from agents.residual import HybridController, base_controller
+
+    norm = _stats_only(env) if cfg["normalize"]["obs"] else None
+    res = cfg["residual"]
+
+    def factory(nominal: Any, num_envs: int):
+        policy = PolicyController(model, norm, cfg["task"], num_envs)
+        if not res["enabled"]:
+            return policy
+        return HybridController(base_controller(cfg["task"], nominal, num_envs, res["base"],
+                                                res["integrate"]),
+                                policy, res["authority"], res["side"])
+
+    factory.label = cfg["name"]  # type: ignore[attr-defined]
+    return factory
+
+
+def _stats_only(env: Any):
+    """A frozen copy of a VecNormalize's statistics, without its env."""
+    norm = pickle.loads(pickle.dumps(env))  # VecNormalize pickles without its env
+    norm.training = False
+    return norm
+
+
+def validate(cfg: dict[str, Any], model: Any, env: Any) -> dict[str, float]:
+    seeds = validation_seeds(cfg["eval"]["validation_episodes"])
+    ms = evaluate_batched(cfg["task"], policy_factory(cfg, model, env),
+                          cfg["scenario"], seeds, env_overrides=cfg["env"])
+    c = np.array([m["cost"] for m in ms])
+    return {"val_cost_mean": float(c.mean()), "val_cost_median": float(np.median(c)),
+            "val_failures": int(sum(m["failed"] for m in ms))}
+
+
+# --- the run -------------------------------------------------------------------------------------
+
+class _Interrupt:
+    """First Ctrl-C: finish the chunk, checkpoint, stop. A second one stops at once."""
+
+    def __init__(self) -> None:
+        self.requested = False
+        self._old = None
+
+    def __enter__(self):
+        self._old = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __exit__(self, *exc):
+        signal.signal(signal.SIGINT, self._old)
+
+
+def _append_progress(path: Path, row: dict[str, Any]) -> None:
+    old = path.read_text() if path.exists() else ""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=PROGRESS_FIELDS)
+    if not old:
+        w.writeheader()
+    w.writerow({k: row.get(k, "") for k in PROGRESS_FIELDS})
+    write_text(path, old + buf.getvalue())
+
+
+def _train_reward(model: Any) -> tuple[float | str, float | str]:
+    buf = list(model.ep_info_buffer or [])
+    if not buf:
+        return "", ""
+    return (float(np.mean([e["r"] for e in buf])), float(np.mean([e["l"] for e in buf])))
+
+
+def prepare_run_dir(cfg: dict[str, Any], run_dir: Path, command: str, force: bool) -> None:
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not force:
+            raise ConfigError(f"run folder {str(run_dir)!r} already exists; use --resume to "
+                              f"continue it or --force to start over")
+        shutil.rmtree(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_text(run_dir / CONFIG, yaml.safe_dump(cfg, sort_keys=False))
+    write_text(run_dir / "command.txt", command + "\n")
+    write_json(run_dir / "versions.json", training_versions())
+
+
+def training_versions() -> dict[str, str]:
+    import stable_baselines3
+    import torch
+
+    return {**versions(), "torch": torch.__version__, "stable_baselines3":
+            stable_baselines3.__version__}
+
+
+def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = False,
+          force: bool = False, progress: bool = True) -> dict[str, Any]:
+    """Train (or resume) the run of ``cfg`` in ``run_dir``; returns the compute record.
+
+    Raises :class:`KeyboardInterrupt` after writing a checkpoint if interrupted.
+    """
+    import torch
+
+    check_training_seed(cfg["train"]["seed"])
+    torch.set_num_threads(cfg["train"]["torch_threads"])
+    ckpt = run_dir / "checkpoint"
+    state_path = ckpt / "state.json"
+    if resume:
+        if not state_path.is_file():
+            raise ConfigError(f"{str(run_dir)!r} has no checkpoint to resume "
+                              f"(checkpoint/state.json)")
+        state = json.loads(state_path.read_text())
+    else:
+        prepare_run_dir(cfg, run_dir, command, force)
+        state = {"steps": 0, "seconds": 0.0, "cpu_seconds": 0.0, "env_seconds": 0.0,
+                 "best_val_cost": None, "last_validation": 0, "last_checkpoint": 0}
+    try:
+        import tensorboard  # noqa: F401
+
+        tb_dir: Path | None = run_dir / "tb"
+    except ImportError:
+        tb_dir = None
+    env, timer = make_train_env(cfg, ckpt / NORM if resume else None)
+    model = (_load_model(cfg, ckpt / MODEL, env, tb_dir) if resume
+             else make_model(cfg, env, tb_dir))
+    if resume and cfg["algo"]["name"] != "ppo" and (ckpt / "replay_buffer.pkl").exists():
+        model.load_replay_buffer(ckpt / "replay_buffer.pkl")
+    total, chunk = cfg["train"]["total_timesteps"], _chunk(cfg)
+    val_freq, ckpt_freq = cfg["eval"]["validation_freq"], cfg["train"]["checkpoint_freq"]
+    t_wall, t_cpu = time.perf_counter(), time.process_time()
+    base = dict(state)
+
+    def elapsed() -> dict[str, float]:
+        return {"seconds": base["seconds"] + time.perf_counter() - t_wall,
+                "cpu_seconds": base["cpu_seconds"] + time.process_time() - t_cpu,
+                "env_seconds": base["env_seconds"] + timer.seconds}
+
+    def checkpoint() -> None:
+        ckpt.mkdir(exist_ok=True)
+        _save_model(model, ckpt / MODEL)
+        _save_norm(env, ckpt / NORM)
+        if cfg["algo"]["name"] != "ppo":
+            atomic_write_bytes(ckpt / "replay_buffer.pkl",
+                               lambda tmp: model.save_replay_buffer(tmp))
+        write_json(state_path, {**state, **elapsed(), "steps": int(model.num_timesteps)})
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, initial=int(model.num_timesteps), unit="step",
+                   desc=f"train {cfg['name']}/{cfg['train']['seed']}", dynamic_ncols=True)
+    interrupted = False
+    with _Interrupt() as stop:
+        while model.num_timesteps < total:
+            before = model.num_timesteps
+            model.learn(total_timesteps=min(chunk, total - before), reset_num_timesteps=False,
+                        progress_bar=False)
+            state["steps"] = int(model.num_timesteps)
+            if bar is not None:
+                bar.update(model.num_timesteps - before)
+            row = {"steps": model.num_timesteps, **elapsed()}
+            row["train_reward"], row["train_ep_len"] = _train_reward(model)
+            done = model.num_timesteps >= total
+            if model.num_timesteps - state["last_validation"] >= val_freq or done:
+                row.update(validate(cfg, model, env))
+                state["last_validation"] = int(model.num_timesteps)
+                best = state["best_val_cost"]
+                if best is None or row["val_cost_mean"] < best:
+                    state["best_val_cost"] = row["val_cost_mean"]
+                    _save_model(model, run_dir / BEST_MODEL)
+                    _save_norm(env, run_dir / BEST_NORM)
+                if bar is not None:
+                    bar.set_postfix(val_cost=f"{row['val_cost_mean']:.3g}")
+            _append_progress(run_dir / "progress.csv", row)
+            if ckpt_freq and model.num_timesteps - state["last_checkpoint"] >= ckpt_freq:
+                state["last_checkpoint"] = int(model.num_timesteps)
+                checkpoint()
+            if stop.requested and not done:
+                interrupted = True
+                break
+    if bar is not None:
+        bar.close()
+    checkpoint()
+    if interrupted:
+        raise KeyboardInterrupt(f"interrupted at step {model.num_timesteps} of {total}; "
+                                f"checkpoint written, continue with: smc-gym train --resume "
+                                f"{run_dir}")
+    _save_model(model, run_dir / MODEL)
+    _save_norm(env, run_dir / NORM)
+    env.close()
+    compute = {"env_steps": int(model.num_timesteps), **elapsed(),
+               "env_share": elapsed()["env_seconds"] / max(elapsed()["seconds"], 1e-9),
+               "torch_threads": cfg["train"]["torch_threads"], "cpu_count": os.cpu_count()}
+    write_json(run_dir / "compute.json", compute)
+    return compute
+
+
+def final_evaluation(cfg: dict[str, Any], run_dir: Path, progress: bool = True
+                     ) -> dict[str, Any]:
+    """The run's best policy and the SMC on the same evaluation seeds of the training scenario
+    and of ``eval.final_scenarios``; written to ``eval.json``."""
+    from agents.policy import run_factory
+
+    task, factory, label = run_factory(run_dir)
+    seeds = list(eval_seeds(cfg["eval"]["final_episodes"]))
+    out: dict[str, Any] = {"run": label, "episodes": len(seeds), "seeds": [seeds[0], seeds[-1]],
+                           "scenarios": {}}
+    scenarios = list(dict.fromkeys([cfg["scenario"], *cfg["eval"]["final_scenarios"]]))
+    for sc in scenarios:
+        env_kw = cfg["env"] if sc == cfg["scenario"] else {}
+        learned = evaluate_batched(task, factory, sc, seeds, env_overrides=env_kw,
+                                   progress=progress)
+        smc = evaluate_batched(task, "smc", sc, seeds, env_overrides=env_kw, progress=progress)
+        out["scenarios"][sc] = summarize(learned, reference=smc)
+    write_json(run_dir / "eval.json", out)
+    return out

@@ -1,0 +1,247 @@
+"""The one YAML schema of a training run, validated on load.
+
+A run config has seven sections; every key has a default except ``name`` and ``task``::
+
+    name: contact_ppo            # run folder runs/<name>/<seed>/
+    task: contact                # contact | bilateral
+    scenario: nominal            # training scenario (default: the task's default scenario)
+    env: {}                      # env parameter overrides (fields of the task's params class)
+    algo:                        # stable-baselines3 algorithm and its keyword arguments
+      name: ppo                  # ppo | sac | td3
+      learning_rate: 3.0e-4
+      policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+    train: {total_timesteps: 1000000, num_envs: 32, seed: 1, torch_threads: 1,
+            checkpoint_freq: 200000}
+    normalize: {obs: true, reward: true, clip_obs: 10.0}
+    residual: {enabled: false, base: smc, authority: 0.2, integrate: own, side: both}
+    eval: {validation_episodes: 32, validation_freq: 100000, final_episodes: 100,
+           final_scenarios: [heldout]}
+
+``docs/training.md`` documents every key. An unknown key, a wrong type or an unknown algorithm
+is a :class:`~smc_gym.config.ConfigError` whose one-line message names the key and what is
+accepted. ``--set section.key=value`` overrides any key (``policy_kwargs`` is real YAML, never a
+string to evaluate).
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+from smc_gym.config import ConfigError, parse_assignments
+from smc_gym.tasks import TASK_SPECS
+
+ALGOS = ("ppo", "sac", "td3")
+ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
+#: training seeds are below this; env seeds of a run are derived from them (agents.train)
+MAX_TRAIN_SEED = 999
+
+_num = {"type": "number"}
+_int = {"type": "integer"}
+_pos_int = {"type": "integer", "minimum": 1}
+_nonneg_int = {"type": "integer", "minimum": 0}
+_unit = {"type": "number", "exclusiveMinimum": 0, "maximum": 1}
+
+_NET_ARCH = {"oneOf": [
+    {"type": "array", "items": _pos_int, "maxItems": 8},
+    {"type": "object", "additionalProperties": False,
+     "properties": {k: {"type": "array", "items": _pos_int, "maxItems": 8}
+                    for k in ("pi", "vf", "qf")}},
+]}
+_POLICY_KWARGS = {"type": "object", "additionalProperties": False, "properties": {
+    "net_arch": _NET_ARCH,
+    "activation_fn": {"enum": list(ACTIVATIONS)},
+    "log_std_init": _num,
+    "ortho_init": {"type": "boolean"},
+    "n_critics": _pos_int,
+    "share_features_extractor": {"type": "boolean"},
+}}
+_COMMON_ALGO = {
+    "name": {"enum": list(ALGOS)},
+    "learning_rate": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+    "gamma": _unit,
+    "batch_size": _pos_int,
+    "policy_kwargs": _POLICY_KWARGS,
+}
+#: keyword arguments accepted per algorithm (a subset of the SB3 constructors that makes
+#: sense from a config file: no env, device, logging or seed, which the runner owns)
+ALGO_KEYS: dict[str, dict[str, Any]] = {
+    "ppo": {**_COMMON_ALGO, "n_steps": _pos_int, "n_epochs": _pos_int, "gae_lambda": _unit,
+            "clip_range": {"type": "number", "exclusiveMinimum": 0},
+            "ent_coef": {"type": "number", "minimum": 0}, "vf_coef": {"type": "number",
+                                                                     "minimum": 0},
+            "max_grad_norm": {"type": "number", "exclusiveMinimum": 0},
+            "target_kl": {"type": ["number", "null"]}, "use_sde": {"type": "boolean"},
+            "sde_sample_freq": _int, "normalize_advantage": {"type": "boolean"}},
+    "sac": {**_COMMON_ALGO, "buffer_size": _pos_int, "learning_starts": _nonneg_int,
+            "tau": _unit, "train_freq": _pos_int, "gradient_steps": _int,
+            "ent_coef": {"oneOf": [{"type": "number", "exclusiveMinimum": 0},
+                                   {"type": "string", "pattern": r"^auto(_[0-9.eE+-]+)?$"}]},
+            "target_update_interval": _pos_int, "use_sde": {"type": "boolean"},
+            "action_noise_std": {"type": "number", "minimum": 0}},
+    "td3": {**_COMMON_ALGO, "buffer_size": _pos_int, "learning_starts": _nonneg_int,
+            "tau": _unit, "train_freq": _pos_int, "gradient_steps": _int,
+            "policy_delay": _pos_int, "target_policy_noise": {"type": "number", "minimum": 0},
+            "target_noise_clip": {"type": "number", "minimum": 0},
+            "action_noise_std": {"type": "number", "minimum": 0}},
+}
+
+SCHEMA: dict[str, Any] = {
+    "type": "object", "additionalProperties": False, "required": ["name", "task"],
+    "properties": {
+        "name": {"type": "string", "pattern": r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"},
+        "task": {"enum": list(TASK_SPECS)},
+        "scenario": {"type": "string", "minLength": 1},
+        "env": {"type": "object"},
+        "algo": {"type": "object"},  # checked against ALGO_KEYS[algo.name]
+        "train": {"type": "object", "additionalProperties": False, "properties": {
+            "total_timesteps": {"type": "integer", "minimum": 1, "maximum": 10**9},
+            "num_envs": {"type": "integer", "minimum": 1, "maximum": 4096},
+            "seed": {"type": "integer", "minimum": 0, "maximum": MAX_TRAIN_SEED},
+            "torch_threads": {"type": "integer", "minimum": 1, "maximum": 64},
+            "checkpoint_freq": _nonneg_int,
+        }},
+        "normalize": {"type": "object", "additionalProperties": False, "properties": {
+            "obs": {"type": "boolean"}, "reward": {"type": "boolean"},
+            "clip_obs": {"type": "number", "exclusiveMinimum": 0},
+            "clip_reward": {"type": "number", "exclusiveMinimum": 0},
+        }},
+        "residual": {"type": "object", "additionalProperties": False, "properties": {
+            "enabled": {"type": "boolean"}, "base": {"type": "string"},
+            "authority": {"type": "number", "minimum": 0, "maximum": 2},
+            "integrate": {"enum": ["own", "applied"]},
+            "side": {"enum": ["both", "master", "slave"]},
+        }},
+        "eval": {"type": "object", "additionalProperties": False, "properties": {
+            "validation_episodes": {"type": "integer", "minimum": 1, "maximum": 1000},
+            "validation_freq": _pos_int,
+            "final_episodes": {"type": "integer", "minimum": 1, "maximum": 1000},
+            "final_scenarios": {"type": "array", "items": {"type": "string", "minLength": 1}},
+        }},
+    },
+}
+
+DEFAULTS: dict[str, Any] = {
+    "scenario": None,
+    "env": {},
+    "algo": {"name": "ppo"},
+    "train": {"total_timesteps": 100_000, "num_envs": 32, "seed": 1, "torch_threads": 1,
+              "checkpoint_freq": 0},
+    "normalize": {"obs": True, "reward": True, "clip_obs": 10.0, "clip_reward": 10.0},
+    "residual": {"enabled": False, "base": "smc", "authority": 0.2, "integrate": "own",
+                 "side": "both"},
+    "eval": {"validation_episodes": 32, "validation_freq": 50_000, "final_episodes": 100,
+             "final_scenarios": ["heldout"]},
+}
+SECTIONS = tuple(SCHEMA["properties"])
+
+
+def _path(error: jsonschema.ValidationError) -> str:
+    return ".".join(str(p) for p in error.absolute_path) or "config"
+
+
+def _one_line(error: jsonschema.ValidationError, schema: Mapping[str, Any]) -> str:
+    where = _path(error)
+    if error.validator == "additionalProperties":
+        accepted = sorted(error.schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(accepted))
+        key = f"{where}.{extra[0]}" if where != "config" else extra[0]
+        return f"unknown key {key!r}; accepted: {', '.join(accepted)}"
+    if error.validator == "enum":
+        return (f"{where}: {error.instance!r} is not accepted; accepted: "
+                f"{', '.join(map(str, error.validator_value))}")
+    if error.validator == "required":
+        return f"{where}: {error.message}"
+    if error.validator in ("oneOf", "anyOf"):
+        return f"{where}: {error.instance!r} does not match the accepted forms"
+    return f"{where}: {error.message}"
+
+
+def _validate(instance: Any, schema: Mapping[str, Any]) -> None:
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(instance), key=lambda e: (len(e.absolute_path),
+                                                                     e.path))
+    if errors:
+        raise ConfigError(_one_line(errors[0], schema))
+
+
+def _merge(base: dict[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), dict) and key != "env":
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def apply_overrides(raw: Mapping[str, Any], assignments: Mapping[str, Any]) -> dict[str, Any]:
+    """``{"algo.learning_rate": 3e-4}`` applied to a raw config mapping (before validation)."""
+    out = copy.deepcopy(dict(raw))
+    for key, value in assignments.items():
+        parts = key.split(".")
+        if parts[0] not in SECTIONS or any(not p for p in parts):
+            raise ConfigError(f"unknown key {key!r}: expected <section>.<key> with section one "
+                              f"of {', '.join(SECTIONS)}")
+        node = out
+        for p in parts[:-1]:
+            child = node.get(p)
+            if child is None:
+                child = node[p] = {}
+            if not isinstance(child, dict):
+                raise ConfigError(f"--set {key}: {p!r} is not a section")
+            node = child
+        node[parts[-1]] = value
+    return out
+
+
+def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
+    """Validate a raw config and fill in every default: the resolved config a run records."""
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"a run config must be a YAML mapping, got {type(raw).__name__}")
+    _validate(dict(raw), SCHEMA)
+    cfg = _merge(DEFAULTS, raw)
+    spec = TASK_SPECS[cfg["task"]]
+    algo = cfg["algo"]
+    name = algo.get("name")
+    if name not in ALGOS:
+        raise ConfigError(f"algo.name: {name!r} is not accepted; accepted: {', '.join(ALGOS)}")
+    _validate({"algo": algo}, {"properties": {"algo": {
+        "type": "object", "additionalProperties": False, "properties": ALGO_KEYS[name]}}})
+    cfg["scenario"] = cfg["scenario"] or spec.default_scenario
+    for sc in [cfg["scenario"], *cfg["eval"]["final_scenarios"]]:
+        if sc not in spec.scenarios.names():
+            raise ConfigError(f"unknown {spec.name} scenario {sc!r}; accepted: "
+                              f"{', '.join(spec.scenarios.names())}")
+    spec.scenarios.get(cfg["scenario"]).base(cfg["env"])  # env overrides: names and values
+    res = cfg["residual"]
+    if res["enabled"]:
+        from agents.residual import check_residual
+        from baselines import CONTROLLERS
+
+        check_residual(cfg["task"], res["authority"], res["integrate"], res["side"])
+        if res["base"] not in CONTROLLERS[cfg["task"]]:
+            raise ConfigError(f"residual.base: unknown {cfg['task']} controller "
+                              f"{res['base']!r}; accepted: {', '.join(CONTROLLERS[cfg['task']])}")
+    return cfg
+
+
+def load(path: str | Path, overrides: Iterable[str] = ()) -> dict[str, Any]:
+    """Read, override (``["algo.learning_rate=3e-4", ...]``), validate and resolve a config."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"config file {str(p)!r} does not exist")
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{p}: not valid YAML: {str(exc).splitlines()[0]}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"cannot read config {str(p)!r}: {exc}") from None
+    if raw is None:
+        raise ConfigError(f"config file {str(p)!r} is empty")
+    return resolve(apply_overrides(raw, parse_assignments(overrides)))
