@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import smc_gym
-from agents.rollout import Trajectory, _jsonable, versions
+from agents.rollout import Trajectory, jsonable, versions
 from baselines import Controller, make_controller
 from smc_gym.tasks import TASK_SPECS
 
@@ -150,7 +150,7 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
         sig = {k: signals[k][:L, i].copy() for k in spec.signals}
         sig.update({k: diag[k][:L, i].copy() for k in diag})
         meta = {**meta_common, "seed": seed, "failure": failure[i],
-                "params": _jsonable(dataclasses.asdict(params[i]))}
+                "params": jsonable(dataclasses.asdict(params[i]))}
         trajs.append(Trajectory(sig, meta))
     return trajs
 

@@ -51,14 +51,19 @@ def contact_sample_errors(t: float, x: float, x_ref: float, x_env: float, f_env:
     * ``exceed = max(0, f_env - f_ref)`` at every contact sample under a limit, from t = 0 and
       right after contact onsets too: exceeding the limit is a safety violation, with no grace
       period.
-    * ``deficit = max(0, f_star - f_env)`` (t >= ``T_SETTLE``) in contact with the reference
-      inside under a limit. ``f_star`` (a signal of the env) is the force tracking would need,
+    * ``deficit = max(0, f_star - f_env)`` (t >= ``T_SETTLE``) with the reference inside the
+      obstacle under a limit, in contact or not (a mass held off the obstacle delivers none of
+      the force the task asks for, and pays for the distance as well). ``f_star`` (a signal of the env) is the force tracking would need,
       capped at the limit and at what the actuator can deliver: ``min(f_ref, k_env (x_ref -
       x_env), K_t(t) u_max - F_dis(t) - F_c)`` with the true parameters. The paper's force-limit
       controller presses up to the limit (Fig. 3), so a light touch under a limit costs, but a
       target out of the actuator's reach does not.
 
     exceed and deficit are never both non-zero (f_star <= f_ref).
+
+    The physics kernels call this function, and numba's cache does not see changes to a
+    function in another module: after editing it, delete the ``__pycache__/*.nbi`` and
+    ``*.nbc`` files of ``smc_gym`` (a fresh clone has none).
     """
     scored = t >= T_SETTLE
     contact = f_env > 0.0
@@ -73,7 +78,7 @@ def contact_sample_errors(t: float, x: float, x_ref: float, x_env: float, f_env:
         elif not limited:
             e_pos = max(0.0, x - x_ref)
     exceed = max(0.0, f_env - f_ref) if contact and limited else 0.0
-    deficit = max(0.0, f_star - f_env) if scored and contact and limited and inside else 0.0
+    deficit = max(0.0, f_star - f_env) if scored and limited and inside else 0.0
     return e_pos, exceed, deficit
 
 

@@ -28,6 +28,9 @@ def test_sample_errors_cover_each_case():
     assert f(0.3, 0.52, 0.15, 0.5, 20.0, inf, 0.0, True)[0] == pytest.approx(-0.37)
     # reference inside, mass off the obstacle: distance to the surface, not to the reference
     assert f(0.3, 0.4, 0.9, 0.5, 0.0, inf, 0.0, True)[0] == pytest.approx(0.1)
+    # ... and under a limit the missing force as well
+    assert f(0.3, 0.4, 0.9, 0.5, 0.0, 12.0, 11.0, True)[0] == pytest.approx(0.1)
+    assert f(0.3, 0.4, 0.9, 0.5, 0.0, 12.0, 11.0, True)[1:] == (0.0, 11.0)
     # reference inside, in contact, no limit: only pressing past the reference costs
     assert f(0.3, 0.55, 0.9, 0.5, 50.0, inf, 0.0, True) == (0.0, 0.0, 0.0)
     assert f(0.3, 0.92, 0.9, 0.5, 420.0, inf, 0.0, True)[0] == pytest.approx(0.02)
