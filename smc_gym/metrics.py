@@ -53,9 +53,10 @@ def contact_sample_errors(t: float, x: float, x_ref: float, x_env: float, f_env:
       period.
     * ``deficit = max(0, f_star - f_env)`` (t >= ``T_SETTLE``) with the reference inside the
       obstacle under a limit, in contact or not (a mass held off the obstacle delivers none of
-      the force the task asks for, and pays for the distance as well). ``f_star`` (a signal of the env) is the force tracking would need,
-      capped at the limit and at what the actuator can deliver: ``min(f_ref, k_env (x_ref -
-      x_env), K_t(t) u_max - F_dis(t) - F_c)`` with the true parameters. The paper's force-limit
+      the force the task asks for, and pays for the distance as well). ``f_star`` (a signal of
+      the env) is the force tracking would need, capped at the limit and at what the actuator
+      can deliver: ``min(f_ref, k_env (x_ref - x_env), K_t(t) u_max - F_dis(t) - F_c)`` with
+      the true parameters. The paper's force-limit
       controller presses up to the limit (Fig. 3), so a light touch under a limit costs, but a
       target out of the actuator's reach does not.
 
