@@ -1,14 +1,15 @@
 """Grid search that produced the tuned ``smc`` preset of the contact task (docs/tuning.md).
 
-    python -m scripts.tune_contact_smc [--quick] [--out tune_contact_smc.json]
+    python -m scripts.tune_contact_smc [--quick] [--scenario randomized] [--out tune.json]
 
 Each candidate runs on the deterministic force-limit scenarios (``paper-limit40``,
-``paper-limit12``, ``nominal-limit12``) and on ``randomized`` with *training* seeds 0-15
+``paper-limit12``, ``nominal-limit12``) and on the training distribution ``--scenario``
+(``randomized``; ``randomized-delay`` re-tunes for measurement delay) with *training* seeds 0-15
 (evaluation seeds are never used here, ``heldout`` is never looked at). A candidate is admissible
 if no episode fails, its out-of-contact tracking RMSE is <= 1 mm and its force-limit exceedance
 RMS is <= 1 N on every deterministic scenario (half the README target, as margin). Admissible
-candidates are ranked by their mean episode cost on ``randomized`` (tracking, exceedance and
-control activity, ``smc_gym.metrics.contact_metrics``).
+candidates are ranked by their mean episode cost on that distribution (tracking, force error
+and control activity, ``smc_gym.metrics.contact_metrics``).
 """
 
 from __future__ import annotations
@@ -29,11 +30,11 @@ TUNE_SEEDS = tuple(check_training_seed(s) for s in range(16))
 DETERMINISTIC = ("paper-limit40", "paper-limit12", "nominal-limit12")
 
 
-def score(cand: dict) -> dict:
+def score(job: tuple[dict, str]) -> dict:
+    cand, scenario = job
     det = [run_episode("contact", "smc", sc, 0, controller_overrides=cand).metrics()
            for sc in DETERMINISTIC]
-    rnd = evaluate_batched("contact", "smc", "randomized", TUNE_SEEDS,
-                           controller_overrides=cand)
+    rnd = evaluate_batched("contact", "smc", scenario, TUNE_SEEDS, controller_overrides=cand)
     return {"cand": cand,
             "det_track": [m["track_rmse"] for m in det],
             "det_force": [m["force_exceed_rms"] for m in det],
@@ -51,6 +52,8 @@ def admissible(r: dict) -> bool:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a small grid")
+    ap.add_argument("--scenario", default="randomized",
+                    help="training distribution to rank on (randomized, randomized-delay)")
     ap.add_argument("--out", default="tune_contact_smc.json")
     args = ap.parse_args()
     grid = {"C": [150.0], "lam": [0.3], "D": [300.0], "eta_F": [0.2, 0.5],
@@ -60,13 +63,15 @@ def main() -> None:
     fixed = {"eta": 0.0, "contact_threshold": 2.0}
     cands = [dict(zip(grid, v), **fixed) for v in itertools.product(*grid.values())]
     with Pool(2) as pool:
-        results = list(tqdm(pool.imap(score, cands), total=len(cands), desc="tuning"))
+        jobs = [(c, args.scenario) for c in cands]
+        results = list(tqdm(pool.imap(score, jobs), total=len(cands), desc="tuning"))
     ok = sorted(filter(admissible, results), key=lambda r: r["rand_cost_mean"])
     print(f"{len(ok)} of {len(results)} candidates admissible; best 10:")
     for r in ok[:10]:
         print(json.dumps(r))
     with open(args.out, "w") as fh:
-        json.dump({"grid": grid, "fixed": fixed, "results": results}, fh, indent=1)
+        json.dump({"scenario": args.scenario, "grid": grid, "fixed": fixed,
+                   "results": results}, fh, indent=1)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 | ``nominal`` | 1e-3 s | none | nothing (paper plant at the RL rate) |
 | ``nominal-limit12`` | 1e-3 s | 12 N | nothing |
 | ``randomized`` | 1e-3 s | see table | training distribution, :data:`RANDOMIZED` |
+| ``randomized-delay`` | 1e-3 s | see table | ``randomized`` plus 0-2 steps of measurement delay |
 | ``heldout`` | 1e-3 s | see table | wider ranges plus delay and other references, :data:`HELDOUT` |
 
 ``smc-gym list --ranges`` prints the range table of ``randomized`` and ``heldout`` (the README
@@ -59,6 +60,12 @@ SCENARIOS.add(Scenario(
     name="randomized", task=TASK, defaults=_DEFAULTS, ranges=RANDOMIZED,
     description="training distribution: sampled mass/gain scale, disturbance, obstacle "
                 "stiffness and phase, reference phase, force limit, sensor noise"))
+
+SCENARIOS.add(Scenario(
+    name="randomized-delay", task=TASK, defaults=_DEFAULTS,
+    ranges={**RANDOMIZED, "delay_steps": Choice((0, 1, 2))},
+    description="training distribution plus 0-2 steps of measurement delay (the effect the "
+                "SMC handles worst), for learners and for re-tuning the SMC alike"))
 
 #: Held-out distribution: wider ranges and effects absent from ``randomized``.
 HELDOUT = {

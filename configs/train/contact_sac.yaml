@@ -1,0 +1,19 @@
+# Pure SAC on the contact task, nominal scenario.
+name: contact_sac
+task: contact
+scenario: nominal
+algo:
+  name: sac
+  learning_rate: 3.0e-4
+  buffer_size: 1000000
+  learning_starts: 10000
+  batch_size: 256
+  train_freq: 1
+  gradient_steps: 1
+  gamma: 0.99
+  policy_kwargs: {net_arch: [256, 256]}
+train: {total_timesteps: 1000000, num_envs: 16, seed: 1, torch_threads: 1,
+        checkpoint_freq: 250000}
+normalize: {obs: true, reward: true}
+eval: {validation_episodes: 16, validation_freq: 100000, final_episodes: 100,
+       final_scenarios: [heldout]}
