@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from smc_gym.bilateral import physics as ph
-from smc_gym.bilateral.params import PULLEY_RADIUS, BilateralParams
+from smc_gym.bilateral.params import PULLEY_RADIUS, BilateralNominal, BilateralParams
 from smc_gym.bilateral.scenarios import SCENARIOS
 from smc_gym.bilateral.sim import BilateralSim
 
@@ -142,4 +142,81 @@ def test_non_finite_state_is_a_failure_with_finite_outputs():
     sim.step(np.array([[0.0, 0.5]]))
     assert sim.failure[0] == 1
     assert np.all(np.isfinite(sim.sig)) and np.all(np.isfinite(sim.obs))
-    assert np.all(np.isfinite(sim.reward))
+    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * p.max_steps)
+
+
+# --- rewards: bounded per-step costs, failures cost the worst rest of the episode --------------
+
+def _costs(sig: np.ndarray, p: BilateralParams, da_m: float, da_s: float) -> np.ndarray:
+    """(gym, master, slave) costs recomputed from one row of signals, each bounded."""
+    j_pos = p.w_pos * ((sig[ph.S_XM] - p.alpha * sig[ph.S_XS]) / p.pos_scale) ** 2
+    j_force = p.w_force * ((sig[ph.S_FH] - p.beta * sig[ph.S_FE]) / p.force_scale) ** 2
+    rate_m, rate_s = p.w_rate * da_m**2, p.w_rate * da_s**2
+    j = np.array([j_pos + j_force + rate_m + rate_s, j_force + p.w_shared * j_pos + rate_m,
+                  j_pos + p.w_shared * j_force + rate_s])
+    return np.minimum(j, p.step_cost_max)
+
+
+@pytest.mark.parametrize("scenario,kw", [("sponge", {}), ("steel", {}),
+                                         ("randomized", {"pos_scale": 1e-5})])
+def test_step_rewards_are_the_bounded_costs(scenario, kw):
+    from baselines import make_controller
+
+    p = SCENARIOS.get(scenario).base(kw)
+    sim = BilateralSim(1, p.control_dt, p.n_substeps, p.delay_steps)
+    sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([3], dtype=np.uint64))
+    ctrl = make_controller("bilateral", "smc", BilateralNominal.from_params(p), 1)
+    rng = np.random.default_rng(0)
+    prev = np.zeros(2)
+    n_bounded = 0
+    for _ in range(p.max_steps):
+        a = ctrl.act(sim.obs).reshape(2)
+        if rng.random() < 0.1:
+            a = rng.uniform(-1, 1, 2)
+        a = np.clip(a, -1, 1)
+        sim.step(a[None])
+        assert sim.failure[0] == 0
+        want = _costs(sim.sig[0], p, a[0] - prev[0], a[1] - prev[1])
+        np.testing.assert_allclose(sim.reward[0, [ph.R_GYM, ph.R_MASTER, ph.R_SLAVE]], -want,
+                                   rtol=1e-12, atol=1e-300)
+        n_bounded += (want == p.step_cost_max).any()
+        prev = a
+    if "pos_scale" in kw:
+        assert n_bounded > 0
+
+
+def test_failure_costs_the_worst_rest_of_the_episode():
+    p = BilateralParams(wall=False, x_limit=0.02, op_start=10.0, time_limit=20.0)
+    sim = BilateralSim(1, p.control_dt, p.n_substeps, 0)
+    sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+    k = 0
+    while k < p.max_steps:
+        sim.step(np.array([[0.0, 0.5]]))
+        k += 1
+        if sim.failure[0]:
+            break
+        assert np.all((sim.reward[0] <= 0) & (sim.reward[0] >= -p.step_cost_max))
+    assert ph.FAILURES[sim.failure[0]] == "left the workspace |x| > x_limit"
+    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * (p.max_steps - k + 1))
+
+
+@pytest.mark.parametrize("cols", [{"POS_SCALE": 1e-12}, {"FORCE_SCALE": 1e-12},
+                                  {"POS_SCALE": 1e-300, "W_POS": 0.0}])
+def test_rewards_are_finite_and_bounded_whatever_the_scales(cols):
+    # Written into the packed parameters: the field ranges would refuse these scales.
+    p = SCENARIOS.get("sponge").base({"time_limit": 1.5})
+    sim = BilateralSim(1, p.control_dt, p.n_substeps, 0)
+    sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+    for name, value in cols.items():
+        sim.P[0, getattr(ph, name)] = value
+    rng = np.random.default_rng(0)
+    rewards = []
+    for _ in range(p.max_steps):
+        sim.step(rng.uniform(-0.05, 0.05, (1, 2)))
+        assert sim.failure[0] == 0
+        rewards.append(sim.reward[0].copy())
+    rewards = np.array(rewards)
+    assert np.all(np.isfinite(rewards))
+    assert np.all((rewards <= 0) & (rewards >= -p.step_cost_max))
+    if "W_POS" not in cols:
+        assert (rewards == -p.step_cost_max).any()

@@ -5,8 +5,11 @@ import numpy as np
 import pytest
 
 from agents.rollout import run_episode
+from baselines import make_controller
 from smc_gym.contact import physics as ph
-from smc_gym.contact.params import ContactParams
+from smc_gym.contact.params import ContactNominal, ContactParams
+from smc_gym.contact.sim import ContactSim
+from smc_gym.metrics import contact_sample_errors
 
 FRICTIONLESS = dict(friction=False, disturbance=False, obstacle=False, param_variation=False)
 
@@ -99,3 +102,134 @@ def test_counter_noise_is_standard_normal_and_keyed():
     other = np.array([ph.gauss(np.uint64(8), k, 0) for k in range(200)])
     assert not np.array_equal(draws[:200], other)
     assert ph.gauss(np.uint64(7), 5, 1) == ph.gauss(np.uint64(7), 5, 1)
+
+
+# --- reward: the metric's per-sample errors, bounded per step -----------------------------------
+
+def _expected_cost(info: dict, p: ContactParams, da: float) -> float:
+    """The step cost recomputed from the step's info signals (see ContactParams, reward)."""
+    e_pos, exceed, deficit = contact_sample_errors(
+        info["t"], info["x"], info["x_ref"], info["x_env"], info["f_env"], info["f_ref"],
+        info["f_star"], p.obstacle)
+    j = (p.w_track * (e_pos / p.track_scale) ** 2
+         + p.w_force * ((exceed + deficit) / p.force_scale) ** 2 + p.w_rate * da**2)
+    return min(j, p.step_cost_max)
+
+
+def _smc_episode(scenario: str, seed: int, **kw):
+    """SMC plus a random action now and then; yields (info, reward, da, env params) per step."""
+    env = gym.make("smc_gym/Contact1D-v0", scenario=scenario, **kw)
+    ctrl = make_controller("contact", "smc", env.unwrapped.nominal, 1)
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    prev, done = 0.0, False
+    while not done:
+        a = ctrl.act(obs[None])[0] if rng.random() < 0.9 else rng.uniform(-1, 1, 1)
+        a = np.clip(a, -1, 1).astype(np.float32)
+        obs, r, term, trunc, info = env.step(a)
+        yield info, r, float(a[0]) - prev, env.unwrapped.params, term
+        prev, done = float(a[0]), term or trunc
+
+
+@pytest.mark.parametrize("scenario,kw", [
+    ("nominal-limit12", {}),                  # deficit and exceedance under a limit
+    ("nominal", {}),                          # overshoot past x_ref in contact, no limit
+    ("randomized", {"track_scale": 1e-3}),    # sampled parameters; steps at the bound
+])
+def test_step_reward_is_the_bounded_metric_cost(scenario, kw):
+    seen = {"e_pos": 0, "exceed": 0, "deficit": 0, "bounded": 0}
+    for seed in (0, 1):
+        for info, r, da, p, term in _smc_episode(scenario, seed, **kw):
+            assert not term
+            assert r == pytest.approx(-_expected_cost(info, p, da), rel=1e-12, abs=1e-300)
+            e_pos, exceed, deficit = contact_sample_errors(
+                info["t"], info["x"], info["x_ref"], info["x_env"], info["f_env"],
+                info["f_ref"], info["f_star"], p.obstacle)
+            seen["e_pos"] += e_pos != 0
+            seen["exceed"] += exceed > 0
+            seen["deficit"] += deficit > 0
+            seen["bounded"] += r == -p.step_cost_max
+    assert seen["e_pos"] > 100  # the test exercised every term
+    if scenario == "nominal-limit12":
+        assert seen["exceed"] > 0 and seen["deficit"] > 0
+    if "track_scale" in kw:
+        assert seen["bounded"] > 0
+
+
+def test_f_star_is_the_reachable_force_target():
+    # min(f_ref, k_env max(0, x_ref - x_env), max(0, K_t(t) u_max - F_dis(t) - F_c)), with the
+    # true parameters: gain_scale and the time variation in K_t.
+    n_limited = n_reach = 0
+    for scenario in ("nominal-limit12", "randomized"):
+        for info, _, _, p, _ in _smc_episode(scenario, 3, gain_scale=0.5):
+            t = info["t"]
+            kt = p.kt0 * p.gain_scale * (1 + p.kt_var_amp * np.cos(p.kt_var_freq * t))
+            dis = p.dis_amp * (1 + np.cos(p.dis_w1 * t) + np.sin(p.dis_w2 * t))
+            reach = max(0.0, kt * p.u_max - dis - p.fric_coulomb)
+            want = min(info["f_ref"], p.env_stiffness * max(0.0, info["x_ref"] - info["x_env"]),
+                       reach)
+            assert np.isfinite(info["f_star"])
+            assert info["f_star"] == pytest.approx(want, rel=1e-9, abs=1e-9)
+            n_limited += want == info["f_ref"] and want > 0
+            n_reach += want == reach and want > 0
+    assert n_limited > 0 and n_reach > 0  # both caps were active somewhere
+
+
+def test_failure_costs_the_worst_rest_of_the_episode():
+    # Full thrust out of a small workspace: a failure at step k (counted after the step) is
+    # -step_cost_max (max_steps - k + 1), more than any run of bounded steps could lose.
+    env = gym.make("smc_gym/Contact1D-v0", scenario="nominal", x_limit=0.05, obstacle=False)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    ret, k = 0.0, 0
+    while True:
+        _, r, term, trunc, info = env.step(np.ones(1, np.float32))
+        k += 1
+        assert not trunc
+        if term:
+            break
+        ret += r
+        assert -p.step_cost_max <= r <= 0
+    assert info["failure"] == "left the workspace |x| > x_limit"
+    assert r == -p.step_cost_max * (p.max_steps - k + 1)
+    assert ret + r <= -p.step_cost_max * (p.max_steps - k + 1)
+
+
+def test_non_finite_state_fails_with_finite_outputs():
+    p = ContactParams(obstacle=False)
+    sim = ContactSim(1, p.control_dt, p.n_substeps, 0)
+    sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+    sim.P[0, ph.U_MAX] = np.inf  # an infinite actuator force
+    sim.step(np.array([0.5]))
+    assert sim.failure[0] == 1
+    assert sim.reward[0] == -p.step_cost_max * p.max_steps
+    assert np.all(np.isfinite(sim.state)) and np.all(np.isfinite(sim.obs))
+    sig = dict(zip(ph.SIGNALS, sim.sig[0]))
+    assert all(np.isfinite(v) for name, v in sig.items() if name not in ("f_ref", "u"))
+
+
+@pytest.mark.parametrize("cols", [{"TRACK_SCALE": 1e-12}, {"FORCE_SCALE": 1e-12},
+                                  {"TRACK_SCALE": 1e-300, "W_TRACK": 0.0}])
+def test_reward_is_finite_and_bounded_whatever_the_scales(cols):
+    # The parameter ranges keep the scales sensible; the kernel does not rely on them: the
+    # scales are written into the packed parameters directly.
+    p = ContactParams(force_limit=12.0)
+    sim = ContactSim(1, p.control_dt, p.n_substeps, 0)
+    sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+    for name, value in cols.items():
+        sim.P[0, getattr(ph, name)] = value
+    ctrl = make_controller("contact", "smc", ContactNominal.from_params(p), 1)
+    rng = np.random.default_rng(0)
+    rewards = []
+    for _ in range(p.max_steps):
+        a = np.clip(ctrl.act(sim.obs).reshape(1) + rng.normal(0, 0.3, 1), -1, 1)
+        sim.step(a)
+        rewards.append(sim.reward[0])
+        assert sim.failure[0] == 0
+    rewards = np.array(rewards)
+    assert np.all(np.isfinite(rewards))
+    assert np.all((rewards <= 0) & (rewards >= -p.step_cost_max))
+    if cols.get("W_TRACK") == 0.0:  # a zero weight is no cost, not an overflowed one
+        assert (rewards > -p.step_cost_max).all()
+    else:
+        assert (rewards == -p.step_cost_max).any()

@@ -55,10 +55,18 @@ class Bilateral1DEnv(SimEnv):
     an observation back into SI signals.
 
     ## Rewards
-    Per step, with e_x = (x_m - alpha x_s) / pos_scale and e_F = (f_h - beta f_e) /
-    force_scale on the true signals: ``-(w_pos e_x^2 + w_force e_F^2) - w_rate (da_m^2 +
-    da_s^2) - failure_penalty [on failure]``. Defaults: w_pos = w_force = 1, pos_scale =
-    1 mm, force_scale = 1 N, w_rate = 0.01, failure_penalty = 100 (all configurable).
+    Per step, with J_x = w_pos ((x_m - alpha x_s) / pos_scale)^2 and J_F = w_force ((f_h -
+    beta f_e) / force_scale)^2 on the true signals::
+
+        r = -min(J_x + J_F + w_rate (da_m^2 + da_s^2), step_cost_max)
+
+    (``info["rewards"]`` holds the PettingZoo agents' rewards, ``-min(J_F + w_shared J_x +
+    w_rate da_m^2, step_cost_max)`` for the master and ``-min(J_x + w_shared J_F + w_rate
+    da_s^2, step_cost_max)`` for the slave). On a failure step every reward is
+    ``-step_cost_max (max_steps - k + 1)``, k the step count after the step: at least the
+    worst return the rest of the episode could have earned. Defaults: w_pos = w_force = 1,
+    pos_scale = 1 mm, force_scale = 1 N, w_rate = 0.01, w_shared = 0.5, step_cost_max = 100
+    (an error of 10 scales, 1 cm or 10 N; all configurable).
 
     ## Starting state
     Both devices at rest at x = 0, the operator at x_d = 0, at t = 0; the scenario's

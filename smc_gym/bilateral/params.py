@@ -160,7 +160,13 @@ class BilateralParams(EpisodeTiming):
     w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]")
     w_shared: float = pfield(0.5, "1", "PettingZoo: share of the other agent's transparency term "
                              "in each agent's reward")
-    failure_penalty: float = pfield(100.0, "1", "reward subtracted on the failure step")
+    step_cost_max: float = pfield(100.0, "1", "bound of each per-step cost: reward = -min(cost, "
+                                  "step_cost_max); a failure step costs step_cost_max "
+                                  "(max_steps - k + 1). 100 is an error of 10 scales in one "
+                                  "term: 1 cm of position (a sixth of the 6 cm stroke) or 10 N "
+                                  "of force (the operator's whole hold force k_h op_depth), the "
+                                  "same 10-scale point as the contact task; the tuned SMC stays "
+                                  "below 3 per step except single impact steps on steel")
 
     def __post_init__(self) -> None:
         validate_params(self)
@@ -182,12 +188,12 @@ def validate_params(p: BilateralParams) -> None:
     validate_timing(p)
     for name in ("m_m0", "m_s0", "mass_scale_m", "mass_scale_s", "f_max_m", "f_max_s",
                  "alpha", "beta", "x_limit", "v_limit", "op_move", "op_press", "op_period",
-                 "pos_scale", "force_scale"):
+                 "pos_scale", "force_scale", "step_cost_max"):
         if not getattr(p, name) > 0:
             raise ValueError(f"{name} must be > 0, got {getattr(p, name)}")
     for name in ("m_h", "b_h", "k_h", "k_e", "b_e", "enc_res", "noise_f", "fric_c_m",
                  "fric_b_m", "fric_c_s", "fric_b_s", "op_hold", "op_start", "op_sine_amp",
-                 "w_pos", "w_force", "w_rate", "w_shared", "failure_penalty"):
+                 "w_pos", "w_force", "w_rate", "w_shared"):
         if getattr(p, name) < 0:
             raise ValueError(f"{name} must be >= 0, got {getattr(p, name)}")
     if p.fric_breakaway < 1.0:

@@ -54,8 +54,9 @@ WALL_ON, X_W, K_E, B_E = 22, 23, 24, 25
 ALPHA, BETA = 26, 27
 ENC_RES, NOISE_F, DELAY = 28, 29, 30
 X_LIMIT, V_LIMIT = 31, 32
-W_POS, POS_SCALE, W_FORCE, FORCE_SCALE, W_RATE, W_SHARED, FAIL_PENALTY = range(33, 40)
-N_PARAMS = 42
+W_POS, POS_SCALE, W_FORCE, FORCE_SCALE, W_RATE, W_SHARED, STEP_COST_MAX = range(33, 40)
+MAX_STEPS = 42
+N_PARAMS = 43
 
 # Columns of the state matrix (float64, shape (num_envs, N_STATE)).
 X_MC, V_MC, X_SC, V_SC, A_MC, XQ_M_PREV, XQ_S_PREV = range(7)
@@ -124,7 +125,8 @@ def pack_params(params: BilateralParams) -> np.ndarray:
     row[X_LIMIT], row[V_LIMIT] = p.x_limit, p.v_limit
     row[W_POS], row[POS_SCALE], row[W_FORCE], row[FORCE_SCALE] = (
         p.w_pos, p.pos_scale, p.w_force, p.force_scale)
-    row[W_RATE], row[W_SHARED], row[FAIL_PENALTY] = p.w_rate, p.w_shared, p.failure_penalty
+    row[W_RATE], row[W_SHARED], row[STEP_COST_MAX] = p.w_rate, p.w_shared, p.step_cost_max
+    row[MAX_STEPS] = p.max_steps
     return np.array(row)
 
 
@@ -218,6 +220,21 @@ def _quantise(P, x):
 @njit(cache=True)
 def _bound(y):
     return min(OBS_BOUND, max(-OBS_BOUND, y))
+
+
+@njit(cache=True)
+def _cost_term(w, e, scale):
+    """w (e / scale)^2, and 0 for w = 0 even if the square overflows (0 inf would be NaN)."""
+    if w == 0.0:
+        return 0.0
+    q = e / scale
+    return w * q * q
+
+
+@njit(cache=True)
+def _bounded(j, cap):
+    """min(j, cap), with a NaN cost (unreachable from validated parameters) counted as cap."""
+    return j if j < cap else cap
 
 
 @njit(cache=True)
@@ -343,17 +360,23 @@ def bilateral_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub
         state[i, A_MC] = a_m
         _signals(p, i, k[i] * control_dt, state, u_m, u_s, sig)
 
-        # rewards (weights in BilateralParams)
-        ex = (sig[i, S_XM] - p[ALPHA] * sig[i, S_XS]) / p[POS_SCALE]
-        ef = (sig[i, S_FH] - p[BETA] * sig[i, S_FE]) / p[FORCE_SCALE]
-        j_pos = p[W_POS] * ex * ex
-        j_force = p[W_FORCE] * ef * ef
-        da_m = action[i, 0] - prev_action[i, 0]
-        da_s = action[i, 1] - prev_action[i, 1]
-        fail = p[FAIL_PENALTY] if code != 0 else 0.0
-        reward[i, R_GYM] = -(j_pos + j_force) - p[W_RATE] * (da_m * da_m + da_s * da_s) - fail
-        reward[i, R_MASTER] = -(j_force + p[W_SHARED] * j_pos) - p[W_RATE] * da_m * da_m - fail
-        reward[i, R_SLAVE] = -(j_pos + p[W_SHARED] * j_force) - p[W_RATE] * da_s * da_s - fail
+        # rewards (weights in BilateralParams): each the step's cost bounded by step_cost_max;
+        # a failure costs at least the worst return the rest of the episode could have earned
+        cap = p[STEP_COST_MAX]
+        if code != 0:
+            fail = -cap * max(1.0, p[MAX_STEPS] - k[i] + 1.0)
+            reward[i, R_GYM] = reward[i, R_MASTER] = reward[i, R_SLAVE] = fail
+        else:
+            j_pos = _cost_term(p[W_POS], sig[i, S_XM] - p[ALPHA] * sig[i, S_XS], p[POS_SCALE])
+            j_force = _cost_term(p[W_FORCE], sig[i, S_FH] - p[BETA] * sig[i, S_FE],
+                                 p[FORCE_SCALE])
+            da_m = action[i, 0] - prev_action[i, 0]
+            da_s = action[i, 1] - prev_action[i, 1]
+            rate_m = p[W_RATE] * da_m * da_m
+            rate_s = p[W_RATE] * da_s * da_s
+            reward[i, R_GYM] = -_bounded(j_pos + j_force + rate_m + rate_s, cap)
+            reward[i, R_MASTER] = -_bounded(j_force + p[W_SHARED] * j_pos + rate_m, cap)
+            reward[i, R_SLAVE] = -_bounded(j_pos + p[W_SHARED] * j_force + rate_s, cap)
         prev_action[i, 0] = action[i, 0]
         prev_action[i, 1] = action[i, 1]
         _measure_and_observe(p, i, k[i], control_dt, sig, state, key, buf, prev_action, obs)

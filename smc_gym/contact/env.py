@@ -54,10 +54,23 @@ class Contact1DEnv(SimEnv):
     ``smc_gym.contact.decode_observation`` turns an observation back into SI signals.
 
     ## Rewards
-    Per step, with e = x_ref - x and the weights of ``ContactParams`` (all configurable):
-    ``-w_track (e / track_scale)^2`` out of contact, ``-w_force (max(0, f_env - f_ref) /
-    force_scale)^2`` in contact while a limit is active, ``-w_rate (a_k - a_{k-1})^2`` always,
-    and ``-failure_penalty`` on a failure. Defaults: 1, 0.01 m, 1, 10 N, 0.01, 100.
+    The reward mirrors the benchmark's metrics: per step, with the scored errors ``(e_pos,
+    exceed, deficit)`` of the step's true signals by ``smc_gym.metrics.contact_sample_errors``
+    (the function the metrics aggregate) and the weights of ``ContactParams``::
+
+        j = w_track (e_pos / track_scale)^2 + w_force ((exceed + deficit) / force_scale)^2
+            + w_rate (a_k - a_{k-1})^2
+        r = -min(j, step_cost_max)
+
+    e_pos is x_ref - x where the reference is outside the obstacle, the distance to the
+    obstacle surface off the obstacle when it is inside, an overshoot past x_ref in contact
+    without a limit (all from t = 0.25 s); exceed = max(0, f_env - f_ref) in contact from
+    t = 0; deficit = max(0, f_star - f_env) in contact under a limit with the reference inside.
+    So pressing into the obstacle or staying away both cost. On a failure step the reward is
+    ``-step_cost_max (max_steps - k + 1)`` with k the step count after the step: at least the
+    worst return the rest of the episode could have earned, so ending an episode never pays.
+    Defaults: w_track = 1, track_scale = 0.01 m, w_force = 1, force_scale = 10 N, w_rate =
+    0.01, step_cost_max = 100 (all configurable).
 
     ## Starting state
     x = x0 = 0 m, v = v0 = 0 m/s at t = 0 with the scenario's parameters sampled from
@@ -68,10 +81,13 @@ class Contact1DEnv(SimEnv):
     ``x_limit`` = 2 m), with ``info["failure"]`` saying why.
 
     ## Info
-    Every step: the true signals ``t, x, v, x_ref, v_ref, x_env, f_env, f_ref, u`` (SI;
-    ``f_ref`` is +inf where no limit is active), ``clipped`` (this action was clipped) and
-    ``n_clipped``. Reset: the same signals plus ``params`` (every field of the episode's
-    ``ContactParams``), ``scenario`` and ``nominal`` (what a controller may know).
+    Every step: the true signals ``t, x, v, x_ref, v_ref, x_env, f_env, f_ref, f_star, u`` (SI;
+    ``f_ref`` is +inf where no limit is active; ``f_star`` = min(f_ref, k_env max(0, x_ref -
+    x_env), max(0, K_t(t) u_max - F_dis(t) - F_c)), the force tracking would need capped at the
+    limit and at what the actuator can deliver with the true parameters, always finite),
+    ``clipped`` (this action was clipped) and ``n_clipped``. Reset: the same signals plus
+    ``params`` (every field of the episode's ``ContactParams``), ``scenario`` and ``nominal``
+    (what a controller may know).
 
     ## Arguments
     ``gym.make("smc_gym/Contact1D-v0", scenario="nominal", **overrides)``: ``scenario`` is one of

@@ -111,12 +111,16 @@ class ContactParams(EpisodeTiming):
     x_limit: float = pfield(2.0, "m", "workspace |x| <= x_limit; leaving it is a failure")
 
     # --- reward -----------------------------------------------------------------------------
-    w_track: float = pfield(1.0, "1", "weight of ((x_ref - x)/track_scale)^2 out of contact")
-    track_scale: float = pfield(0.01, "m", "tracking error that costs w_track per step")
-    w_force: float = pfield(1.0, "1", "weight of (max(0, f_env - f_ref)/force_scale)^2 in contact")
-    force_scale: float = pfield(10.0, "N", "force-limit exceedance that costs w_force per step")
+    w_track: float = pfield(1.0, "1", "weight of (e_pos/track_scale)^2, e_pos the scored position "
+                            "error of smc_gym.metrics.contact_sample_errors")
+    track_scale: float = pfield(0.01, "m", "position error that costs w_track per step")
+    w_force: float = pfield(1.0, "1", "weight of ((exceed + deficit)/force_scale)^2, the scored "
+                            "force-limit exceedance and deficit of contact_sample_errors")
+    force_scale: float = pfield(10.0, "N", "force error that costs w_force per step")
     w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2, a the action in [-1, 1]")
-    failure_penalty: float = pfield(100.0, "1", "reward subtracted on the failure step")
+    step_cost_max: float = pfield(100.0, "1", "bound of the per-step cost: reward = -min(cost, "
+                                  "step_cost_max); a failure step costs step_cost_max "
+                                  "(max_steps - k + 1)")
 
     def __post_init__(self) -> None:
         validate_params(self)
@@ -127,11 +131,11 @@ def validate_params(p: ContactParams) -> None:
     """Raise ``ValueError`` (one line) for a physically meaningless parameter set."""
     validate_timing(p)
     require(p, positive=("m0", "kt0", "mass_scale", "gain_scale", "u_max", "x_limit",
-                         "track_scale", "force_scale"),
+                         "track_scale", "force_scale", "step_cost_max"),
             nonnegative=("dis_amp", "fric_coulomb", "fric_static", "fric_stribeck",
                          "fric_viscous", "env_stiffness", "env_damping", "ref_amp",
                          "force_limit", "noise_x", "noise_v", "noise_f", "delay_steps",
-                         "w_track", "w_force", "w_rate", "failure_penalty"))
+                         "w_track", "w_force", "w_rate"))
     for name in ("m_var_amp", "kt_var_amp", "fref_amp"):  # keep m, K_t, f_ref positive
         if not 0 <= getattr(p, name) < 1:
             raise ValueError(f"{name} must be in [0, 1), got {getattr(p, name)}")

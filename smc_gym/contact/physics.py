@@ -39,6 +39,7 @@ import numpy as np
 from numba import njit
 
 from smc_gym.contact.params import REF_SHAPES, ContactParams
+from smc_gym.metrics import contact_sample_errors
 
 # Columns of the per-env parameter matrix ``P`` (float64, shape (num_envs, N_PARAMS)).
 M0, M_AMP, M_W = 0, 1, 2
@@ -49,17 +50,30 @@ OBS_ON, XE0, XE_AMP, XE_W, XE_PHASE, K_ENV, B_ENV = 14, 15, 16, 17, 18, 19, 20
 REF_SHAPE, REF_AMP, REF_W, REF_PHASE = 21, 22, 23, 24
 F0, FREF_AMP, FREF_W = 25, 26, 27
 U_MAX, NOISE_X, NOISE_V, NOISE_F, DELAY, X_LIMIT = 28, 29, 30, 31, 32, 33
-W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, FAIL_PENALTY = 34, 35, 36, 37, 38, 39
+W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, STEP_COST_MAX = 34, 35, 36, 37, 38, 39
 # cos and sin of w * sim_dt for the frequencies the substeps rotate (see ``contact_step``)
 ROT_M, ROT_KT, ROT_DIS1, ROT_DIS2, ROT_XE = 40, 42, 44, 46, 48
-N_PARAMS = 50
+MAX_STEPS = 50
+N_PARAMS = 51
+
+# Columns of the state matrix (float64, shape (num_envs, N_STATE)): position, velocity, and the
+# cos and sin of the time-varying terms' phases at the current time k control_dt. The phases are
+# computed exactly once per step, at its end, where the signals (x_env, f_star) need them, and
+# the next step starts its substep rotations from them.
+X, V = 0, 1
+C_M, S_M, C_KT, S_KT, C_D1, S_D1, C_D2, S_D2, C_XE, S_XE = range(2, 12)
+N_STATE = 12
 
 # Columns of the signal matrix (float64, shape (num_envs, N_SIGNALS)): the true physical
 # signals of ``info`` at the end of a step. ``F_REF`` is +inf where no force limit is active:
 # NaN would be the usual "not applicable", but NaN != NaN breaks every equality check on infos
 # (gymnasium's determinism checker among them), and +inf is exactly a limit that never binds.
-SIGNALS = ("t", "x", "v", "x_ref", "v_ref", "x_env", "f_env", "f_ref", "u")
-S_T, S_X, S_V, S_XREF, S_VREF, S_XENV, S_FENV, S_FREF, S_U = range(len(SIGNALS))
+# ``F_STAR`` is the force that tracking would need, capped at the limit and at what the actuator
+# can deliver, min(f_ref, k_env max(0, x_ref - x_env), max(0, K_t(t) u_max - F_dis(t) - F_c)),
+# with the true parameters (F_c only with friction on); always finite. The scored force deficit
+# of ``smc_gym.metrics.contact_sample_errors`` is measured against it.
+SIGNALS = ("t", "x", "v", "x_ref", "v_ref", "x_env", "f_env", "f_ref", "f_star", "u")
+S_T, S_X, S_V, S_XREF, S_VREF, S_XENV, S_FENV, S_FREF, S_FSTAR, S_U = range(len(SIGNALS))
 N_SIGNALS = len(SIGNALS)
 
 # Observation layout (float32): name, scale. obs[i] = signal / scale.
@@ -112,7 +126,8 @@ def pack_params(params: ContactParams) -> np.ndarray:
     row[X_LIMIT] = p.x_limit
     row[W_TRACK], row[TRACK_SCALE] = p.w_track, p.track_scale
     row[W_FORCE], row[FORCE_SCALE] = p.w_force, p.force_scale
-    row[W_RATE], row[FAIL_PENALTY] = p.w_rate, p.failure_penalty
+    row[W_RATE], row[STEP_COST_MAX] = p.w_rate, p.step_cost_max
+    row[MAX_STEPS] = p.max_steps
     sim_dt = p.control_dt / p.n_substeps  # the kernel's substep, to the bit
     for col, w in ((ROT_M, p.m_var_freq), (ROT_KT, p.kt_var_freq), (ROT_DIS1, p.dis_w1),
                    (ROT_DIS2, p.dis_w2), (ROT_XE, p.obs_freq)):
@@ -281,9 +296,28 @@ def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
 
 
 @njit(cache=True)
-def _signals(P, i, t, x, v, u, sig):
+def _phases(P, i, t, state):
+    """cos and sin of every rotated phase at time ``t``, exactly, into ``state[i]``."""
+    state[i, C_M], state[i, S_M] = np.cos(P[M_W] * t), np.sin(P[M_W] * t)
+    state[i, C_KT], state[i, S_KT] = np.cos(P[KT_W] * t), np.sin(P[KT_W] * t)
+    state[i, C_D1], state[i, S_D1] = np.cos(P[DIS_W1] * t), np.sin(P[DIS_W1] * t)
+    state[i, C_D2], state[i, S_D2] = np.cos(P[DIS_W2] * t), np.sin(P[DIS_W2] * t)
+    ph_xe = P[XE_W] * t + P[XE_PHASE]
+    state[i, C_XE], state[i, S_XE] = np.cos(ph_xe), np.sin(ph_xe)
+
+
+@njit(cache=True)
+def _signals(P, i, t, state, u, sig):
+    """The true signals at time ``t`` from ``state[i]`` (position, velocity, exact phases)."""
+    x, v = state[i, X], state[i, V]
     xr, vr = reference(P, t)
-    xe, ve = obstacle(P, t)
+    # obstacle(P, t), term for term, from the phases already in the state
+    xe = P[XE0] * (1.0 + P[XE_AMP] * state[i, S_XE])
+    ve = P[XE0] * P[XE_AMP] * P[XE_W] * state[i, C_XE]
+    f_ref = force_limit(P, t)
+    kt = P[KT0] * (1.0 + P[KT_AMP] * state[i, C_KT])
+    dis = P[DIS_AMP] * (1.0 + state[i, C_D1] + state[i, S_D2])
+    f_reach = max(0.0, kt * P[U_MAX] - dis - P[F_C] * P[FRIC_ON])
     sig[i, S_T] = t
     sig[i, S_X] = x
     sig[i, S_V] = v
@@ -291,21 +325,32 @@ def _signals(P, i, t, x, v, u, sig):
     sig[i, S_VREF] = vr
     sig[i, S_XENV] = xe
     sig[i, S_FENV] = contact_force(P, x, v, xe, ve)
-    sig[i, S_FREF] = force_limit(P, t)
+    sig[i, S_FREF] = f_ref
+    sig[i, S_FSTAR] = min(f_ref, P[K_ENV] * max(0.0, xr - xe), f_reach)
     sig[i, S_U] = u
+
+
+@njit(cache=True)
+def _cost_term(w, e, scale):
+    """w (e / scale)^2, and 0 for w = 0 even if the square overflows (0 inf would be NaN)."""
+    if w == 0.0:
+        return 0.0
+    q = e / scale
+    return w * q * q
 
 
 @njit(cache=True)
 def contact_reset(P, idx, state, k, key, buf, prev_action, sig, obs):
     """Initialise envs ``idx``: signals at t = 0, the delay buffer and the first observation.
 
-    ``state`` (num_envs, 2) holds x, v (set by the caller); ``k`` the step counters.
+    ``state[i, X]``, ``state[i, V]`` hold x, v (set by the caller); ``k`` the step counters.
     """
     for j in range(idx.shape[0]):
         i = idx[j]
         k[i] = 0
         prev_action[i] = 0.0
-        _signals(P[i], i, 0.0, state[i, 0], state[i, 1], 0.0, sig)
+        _phases(P[i], i, 0.0, state)
+        _signals(P[i], i, 0.0, state, 0.0, sig)
         _measure_and_observe(P[i], i, 0, sig, key, buf, prev_action, obs)
         for s in range(buf.shape[1]):  # the past before t = 0 reads as the first measurement
             buf[i, s, 0] = buf[i, 0, 0]
@@ -320,24 +365,30 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
 
     Writes the end-of-interval signals ``sig``, observation ``obs``, ``reward`` and ``failure``
     (index into :data:`FAILURES`, 0 = none). ``action`` must already be clipped to [-1, 1].
+
+    Reward: the cost of the step, j = w_track (e_pos / track_scale)^2 + w_force ((exceed +
+    deficit) / force_scale)^2 + w_rate (a_k - a_{k-1})^2 with the errors of
+    :func:`smc_gym.metrics.contact_sample_errors` (the metric's own definition of a sample's
+    score), bounded: r = -min(j, step_cost_max). On a failure step r = -step_cost_max
+    (max_steps - k + 1), k the step counter after the step: at least the worst return the
+    rest of the episode could have earned, so ending an episode never pays.
     """
     sim_dt = control_dt / n_sub
     half = 0.5 * sim_dt
     for i in range(P.shape[0]):
         p = P[i]
         u = p[U_MAX] * action[i]
-        x, v = state[i, 0], state[i, 1]
-        t0 = k[i] * control_dt
+        x, v = state[i, X], state[i, V]
         # The time-varying terms are cosines and sines of w t. They are exact at the start of
-        # the interval; each substep advances them by the rotation of w sim_dt (cos/sin stored
-        # in P), which replaces six trig calls per substep by 20 multiply-adds. Over n_sub
-        # substeps the rotation drifts by a few ulps, and the next interval starts exact again.
-        c_m, s_m = np.cos(p[M_W] * t0), np.sin(p[M_W] * t0)
-        c_kt, s_kt = np.cos(p[KT_W] * t0), np.sin(p[KT_W] * t0)
-        c_d1, s_d1 = np.cos(p[DIS_W1] * t0), np.sin(p[DIS_W1] * t0)
-        c_d2, s_d2 = np.cos(p[DIS_W2] * t0), np.sin(p[DIS_W2] * t0)
-        ph_xe = p[XE_W] * t0 + p[XE_PHASE]
-        c_xe, s_xe = np.cos(ph_xe), np.sin(ph_xe)
+        # the interval (computed at the end of the previous one); each substep advances them by
+        # the rotation of w sim_dt (cos/sin stored in P), which replaces six trig calls per
+        # substep by 20 multiply-adds. Over n_sub substeps the rotation drifts by a few ulps,
+        # and the next interval starts exact again.
+        c_m, s_m = state[i, C_M], state[i, S_M]
+        c_kt, s_kt = state[i, C_KT], state[i, S_KT]
+        c_d1, s_d1 = state[i, C_D1], state[i, S_D1]
+        c_d2, s_d2 = state[i, C_D2], state[i, S_D2]
+        c_xe, s_xe = state[i, C_XE], state[i, S_XE]
         # velocity Verlet (kick-drift-kick): exact for a constant force, second order for smooth
         # forces, and symplectic for the contact spring; friction acts in each half kick.
         m, f_app = _mass_and_force(p, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe)
@@ -354,8 +405,7 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
             h = half / m  # the second half kick of this substep and the first of the next
             v = _kick(p, v, f_app, h)
         k[i] += 1
-        state[i, 0], state[i, 1] = x, v
-        _signals(p, i, k[i] * control_dt, x, v, u, sig)
+        t = k[i] * control_dt
 
         code = 0
         if not (np.isfinite(x) and np.isfinite(v)):
@@ -364,22 +414,22 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
             code = 2
         failure[i] = code
         if code == 1:  # never hand out NaN: report the lost state as 0 and terminate
-            state[i, 0], state[i, 1] = 0.0, 0.0
-            sig[i, S_X] = sig[i, S_V] = sig[i, S_FENV] = 0.0
+            x, v = 0.0, 0.0
+        state[i, X], state[i, V] = x, v
+        _phases(p, i, t, state)
+        _signals(p, i, t, state, u, sig)
 
-        # reward (see ContactParams for the weights)
-        f_env, f_ref = sig[i, S_FENV], sig[i, S_FREF]
-        r = 0.0
-        if f_env <= 0.0:
-            e = (sig[i, S_XREF] - sig[i, S_X]) / p[TRACK_SCALE]
-            r -= p[W_TRACK] * e * e
-        elif np.isfinite(f_ref):
-            ex = max(0.0, f_env - f_ref) / p[FORCE_SCALE]
-            r -= p[W_FORCE] * ex * ex
-        da = action[i] - prev_action[i]
-        r -= p[W_RATE] * da * da
         if code != 0:
-            r -= p[FAIL_PENALTY]
-        reward[i] = r
+            reward[i] = -p[STEP_COST_MAX] * max(1.0, p[MAX_STEPS] - k[i] + 1.0)
+        else:
+            e_pos, exceed, deficit = contact_sample_errors(
+                t, sig[i, S_X], sig[i, S_XREF], sig[i, S_XENV], sig[i, S_FENV], sig[i, S_FREF],
+                sig[i, S_FSTAR], p[OBS_ON] != 0.0)
+            da = action[i] - prev_action[i]
+            j_cost = (_cost_term(p[W_TRACK], e_pos, p[TRACK_SCALE])
+                      + _cost_term(p[W_FORCE], exceed + deficit, p[FORCE_SCALE])
+                      + p[W_RATE] * da * da)
+            # a NaN cost (not reachable from validated parameters) counts as the bound too
+            reward[i] = -j_cost if j_cost < p[STEP_COST_MAX] else -p[STEP_COST_MAX]
         prev_action[i] = action[i]
         _measure_and_observe(p, i, k[i], sig, key, buf, prev_action, obs)

@@ -24,7 +24,7 @@ class ContactSim:
         self.control_dt = float(control_dt)
         self.n_substeps = int(n_substeps)
         self.P = np.zeros((num_envs, ph.N_PARAMS))
-        self.state = np.zeros((num_envs, 2))
+        self.state = np.zeros((num_envs, ph.N_STATE))
         self.k = np.zeros(num_envs, dtype=np.int64)
         self.key = np.zeros(num_envs, dtype=np.uint64)
         self.buf = np.zeros((num_envs, int(max_delay) + 1, 3))
@@ -42,7 +42,7 @@ class ContactSim:
             p = params[j]
             check_batch_member(p, self.control_dt, self.n_substeps, self.max_delay)
             self.P[i] = ph.pack_params(p)
-            self.state[i] = (p.x0, p.v0)
+            self.state[i, ph.X], self.state[i, ph.V] = p.x0, p.v0
         self.key[idx] = keys
         self.failure[idx] = 0
         self.reward[idx] = 0.0
