@@ -76,10 +76,16 @@ def plot_bilateral(traj: Trajectory) -> plt.Figure:
 PLOTTERS = {"contact": plot_contact, "bilateral": plot_bilateral}
 
 
-def save_plot(traj: Trajectory, path: Path) -> None:
+def write_plot(traj: Trajectory, dest: str | Path, fmt: str = "png") -> None:
+    """The task's plot of ``traj`` in format ``fmt`` (``png``, ``pdf``, ``svg``) at ``dest``."""
     fig = PLOTTERS[traj.meta["task"]](traj)
-    suffix = Path(path).suffix.lstrip(".") or "png"
     try:
-        atomic_write_bytes(Path(path), lambda tmp: fig.savefig(tmp, dpi=110, format=suffix))
+        fig.savefig(dest, dpi=110, format=fmt)
     finally:
         plt.close(fig)
+
+
+def save_plot(traj: Trajectory, path: Path) -> None:
+    """:func:`write_plot` to ``path``, atomically, in the format its suffix names."""
+    fmt = Path(path).suffix.lower().lstrip(".") or "png"
+    atomic_write_bytes(Path(path), lambda tmp: write_plot(traj, tmp, fmt))

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import platform
+import secrets
 import shlex
 import sys
-import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +19,7 @@ import numpy as np
 
 import smc_gym
 from baselines import make_controller
+from smc_gym.config import check_choice
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs
@@ -51,8 +54,13 @@ def versions() -> dict[str, str]:
 def run_episode(task: str, controller: str, scenario: str, seed: int,
                 env_overrides: dict[str, Any] | None = None,
                 controller_overrides: dict[str, Any] | None = None) -> Trajectory:
-    """One episode of ``controller`` on ``scenario`` with ``seed`` (ConfigError on bad keys)."""
-    spec = TASK_SPECS[task]
+    """One episode of ``controller`` on ``scenario`` with ``seed``.
+
+    ``env_overrides`` are parameter fields of the task (not other ``gym.make`` arguments);
+    a bad task, scenario, key or value is a one-line ``ConfigError`` raised before any work.
+    """
+    spec = TASK_SPECS[check_choice("task", task, TASK_SPECS)]
+    spec.scenarios.get(scenario).base(env_overrides or {})
     env = gym.make(spec.env_id, scenario=scenario, **(env_overrides or {}))
     base = env.unwrapped
     ctrl = make_controller(task, controller, base.nominal, 1, **(controller_overrides or {}))
@@ -75,38 +83,87 @@ def run_episode(task: str, controller: str, scenario: str, seed: int,
         signals[k] = np.array([d[k][0] for d in diag])
     meta = {"task": task, "controller": controller, "scenario": scenario, "seed": seed,
             "env_overrides": env_overrides or {}, "controller_overrides": controller_overrides
-            or {}, "failure": failure, "params": _jsonable(dataclasses.asdict(base.params)),
+            or {}, "failure": failure, "params": jsonable(dataclasses.asdict(base.params)),
             "nominal": dataclasses.asdict(base.nominal), "versions": versions()}
     return Trajectory(signals, meta)
 
 
-def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
-    return json.loads(json.dumps(d, default=lambda o: o.item() if hasattr(o, "item") else str(o)))
+def jsonable(obj: Any) -> Any:
+    """``obj`` with NumPy values as Python ones and every non-finite float as ``None``.
+
+    Strict JSON has no inf or NaN (``json.dumps`` would write ``Infinity``, which most parsers
+    reject); the one inf we produce on purpose, ``f_ref`` where no force limit is active, thus
+    reads as null: no limit.
+    """
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if obj is None or isinstance(obj, bool | int | float | str):
+        return obj
+    return str(obj)
 
 
-def atomic_write_bytes(path: Path, write) -> None:
+def strict_json(obj: Any, **kwargs: Any) -> str:
+    """``obj`` as strict JSON (see :func:`jsonable`)."""
+    return json.dumps(jsonable(obj), allow_nan=False, **kwargs)
+
+
+def temp_beside(path: Path) -> Path:
+    """Create an empty temporary file in ``path``'s directory and return its name.
+
+    It is created with mode 0o666 like any new file, so the umask applies as it does to a
+    normal write (``tempfile.mkstemp`` would make it 0o600); the name is short, so it fits
+    wherever ``path`` fits.
+    """
+    path = Path(path)
+    while True:
+        tmp = path.parent / f".smc-gym-{secrets.token_hex(4)}.tmp"
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return tmp
+        except FileExistsError:
+            continue
+
+
+def move_into_place(tmp: Path, path: Path) -> None:
+    """Rename ``tmp`` to ``path``; an existing ``path`` keeps its permissions, as it would
+    after being overwritten in place."""
+    try:
+        os.chmod(tmp, os.stat(path).st_mode & 0o7777)
+    except FileNotFoundError:
+        pass
+    os.replace(tmp, path)
+
+
+def atomic_write_bytes(path: Path, write: Callable[[str], Any]) -> None:
     """Write through ``write(tmp_path)`` to a temporary file beside ``path``, then rename."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
+    tmp = temp_beside(path)
     try:
-        write(tmp)
-        os.replace(tmp, path)
+        write(str(tmp))
+        move_into_place(tmp, path)
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        tmp.unlink(missing_ok=True)
         raise
 
 
+def write_npz(traj: Trajectory, dest: str | Path) -> None:
+    """The trajectory arrays plus ``meta`` (a strict JSON string) in one ``.npz`` at ``dest``."""
+    meta = strict_json({"command": shlex.join(sys.argv)} | traj.meta)
+    with open(dest, "wb") as fh:
+        np.savez(fh, **traj.signals, meta=np.array(meta))
+
+
 def save_npz(traj: Trajectory, path: Path) -> None:
-    """The trajectory arrays plus ``meta`` (a JSON string) in one ``.npz``."""
-    meta = json.dumps({"command": shlex.join(sys.argv)} | traj.meta)
-
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **traj.signals, meta=np.array(meta))
-
-    atomic_write_bytes(path, write)
+    """:func:`write_npz` to ``path``, atomically."""
+    atomic_write_bytes(path, lambda tmp: write_npz(traj, tmp))
 
 
 def load_npz(path: Path) -> Trajectory:

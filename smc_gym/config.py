@@ -2,23 +2,31 @@
 
 ``--set key=value`` strings, keyword arguments to ``gym.make`` and YAML mappings all go
 through :func:`parse_value` and :func:`replace_fields`, so they fail the same way: a
-:class:`ConfigError` whose one-line message names the key and what is accepted.
+:class:`ConfigError` whose one-line message names the key and what is accepted. An unknown
+key is an :class:`UnknownKeyError`, which is also a ``TypeError``: Python's convention for an
+unexpected keyword argument, which libraries that probe optional constructor arguments rely on.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
+import math
 from collections.abc import Iterable, Mapping
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 T = TypeVar("T")
 
 
 class ConfigError(ValueError):
-    """A bad key or value in a config, override or keyword argument."""
+    """A bad key or value in a config, override or keyword argument (the message is one line)."""
+
+
+class UnknownKeyError(ConfigError, TypeError):
+    """A key or keyword argument that is not accepted; the message lists what is."""
 
 
 def parse_value(text: str) -> Any:
@@ -52,44 +60,89 @@ def split_sections(assignments: Mapping[str, Any], sections: Iterable[str]) -> d
     for key, value in assignments.items():
         section, dot, name = key.partition(".")
         if not dot or section not in out or not name:
-            raise ConfigError(
+            raise UnknownKeyError(
                 f"unknown key {key!r}: expected <section>.<field> with section one of "
                 f"{', '.join(sections)}")
         out[section][name] = value
     return out
 
 
-def _suggest(name: str, choices: Iterable[str]) -> str:
-    close = difflib.get_close_matches(name, list(choices), n=1)
+def suggest(name: str, choices: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices``, or ``""``."""
+    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+def check_choice(what: str, value: Any, choices: Iterable[str]) -> str:
+    """``value`` if it is one of ``choices`` (strings), else a ``ConfigError`` listing them."""
+    choices = list(choices)
+    if isinstance(value, str) and value in choices:
+        return value
+    hint = suggest(value, choices) if isinstance(value, str) else ""
+    raise ConfigError(f"unknown {what} {value!r}{hint}; accepted: {', '.join(choices)}")
+
+
+def describe(value: Any) -> str:
+    """A value and its type for an error message: ``str 'heavy'``, ``numpy.str_ 'x'``."""
+    if value is None:
+        return "no value (None)"
+    kind = type(value)
+    name = kind.__name__ if kind.__module__ == "builtins" else f"{kind.__module__}.{kind.__name__}"
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
+    return f"{name} {text}"
+
+
+def _finite(name: str, value: Any) -> float:
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        raise ConfigError(f"{name}: expected a finite number, got {value!r}")
+    return x
+
+
 def coerce(name: str, value: Any, default: Any) -> Any:
-    """Coerce ``value`` to the type of ``default`` or raise a one-line ``ConfigError``."""
+    """Coerce ``value`` to the type of ``default`` or raise a one-line ``ConfigError``.
+
+    NumPy scalars count as the Python type they stand for (``np.float32(1.2)`` is a float,
+    ``np.int64(1)`` an int, ``np.True_`` a bool); the result is always the plain Python type,
+    so parameters compare, hash and serialise the same whoever built them.
+    """
     kind = type(default)
+    is_bool = isinstance(value, bool | np.bool_)
     if kind is bool:
-        if isinstance(value, bool):
-            return value
+        if is_bool:
+            return bool(value)
     elif kind is int:
-        if isinstance(value, int) and not isinstance(value, bool):
-            return value
-        if isinstance(value, float) and value.is_integer():
+        if isinstance(value, int | np.integer) and not is_bool:
             return int(value)
+        if isinstance(value, float | np.floating):
+            x = _finite(name, value)
+            if x.is_integer():
+                return int(x)
+            raise ConfigError(f"{name}: expected an integer, got {value!r}")
     elif kind is float:
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            value = float(value)
-            if value != value or value in (float("inf"), float("-inf")):
-                raise ConfigError(f"{name}: expected a finite number, got {value}")
-            return value
+        if isinstance(value, int | float | np.integer | np.floating) and not is_bool:
+            return _finite(name, value)
     elif kind is str:
         if isinstance(value, str):
-            return value
+            return str(value)
     elif kind is tuple:
-        if isinstance(value, (list, tuple)):
+        if isinstance(value, list | tuple):
             return tuple(value)
     else:  # pragma: no cover - every field has one of the kinds above
         return value
-    raise ConfigError(f"{name}: expected {kind.__name__}, got {type(value).__name__} {value!r}")
+    raise ConfigError(f"{name}: expected {kind.__name__}, got {describe(value)}")
+
+
+def unknown_key(what: str, name: Any, accepted: Iterable[str]) -> UnknownKeyError:
+    """The error for an unknown key ``name`` of a ``what`` (e.g. ``contact env field``)."""
+    accepted = list(accepted)
+    hint = suggest(name, accepted) if isinstance(name, str) else ""
+    return UnknownKeyError(f"unknown {what} {name!r}{hint}; accepted: {', '.join(accepted)}")
 
 
 def replace_fields(obj: T, overrides: Mapping[str, Any], what: str = "field") -> T:
@@ -98,11 +151,11 @@ def replace_fields(obj: T, overrides: Mapping[str, Any], what: str = "field") ->
     clean = {}
     for name, value in overrides.items():
         if name not in fields:
-            raise ConfigError(
-                f"unknown {what} {name!r}{_suggest(name, fields)}; accepted: "
-                f"{', '.join(fields)}")
+            raise unknown_key(what, name, fields)
         clean[name] = coerce(f"{what} {name!r}", value, getattr(obj, name))
     try:
         return dataclasses.replace(obj, **clean)  # type: ignore[type-var]
+    except ConfigError:
+        raise
     except ValueError as exc:
         raise ConfigError(str(exc)) from None

@@ -17,12 +17,38 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from smc_gym.config import check_choice, describe
 from smc_gym.scenarios import Scenario, ScenarioRegistry
+
+#: dtype kinds accepted as actions: signed and unsigned integers, floats
+NUMERIC_KINDS = "iuf"
+FINISHED = "step() called on a finished episode; call reset() first"
+NOT_STARTED = "step() called before reset(); call reset() first"
+
+
+def numeric_array(value: Any, what: str = "action") -> np.ndarray:
+    """``value`` as a float64 array; ``ValueError`` unless it is numbers (ints or floats).
+
+    NumPy would turn the string ``"0.5"`` or ``True`` into a float without complaint, so the
+    dtype is checked before converting.
+    """
+    if isinstance(value, np.ndarray):
+        raw = value
+    else:
+        try:
+            raw = np.asarray(value)
+        except (ValueError, TypeError):  # ragged nesting
+            raise ValueError(f"{what} must be an array of numbers, got {describe(value)}") from None
+    if raw.dtype.kind not in NUMERIC_KINDS:
+        raise ValueError(f"{what} must be numeric (int or float), got dtype {raw.dtype} "
+                         f"({describe(value)})")
+    return raw.astype(np.float64, copy=False)
 
 
 def check_action(action: Any, shape: tuple[int, ...]) -> np.ndarray:
-    """Float64 copy of ``action``; ``ValueError`` naming the value if non-finite or misshaped."""
-    a = np.asarray(action, dtype=np.float64)
+    """Float64 copy of ``action``; ``ValueError`` naming the value if non-numeric, non-finite
+    or misshaped."""
+    a = numeric_array(action)
     if a.shape != shape:
         a = a.reshape(shape) if a.size == int(np.prod(shape)) else None
         if a is None:
@@ -40,7 +66,8 @@ def action_values(action: Any, shape: tuple[int, ...]) -> tuple[list[float], boo
     of the time of the NumPy calls it replaces; the values are the same: float32 -> float64 is
     exact, and so is clipping).
     """
-    if type(action) is np.ndarray and action.shape == shape:
+    if type(action) is np.ndarray and action.shape == shape \
+            and action.dtype.kind in NUMERIC_KINDS:
         values = action.tolist()
     else:
         values = check_action(action, shape).reshape(-1).tolist()
@@ -53,6 +80,15 @@ def action_values(action: Any, shape: tuple[int, ...]) -> tuple[list[float], boo
         elif x > 1.0:
             values[j], clipped = 1.0, True
     return values, clipped
+
+
+def check_seed(seed: Any, what: str = "seed") -> int | None:
+    """``seed`` as an int (or None); ``ValueError`` unless it is None or an integer >= 0."""
+    if seed is None:
+        return None
+    if isinstance(seed, int | np.integer) and not isinstance(seed, bool | np.bool_) and seed >= 0:
+        return int(seed)
+    raise ValueError(f"{what} must be None or an integer >= 0, got {describe(seed)}")
 
 
 def draw_episode(scenario: Scenario, rng: np.random.Generator,
@@ -82,9 +118,8 @@ class SimEnv(gym.Env):
         self.scenario: Scenario = self.scenarios.get(scenario)
         self.overrides = dict(overrides)
         self.params = self.scenario.base(self.overrides)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
-                             f"None, got {render_mode!r}")
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, [*self.metadata["render_modes"], "None"])
         self.render_mode = render_mode
         self.nominal = self.nominal_cls.from_params(self.params)
         self.sim = self.sim_cls(1, self.params.control_dt, self.params.n_substeps,
@@ -97,19 +132,23 @@ class SimEnv(gym.Env):
         self._zero = np.zeros(1, dtype=np.int64)
         self._n_clipped = 0
         self._max_steps = self.params.max_steps
+        self._ended: str | None = NOT_STARTED  # why step() may not run now (None: it may)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))
         self.params, key = draw_episode(self.scenario, self.np_random, self.overrides)
         self.sim.reset(self._zero, [self.params], np.array([key], dtype=np.uint64))
         self._n_clipped = 0
         self._max_steps = self.params.max_steps
+        self._ended = None
         info = self._signals()
         info.update(params=dataclasses.asdict(self.params), scenario=self.scenario.name,
                     nominal=dataclasses.asdict(self.nominal))
         return self.sim.obs[0].copy(), info
 
     def step(self, action):
+        if self._ended is not None:
+            raise ValueError(self._ended)
         a, clipped = action_values(action, self._shape)
         if clipped:
             self._n_clipped += 1
@@ -124,6 +163,8 @@ class SimEnv(gym.Env):
         if terminated:
             info["failure"] = self.physics.FAILURES[code]
         truncated = not terminated and int(self.sim.k[0]) >= self._max_steps
+        if terminated or truncated:
+            self._ended = FINISHED
         return self.sim.obs[0].copy(), reward, terminated, truncated, info
 
     def render(self):

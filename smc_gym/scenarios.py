@@ -16,7 +16,7 @@ from typing import Any, Generic, TypeVar
 
 import numpy as np
 
-from smc_gym.config import ConfigError, coerce, replace_fields
+from smc_gym.config import ConfigError, coerce, replace_fields, suggest
 
 P = TypeVar("P")
 
@@ -225,9 +225,10 @@ class ScenarioRegistry(Generic[P]):
         return scenario
 
     def get(self, name: str) -> Scenario[P]:
-        if name not in self._items:
-            raise ConfigError(
-                f"unknown {self.task} scenario {name!r}; accepted: {', '.join(self._items)}")
+        if not isinstance(name, str) or name not in self._items:
+            hint = suggest(name, self._items) if isinstance(name, str) else ""
+            raise ConfigError(f"unknown {self.task} scenario {name!r}{hint}; accepted: "
+                              f"{', '.join(self._items)}")
         return self._items[name]
 
     def names(self) -> list[str]:

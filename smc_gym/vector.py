@@ -35,7 +35,11 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from smc_gym.env_base import SimEnv, draw_episode
+from smc_gym.config import ConfigError, check_choice, describe
+from smc_gym.env_base import SimEnv, check_seed, draw_episode, numeric_array
+
+#: Upper bound of ``num_envs`` (about 1 GB of simulator state and buffers).
+MAX_NUM_ENVS = 1_000_000
 
 Seed = int | Sequence[int | None] | None
 
@@ -48,7 +52,7 @@ def parse_autoreset_mode(mode: str | AutoresetMode) -> AutoresetMode:
         return AutoresetMode(mode)
     except ValueError:
         accepted = ", ".join(repr(m.value) for m in AutoresetMode)
-        raise ValueError(f"autoreset_mode must be an AutoresetMode or one of {accepted}, "
+        raise ConfigError(f"autoreset_mode must be an AutoresetMode or one of {accepted}, "
                          f"got {mode!r}") from None
 
 
@@ -116,15 +120,16 @@ class SimVectorEnv(VectorEnv):
     def _setup(self, num_envs: int, single_action_space: spaces.Box,
                single_observation_space: spaces.Box, autoreset_mode: str | AutoresetMode,
                render_mode: str | None) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
-                or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if isinstance(num_envs, bool | np.bool_) or not isinstance(num_envs, int | np.integer) \
+                or not 1 <= num_envs <= MAX_NUM_ENVS:
+            raise ConfigError(f"num_envs must be an integer in 1..{MAX_NUM_ENVS}, got "
+                              f"{describe(num_envs)}")
         self.num_envs = int(num_envs)
         self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
         modes = self.metadata.get("render_modes", [])
-        if render_mode is not None and render_mode not in modes:
-            raise ValueError(f"render_mode must be one of {modes} or None, got {render_mode!r}")
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, [*modes, "None"])
         self.render_mode = render_mode
         self.single_action_space = single_action_space
         self.single_observation_space = single_observation_space
@@ -176,14 +181,16 @@ class SimVectorEnv(VectorEnv):
         n = self.num_envs
         if seed is None:
             return [None] * n
-        if isinstance(seed, int | np.integer) and not isinstance(seed, bool):
-            return [int(seed) + i for i in range(n)]
-        if isinstance(seed, Sequence | np.ndarray) and not isinstance(seed, str):
+        if isinstance(seed, int | np.integer) and not isinstance(seed, bool | np.bool_):
+            base = check_seed(seed)
+            return [base + i for i in range(n)]
+        if isinstance(seed, Sequence | np.ndarray) and not isinstance(seed, str | bytes):
             seeds = list(seed)
             if len(seeds) != n:
                 raise ValueError(f"seed list must have num_envs={n} entries, got {len(seeds)}")
-            return [None if s is None else int(s) for s in seeds]
-        raise ValueError(f"seed must be None, an int or a list of num_envs ints, got {seed!r}")
+            return [check_seed(s, f"seed[{i}]") for i, s in enumerate(seeds)]
+        raise ValueError(f"seed must be None, an integer >= 0 or a list of num_envs of them, got "
+                         f"{describe(seed)}")
 
     # -- Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: Seed = None, options: dict[str, Any] | None = None):
@@ -215,7 +222,7 @@ class SimVectorEnv(VectorEnv):
         if not self._started:
             raise ValueError("call reset() before step()")
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64)
+        a = numeric_array(actions, "actions")
         if a.shape != (n, self._act_dim):
             if a.size != n * self._act_dim:
                 raise ValueError(f"actions must have shape {(n, self._act_dim)}, got "

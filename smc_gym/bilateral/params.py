@@ -29,7 +29,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smc_gym.params_base import EpisodeTiming, pfield, validate_timing
+from smc_gym.config import ConfigError
+from smc_gym.params_base import (
+    EpisodeTiming,
+    Range,
+    add_ranges,
+    check_fields,
+    pfield,
+    validate_timing,
+)
 
 #: Capstan radius of the linear mapping of the rotary bench [m] (our choice, see module doc).
 PULLEY_RADIUS = 0.01
@@ -92,65 +100,80 @@ class BilateralParams(EpisodeTiming):
 
     # --- time -----------------------------------------------------------------------------
     control_dt: float = pfield(1e-3, "s", "control interval (one env step)",
-                               "Sec. 3.4: 1 msec control output sampling")
-    sim_dt: float = pfield(1e-5, "s", "physics substep; control_dt must be a multiple of it")
-    time_limit: float = pfield(3.6, "s", "episode length (truncation)")
+                               "Sec. 3.4: 1 msec control output sampling", lo=1e-5, hi=0.1)
+    sim_dt: float = pfield(1e-5, "s", "physics substep; control_dt must be a multiple of it",
+                           lo=1e-7, hi=1e-2)
+    time_limit: float = pfield(3.6, "s", "episode length (truncation)", gt=0, hi=1000)
 
     # --- master and slave plants -------------------------------------------------------------
     m_m0: float = pfield(_MASS, "kg", "nominal master mass J / r^2",
-                         "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
+                         "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS", lo=1e-3, hi=100)
     m_s0: float = pfield(_MASS, "kg", "nominal slave mass J / r^2",
-                         "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS")
+                         "Sec. 3.4: J = 831 g cm^2, r = PULLEY_RADIUS", lo=1e-3, hi=100)
     mass_scale_m: float = pfield(1.0, "1", "true master mass = mass_scale_m m_m0 (unknown to "
-                                 "controllers)")
+                                 "controllers)", lo=0.1, hi=10)
     mass_scale_s: float = pfield(1.0, "1", "true slave mass = mass_scale_s m_s0 (unknown to "
-                                 "controllers)")
+                                 "controllers)", lo=0.1, hi=10)
     f_max_m: float = pfield(_F_MAX, "N", "master actuator limit |f_m| <= f_max_m",
-                            "Sec. 3.4: K_T = 85 mNm/A, DES 70/10 (10 A), r = PULLEY_RADIUS")
-    f_max_s: float = pfield(_F_MAX, "N", "slave actuator limit |f_s| <= f_max_s", "Sec. 3.4")
+                            "Sec. 3.4: K_T = 85 mNm/A, DES 70/10 (10 A), r = PULLEY_RADIUS",
+                            lo=1e-3, hi=1e5)
+    f_max_s: float = pfield(_F_MAX, "N", "slave actuator limit |f_s| <= f_max_s", "Sec. 3.4",
+                            lo=1e-3, hi=1e5)
     friction: bool = pfield(True, "-", "motor friction on/off")
-    fric_c_m: float = pfield(0.4, "N", "master Coulomb friction")
-    fric_b_m: float = pfield(0.5, "N s/m", "master viscous friction")
-    fric_c_s: float = pfield(0.4, "N", "slave Coulomb friction")
+    fric_c_m: float = pfield(0.4, "N", "master Coulomb friction", lo=0, hi=1e3)
+    fric_b_m: float = pfield(0.5, "N s/m", "master viscous friction", lo=0, hi=1e3)
+    fric_c_s: float = pfield(0.4, "N", "slave Coulomb friction", lo=0, hi=1e3)
     fric_breakaway: float = pfield(1.25, "1", "breakaway (static) friction = fric_breakaway x "
-                                   "Coulomb level, both motors")
-    fric_b_s: float = pfield(0.5, "N s/m", "slave viscous friction")
+                                   "Coulomb level, both motors", lo=1, hi=10)
+    fric_b_s: float = pfield(0.5, "N s/m", "slave viscous friction", lo=0, hi=1e3)
 
     # --- operator (see class docstring) -----------------------------------------------------
-    m_h: float = pfield(0.5, "kg", "operator hand mass")
-    b_h: float = pfield(20.0, "N s/m", "operator hand damping")
-    k_h: float = pfield(500.0, "N/m", "operator hand stiffness")
-    op_shape: str = pfield("ramp_hold", "-", f"intended motion shape, one of {OP_SHAPES}")
-    op_depth: float = pfield(0.02, "m", "how far beyond the wall (master coordinates) x_d aims")
-    op_start: float = pfield(0.2, "s", "time the operator starts moving")
-    op_move: float = pfield(0.8, "s", "duration of the approach and of the withdraw ramps")
-    op_press: float = pfield(0.3, "s", "duration of the press and of the release ramps")
-    op_hold: float = pfield(1.0, "s", "duration of the hold")
-    op_period: float = pfield(1.0, "s", "period of one tap (op_shape 'tap')")
+    m_h: float = pfield(0.5, "kg", "operator hand mass", lo=0, hi=100)
+    b_h: float = pfield(20.0, "N s/m", "operator hand damping", lo=0, hi=1e4)
+    k_h: float = pfield(500.0, "N/m", "operator hand stiffness", lo=0, hi=1e6)
+    op_shape: str = pfield("ramp_hold", "-", f"intended motion shape, one of {OP_SHAPES}",
+                            choices=OP_SHAPES)
+    op_depth: float = pfield(0.02, "m", "how far beyond the wall (master coordinates) x_d aims",
+                             lo=-1, hi=1)
+    op_start: float = pfield(0.2, "s", "time the operator starts moving", lo=0, hi=1000)
+    op_move: float = pfield(0.8, "s", "duration of the approach and of the withdraw ramps",
+                            lo=1e-3, hi=100)
+    op_press: float = pfield(0.3, "s", "duration of the press and of the release ramps",
+                             lo=1e-3, hi=100)
+    op_hold: float = pfield(1.0, "s", "duration of the hold", lo=0, hi=1000)
+    op_period: float = pfield(1.0, "s", "period of one tap (op_shape 'tap')", lo=1e-3, hi=100)
     op_sine_amp: float = pfield(0.005, "m", "amplitude of the modulation while holding "
-                                "(op_shape 'press_sine')")
-    op_sine_freq: float = pfield(2 * np.pi * 2.0, "rad/s", "angular frequency of that modulation")
+                                "(op_shape 'press_sine')", lo=0, hi=1)
+    op_sine_freq: float = pfield(2 * np.pi * 2.0, "rad/s", "angular frequency of that modulation",
+                                  lo=0, hi=1e4)
 
     # --- environment (wall on the slave side) -------------------------------------------------
     wall: bool = pfield(True, "-", "wall on/off (off: free motion)")
-    x_w: float = pfield(0.04, "m", "wall position (slave coordinates)")
-    k_e: float = pfield(1e3, "N/m", "wall stiffness", "Sec. 3.4: sponge (soft) or steel rod (hard)")
-    b_e: float = pfield(10.0, "N s/m", "wall damping", "Sec. 3.4")
+    x_w: float = pfield(0.04, "m", "wall position (slave coordinates); the slave starts at 0, "
+                        "so x_w >= 0", lo=-10, hi=10)
+    k_e: float = pfield(1e3, "N/m", "wall stiffness", "Sec. 3.4: sponge (soft) or steel rod (hard)",
+                       lo=0, hi=1e8)
+    b_e: float = pfield(10.0, "N s/m", "wall damping", "Sec. 3.4", lo=0, hi=1e5)
 
     # --- scaling ----------------------------------------------------------------------------
-    alpha: float = pfield(1.0, "1", "position scaling: ideal x_m = alpha x_s", "Sec. 3.4, eq. 16")
-    beta: float = pfield(1.0, "1", "force scaling: ideal f_h = beta f_e", "Sec. 3.4, eq. 16")
+    alpha: float = pfield(1.0, "1", "position scaling: ideal x_m = alpha x_s", "Sec. 3.4, eq. 16",
+                           lo=1e-3, hi=100)
+    beta: float = pfield(1.0, "1", "force scaling: ideal f_h = beta f_e", "Sec. 3.4, eq. 16",
+                          lo=1e-3, hi=100)
 
     # --- sensing ----------------------------------------------------------------------------
     enc_res: float = pfield(_ENC_RES, "m", "encoder resolution (0: no quantisation)",
-                            "Sec. 3.4: 10 000 ppr, quadrature, r = PULLEY_RADIUS")
-    noise_f: float = pfield(0.05, "N", "std of the force-sensor noise (f_h and f_e)")
-    delay_steps: int = pfield(0, "steps", "communication delay master <-> slave, each direction")
+                            "Sec. 3.4: 10 000 ppr, quadrature, r = PULLEY_RADIUS", lo=0, hi=1e-2)
+    noise_f: float = pfield(0.05, "N", "std of the force-sensor noise (f_h and f_e)",
+                           lo=0, hi=100)
+    delay_steps: int = pfield(0, "steps", "communication delay master <-> slave, each direction",
+                              lo=0, hi=1000)
 
     # --- episode end ------------------------------------------------------------------------
-    x_limit: float = pfield(0.5, "m", "workspace |x_m|, |x_s| <= x_limit; leaving it is a failure")
+    x_limit: float = pfield(0.5, "m", "workspace |x_m|, |x_s| <= x_limit; leaving it is a failure",
+                            lo=1e-3, hi=10)
     v_limit: float = pfield(5.0, "m/s", "|v_m|, |v_s| <= v_limit; exceeding it is a failure (a "
-                            "real bench would trip its over-speed protection)")
+                            "real bench would trip its over-speed protection)", lo=1e-3, hi=100)
 
     # --- reward -----------------------------------------------------------------------------
     w_pos: float = pfield(1.0, "1", "weight of ((x_m - alpha x_s) / pos_scale)^2")
@@ -183,8 +206,19 @@ class BilateralParams(EpisodeTiming):
         return self.alpha * self.x_w + self.op_depth
 
 
+#: Accepted ranges of the reward fields (the others carry theirs in their ``pfield``).
+REWARD_RANGES = {
+    "w_pos": Range(0, 1e6), "pos_scale": Range(1e-6, 1e3), "w_force": Range(0, 1e6),
+    "force_scale": Range(1e-3, 1e6), "w_rate": Range(0, 1e6), "w_shared": Range(0, 1),
+    "step_cost_max": Range(0, 1e6, lo_open=True), "failure_penalty": Range(0, 1e9),
+}
+add_ranges(BilateralParams, REWARD_RANGES)
+
+
 def validate_params(p: BilateralParams) -> None:
-    """Raise ``ValueError`` (one line) for a physically meaningless parameter set."""
+    """Raise ``ConfigError`` (one line) for a parameter set outside the accepted ranges or
+    physically meaningless."""
+    check_fields(p)
     validate_timing(p)
     for name in ("m_m0", "m_s0", "mass_scale_m", "mass_scale_s", "f_max_m", "f_max_s",
                  "alpha", "beta", "x_limit", "v_limit", "op_move", "op_press", "op_period",
@@ -203,6 +237,9 @@ def validate_params(p: BilateralParams) -> None:
         raise ValueError(f"alpha and beta must be <= 100, got {p.alpha}, {p.beta}")
     if p.op_shape not in OP_SHAPES:
         raise ValueError(f"op_shape must be one of {', '.join(OP_SHAPES)}, got {p.op_shape!r}")
+    if p.wall and p.x_w < 0:
+        raise ConfigError(f"start state: the slave starts at x_s = 0 m, inside the wall at "
+                          f"x_w = {p.x_w:g} m; x_w must be >= 0 (or set wall=false)")
 
 
 

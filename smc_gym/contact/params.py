@@ -8,11 +8,21 @@ field values plus sampling ranges for some fields; any field can be overridden b
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from smc_gym.params_base import EpisodeTiming, pfield, require, validate_timing
+from smc_gym.config import ConfigError
+from smc_gym.params_base import (
+    EpisodeTiming,
+    Range,
+    add_ranges,
+    check_fields,
+    pfield,
+    require,
+    validate_timing,
+)
 
 #: Reference shapes accepted by ``ContactParams.ref_shape``.
 REF_SHAPES = ("sine", "multisine", "square")
@@ -42,73 +52,94 @@ class ContactParams(EpisodeTiming):
 
     # --- time -----------------------------------------------------------------------------
     control_dt: float = pfield(1e-3, "s", "control interval (one env step); the paper uses 1e-4",
-                               "Sec. 3.2: T = 0.0001 s")
-    sim_dt: float = pfield(1e-4, "s", "physics substep; control_dt must be a multiple of it")
-    time_limit: float = pfield(2.0, "s", "episode length (truncation)")
+                               "Sec. 3.2: T = 0.0001 s", lo=1e-5, hi=0.1)
+    sim_dt: float = pfield(1e-4, "s", "physics substep; control_dt must be a multiple of it",
+                           lo=1e-7, hi=1e-2)
+    time_limit: float = pfield(2.0, "s", "episode length (truncation)", gt=0, hi=1000)
 
     # --- plant (eq. 10) ---------------------------------------------------------------------
-    m0: float = pfield(0.1, "kg", "nominal mass", "Sec. 3.2: m = 0.1(1 + 0.25 cos 64.28t)")
-    m_var_amp: float = pfield(0.25, "1", "relative amplitude of the mass variation", "Sec. 3.2")
+    m0: float = pfield(0.1, "kg", "nominal mass", "Sec. 3.2: m = 0.1(1 + 0.25 cos 64.28t)",
+                       lo=1e-3, hi=100)
+    m_var_amp: float = pfield(0.25, "1", "relative amplitude of the mass variation", "Sec. 3.2",
+                              lo=0, lt=1)
     m_var_freq: float = pfield(64.28, "rad/s", "angular frequency of the mass variation",
-                               "Sec. 3.2")
+                               "Sec. 3.2", lo=0, hi=1e4)
     kt0: float = pfield(0.64, "N/unit", "nominal actuator gain K_t",
-                        "Sec. 3.2: K_t = 0.64(1 + 0.2 cos 128.28t)")
-    kt_var_amp: float = pfield(0.2, "1", "relative amplitude of the gain variation", "Sec. 3.2")
+                        "Sec. 3.2: K_t = 0.64(1 + 0.2 cos 128.28t)", lo=1e-3, hi=1e3)
+    kt_var_amp: float = pfield(0.2, "1", "relative amplitude of the gain variation", "Sec. 3.2",
+                               lo=0, lt=1)
     kt_var_freq: float = pfield(128.28, "rad/s", "angular frequency of the gain variation",
-                                "Sec. 3.2")
+                                "Sec. 3.2", lo=0, hi=1e4)
     param_variation: bool = pfield(True, "-", "time variation of m and K_t on/off", "Sec. 3.2")
-    mass_scale: float = pfield(1.0, "1", "true mass = mass_scale * m(t) (unknown to controllers)")
-    gain_scale: float = pfield(1.0, "1", "true gain = gain_scale * K_t(t) (unknown to controllers)")
-    u_max: float = pfield(100.0, "unit", "actuator limit |u| <= u_max", "Sec. 3.2: -100 < u < 100")
-    x0: float = pfield(0.0, "m", "initial position")
-    v0: float = pfield(0.0, "m/s", "initial velocity")
+    mass_scale: float = pfield(1.0, "1", "true mass = mass_scale * m(t) (unknown to controllers)",
+                               lo=0.1, hi=10)
+    gain_scale: float = pfield(1.0, "1", "true gain = gain_scale * K_t(t) (unknown to controllers)",
+                               lo=0.1, hi=10)
+    u_max: float = pfield(100.0, "unit", "actuator limit |u| <= u_max", "Sec. 3.2: -100 < u < 100",
+                          lo=1e-3, hi=1e5)
+    x0: float = pfield(0.0, "m", "initial position (inside the workspace, not inside the "
+                            "obstacle)", lo=-10, hi=10)
+    v0: float = pfield(0.0, "m/s", "initial velocity", lo=-10, hi=10)
 
     # --- disturbance ----------------------------------------------------------------------
     disturbance: bool = pfield(True, "-", "disturbance F_dis on/off", "Sec. 3.2")
     dis_amp: float = pfield(15.0, "N", "F_dis = dis_amp (1 + cos(dis_w1 t) + sin(dis_w2 t))",
-                            "Sec. 3.2: F_dis = 15(1 + cos 4pi t + sin 12pi t)")
-    dis_w1: float = pfield(4 * np.pi, "rad/s", "first disturbance frequency", "Sec. 3.2")
-    dis_w2: float = pfield(12 * np.pi, "rad/s", "second disturbance frequency", "Sec. 3.2")
+                            "Sec. 3.2: F_dis = 15(1 + cos 4pi t + sin 12pi t)", lo=0, hi=1e4)
+    dis_w1: float = pfield(4 * np.pi, "rad/s", "first disturbance frequency", "Sec. 3.2",
+                            lo=0, hi=1e4)
+    dis_w2: float = pfield(12 * np.pi, "rad/s", "second disturbance frequency", "Sec. 3.2",
+                            lo=0, hi=1e4)
 
     # --- friction (our reading, see class docstring) --------------------------------------
     friction: bool = pfield(True, "-", "stiction/Stribeck/viscous friction on/off", "Sec. 3.2")
-    fric_coulomb: float = pfield(11.25, "N", "Coulomb (sliding) friction level F_c", "Sec. 3.2")
+    fric_coulomb: float = pfield(11.25, "N", "Coulomb (sliding) friction level F_c", "Sec. 3.2",
+                                 lo=0, hi=1e4)
     fric_static: float = pfield(15.0, "N", "breakaway (stiction) level F_s = F_c + 3.75",
-                                "Sec. 3.2: |...| < 15, 11.25 + 3.75")
+                                "Sec. 3.2: |...| < 15, 11.25 + 3.75", lo=0, hi=1e4)
     fric_stribeck: float = pfield(5.0, "s/m", "Stribeck decay rate 1/v_s in exp(-|v|/v_s)",
-                                  "Sec. 3.2: e^{-5|v|}")
-    fric_viscous: float = pfield(0.5, "N s/m", "viscous friction b", "Sec. 3.2: 0.5 v")
+                                  "Sec. 3.2: e^{-5|v|}", lo=0, hi=1e4)
+    fric_viscous: float = pfield(0.5, "N s/m", "viscous friction b", "Sec. 3.2: 0.5 v",
+                                 lo=0, hi=1e4)
 
     # --- moving obstacle --------------------------------------------------------------------
     obstacle: bool = pfield(True, "-", "moving obstacle on/off", "Sec. 3.2")
     obs_x0: float = pfield(0.15, "m", "x_env = obs_x0 (1 + obs_amp sin(obs_freq t + obs_phase))",
-                           "Sec. 3.2: x_e = 0.15(1 + 0.3 sin 8pi t)")
-    obs_amp: float = pfield(0.3, "1", "relative amplitude of the obstacle motion", "Sec. 3.2")
-    obs_freq: float = pfield(8 * np.pi, "rad/s", "angular frequency of the obstacle", "Sec. 3.2")
-    obs_phase: float = pfield(0.0, "rad", "phase of the obstacle motion")
+                           "Sec. 3.2: x_e = 0.15(1 + 0.3 sin 8pi t)", lo=-10, hi=10)
+    obs_amp: float = pfield(0.3, "1", "relative amplitude of the obstacle motion", "Sec. 3.2",
+                            lo=0, hi=1)
+    obs_freq: float = pfield(8 * np.pi, "rad/s", "angular frequency of the obstacle", "Sec. 3.2",
+                              lo=0, hi=1e4)
+    obs_phase: float = pfield(0.0, "rad", "phase of the obstacle motion", lo=-10, hi=10)
     env_stiffness: float = pfield(1000.0, "N/m", "contact stiffness",
-                                  "Sec. 3.2: F_e = 1000(x - x_e) + 5(v - v_e)")
-    env_damping: float = pfield(5.0, "N s/m", "contact damping", "Sec. 3.2")
+                                  "Sec. 3.2: F_e = 1000(x - x_e) + 5(v - v_e)", lo=0, hi=1e7)
+    env_damping: float = pfield(5.0, "N s/m", "contact damping", "Sec. 3.2", lo=0, hi=1e4)
 
     # --- references -------------------------------------------------------------------------
-    ref_shape: str = pfield("sine", "-", f"position reference shape, one of {REF_SHAPES}")
-    ref_amp: float = pfield(0.35, "m", "reference amplitude", "Sec. 3.2: x_ref = 0.35 sin 2pi t")
-    ref_freq: float = pfield(2 * np.pi, "rad/s", "reference angular frequency", "Sec. 3.2")
-    ref_phase: float = pfield(0.0, "rad", "reference phase")
+    ref_shape: str = pfield("sine", "-", f"position reference shape, one of {REF_SHAPES}",
+                            choices=REF_SHAPES)
+    ref_amp: float = pfield(0.35, "m", "reference amplitude", "Sec. 3.2: x_ref = 0.35 sin 2pi t",
+                            lo=0, hi=10)
+    ref_freq: float = pfield(2 * np.pi, "rad/s", "reference angular frequency", "Sec. 3.2",
+                              lo=0, hi=1e3)
+    ref_phase: float = pfield(0.0, "rad", "reference phase", lo=-10, hi=10)
     force_limit: float = pfield(0.0, "N", "F0 of f_ref = F0 (1 + fref_amp sin(fref_freq t)); "
-                                "0 means no force limit", "Sec. 3.2: F0 = 40, 12")
-    fref_amp: float = pfield(0.25, "1", "relative amplitude of the force limit", "Sec. 3.2")
+                                "0 means no force limit", "Sec. 3.2: F0 = 40, 12", lo=0, hi=1e4)
+    fref_amp: float = pfield(0.25, "1", "relative amplitude of the force limit", "Sec. 3.2",
+                             lo=0, lt=1)
     fref_freq: float = pfield(10 * np.pi, "rad/s", "angular frequency of the force limit",
-                              "Sec. 3.2: F_ref = F0(1 + 0.25 sin 10pi t)")
+                              "Sec. 3.2: F_ref = F0(1 + 0.25 sin 10pi t)", lo=0, hi=1e4)
 
     # --- sensing ----------------------------------------------------------------------------
-    noise_x: float = pfield(0.0, "m", "std of the position measurement noise")
-    noise_v: float = pfield(0.0, "m/s", "std of the velocity measurement noise")
-    noise_f: float = pfield(0.0, "N", "std of the contact-force measurement noise")
-    delay_steps: int = pfield(0, "steps", "measurement delay in control steps")
+    noise_x: float = pfield(0.0, "m", "std of the position measurement noise", lo=0, hi=1)
+    noise_v: float = pfield(0.0, "m/s", "std of the velocity measurement noise", lo=0, hi=10)
+    noise_f: float = pfield(0.0, "N", "std of the contact-force measurement noise",
+                           lo=0, hi=1e3)
+    delay_steps: int = pfield(0, "steps", "measurement delay in control steps",
+                              lo=0, hi=1000)
 
     # --- episode end ------------------------------------------------------------------------
-    x_limit: float = pfield(2.0, "m", "workspace |x| <= x_limit; leaving it is a failure")
+    x_limit: float = pfield(2.0, "m", "workspace |x| <= x_limit; leaving it is a failure",
+                            lo=1e-3, hi=10)
 
     # --- reward -----------------------------------------------------------------------------
     w_track: float = pfield(1.0, "1", "weight of (e_pos/track_scale)^2, e_pos the scored position "
@@ -127,8 +158,19 @@ class ContactParams(EpisodeTiming):
 
 
 
+#: Accepted ranges of the reward fields (the others carry theirs in their ``pfield``).
+REWARD_RANGES = {
+    "w_track": Range(0, 1e6), "track_scale": Range(1e-6, 1e3), "w_force": Range(0, 1e6),
+    "force_scale": Range(1e-3, 1e6), "w_rate": Range(0, 1e6),
+    "step_cost_max": Range(0, 1e6, lo_open=True), "failure_penalty": Range(0, 1e9),
+}
+add_ranges(ContactParams, REWARD_RANGES)
+
+
 def validate_params(p: ContactParams) -> None:
-    """Raise ``ValueError`` (one line) for a physically meaningless parameter set."""
+    """Raise ``ConfigError`` (one line) for a parameter set outside the accepted ranges or
+    physically meaningless."""
+    check_fields(p)
     validate_timing(p)
     require(p, positive=("m0", "kt0", "mass_scale", "gain_scale", "u_max", "x_limit",
                          "track_scale", "force_scale", "step_cost_max"),
@@ -142,7 +184,17 @@ def validate_params(p: ContactParams) -> None:
     if p.ref_shape not in REF_SHAPES:
         raise ValueError(f"ref_shape must be one of {', '.join(REF_SHAPES)}, got {p.ref_shape!r}")
     if p.fric_static < p.fric_coulomb:
-        raise ValueError("fric_static must be >= fric_coulomb")
+        raise ConfigError(f"fric_static must be >= fric_coulomb, got {p.fric_static:g} N < "
+                          f"{p.fric_coulomb:g} N")
+    if abs(p.x0) > p.x_limit:
+        raise ConfigError(f"start state x0 = {p.x0:g} m is outside the workspace |x| <= "
+                          f"x_limit = {p.x_limit:g} m")
+    if p.obstacle:
+        x_env0 = p.obs_x0 * (1.0 + p.obs_amp * math.sin(p.obs_phase))
+        if p.x0 > x_env0:
+            raise ConfigError(f"start state x0 = {p.x0:g} m is inside the obstacle, whose "
+                              f"surface is at x_env(0) = {x_env0:g} m; start at x0 <= "
+                              f"{x_env0:g} m or set obstacle=false")
 
 
 @dataclass(frozen=True)

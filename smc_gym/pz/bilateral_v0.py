@@ -40,6 +40,8 @@ from pettingzoo import ParallelEnv
 from smc_gym.bilateral import SIDE_OBS_DIM
 from smc_gym.bilateral.env import Bilateral1DEnv
 from smc_gym.bilateral.physics import SIDE_OBS_HIGH, SIDE_OBS_LOW
+from smc_gym.config import ConfigError, describe
+from smc_gym.env_base import FINISHED, NOT_STARTED, numeric_array
 
 AGENTS = ("master", "slave")
 
@@ -52,8 +54,12 @@ class BilateralParallelEnv(ParallelEnv):
 
     def __init__(self, scenario: str = "sponge", render_mode: str | None = None,
                  max_cycles: int | None = None, **overrides: Any) -> None:
-        if max_cycles is not None and (not isinstance(max_cycles, int) or max_cycles < 1):
-            raise ValueError(f"max_cycles must be a positive int or None, got {max_cycles!r}")
+        if max_cycles is not None:
+            if isinstance(max_cycles, bool | np.bool_) or not isinstance(
+                    max_cycles, int | np.integer) or max_cycles < 1:
+                raise ConfigError(f"max_cycles must be an integer >= 1 or None, got "
+                                  f"{describe(max_cycles)}")
+            max_cycles = int(max_cycles)
         self.gym_env = Bilateral1DEnv(scenario=scenario, render_mode=render_mode, **overrides)
         self.render_mode = render_mode
         self.max_cycles = max_cycles
@@ -63,6 +69,7 @@ class BilateralParallelEnv(ParallelEnv):
                             for a in AGENTS}
         self._act_spaces = {a: spaces.Box(-1.0, 1.0, (1,), np.float32) for a in AGENTS}
         self._cycles = 0
+        self._started = False
 
     @property
     def nominal(self):
@@ -88,16 +95,24 @@ class BilateralParallelEnv(ParallelEnv):
                 self._obs_spaces[a].seed(seed + 11 + i)
         self.agents = list(AGENTS)
         self._cycles = 0
+        self._started = True
         return self._split(obs), {a: dict(info) for a in AGENTS}
 
     def step(self, actions: dict[str, Any]):
         if not self.agents:
-            raise ValueError("step() called on a finished episode; call reset() first")
+            raise ValueError(FINISHED if self._started else NOT_STARTED)
+        if not isinstance(actions, dict):
+            raise ValueError(f"actions must be a dict keyed by agent ({', '.join(AGENTS)}), got "
+                             f"{describe(actions)}")
+        unknown = [k for k in actions if k not in AGENTS]
+        if unknown:
+            raise ValueError(f"unknown agent {unknown[0]!r} in actions; accepted: "
+                             f"{', '.join(AGENTS)}")
         missing = [a for a in AGENTS if a not in actions]
         if missing:
             raise ValueError(f"actions must contain every live agent {list(AGENTS)}, missing "
                              f"{missing}")
-        a = np.concatenate([np.asarray(actions[ag], dtype=np.float64).reshape(-1)
+        a = np.concatenate([numeric_array(actions[ag], f"action of {ag}").reshape(-1)
                             for ag in AGENTS])
         if a.shape != (2,):
             raise ValueError(f"each action must have shape (1,), got "

@@ -1,0 +1,167 @@
+"""What every verb of the ``smc-gym`` command line shares: the parser, usage errors, checked
+output paths, output files written all-or-nothing, strict JSON and plain-text tables."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any, NoReturn
+
+from smc_gym.config import ConfigError, parse_assignments, split_sections
+
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+
+
+class UsageError(Exception):
+    """Bad user input (exit code 2); the message is one line."""
+
+
+class Parser(argparse.ArgumentParser):
+    """``argparse`` with one-line errors that end with where to find help."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"smc-gym: error: {message} (see `{self.prog} --help`)\n")
+
+
+def seed_arg(text: str) -> int:
+    """An episode seed: a decimal integer >= 0 (argparse ``type``)."""
+    try:
+        value = int(text, 10)
+    except ValueError:
+        value = -1
+    if value < 0 or not text.strip().isascii():
+        raise argparse.ArgumentTypeError(f"invalid seed {text!r}: expected an integer >= 0")
+    return value
+
+
+def overrides(items: Iterable[str], sections: tuple[str, ...] = ("env", "controller")
+              ) -> dict[str, dict[str, Any]]:
+    """``--set section.key=value`` items grouped by section (``ConfigError`` if malformed)."""
+    return split_sections(parse_assignments(items), sections)
+
+
+def output_path(path: str | None, suffixes: tuple[str, ...], what: str) -> Path | None:
+    """``path`` as a ``Path`` if a file of one of ``suffixes`` can be written there.
+
+    ``UsageError`` naming ``path`` otherwise, before any work is done.
+    """
+    if path is None:
+        return None
+    if not path or "\0" in path:
+        raise UsageError(f"{what} {path!r} is not a file name")
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise UsageError(f"{what} {path!r} must end with one of {', '.join(suffixes)}")
+    if p.is_dir():
+        raise UsageError(f"{what} {path!r} is a directory; give a file name")
+    parent = p.parent
+    if not parent.is_dir():
+        raise UsageError(f"{what} {path!r}: directory {str(parent)!r} does not exist")
+    try:
+        name_max = os.pathconf(parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    if len(os.fsencode(p.name)) > name_max:
+        raise UsageError(f"{what} {path!r}: file name longer than {name_max} bytes")
+    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise UsageError(f"{what} {path!r} is not writable")
+    return p
+
+
+def output_dir(path: str, what: str) -> Path:
+    """Directory ``path``, created if missing; ``UsageError`` naming it if it cannot be."""
+    if not path or "\0" in path:
+        raise UsageError(f"{what} {path!r} is not a directory name")
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"{what} {path!r} exists and is not a directory")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"{what} {path!r}: cannot create it: {exc.strerror or exc}") from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise UsageError(f"{what} {path!r} is not writable")
+    return p
+
+
+class OutputError(UsageError):
+    """An output file could not be written; the message names the user's path."""
+
+
+class StagedOutputs:
+    """The output files of one command, all or nothing.
+
+    ``write(path, what, writer)`` has ``writer`` fill a temporary file beside ``path``; leaving
+    the ``with`` block without an exception renames every temporary into place, and any
+    exception deletes them, so a command that fails (on its third file, or after writing its
+    first) leaves every existing file as it was.
+    """
+
+    def __init__(self) -> None:
+        self._staged: list[tuple[Path, Path]] = []
+
+    def write(self, path: Path, what: str, writer: Callable[[str], Any]) -> None:
+        from agents.rollout import temp_beside
+
+        try:
+            tmp = temp_beside(path)
+        except OSError as exc:
+            raise OutputError(f"cannot write {what} {str(path)!r}: "
+                              f"{exc.strerror or exc}") from None
+        self._staged.append((tmp, path))
+        try:
+            writer(str(tmp))
+        except OSError as exc:
+            raise OutputError(f"cannot write {what} {str(path)!r}: "
+                              f"{exc.strerror or exc}") from None
+
+    def commit(self) -> None:
+        from agents.rollout import move_into_place
+
+        try:
+            for tmp, path in self._staged:
+                try:
+                    move_into_place(tmp, path)
+                except OSError as exc:
+                    raise OutputError(f"cannot write {str(path)!r}: {exc.strerror or exc}"
+                                      ) from None
+        finally:
+            self.discard()
+
+    def discard(self) -> None:
+        for tmp, _ in self._staged:
+            tmp.unlink(missing_ok=True)
+        self._staged.clear()
+
+    def __enter__(self) -> StagedOutputs:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.discard()
+
+
+def fmt(v: Any) -> str:
+    if v is None:
+        return "n/a"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def format_table(rows: list[dict[str, Any]], columns: list[str]) -> str:
+    cells = [[fmt(r.get(c)) for c in columns] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
+    line = "  ".join(c.ljust(w) for c, w in zip(columns, widths))
+    sep = "  ".join("-" * w for w in widths)
+    body = ["  ".join(v.ljust(w) for v, w in zip(row, widths)) for row in cells]
+    return "\n".join([line, sep, *body])
+
+
+__all__ = ["EXIT_FAILURE", "EXIT_OK", "EXIT_USAGE", "ConfigError", "OutputError", "Parser",
+           "StagedOutputs", "UsageError", "format_table", "output_dir", "output_path",
+           "overrides", "seed_arg"]
