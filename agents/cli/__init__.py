@@ -4,6 +4,9 @@
     smc-gym simulate --task contact --controller smc --scenario paper-limit12 --seed 0 \\
         --out run.npz --plot run.png [--json] [--set env.<field>=V] [--set controller.<field>=V]
     smc-gym demo [--out-dir demo]
+    smc-gym train configs/train/contact_ppo.yaml [--seed 1] [--set algo.learning_rate=3e-4]
+    smc-gym train --resume runs/contact_ppo/1
+    smc-gym evaluate runs/contact_ppo/1 --scenario heldout --episodes 100 [--json]
 
 A verb is a module of this package named in :data:`VERBS` that defines ``HELP`` (one line),
 ``add_arguments(parser)`` and ``run(args) -> int | None``; it imports what its work needs
@@ -29,7 +32,7 @@ import numpy as np
 from agents.cli._common import EXIT_FAILURE, EXIT_USAGE, ConfigError, Parser, UsageError
 
 #: The verbs, in the order ``--help`` lists them; each is the module ``agents.cli.<verb>``.
-VERBS = ("list", "simulate", "demo")
+VERBS = ("list", "simulate", "demo", "train", "evaluate")
 
 
 def build_parser() -> Parser:

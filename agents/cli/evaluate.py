@@ -1,0 +1,92 @@
+"""``smc-gym evaluate``: score a run folder, a baseline or a hybrid on the evaluation seeds.
+
+    smc-gym evaluate runs/contact_ppo/1 --scenario heldout --episodes 100 [--json]
+    smc-gym evaluate smc --task contact --scenario heldout --episodes 100 [--out trajs.npz]
+
+Episodes run batched through the task's native vector env on the fixed evaluation seeds (the
+same seeds for every controller); each metric is reported as mean, IQM, min and max with the
+failure count, and the SMC on the same seeds is the reference (``--no-reference`` skips it).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from agents.cli._common import StagedOutputs, format_table, output_path, overrides
+
+HELP = "score a run folder or a baseline on the evaluation seeds"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    from smc_gym.tasks import TASK_SPECS
+
+    p.add_argument("controller", help="a run folder (runs/<name>/<seed>) or a baseline name")
+    p.add_argument("--task", choices=[*TASK_SPECS], help="needed for a baseline name")
+    p.add_argument("--scenario", help="default: the run's training scenario, or the task's")
+    p.add_argument("--episodes", type=int, default=100, help="evaluation seeds (1..1000)")
+    p.add_argument("--json", action="store_true", help="print strict JSON")
+    p.add_argument("--out", help="write every episode's trajectory to this .npz")
+    p.add_argument("--no-reference", action="store_true", help="do not run the SMC alongside")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override env.<field> (repeatable)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    from agents.evaluate import rollout_batched, summarize
+    from agents.policy import controller_factory, read_run_config
+    from agents.rollout import strict_json
+    from agents.seeds import eval_seeds
+    from smc_gym.tasks import TASK_SPECS
+
+    out = output_path(args.out, (".npz",), "--out")
+    env_kw = overrides(args.set, ("env",))["env"]
+    task, ctrl, label = controller_factory(args.controller, args.task)
+    spec = TASK_SPECS[task]
+    scenario = args.scenario
+    if scenario is None:
+        from pathlib import Path
+
+        scenario = (read_run_config(args.controller)["scenario"]
+                    if Path(args.controller).is_dir() else spec.default_scenario)
+    spec.scenarios.get(scenario)
+    seeds = list(eval_seeds(args.episodes))
+    trajs = rollout_batched(task, ctrl, scenario, seeds, env_overrides=env_kw,
+                            progress=not args.quiet)
+    metrics = [{"seed": t.meta["seed"], **t.metrics()} for t in trajs]
+    ref = None
+    if not args.no_reference and ctrl != "smc":
+        ref = [{"seed": t.meta["seed"], **t.metrics()} for t in
+               rollout_batched(task, "smc", scenario, seeds, env_overrides=env_kw,
+                               progress=not args.quiet)]
+    summary = {"controller": label, "task": task, "scenario": scenario,
+               "seeds": [seeds[0], seeds[-1]], **summarize(metrics, ref)}
+    with StagedOutputs() as staged:
+        if out:
+            staged.write(out, "--out", lambda tmp: _write_all(trajs, tmp))
+    if args.json:
+        print(strict_json(summary))
+        return 0
+    rows = [{"metric": k, **v} for k, v in summary["metrics"].items()]
+    print(f"{label} on {task}/{scenario}: {summary['episodes']} episodes (evaluation seeds "
+          f"{seeds[0]}..{seeds[-1]}), {summary['failures']} failures")
+    print(format_table(rows, ["metric", "mean", "iqm", "min", "max", "n"]))
+    if ref is not None:
+        r = summary["reference_cost"]
+        print(f"SMC on the same seeds: cost mean {r['mean']:.4g}, IQM {r['iqm']:.4g}; "
+              f"better than the SMC on {summary['better_than_reference']}/{len(seeds)} seeds; "
+              f"score cost_SMC/cost IQM {summary['score']['iqm']:.4g}")
+    return 0
+
+
+def _write_all(trajs, tmp: str) -> None:
+    """Every episode's signals as ``<signal>_<seed>`` arrays plus one JSON metadata string."""
+    import json
+
+    import numpy as np
+
+    arrays = {f"{k}_{t.meta['seed']}": v for t in trajs for k, v in t.signals.items()}
+    meta = json.dumps({"episodes": [t.meta for t in trajs]}, default=str)
+    with open(tmp, "wb") as fh:
+        np.savez(fh, **arrays, meta=np.array(meta))
+

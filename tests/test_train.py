@@ -1,0 +1,158 @@
+"""Training runs end to end: configs, run folders, resume, SIGINT, learned controllers."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from agents import train_config
+from agents.evaluate import rollout_batched
+from agents.policy import controller_factory
+from agents.train import final_evaluation, make_model, make_train_env, run_dir_for, train
+from smc_gym.config import ConfigError
+
+CONFIGS = sorted(Path(__file__).resolve().parents[1].glob("configs/train/*.yaml"))
+#: a few thousand steps on short episodes: enough to exercise every part of a run
+SMOKE = ["train.total_timesteps=2048", "train.num_envs=8", "env.time_limit=0.2",
+         "eval.validation_episodes=2", "eval.validation_freq=1024", "eval.final_episodes=3",
+         "eval.final_scenarios=[]"]
+
+
+def _smoke(path: Path, extra=()):
+    cfg = train_config.load(path, SMOKE + list(extra))
+    a = cfg["algo"]
+    if a["name"] == "ppo":
+        a.update(n_steps=64, batch_size=128, n_epochs=1)
+    else:
+        a.update(learning_starts=64, batch_size=64, buffer_size=4096)
+    return cfg
+
+
+def test_shipped_configs_exist_for_every_mode():
+    names = {p.stem for p in CONFIGS}
+    for need in ("contact_ppo", "contact_sac", "contact_td3", "bilateral_ppo",
+                 "contact_residual_ppo", "contact_residual_sac", "bilateral_residual_ppo",
+                 "bilateral_residual_slave_ppo"):
+        assert need in names
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=[p.stem for p in CONFIGS])
+def test_every_shipped_config_trains_end_to_end(path, tmp_path):
+    cfg = _smoke(path)
+    run_dir = run_dir_for(cfg, tmp_path)
+    compute = train(cfg, run_dir, command="pytest", progress=False)
+    assert compute["env_steps"] >= 2048
+    for f in ("config.yaml", "command.txt", "versions.json", "model.zip", "vecnormalize.pkl",
+              "best_model.zip", "progress.csv", "compute.json", "checkpoint/state.json"):
+        assert (run_dir / f).is_file(), f
+    rows = (run_dir / "progress.csv").read_text().splitlines()
+    assert rows[0].startswith("steps,seconds") and len(rows) >= 2
+    last = dict(zip(rows[0].split(","), rows[-1].split(",")))
+    assert int(last["steps"]) == compute["env_steps"] and float(last["val_cost_mean"]) > 0
+    ev = final_evaluation(cfg, run_dir, progress=False)
+    s = ev["scenarios"][cfg["scenario"]]
+    assert np.isfinite(s["metrics"]["cost"]["mean"]) and s["episodes"] == 3
+    assert yaml.safe_load((run_dir / "config.yaml").read_text()) == cfg
+
+
+def test_untrained_residual_policy_is_the_smc(tmp_path):
+    path = next(p for p in CONFIGS if p.stem == "contact_residual_ppo")
+    cfg = _smoke(path)
+    env, _ = make_train_env(cfg)
+    model = make_model(cfg, env, None)
+    run_dir = tmp_path / "r"
+    run_dir.mkdir()
+    (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg))
+    model.save(run_dir / "model.zip")
+    env.save(run_dir / "vecnormalize.pkl")
+    task, factory, _ = controller_factory(str(run_dir))
+    seeds = [5, 6]
+    kw = {"time_limit": 0.3}
+    a = rollout_batched(task, factory, "nominal", seeds, env_overrides=kw)
+    b = rollout_batched(task, "smc", "nominal", seeds, env_overrides=kw)
+    for x, y in zip(a, b):
+        assert x.signals["u"].tobytes() == y.signals["u"].tobytes()
+
+
+def test_bad_configs_are_one_line_errors(tmp_path):
+    base = {"name": "x", "task": "contact"}
+    bad = [({"name": "x"}, "task"), ({**base, "foo": 1}, "unknown key 'foo'"),
+           ({**base, "train": {"sed": 1}}, "train.sed"),
+           ({**base, "algo": {"name": "dqn"}}, "algo.name"),
+           ({**base, "algo": {"name": "ppo", "buffer_size": 9}}, "algo.buffer_size"),
+           ({**base, "algo": {"name": "ppo", "policy_kwargs": "dict(net_arch=[64])"}},
+            "algo.policy_kwargs"),
+           ({**base, "algo": {"name": "ppo", "policy_kwargs": {"activation_fn": "Tanh"}}},
+            "activation_fn"),
+           ({**base, "env": {"m00": 1.0}}, "m00"), ({**base, "scenario": "sponge"}, "sponge"),
+           ({**base, "train": {"seed": 1_000_000}}, "train.seed"),
+           ({**base, "train": {"num_envs": 0}}, "train.num_envs"),
+           ({**base, "train": {"total_timesteps": 1.5}}, "train.total_timesteps"),
+           ({**base, "residual": {"enabled": True, "side": "slave"}}, "side"),
+           ({**base, "residual": {"enabled": True, "base": "nope"}}, "residual.base"),
+           ({**base, "residual": {"authority": -1}}, "residual.authority"),
+           ({**base, "eval": {"final_scenarios": ["nope"]}}, "nope"),
+           ({**base, "normalize": {"obs": "yes"}}, "normalize.obs"),
+           ([1, 2], "mapping")]
+    for raw, needle in bad:
+        with pytest.raises(ConfigError) as err:
+            train_config.resolve(raw)
+        msg = str(err.value)
+        assert needle in msg and "\n" not in msg, (raw, msg)
+    with pytest.raises(ConfigError, match="does not exist"):
+        train_config.load(tmp_path / "missing.yaml")
+    (tmp_path / "bad.yaml").write_text("name: [unclosed")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        train_config.load(tmp_path / "bad.yaml")
+    (tmp_path / "ok.yaml").write_text("name: x\ntask: contact\n")
+    with pytest.raises(ConfigError, match="section"):
+        train_config.load(tmp_path / "ok.yaml", ["nosection.key=1"])
+    cfg = train_config.load(tmp_path / "ok.yaml", ["algo.learning_rate=3e-4",
+                                                   "algo.policy_kwargs={net_arch: [32, 32]}"])
+    assert cfg["algo"]["learning_rate"] == 3e-4
+    assert cfg["algo"]["policy_kwargs"] == {"net_arch": [32, 32]}
+
+
+def _cli(args, cwd, **kw):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen([sys.executable, "-m", "agents.cli", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def test_sigint_checkpoints_and_resume_reaches_the_total_exactly(tmp_path):
+    cfg_path = tmp_path / "c.yaml"
+    cfg_path.write_text(yaml.safe_dump({
+        "name": "sig", "task": "contact", "env": {"time_limit": 0.2},
+        "algo": {"name": "ppo", "n_steps": 64, "batch_size": 256, "n_epochs": 1},
+        "train": {"total_timesteps": 64 * 8 * 200, "num_envs": 8, "seed": 3},
+        "eval": {"validation_episodes": 2, "validation_freq": 10**6, "final_episodes": 2,
+                 "final_scenarios": []}}))
+    proc = _cli(["train", str(cfg_path), "--quiet", "--no-eval"], tmp_path)
+    progress = tmp_path / "runs/sig/3/progress.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (progress.exists()
+                                          and len(progress.read_text().splitlines()) > 3):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "--resume" in out
+    state = json.loads((tmp_path / "runs/sig/3/checkpoint/state.json").read_text())
+    assert 0 < state["steps"] < 64 * 8 * 200 and state["steps"] % (64 * 8) == 0
+    proc = _cli(["train", "--resume", "runs/sig/3", "--quiet", "--no-eval"], tmp_path)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    compute = json.loads((tmp_path / "runs/sig/3/compute.json").read_text())
+    assert compute["env_steps"] == 64 * 8 * 200
+    steps = [int(r.split(",")[0]) for r in progress.read_text().splitlines()[1:]]
+    assert steps == sorted(set(steps)) and steps[-1] == 64 * 8 * 200  # none lost or repeated
+    assert np.all(np.diff(steps) == 64 * 8)
