@@ -10,6 +10,10 @@ from smc_gym.bilateral.params import PULLEY_RADIUS, BilateralNominal, BilateralP
 from smc_gym.bilateral.scenarios import SCENARIOS
 from smc_gym.bilateral.sim import BilateralSim
 
+#: index of each field in one side's observation, and the offset of the slave's side
+F = {name: i for i, (name, _) in enumerate(ph.SIDE_OBS_FIELDS)}
+S = ph.SIDE_OBS_DIM
+
 
 def run(params: BilateralParams, action=(0.0, 0.0), steps: int | None = None, key: int = 7):
     sim = BilateralSim(1, params.control_dt, params.n_substeps, params.delay_steps)
@@ -79,20 +83,20 @@ def test_friction_sticks_below_breakaway():
 def test_encoder_quantises_and_velocity_is_backward_difference():
     p = BilateralParams(wall=False, noise_f=0.0)
     sig, obs, _ = run(p, action=(0.0, 0.05), steps=50)
-    x_meas = obs[:, 9] * 0.1  # slave's own position
+    x_meas = obs[:, S + F['x_own']] * 0.1  # slave's own position
     counts = x_meas / p.enc_res
     np.testing.assert_allclose(counts, np.round(counts), atol=1e-3)  # float32 observation
     assert np.max(np.abs(x_meas - sig[:, ph.S_XS])) <= 0.5 * p.enc_res + 1e-8
-    v_meas = obs[1:, 10]
+    v_meas = obs[1:, S + F['v_own']]
     np.testing.assert_allclose(v_meas, np.diff(x_meas) / p.control_dt, rtol=1e-4, atol=1e-5)
 
 
 def test_channel_delay_each_way():
     p = BilateralParams(wall=False, noise_f=0.0, delay_steps=3)
     sig, obs, _ = run(p, action=(0.02, 0.04), steps=40)
-    x_m_own = obs[:, 0]            # master's own x
-    x_m_at_slave = obs[:, 12]      # master's x as the slave receives it
-    x_s_own, x_s_at_master = obs[:, 9], obs[:, 3]
+    x_m_own = obs[:, F["x_own"]]                # master's own x
+    x_m_at_slave = obs[:, S + F["x_remote"]]    # master's x as the slave receives it
+    x_s_own, x_s_at_master = obs[:, S + F["x_own"]], obs[:, F["x_remote"]]
     np.testing.assert_array_equal(x_m_at_slave[3:], x_m_own[:-3])
     np.testing.assert_array_equal(x_s_at_master[3:], x_s_own[:-3])
     assert np.all(x_m_at_slave[:4] == x_m_own[0])  # before t = 0 reads as the first sample
@@ -220,3 +224,28 @@ def test_rewards_are_finite_and_bounded_whatever_the_scales(cols):
     assert np.all((rewards <= 0) & (rewards >= -p.step_cost_max))
     if "W_POS" not in cols:
         assert (rewards == -p.step_cost_max).any()
+
+
+# --- error channels of the observation ------------------------------------------------------------
+
+@pytest.mark.parametrize("delay", [0, 3])
+def test_error_channels_are_the_transparency_errors_each_side_measures(delay):
+    # Master: own x_m, f_h and the slave's delayed x_s, f_e; slave: the master's delayed x_m,
+    # f_h and its own x_s, f_e. Same formula on both sides: e_pos = x_m - alpha x_s,
+    # e_force = f_h - beta f_e.
+    p = SCENARIOS.get("sponge").base({"alpha": 1.5, "beta": 0.5, "delay_steps": delay})
+    _, obs, _ = run(p, action=(0.05, 0.1), steps=1500)
+    sides = {"master": obs[:, :S], "slave": obs[:, S:]}
+    d = {side: {name: o[:, F[name]].astype(np.float64) * scale
+                for name, scale in ph.SIDE_OBS_FIELDS} for side, o in sides.items()}
+    m, s = d["master"], d["slave"]
+    pairs = {"master": ((m["x_own"], m["x_remote"]), (m["f_own"], m["f_remote"])),
+             "slave": ((s["x_remote"], s["x_own"]), (s["f_remote"], s["f_own"]))}
+    for side, ((x_m, x_s), (f_h, f_e)) in pairs.items():
+        np.testing.assert_allclose(d[side]["e_pos"], x_m - p.alpha * x_s, rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(d[side]["e_force"], f_h - p.beta * f_e, rtol=1e-6, atol=1e-5)
+    assert np.abs(m["f_own"]).max() > 1.0 and np.abs(m["e_pos"]).max() > 1e-3  # not trivial
+    if delay:
+        assert not np.array_equal(m["e_pos"], s["e_pos"])  # each side sees its own picture
+    low, high = ph.OBS_LOW, ph.OBS_HIGH
+    assert low.shape == high.shape == (2 * S,) and np.all((obs >= low) & (obs <= high))

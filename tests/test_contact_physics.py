@@ -233,3 +233,31 @@ def test_reward_is_finite_and_bounded_whatever_the_scales(cols):
         assert (rewards > -p.step_cost_max).all()
     else:
         assert (rewards == -p.step_cost_max).any()
+
+
+# --- error channels of the observation ------------------------------------------------------------
+
+@pytest.mark.parametrize("scenario,kw", [("nominal-limit12", {}), ("nominal", {}),
+                                         ("randomized", {"delay_steps": 2})])
+def test_error_channels_are_reference_minus_measurement(scenario, kw):
+    idx = {name: i for i, (name, _) in enumerate(ph.OBS_FIELDS)}
+    assert [name for name, _ in ph.OBS_FIELDS][-3:] == ["e_x", "e_v", "e_f"]  # appended
+    env = gym.make("smc_gym/Contact1D-v0", scenario=scenario, **kw)
+    ctrl = make_controller("contact", "smc", env.unwrapped.nominal, 1)
+    obs, _ = env.reset(seed=2)
+    rows = [obs]
+    for _ in range(1000):
+        obs, _, term, trunc, _ = env.step(ctrl.act(obs[None])[0].astype(np.float32))
+        rows.append(obs)
+        assert not (term or trunc)
+    o = np.array(rows, dtype=np.float64)
+    d = {name: o[:, idx[name]] * scale for name, scale in ph.OBS_FIELDS}
+    limit = d["limit"] == 1.0
+    np.testing.assert_allclose(d["e_x"], d["x_ref"] - d["x"], rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(d["e_v"], d["v_ref"] - d["v"], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(d["e_f"][limit], (d["f_ref"] - d["f_env"])[limit], rtol=1e-6,
+                               atol=1e-5)
+    assert np.all(d["e_f"][~limit] == 0.0)
+    if scenario.startswith("nominal"):
+        assert limit.all() == (scenario == "nominal-limit12") and limit.any() == limit.all()
+    assert np.all((o >= ph.OBS_LOW) & (o <= ph.OBS_HIGH)) and ph.OBS_LOW.shape == (ph.OBS_DIM,)

@@ -34,21 +34,27 @@ class Bilateral1DEnv(SimEnv):
     a non-finite action raises ``ValueError``.
 
     ## Observation space
-    ``Box(low, high, (18,), float32)``: the master side's 9 entries followed by the slave
-    side's 9 (the PettingZoo env gives each agent its own half). Each entry is a signal
+    ``Box(low, high, (22,), float32)``: the master side's 11 entries followed by the slave
+    side's 11 (the PettingZoo env gives each agent its own half). Each entry is a signal
     divided by its scale, clipped to +-100 (reached only by a diverging episode):
 
     | idx (master, slave) | name | signal | scale |
     |---|---|---|---|
-    | 0, 9 | x_own | own encoder position (quantised) | 0.1 m |
-    | 1, 10 | v_own | own velocity, backward difference of encoder positions over 1 step | 1 m/s |
-    | 2, 11 | f_own | own force sensor (f_h on the master, f_e on the slave), noisy | 10 N |
-    | 3, 12 | x_remote | other side's position, through the channel (delayed) | 0.1 m |
-    | 4, 13 | v_remote | other side's velocity, delayed | 1 m/s |
-    | 5, 14 | f_remote | other side's force, delayed | 10 N |
-    | 6, 15 | alpha | position scaling | 1 |
-    | 7, 16 | beta | force scaling | 1 |
-    | 8, 17 | prev_action | this side's previous action | 1 |
+    | 0, 11 | x_own | own encoder position (quantised) | 0.1 m |
+    | 1, 12 | v_own | own velocity, backward difference of encoder positions over 1 step | 1 m/s |
+    | 2, 13 | f_own | own force sensor (f_h on the master, f_e on the slave), noisy | 10 N |
+    | 3, 14 | x_remote | other side's position, through the channel (delayed) | 0.1 m |
+    | 4, 15 | v_remote | other side's velocity, delayed | 1 m/s |
+    | 5, 16 | f_remote | other side's force, delayed | 10 N |
+    | 6, 17 | alpha | position scaling | 1 |
+    | 7, 18 | beta | force scaling | 1 |
+    | 8, 19 | prev_action | this side's previous action | 1 |
+    | 9, 20 | e_pos | x_m - alpha x_s from this side's measurements | 0.01 m |
+    | 10, 21 | e_force | f_h - beta f_e from this side's measurements | 1 N |
+
+    The error channels use what the side has: the master its own x_m, f_h and the slave's
+    delayed x_s, f_e; the slave its own x_s, f_e and the master's delayed x_m, f_h. They have
+    the same formula and sign on both sides, so one shared policy can act for either.
 
     What crosses the channel is each side's (x, v, f) measurement, ``delay_steps`` control
     steps late in each direction (0 by default). ``smc_gym.bilateral.decode_observation`` turns

@@ -83,16 +83,23 @@ SIDE_OBS_FIELDS = (
     ("alpha", 1.0),        # position scaling
     ("beta", 1.0),         # force scaling
     ("prev_action", 1.0),  # this side's action of the previous step, in [-1, 1]
+    # transparency errors from what this side measures (own fresh, remote delayed), the same
+    # formula on both sides so that one shared policy can act for either; appended so that the
+    # channels above keep their indices
+    ("e_pos", 0.01),       # x_m - alpha x_s [m]
+    ("e_force", 1.0),      # f_h - beta f_e [N]
 )
 SIDE_OBS_DIM = len(SIDE_OBS_FIELDS)
 SIDE_OBS_SCALE = np.array([s for _, s in SIDE_OBS_FIELDS])
 X_SCALE, V_SCALE, F_SCALE = SIDE_OBS_SCALE[0], SIDE_OBS_SCALE[1], SIDE_OBS_SCALE[2]
+EPOS_SCALE, EFORCE_SCALE = SIDE_OBS_SCALE[9], SIDE_OBS_SCALE[10]
 #: The single-agent observation is the master's side followed by the slave's side.
 OBS_DIM = 2 * SIDE_OBS_DIM
 #: Scaled observations are clipped to +-OBS_BOUND (reached only by a diverging episode).
 OBS_BOUND = 100.0
-SIDE_OBS_LOW = np.array([-OBS_BOUND] * 6 + [0.0, 0.0, -1.0], dtype=np.float32)
-SIDE_OBS_HIGH = np.array([OBS_BOUND] * 8 + [1.0], dtype=np.float32)
+SIDE_OBS_LOW = np.array([-OBS_BOUND] * 6 + [0.0, 0.0, -1.0] + [-OBS_BOUND] * 2,
+                        dtype=np.float32)
+SIDE_OBS_HIGH = np.array([OBS_BOUND] * 8 + [1.0] + [OBS_BOUND] * 2, dtype=np.float32)
 OBS_LOW = np.concatenate([SIDE_OBS_LOW, SIDE_OBS_LOW])
 OBS_HIGH = np.concatenate([SIDE_OBS_HIGH, SIDE_OBS_HIGH])
 
@@ -277,6 +284,9 @@ def _measure_and_observe(P, i, k, control_dt, sig, state, key, buf, prev_action,
         own = 3 * side
         rem = 3 * (1 - side)
         o = n * side
+        # the master's (x, f) and the slave's as this side has them: own fresh, remote delayed
+        at_m = slot if side == 0 else read
+        at_s = read if side == 0 else slot
         obs[i, o + 0] = _bound(buf[i, slot, own + 0] / X_SCALE)
         obs[i, o + 1] = _bound(buf[i, slot, own + 1] / V_SCALE)
         obs[i, o + 2] = _bound(buf[i, slot, own + 2] / F_SCALE)
@@ -286,6 +296,8 @@ def _measure_and_observe(P, i, k, control_dt, sig, state, key, buf, prev_action,
         obs[i, o + 6] = P[ALPHA]
         obs[i, o + 7] = P[BETA]
         obs[i, o + 8] = prev_action[i, side]
+        obs[i, o + 9] = _bound((buf[i, at_m, 0] - P[ALPHA] * buf[i, at_s, 3]) / EPOS_SCALE)
+        obs[i, o + 10] = _bound((buf[i, at_m, 2] - P[BETA] * buf[i, at_s, 5]) / EFORCE_SCALE)
 
 
 @njit(cache=True)

@@ -37,7 +37,7 @@ class Contact1DEnv(SimEnv):
     ``ValueError``.
 
     ## Observation space
-    ``Box(8,)`` float32, each entry a signal divided by its scale and clipped to +-100 (reached
+    ``Box(11,)`` float32, each entry a signal divided by its scale and clipped to +-100 (reached
     only by a diverging episode or extreme overrides):
 
     | idx | name | signal | scale |
@@ -50,6 +50,12 @@ class Contact1DEnv(SimEnv):
     | 5 | f_ref | force limit, 0 where none is active | 100 N |
     | 6 | limit | 1 when a force limit is active | 1 |
     | 7 | prev_action | action of the previous step | 1 |
+    | 8 | e_x | x_ref - x (measured x) | 0.01 m |
+    | 9 | e_v | v_ref - v (measured v) | 0.1 m/s |
+    | 10 | e_f | f_ref - f_env (measured f_env), 0 where no limit is active | 10 N |
+
+    The error channels 8-10 repeat what 0-5 carry, at a finer scale; they come last so that
+    code reading the first eight by index or name is unaffected.
 
     ``smc_gym.contact.decode_observation`` turns an observation back into SI signals.
 

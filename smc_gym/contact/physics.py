@@ -86,14 +86,19 @@ OBS_FIELDS = (
     ("f_ref", 100.0),  # force limit [N], 0 where no limit is active
     ("limit", 1.0),    # 1.0 when a force limit is active, else 0.0
     ("prev_action", 1.0),  # action of the previous step, in [-1, 1]
+    # errors from the measurements, appended so that the channels above keep their indices
+    ("e_x", 0.01),     # x_ref - x_meas [m]
+    ("e_v", 0.1),      # v_ref - v_meas [m/s]
+    ("e_f", 10.0),     # f_ref - f_meas [N], 0 where no limit is active
 )
 OBS_DIM = len(OBS_FIELDS)
 OBS_SCALE = np.array([s for _, s in OBS_FIELDS])
 X_SCALE, V_SCALE, F_SCALE = OBS_SCALE[0], OBS_SCALE[1], OBS_SCALE[2]
+EX_SCALE, EV_SCALE, EF_SCALE = OBS_SCALE[8], OBS_SCALE[9], OBS_SCALE[10]
 #: Scaled observations are clipped to +-OBS_BOUND (reached only by a diverging episode).
 OBS_BOUND = 100.0
-OBS_LOW = np.array([-OBS_BOUND] * 6 + [0.0, -1.0], dtype=np.float32)
-OBS_HIGH = np.array([OBS_BOUND] * 6 + [1.0, 1.0], dtype=np.float32)
+OBS_LOW = np.array([-OBS_BOUND] * 6 + [0.0, -1.0] + [-OBS_BOUND] * 3, dtype=np.float32)
+OBS_HIGH = np.array([OBS_BOUND] * 6 + [1.0, 1.0] + [OBS_BOUND] * 3, dtype=np.float32)
 
 # Failure codes written by the kernel.
 FAILURES = ("", "non-finite state", "left the workspace |x| > x_limit")
@@ -285,14 +290,18 @@ def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
     read = (k - d) % depth
     f_ref = sig[i, S_FREF]
     limit = np.isfinite(f_ref)
-    obs[i, 0] = _bound(buf[i, read, 0] / X_SCALE)
-    obs[i, 1] = _bound(buf[i, read, 1] / V_SCALE)
-    obs[i, 2] = _bound(buf[i, read, 2] / F_SCALE)
+    x_meas, v_meas, f_meas = buf[i, read, 0], buf[i, read, 1], buf[i, read, 2]
+    obs[i, 0] = _bound(x_meas / X_SCALE)
+    obs[i, 1] = _bound(v_meas / V_SCALE)
+    obs[i, 2] = _bound(f_meas / F_SCALE)
     obs[i, 3] = _bound(sig[i, S_XREF] / X_SCALE)
     obs[i, 4] = _bound(sig[i, S_VREF] / V_SCALE)
     obs[i, 5] = _bound(f_ref / F_SCALE) if limit else 0.0
     obs[i, 6] = 1.0 if limit else 0.0
     obs[i, 7] = prev_action[i]
+    obs[i, 8] = _bound((sig[i, S_XREF] - x_meas) / EX_SCALE)
+    obs[i, 9] = _bound((sig[i, S_VREF] - v_meas) / EV_SCALE)
+    obs[i, 10] = _bound((f_ref - f_meas) / EF_SCALE) if limit else 0.0
 
 
 @njit(cache=True)
