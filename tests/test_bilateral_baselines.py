@@ -15,7 +15,7 @@ from baselines.bilateral import (
     SMCSide,
     make_side_controller,
 )
-from smc_gym.bilateral import SIDE_OBS_DIM, SIDE_OBS_SCALE, BilateralNominal
+from smc_gym.bilateral import SIDE_OBS_DIM, SIDE_OBS_FIELDS, SIDE_OBS_SCALE, BilateralNominal
 from smc_gym.config import ConfigError
 
 #: README / issue 3 targets, measured at control_dt = 1 ms.
@@ -30,7 +30,12 @@ def _side_obs(sig: dict[str, float], side: str) -> np.ndarray:
     """One side's scaled observation (layout of ``SIDE_OBS_FIELDS``) from true signals."""
     own, rem = (("x_m", "v_m", "f_h"), ("x_s", "v_s", "f_e")) if side == "master" else \
         (("x_s", "v_s", "f_e"), ("x_m", "v_m", "f_h"))
-    raw = [sig[k] for k in own + rem] + [sig["alpha"], sig["beta"], 0.0]
+    value = {"x_own": sig[own[0]], "v_own": sig[own[1]], "f_own": sig[own[2]],
+             "x_remote": sig[rem[0]], "v_remote": sig[rem[1]], "f_remote": sig[rem[2]],
+             "alpha": sig["alpha"], "beta": sig["beta"], "prev_action": 0.0,
+             "e_pos": sig["x_m"] - sig["alpha"] * sig["x_s"],
+             "e_force": sig["f_h"] - sig["beta"] * sig["f_e"]}
+    raw = [value[name] for name, _ in SIDE_OBS_FIELDS]  # a new field must be added above
     return (np.array(raw) / SIDE_OBS_SCALE).astype(np.float32)[None, :]
 
 
@@ -145,8 +150,10 @@ def test_batched_act_matches_single():
 
 def test_reset_mask_forgets_only_masked_envs():
     ctrl = make_controller("bilateral", "smc", nominal(), num_envs=2)
-    obs = np.random.default_rng(0).normal(size=(2, 18)).astype(np.float32)
-    obs[:, [6, 7, 15, 16]] = 1.0
+    obs = np.random.default_rng(0).normal(size=(2, 2 * SIDE_OBS_DIM)).astype(np.float32)
+    names = [name for name, _ in SIDE_OBS_FIELDS]
+    for col in (names.index("alpha"), names.index("beta")):
+        obs[:, [col, SIDE_OBS_DIM + col]] = 1.0
     ctrl.act(obs)
     before = ctrl.master.f.copy()
     ctrl.reset(np.array([True, False]))
@@ -163,9 +170,28 @@ def test_registry_and_errors():
         make_side_controller("smc", "left", nominal())
 
 
-@pytest.mark.parametrize("name", ["force-reflect", "zero", "dob", "smc"])
-def test_every_controller_returns_actions_in_range(name):
-    traj = run_episode("bilateral", name, "randomized", 2)
-    u_m, u_s = traj.signals["u_m"], traj.signals["u_s"]
-    f = traj.meta["params"]
-    assert np.all(np.abs(u_m) <= f["f_max_m"] + 1e-9) and np.all(np.abs(u_s) <= f["f_max_s"])
+@pytest.mark.parametrize("name", sorted(CONTROLLERS["bilateral"]))
+@pytest.mark.parametrize("scenario", ["steel", "heldout"])
+def test_every_controller_emits_actions_in_range(name, scenario):
+    # The controller's own output, not the env's u_m/u_s: the env clips and counts, so checking
+    # the applied force would pass for a controller that emits 5.0.
+    n = 8
+    venv = gym.make_vec("smc_gym/Bilateral1D-v0", num_envs=n, scenario=scenario,
+                        autoreset_mode="SameStep")
+    ctrl = make_controller("bilateral", name, venv.unwrapped.nominal, num_envs=n)
+    obs, _ = venv.reset(seed=list(range(100, 100 + n)))
+    ctrl.reset()
+    ended = np.zeros(n, dtype=bool)
+    worst = 0.0
+    while not ended.all():
+        a = np.asarray(ctrl.act(obs))
+        assert a.shape == (n, 2), a.shape
+        assert np.isfinite(a).all(), a
+        worst = max(worst, float(np.abs(a[~ended]).max()))
+        assert worst <= 1.0, f"{name} emitted |a| = {worst} > 1 on {scenario}"
+        obs, _, terminated, truncated, info = venv.step(a.astype(np.float32))
+        assert not info["clipped"][~ended].any()  # the env agrees: it clipped nothing
+        done = terminated | truncated
+        ctrl.reset(done)
+        ended |= done
+    venv.close()

@@ -99,6 +99,24 @@ def test_per_side_activity_and_saturation():
     assert m["u_tv_s"] == 0.0
 
 
+def test_saturation_counts_only_samples_at_each_sides_own_limit():
+    # Different limits per side, and values just inside them: a metric that counted any large
+    # |u|, used one limit for both sides or swapped them would give other fractions.
+    n = 1000
+    k = np.arange(n)
+    f_max_m, f_max_s = 85.0, 40.0
+    u_m = np.select([k < 200, k < 300, k < 600], [f_max_m, -f_max_m, 0.99 * f_max_m],
+                    -f_max_m * (1 - 1e-6))                # 30 % at the limit
+    u_s = np.select([k < 100, k < 150], [f_max_s * (1 - 1e-12), -f_max_s], 0.9 * f_max_s)
+    m = bilateral_metrics(traj(n, u_m=u_m, u_s=u_s), dt=DT, alpha=1.0, beta=1.0,
+                          f_max_m=f_max_m, f_max_s=f_max_s)
+    assert m["sat_frac_m"] == pytest.approx(0.3)
+    assert m["sat_frac_s"] == pytest.approx(0.15)       # 1e-12 below the limit counts
+    swapped = bilateral_metrics(traj(n, u_m=u_m, u_s=u_s), dt=DT, alpha=1.0, beta=1.0,
+                                f_max_m=f_max_s, f_max_s=f_max_m)
+    assert swapped["sat_frac_m"] == 1.0 and swapped["sat_frac_s"] == 0.0
+
+
 def test_cost_is_the_documented_weighted_sum():
     n = 1000
     f_e = np.where(np.arange(n) >= 500, 4.0, 0.0)

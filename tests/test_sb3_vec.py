@@ -5,10 +5,14 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
 
+from agents.evaluate import evaluate_batched
+from agents.policy import PolicyController
 from agents.sb3_vec import SB3VecEnv
+from agents.seeds import eval_seeds
 
 ENV_ID = "smc_gym/Contact1D-v0"
 SHORT = dict(scenario="randomized", time_limit=0.03, x_limit=0.05)
@@ -78,12 +82,98 @@ def test_info_keys_are_copied_per_env():
     assert infos[0]["x"] == env.venv.sim.state[0, 0] and infos[0]["x"] > 0.0
 
 
-def test_ppo_learns_a_few_hundred_steps_through_the_adapter():
-    env = VecMonitor(SB3VecEnv.make(ENV_ID, 4, **SHORT))
-    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
-    model.learn(total_timesteps=512)
-    assert model.num_timesteps >= 512
-    assert len(model.ep_info_buffer) > 0  # VecMonitor saw whole episodes end
+class _RewardSign(VecEnvWrapper):
+    """Multiplies the training reward by ``sign``: -1 is the control run that must not learn."""
+
+    def __init__(self, venv, sign: float) -> None:
+        super().__init__(venv)
+        self.sign = sign
+
+    def reset(self):
+        return self.venv.reset()
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        return obs, self.sign * rewards, dones, infos
+
+
+def _ppo(sign: float, total_timesteps: int, env_kwargs: dict, num_envs: int = 8) -> PPO:
+    """PPO on the SB3 adapter, rewards times ``sign``; untrained when total_timesteps is 0.
+
+    Rewards are normalised (VecNormalize, no observation statistics): the contact reward
+    spans 0 to -step_cost_max per step and the failure cost is larger still, and unscaled
+    value losses that size make the clipped gradient all value, no policy.
+    """
+    env = VecMonitor(_RewardSign(SB3VecEnv.make(ENV_ID, num_envs, **env_kwargs), sign))
+    env = VecNormalize(env, norm_obs=False, norm_reward=True)
+    model = PPO("MlpPolicy", env, n_steps=128, batch_size=256, seed=0, device="cpu")
+    if total_timesteps:
+        model.learn(total_timesteps=total_timesteps)
+        assert model.num_timesteps >= total_timesteps
+        assert len(model.ep_info_buffer) > 0  # VecMonitor saw whole episodes end
+    return model
+
+
+def _mean_return(model: PPO, env_kwargs: dict, n: int = 16) -> float:
+    """Mean undiscounted return (the env's own reward) of the deterministic policy, one
+    episode per evaluation seed."""
+    venv = gym.make_vec(ENV_ID, num_envs=n, **env_kwargs)
+    obs, _ = venv.reset(seed=list(eval_seeds(n)))
+    ret, ended = np.zeros(n), np.zeros(n, dtype=bool)
+    while not ended.all():
+        obs, r, terminated, truncated, _ = venv.step(model.predict(obs, deterministic=True)[0])
+        ret += np.where(ended, 0.0, r)
+        ended |= terminated | truncated
+    venv.close()
+    return float(ret.mean())
+
+
+@pytest.fixture
+def one_thread():
+    """Torch on one thread (faster for these small nets on a shared machine), then restored."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
+#: 0.35 s episodes: 100 scored steps after the start-up transient (T_SETTLE = 0.25 s).
+LEARN = dict(scenario="randomized", time_limit=0.35)
+
+
+def test_ppo_learns_through_the_adapter(one_thread):
+    # Learning means the env's reward went up: better than the untrained policy by a clear
+    # margin, and better than the same run trained on negated rewards (which would pass any
+    # test that only checks that training ran).
+    steps = 20_000
+    untrained = _mean_return(_ppo(1.0, 0, LEARN), LEARN)
+    trained = _mean_return(_ppo(1.0, steps, LEARN), LEARN)
+    negated = _mean_return(_ppo(-1.0, steps, LEARN), LEARN)
+    msg = f"mean return: untrained {untrained:.0f}, trained {trained:.0f}, negated {negated:.0f}"
+    assert untrained < 0.0, msg
+    assert trained > untrained + 0.2 * abs(untrained), msg
+    assert trained > negated + 0.2 * abs(negated), msg
+
+
+@pytest.mark.slow
+def test_ppo_lowers_the_task_cost_on_full_episodes(one_thread):
+    # The benchmark's own score (agents.evaluate, the task's cost metric) on 2 s episodes.
+    scenario, steps, seeds = "randomized", 200_000, eval_seeds(16)
+
+    def cost(model: PPO) -> float:
+        def factory(nominal, num_envs):
+            return PolicyController(model, None, "contact", num_envs)
+
+        metrics = evaluate_batched("contact", factory, scenario, seeds)
+        return float(np.mean([m["cost"] for m in metrics]))
+
+    kw = dict(scenario=scenario)
+    untrained = cost(_ppo(1.0, 0, kw))
+    trained = cost(_ppo(1.0, steps, kw))
+    negated = cost(_ppo(-1.0, steps, kw))
+    msg = f"mean cost: untrained {untrained:.3g}, trained {trained:.3g}, negated {negated:.3g}"
+    assert trained < 0.5 * untrained, msg
+    assert trained < 0.5 * negated, msg
 
 
 def test_seeding_reproduces_and_bad_input_raises():
