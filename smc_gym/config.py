@@ -88,7 +88,7 @@ def describe(value: Any) -> str:
         return "no value (None)"
     kind = type(value)
     name = kind.__name__ if kind.__module__ == "builtins" else f"{kind.__module__}.{kind.__name__}"
-    text = repr(value)
+    text = " ".join(repr(value).split())  # an array's repr spans lines
     if len(text) > 60:
         text = text[:57] + "..."
     return f"{name} {text}"

@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from smc_gym.config import check_choice, describe
+from smc_gym.config import UnknownKeyError, check_choice, describe, suggest
 from smc_gym.scenarios import Scenario, ScenarioRegistry
 
 #: dtype kinds accepted as actions: signed and unsigned integers, floats
@@ -40,8 +40,8 @@ def numeric_array(value: Any, what: str = "action") -> np.ndarray:
         except (ValueError, TypeError):  # ragged nesting
             raise ValueError(f"{what} must be an array of numbers, got {describe(value)}") from None
     if raw.dtype.kind not in NUMERIC_KINDS:
-        raise ValueError(f"{what} must be numeric (int or float), got dtype {raw.dtype} "
-                         f"({describe(value)})")
+        of = f" of dtype {raw.dtype}" if isinstance(value, np.ndarray) else ""
+        raise ValueError(f"{what} must be numbers (ints or floats), got {describe(value)}{of}")
     return raw.astype(np.float64, copy=False)
 
 
@@ -82,6 +82,23 @@ def action_values(action: Any, shape: tuple[int, ...]) -> tuple[list[float], boo
     return values, clipped
 
 
+def check_keywords(owner: str, overrides: dict[str, Any], scenario: Scenario,
+                   named: tuple[str, ...] = ("scenario", "render_mode")) -> None:
+    """``UnknownKeyError`` unless every key of ``overrides`` is a parameter field of the task.
+
+    It is a ``TypeError`` too, as Python raises for an unexpected keyword argument (libraries
+    that probe optional constructor arguments catch that), and lists what is accepted.
+    """
+    params = scenario.defaults
+    fields = [f.name for f in dataclasses.fields(params)]
+    for name in overrides:
+        if name not in fields:
+            raise UnknownKeyError(
+                f"unknown {scenario.task} env field {name!r}{suggest(name, fields)}, an "
+                f"unexpected keyword argument of {owner}(); accepted: {', '.join(named)} and "
+                f"the fields of {type(params).__name__}: {', '.join(fields)}")
+
+
 def check_seed(seed: Any, what: str = "seed") -> int | None:
     """``seed`` as an int (or None); ``ValueError`` unless it is None or an integer >= 0."""
     if seed is None:
@@ -116,6 +133,7 @@ class SimEnv(gym.Env):
 
     def __init__(self, scenario: str, render_mode: str | None = None, **overrides: Any) -> None:
         self.scenario: Scenario = self.scenarios.get(scenario)
+        check_keywords(type(self).__name__, overrides, self.scenario)
         self.overrides = dict(overrides)
         self.params = self.scenario.base(self.overrides)
         if render_mode is not None:

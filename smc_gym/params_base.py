@@ -43,11 +43,17 @@ class Range:
 
     def __str__(self) -> str:
         if self.hi is None:
-            return f"{'>' if self.lo_open else '>='} {self.lo:g}"
+            return f"{'>' if self.lo_open else '>='} {_num(self.lo)}"
         if self.lo is None:
-            return f"{'<' if self.hi_open else '<='} {self.hi:g}"
-        return (f"{'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}"
+            return f"{'<' if self.hi_open else '<='} {_num(self.hi)}"
+        return (f"{'(' if self.lo_open else '['}{_num(self.lo)}, {_num(self.hi)}"
                 f"{')' if self.hi_open else ']'}")
+
+
+def _num(x: float) -> str:
+    """``1e8``, ``1e-5``, ``0.25``: ``:g`` without the exponent's sign and zero padding."""
+    mantissa, e, exp = f"{x:g}".partition("e")
+    return f"{mantissa}e{int(exp)}" if e else mantissa
 
 
 def pfield(default: Any, unit: str, doc: str, source: str = "", *, lo: float | None = None,

@@ -36,7 +36,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from smc_gym.config import ConfigError, check_choice, describe
-from smc_gym.env_base import SimEnv, check_seed, draw_episode, numeric_array
+from smc_gym.env_base import (
+    NOT_STARTED,
+    SimEnv,
+    check_keywords,
+    check_seed,
+    draw_episode,
+    numeric_array,
+)
 
 #: Upper bound of ``num_envs`` (about 1 GB of simulator state and buffers).
 MAX_NUM_ENVS = 1_000_000
@@ -104,6 +111,9 @@ class SimVectorEnv(VectorEnv):
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, **overrides: Any) -> None:
         # The single env validates the arguments and defines the spaces and the nominal model.
+        check_keywords(type(self).__name__, overrides,
+                       self.single_env_cls.scenarios.get(scenario),
+                       ("num_envs", "scenario", "autoreset_mode", "render_mode"))
         template = self.single_env_cls(scenario=scenario, **overrides)
         self.scenario = template.scenario
         self.overrides = dict(template.overrides)
@@ -220,7 +230,7 @@ class SimVectorEnv(VectorEnv):
     def step(self, actions: Any):
         """Step every sub-env; returns ``(obs, rewards, terminations, truncations, infos)``."""
         if not self._started:
-            raise ValueError("call reset() before step()")
+            raise ValueError(NOT_STARTED)
         n = self.num_envs
         a = numeric_array(actions, "actions")
         if a.shape != (n, self._act_dim):

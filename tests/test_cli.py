@@ -64,7 +64,7 @@ def test_simulate_json_and_overrides(capsys):
     (["simulate", "--out", "/nonexistent-dir/x.npz"], "does not exist"),
     (["simulate", "--out", "run.txt"], "must end with one of .npz"),
     (["simulate", "--plot", "."], "must end with one of"),
-    (["simulate", "--set", "env.track_scale=0"], "track_scale must be in [1e-06, 1000] m, got 0"),
+    (["simulate", "--set", "env.track_scale=0"], "track_scale must be in [1e-6, 1000] m, got 0"),
     (["simulate", "--set", "env.delay_steps=10000000000"], "delay_steps must be in [0, 1000]"),
     (["simulate", "--set", "env.delay_steps=600", "--set", "env.time_limit=0.5"],
      "delay_steps must be in 0..500 (the episode's steps)"),

@@ -54,18 +54,24 @@ def output_path(path: str | None, suffixes: tuple[str, ...], what: str) -> Path 
     p = Path(path)
     if p.suffix.lower() not in suffixes:
         raise UsageError(f"{what} {path!r} must end with one of {', '.join(suffixes)}")
-    if p.is_dir():
-        raise UsageError(f"{what} {path!r} is a directory; give a file name")
     parent = p.parent
-    if not parent.is_dir():
-        raise UsageError(f"{what} {path!r}: directory {str(parent)!r} does not exist")
     try:
-        name_max = os.pathconf(parent, "PC_NAME_MAX")
+        name_max = os.pathconf(parent if parent.is_dir() else ".", "PC_NAME_MAX")
     except (OSError, ValueError):
         name_max = 255
     if len(os.fsencode(p.name)) > name_max:
         raise UsageError(f"{what} {path!r}: file name longer than {name_max} bytes")
-    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+    try:
+        if p.is_dir():
+            raise UsageError(f"{what} {path!r} is a directory; give a file name")
+        if not parent.is_dir():
+            problem = "is not a directory" if parent.exists() else "does not exist"
+            raise UsageError(f"{what} {path!r}: directory {str(parent)!r} {problem}")
+        writable = os.access(parent, os.W_OK | os.X_OK) and (
+            not p.exists() or os.access(p, os.W_OK))
+    except OSError as exc:  # a path the OS refuses to look at (too long, a loop, ...)
+        raise UsageError(f"{what} {path!r}: {exc.strerror or exc}") from None
+    if not writable:
         raise UsageError(f"{what} {path!r} is not writable")
     return p
 

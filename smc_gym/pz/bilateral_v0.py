@@ -41,7 +41,7 @@ from smc_gym.bilateral import SIDE_OBS_DIM
 from smc_gym.bilateral.env import Bilateral1DEnv
 from smc_gym.bilateral.physics import SIDE_OBS_HIGH, SIDE_OBS_LOW
 from smc_gym.config import ConfigError, describe
-from smc_gym.env_base import FINISHED, NOT_STARTED, numeric_array
+from smc_gym.env_base import FINISHED, NOT_STARTED, check_keywords, numeric_array
 
 AGENTS = ("master", "slave")
 
@@ -60,6 +60,9 @@ class BilateralParallelEnv(ParallelEnv):
                 raise ConfigError(f"max_cycles must be an integer >= 1 or None, got "
                                   f"{describe(max_cycles)}")
             max_cycles = int(max_cycles)
+        check_keywords(type(self).__name__, overrides,
+                       Bilateral1DEnv.scenarios.get(scenario),
+                       ("scenario", "render_mode", "max_cycles"))
         self.gym_env = Bilateral1DEnv(scenario=scenario, render_mode=render_mode, **overrides)
         self.render_mode = render_mode
         self.max_cycles = max_cycles
