@@ -19,7 +19,7 @@ import numpy as np
 
 import smc_gym
 from baselines import make_controller
-from smc_gym.config import check_choice
+from smc_gym.config import ConfigError, check_choice
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs
@@ -72,6 +72,13 @@ def run_episode(task: str, controller: str, scenario: str, seed: int,
     done = False
     while not done:
         action = ctrl.act(obs[None, :])[0]
+        if controller_overrides and not np.isfinite(action).all():
+            # the tuned presets are tested; a user's gains that overflow are a usage error
+            raise ConfigError(
+                f"controller {controller!r} with controller overrides "
+                f"{_brief(controller_overrides)} gave a non-finite action at t = "
+                f"{len(rows) * base.params.control_dt:g} s; choose other controller.<field> "
+                f"values")
         diag.append(ctrl.diagnostics())
         obs, _, terminated, truncated, info = env.step(action.astype(np.float32))
         rows.append({k: info[k] for k in spec.signals})
@@ -86,6 +93,10 @@ def run_episode(task: str, controller: str, scenario: str, seed: int,
             or {}, "failure": failure, "params": jsonable(dataclasses.asdict(base.params)),
             "nominal": dataclasses.asdict(base.nominal), "versions": versions()}
     return Trajectory(signals, meta)
+
+
+def _brief(d: dict[str, Any]) -> str:
+    return ", ".join(f"{k}={v!r}" for k, v in d.items())
 
 
 def jsonable(obj: Any) -> Any:

@@ -147,6 +147,8 @@ CLI_CASES = [
     (["simulate", "--set", "controller.CC=1"], "unknown smc controller field 'CC'"),
     (["simulate", "--set", "controller.C=0"], "C must be > 0"),
     (["simulate", "--set", "controller.C=nan"], "expected a finite number"),
+    (["simulate", "--set", "controller.alpha=1e308", "--set", "env.time_limit=0.1"],
+     "controller 'smc' with controller overrides alpha=1e+308 gave a non-finite action"),
     # overflow, underflow and hangs
     (["simulate", "--set", "env.control_dt=1e308"], "control_dt must be in [1e-5, 0.1] s"),
     (["simulate", "--set", "env.control_dt=1e-308"], "control_dt must be in"),

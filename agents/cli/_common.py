@@ -4,8 +4,9 @@ output paths, output files written all-or-nothing, strict JSON and plain-text ta
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -40,6 +41,22 @@ def overrides(items: Iterable[str], sections: tuple[str, ...] = ("env", "control
               ) -> dict[str, dict[str, Any]]:
     """``--set section.key=value`` items grouped by section (``ConfigError`` if malformed)."""
     return split_sections(parse_assignments(items), sections)
+
+
+def check_env_keys(task: str, env_kw: Mapping[str, Any]) -> None:
+    """``--set env.<key>`` must name a parameter field of ``task``: not ``scenario`` (it has
+    its own option) nor another ``gym.make`` argument, which would otherwise reach
+    ``gym.make`` as a duplicate or wrapper keyword."""
+    from smc_gym.config import unknown_key
+    from smc_gym.tasks import TASK_SPECS
+
+    if "scenario" in env_kw:
+        raise UsageError("choose the scenario with --scenario, not --set env.scenario")
+    params = next(iter(TASK_SPECS[task].scenarios)).defaults
+    fields = [f.name for f in dataclasses.fields(params)]
+    for key in env_kw:
+        if key not in fields:
+            raise unknown_key(f"{task} env field", key, fields)
 
 
 def output_path(path: str | None, suffixes: tuple[str, ...], what: str) -> Path | None:
@@ -169,5 +186,5 @@ def format_table(rows: list[dict[str, Any]], columns: list[str]) -> str:
 
 
 __all__ = ["EXIT_FAILURE", "EXIT_OK", "EXIT_USAGE", "ConfigError", "OutputError", "Parser",
-           "StagedOutputs", "UsageError", "format_table", "output_dir", "output_path",
-           "overrides", "seed_arg"]
+           "StagedOutputs", "UsageError", "check_env_keys", "format_table", "output_dir",
+           "output_path", "overrides", "seed_arg"]

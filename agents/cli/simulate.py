@@ -7,7 +7,7 @@ import argparse
 
 from agents.cli._common import (
     StagedOutputs,
-    UsageError,
+    check_env_keys,
     format_table,
     output_path,
     overrides,
@@ -43,8 +43,7 @@ def run(args: argparse.Namespace) -> None:
     plot = output_path(args.plot, PLOT_SUFFIXES, "--plot")
     sections = overrides(args.set)
     env_kw, ctrl_kw = sections["env"], sections["controller"]
-    if "scenario" in env_kw:
-        raise UsageError("choose the scenario with --scenario, not --set env.scenario")
+    check_env_keys(args.task, env_kw)
     spec = TASK_SPECS[args.task]
     scenario_name = spec.default_scenario if args.scenario is None else args.scenario
     # run_episode checks the scenario, every env field (only parameter fields, never other
