@@ -21,9 +21,10 @@ from smc_gym.config import ConfigError
 
 #: Upper bound of physics substeps per control step (control_dt / sim_dt).
 MAX_SUBSTEPS = 10_000
-#: Upper bound of control steps per episode (time_limit / control_dt).
-MAX_STEPS = 1_000_000
-#: Upper bound of substeps per episode: about a minute of compiled physics at the most.
+#: Upper bound of control steps per episode (time_limit / control_dt): 20 s at the paper's
+#: 1e-4 s, 200 s at the RL rate; a recorded episode of that length takes seconds, not minutes.
+MAX_STEPS = 200_000
+#: Upper bound of substeps per episode: seconds of compiled physics.
 MAX_EPISODE_SUBSTEPS = 100_000_000
 
 

@@ -103,7 +103,7 @@ class BilateralParams(EpisodeTiming):
                                "Sec. 3.4: 1 msec control output sampling", lo=1e-5, hi=0.1)
     sim_dt: float = pfield(1e-5, "s", "physics substep; control_dt must be a multiple of it",
                            lo=1e-7, hi=1e-2)
-    time_limit: float = pfield(3.6, "s", "episode length (truncation)", gt=0, hi=1000)
+    time_limit: float = pfield(3.6, "s", "episode length (truncation)", gt=0, hi=100)
 
     # --- master and slave plants -------------------------------------------------------------
     m_m0: float = pfield(_MASS, "kg", "nominal master mass J / r^2",

@@ -55,7 +55,7 @@ class ContactParams(EpisodeTiming):
                                "Sec. 3.2: T = 0.0001 s", lo=1e-5, hi=0.1)
     sim_dt: float = pfield(1e-4, "s", "physics substep; control_dt must be a multiple of it",
                            lo=1e-7, hi=1e-2)
-    time_limit: float = pfield(2.0, "s", "episode length (truncation)", gt=0, hi=1000)
+    time_limit: float = pfield(2.0, "s", "episode length (truncation)", gt=0, hi=100)
 
     # --- plant (eq. 10) ---------------------------------------------------------------------
     m0: float = pfield(0.1, "kg", "nominal mass", "Sec. 3.2: m = 0.1(1 + 0.25 cos 64.28t)",
