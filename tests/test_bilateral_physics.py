@@ -138,15 +138,46 @@ def test_halving_sim_dt_changes_little():
     assert np.max(np.abs(a[:, ph.S_XM] - b[:, ph.S_XM])) < 1e-4
 
 
-def test_non_finite_state_is_a_failure_with_finite_outputs():
+def test_non_finite_state_freezes_at_the_last_finite_state_at_rest():
     p = BilateralParams(wall=False)
     sim = BilateralSim(1, p.control_dt, p.n_substeps, 0)
     sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+    for _ in range(30):
+        sim.step(np.array([[0.05, 0.05]]))
+    last = sim.sig[0].copy()
+    assert last[ph.S_XS] != 0.0
     sim.P[0, ph.FMAX_S] = np.inf  # an infinite actuator force
     sim.step(np.array([[0.0, 0.5]]))
-    assert sim.failure[0] == 1
+    assert ph.FAILURES[sim.failure[0]] == "non-finite state"
     assert np.all(np.isfinite(sim.sig)) and np.all(np.isfinite(sim.obs))
-    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * p.max_steps)
+    assert sim.sig[0, ph.S_XM] == last[ph.S_XM] and sim.sig[0, ph.S_XS] == last[ph.S_XS]
+    assert sim.sig[0, ph.S_VM] == sim.sig[0, ph.S_VS] == sim.sig[0, ph.S_US] == 0.0
+    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * (p.max_steps - 31 + 1))
+
+
+def test_sliding_friction_is_coulomb_plus_viscous():
+    # The kicks the kernel runs, with the packed friction columns of each motor.
+    p = BilateralParams(fric_c_m=0.3, fric_b_m=0.7)
+    P = ph.pack_params(p)
+    h = 1e-6
+    for v in (0.01, 0.5):
+        assert -(ph.kick_master(P, v, 0.0, h) - v) / h == pytest.approx(0.3 + 0.7 * v)
+        assert -(ph.kick_master(P, -v, 0.0, h) + v) / h == pytest.approx(-0.3 - 0.7 * v)
+        assert -(ph.kick_slave(P, v, 0.0, h) - v) / h == pytest.approx(
+            p.fric_c_s + p.fric_b_s * v)
+    breakaway = p.fric_breakaway * p.fric_c_m
+    assert ph.kick_master(P, 0.0, 0.99 * breakaway, h) == 0.0
+    assert ph.kick_master(P, 0.0, 2 * breakaway, h) == pytest.approx(breakaway * h)
+
+
+def test_layouts_are_numbered_from_their_names():
+    from smc_gym import kernel
+
+    for layout in (ph.PARAMS, ph.STATE):
+        kernel.check_columns(layout, vars(ph))
+    assert ph.pack_params(BilateralParams()).shape == (ph.N_PARAMS,)
+    P = ph.pack_params(BilateralParams(alpha=2.0, beta=0.5))
+    assert (P[ph.ALPHA], P[ph.BETA], P[ph.X_CONTACT]) == (2.0, 0.5, 2.0 * 0.04)
 
 
 # --- rewards: bounded per-step costs, failures cost the worst rest of the episode --------------

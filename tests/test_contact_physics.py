@@ -6,6 +6,7 @@ import pytest
 
 from agents.rollout import run_episode
 from baselines import make_controller
+from smc_gym import kernel
 from smc_gym.contact import physics as ph
 from smc_gym.contact.params import ContactNominal, ContactParams
 from smc_gym.contact.sim import ContactSim
@@ -73,35 +74,91 @@ def test_stiction_holds_below_breakaway_and_slides_above():
 
 
 def test_sliding_friction_is_stribeck_plus_viscous():
+    # The half kick the kernel runs, with the packed friction columns.
     p = ContactParams()
     P = ph.pack_params(p)
     m, dt = 0.1, 1e-6
     for v in (0.05, 0.5, 2.0):
-        dv = ph.friction_accel(P, m, v, 0.0, dt) - v
         expected = (p.fric_coulomb + (p.fric_static - p.fric_coulomb) * np.exp(-5 * v)
                     + 0.5 * v)
-        assert -dv * m / dt == pytest.approx(expected, rel=1e-6)
-    # friction stops a slow mass rather than reversing it within a substep
-    assert ph.friction_accel(P, m, 1e-6, 0.0, 1e-3) == 0.0
+        assert -(ph.kick(P, v, 0.0, dt / m) - v) * m / dt == pytest.approx(expected, rel=1e-6)
+        assert -(ph.kick(P, -v, 0.0, dt / m) + v) * m / dt == pytest.approx(-expected, rel=1e-6)
+    # friction stops a slow mass rather than reversing it within a kick
+    assert ph.kick(P, 1e-6, 0.0, 1e-3 / m) == 0.0
+    # at rest: stuck below the breakaway level, breaking away at F_s above it
+    assert ph.kick(P, 0.0, 14.9, dt / m) == 0.0
+    assert ph.kick(P, 0.0, 16.0, dt / m) == pytest.approx((16.0 - 15.0) * dt / m)
 
 
-def test_param_variation_switch():
-    on = ph.pack_params(ContactParams())
-    off = ph.pack_params(ContactParams(param_variation=False))
-    ts = np.linspace(0, 1, 7)
-    assert {ph.mass(off, t) for t in ts} == {0.1}
-    assert {ph.gain(off, t) for t in ts} == {0.64}
-    assert ph.mass(on, 0.0) == pytest.approx(0.125)  # 0.1 (1 + 0.25 cos 0)
-    assert ph.gain(on, 0.0) == pytest.approx(0.768)  # 0.64 (1 + 0.2)
-    assert ph.disturbance(on, 0.0) == pytest.approx(30.0)  # 15 (1 + 1 + 0)
+def test_switches_fold_into_the_packed_columns():
+    # What mass_and_force (the kernel's every-force-but-friction) sees at t = 0, where
+    # cos = 1 and sin = 0 for every phase (and the obstacle's phase is 0 by default).
+    on = ph.pack_params(ContactParams(obstacle=False))
+    off = ph.pack_params(ContactParams(obstacle=False, param_variation=False, disturbance=False))
+    at_0 = (1.0, 1.0, 1.0, 0.0, 0.0, 1.0)  # c_m, c_kt, c_d1, s_d2, s_xe, c_xe
+    m, f = ph.mass_and_force(on, 10.0, 0.0, 0.0, *at_0)
+    assert m == pytest.approx(0.125)                 # 0.1 (1 + 0.25 cos 0)
+    assert f == pytest.approx(0.768 * 10.0 - 30.0)   # 0.64 (1 + 0.2) u - 15 (1 + 1 + 0)
+    m, f = ph.mass_and_force(off, 10.0, 0.0, 0.0, *at_0)
+    assert (m, f) == (pytest.approx(0.1), pytest.approx(6.4))
+    scaled = ph.pack_params(ContactParams(mass_scale=1.5, gain_scale=0.5))
+    assert scaled[ph.M0] == pytest.approx(0.15) and scaled[ph.KT0] == pytest.approx(0.32)
+
+
+def _quadrature(p: ContactParams, m_amp: float, u: float, t_end: float, n: int = 2_000_001):
+    """x(t), v(t) of m(t) v' = K_t(t) u - F_dis(t) (no friction, no obstacle) by the
+    trapezoid rule on a fine grid, with mass amplitude ``m_amp``."""
+    from scipy.integrate import cumulative_trapezoid
+
+    t = np.linspace(0.0, t_end, n)
+    m = p.m0 * (1 + m_amp * np.cos(p.m_var_freq * t))
+    kt = p.kt0 * (1 + p.kt_var_amp * np.cos(p.kt_var_freq * t))
+    dis = p.dis_amp * (1 + np.cos(p.dis_w1 * t) + np.sin(p.dis_w2 * t))
+    v = cumulative_trapezoid((kt * u - dis) / m, t, initial=0.0)
+    return t, cumulative_trapezoid(v, t, initial=0.0), v
+
+
+def test_doubling_the_packed_mass_amplitude_changes_the_trajectory_as_predicted():
+    # The kernel's time-varying terms (rotated phases, mass, gain, disturbance) against a
+    # quadrature of the same ODE, for the packed mass amplitude and for twice it.
+    p = ContactParams(friction=False, obstacle=False)
+    action = 15 / 64  # K_t u about the mean disturbance: the mass stays near the start
+    t_end = 1.0
+    runs = {}
+    for factor in (1.0, 2.0):
+        sim = ContactSim(1, p.control_dt, p.n_substeps, 0)
+        sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+        sim.P[0, ph.M_AMP] *= factor
+        sim.P[0, ph.X_LIMIT] = np.inf  # the disturbance swings the free mass by about 1 m
+        rows = []
+        for _ in range(int(round(t_end / p.control_dt))):
+            sim.step(np.array([action]))
+            assert sim.failure[0] == 0
+            rows.append(sim.sig[0, [ph.S_T, ph.S_X, ph.S_V]].copy())
+        t, x, v = np.array(rows).T
+        tq, xq, vq = _quadrature(p, factor * p.m_var_amp, p.u_max * action, t_end)
+        # Verlet's second-order error at sim_dt = 1e-4 s is 4e-6 m and 2e-5 m/s here (it falls
+        # 100-fold at sim_dt = 1e-5 s); swapping the amplitudes would miss by 0.1 m
+        np.testing.assert_allclose(x, np.interp(t, tq, xq), rtol=0, atol=1e-5)
+        np.testing.assert_allclose(v, np.interp(t, tq, vq), rtol=0, atol=5e-5)
+        runs[factor] = x
+    assert np.max(np.abs(runs[2.0] - runs[1.0])) > 0.1
 
 
 def test_counter_noise_is_standard_normal_and_keyed():
-    draws = np.array([ph.gauss(np.uint64(7), k, 0) for k in range(20000)])
+    draws = np.array([kernel.gauss(np.uint64(7), k, 0) for k in range(20000)])
     assert abs(draws.mean()) < 0.03 and abs(draws.std() - 1) < 0.03
-    other = np.array([ph.gauss(np.uint64(8), k, 0) for k in range(200)])
+    other = np.array([kernel.gauss(np.uint64(8), k, 0) for k in range(200)])
     assert not np.array_equal(draws[:200], other)
-    assert ph.gauss(np.uint64(7), 5, 1) == ph.gauss(np.uint64(7), 5, 1)
+    assert kernel.gauss(np.uint64(7), 5, 1) == kernel.gauss(np.uint64(7), 5, 1)
+
+
+def test_layouts_are_numbered_from_their_names():
+    for layout in (ph.PARAMS, ph.STATE):
+        kernel.check_columns(layout, vars(ph))
+    assert ph.N_PARAMS == len(ph.PARAMS) and ph.pack_params(ContactParams()).shape == (ph.N_PARAMS,)
+    with pytest.raises(RuntimeError, match="column B is 0, its place in the layout is 1"):
+        kernel.check_columns(("A", "B"), {"A": 0, "B": 0})
 
 
 # --- reward: the metric's per-sample errors, bounded per step -----------------------------------
@@ -195,17 +252,22 @@ def test_failure_costs_the_worst_rest_of_the_episode():
     assert ret + r <= -p.step_cost_max * (p.max_steps - k + 1)
 
 
-def test_non_finite_state_fails_with_finite_outputs():
+def test_non_finite_state_freezes_at_the_last_finite_state_at_rest():
     p = ContactParams(obstacle=False)
     sim = ContactSim(1, p.control_dt, p.n_substeps, 0)
     sim.reset(np.zeros(1, dtype=np.int64), [p], np.array([1], dtype=np.uint64))
+    for _ in range(50):
+        sim.step(np.array([0.5]))
+    last = dict(zip(ph.SIGNALS, sim.sig[0]))
+    assert last["x"] != 0.0
     sim.P[0, ph.U_MAX] = np.inf  # an infinite actuator force
     sim.step(np.array([0.5]))
-    assert sim.failure[0] == 1
-    assert sim.reward[0] == -p.step_cost_max * p.max_steps
-    assert np.all(np.isfinite(sim.state)) and np.all(np.isfinite(sim.obs))
+    assert ph.FAILURES[sim.failure[0]] == "non-finite state"
+    assert sim.reward[0] == -p.step_cost_max * (p.max_steps - 51 + 1)
     sig = dict(zip(ph.SIGNALS, sim.sig[0]))
-    assert all(np.isfinite(v) for name, v in sig.items() if name not in ("f_ref", "u"))
+    assert sig["x"] == last["x"] and sig["v"] == 0.0 and sig["u"] == 0.0
+    assert np.all(np.isfinite(sim.state)) and np.all(np.isfinite(sim.obs))
+    assert all(np.isfinite(v) for name, v in sig.items() if name != "f_ref")
 
 
 @pytest.mark.parametrize("cols", [{"TRACK_SCALE": 1e-12}, {"FORCE_SCALE": 1e-12},

@@ -21,9 +21,10 @@ Integration is semi-implicit Euler (``v += a dt; x += v dt``), with the default 
 giving omega dt ~ 0.011 for the steel wall (omega = sqrt(k_e / m_s) ~ 1100 rad/s; stable below
 2): halving sim_dt on ``steel`` changes force_nrmse by about 1e-4.
 
-Friction is the Karnopp stick/slip model of the contact task: a motor at rest sticks while the
-net applied force is below the breakaway level; in motion it is Coulomb plus viscous; a substep
-in which the velocity would change sign ends at rest.
+Friction is the Karnopp stick/slip model of the contact task
+(:func:`smc_gym.kernel.karnopp_kick`, without the Stribeck hump): a motor at rest sticks while
+the net applied force is below the breakaway level; in motion it is Coulomb plus viscous; a
+substep in which the velocity would change sign ends at rest.
 
 Sensing (Sec. 3.4: 10 000 ppr encoders, 100 us measurement, 1 ms control):
 
@@ -31,7 +32,7 @@ Sensing (Sec. 3.4: 10 000 ppr encoders, 100 us measurement, 1 ms control):
 * velocities are the backward difference of the quantised positions over one control
   interval (what a 1 ms controller computes from its encoder), so they lag by half a step;
 * forces f_h and f_e are read by force sensors with Gaussian noise ``noise_f`` (counter-based,
-  :func:`smc_gym.contact.physics.gauss`, so noise depends only on the seed and the step);
+  :func:`smc_gym.kernel.gauss`, so noise depends only on the seed and the step);
   f_e_meas is clipped at 0 (the wall only pushes);
 * each side's measurement reaches the other side ``delay_steps`` control steps later.
 """
@@ -42,25 +43,52 @@ import numpy as np
 from numba import njit
 
 from smc_gym.bilateral.params import OP_SHAPES, BilateralParams
-from smc_gym.contact.physics import gauss
+from smc_gym.kernel import FAILURES as FAILURES  # the env reads the failure names here
+from smc_gym.kernel import (
+    LEFT_WORKSPACE,
+    NO_FAILURE,
+    NON_FINITE,
+    OBS_BOUND,
+    OVER_SPEED,
+    bound,
+    bounded,
+    check_columns,
+    cost_term,
+    delayed_slot,
+    failure_reward,
+    fill_past,
+    finite_or_zero,
+    gauss,
+    karnopp_kick,
+)
 
 # Columns of the per-env parameter matrix ``P`` (float64, shape (num_envs, N_PARAMS)).
-M_M, M_S, FMAX_M, FMAX_S = 0, 1, 2, 3
-FRIC_ON, FC_M, FS_M, FB_M, FC_S, FS_S, FB_S = 4, 5, 6, 7, 8, 9, 10
-M_H, B_H, K_H = 11, 12, 13
-OP_SHAPE, X_HOLD, OP_START, OP_MOVE, OP_HOLD, OP_PERIOD, OP_SINE_AMP, OP_SINE_W = range(14, 22)
-X_CONTACT, OP_PRESS = 40, 41
-WALL_ON, X_W, K_E, B_E = 22, 23, 24, 25
-ALPHA, BETA = 26, 27
-ENC_RES, NOISE_F, DELAY = 28, 29, 30
-X_LIMIT, V_LIMIT = 31, 32
-W_POS, POS_SCALE, W_FORCE, FORCE_SCALE, W_RATE, W_SHARED, STEP_COST_MAX = range(33, 40)
-MAX_STEPS = 42
-N_PARAMS = 43
+PARAMS = (
+    "M_M", "M_S", "FMAX_M", "FMAX_S",
+    "FRIC_ON", "FC_M", "FS_M", "FB_M", "FC_S", "FS_S", "FB_S",
+    "M_H", "B_H", "K_H",
+    "OP_SHAPE", "X_CONTACT", "X_HOLD", "OP_START", "OP_MOVE", "OP_PRESS", "OP_HOLD",
+    "OP_PERIOD", "OP_SINE_AMP", "OP_SINE_W",
+    "WALL_ON", "X_W", "K_E", "B_E", "ALPHA", "BETA", "ENC_RES", "NOISE_F", "DELAY",
+    "X_LIMIT", "V_LIMIT", "MAX_STEPS",
+    "W_POS", "POS_SCALE", "W_FORCE", "FORCE_SCALE", "W_RATE", "W_SHARED", "STEP_COST_MAX",
+)
+(M_M, M_S, FMAX_M, FMAX_S,
+ FRIC_ON, FC_M, FS_M, FB_M, FC_S, FS_S, FB_S,
+ M_H, B_H, K_H,
+ OP_SHAPE, X_CONTACT, X_HOLD, OP_START, OP_MOVE, OP_PRESS, OP_HOLD,
+ OP_PERIOD, OP_SINE_AMP, OP_SINE_W,
+ WALL_ON, X_W, K_E, B_E, ALPHA, BETA, ENC_RES, NOISE_F, DELAY,
+ X_LIMIT, V_LIMIT, MAX_STEPS,
+ W_POS, POS_SCALE, W_FORCE, FORCE_SCALE, W_RATE, W_SHARED, STEP_COST_MAX) = range(len(PARAMS))
+N_PARAMS = check_columns(PARAMS, globals())
 
-# Columns of the state matrix (float64, shape (num_envs, N_STATE)).
-X_MC, V_MC, X_SC, V_SC, A_MC, XQ_M_PREV, XQ_S_PREV = range(7)
-N_STATE = 7
+# Columns of the state matrix (float64, shape (num_envs, N_STATE)): positions and velocities,
+# the master's acceleration over the last substep (the hand-mass term of f_h) and the previous
+# encoder readings (for the backward-difference velocities).
+STATE = ("X_MC", "V_MC", "X_SC", "V_SC", "A_MC", "XQ_M_PREV", "XQ_S_PREV")
+X_MC, V_MC, X_SC, V_SC, A_MC, XQ_M_PREV, XQ_S_PREV = range(len(STATE))
+N_STATE = check_columns(STATE, globals())
 
 # Columns of the signal matrix: the true physical signals of ``info`` at the end of a step.
 SIGNALS = ("t", "x_m", "v_m", "x_s", "v_s", "x_d", "f_h", "f_e", "u_m", "u_s")
@@ -95,8 +123,6 @@ X_SCALE, V_SCALE, F_SCALE = SIDE_OBS_SCALE[0], SIDE_OBS_SCALE[1], SIDE_OBS_SCALE
 EPOS_SCALE, EFORCE_SCALE = SIDE_OBS_SCALE[9], SIDE_OBS_SCALE[10]
 #: The single-agent observation is the master's side followed by the slave's side.
 OBS_DIM = 2 * SIDE_OBS_DIM
-#: Scaled observations are clipped to +-OBS_BOUND (reached only by a diverging episode).
-OBS_BOUND = 100.0
 SIDE_OBS_LOW = np.array([-OBS_BOUND] * 6 + [0.0, 0.0, -1.0] + [-OBS_BOUND] * 2,
                         dtype=np.float32)
 SIDE_OBS_HIGH = np.array([OBS_BOUND] * 8 + [1.0] + [OBS_BOUND] * 2, dtype=np.float32)
@@ -104,10 +130,11 @@ OBS_LOW = np.concatenate([SIDE_OBS_LOW, SIDE_OBS_LOW])
 OBS_HIGH = np.concatenate([SIDE_OBS_HIGH, SIDE_OBS_HIGH])
 
 # Reward columns: single-agent (Gymnasium), master agent, slave agent (PettingZoo).
-R_GYM, R_MASTER, R_SLAVE = 0, 1, 2
-
-FAILURES = ("", "non-finite state", "left the workspace |x| > x_limit",
-            "over-speed |v| > v_limit")
+REWARDS = ("gym", "master", "slave")
+R_GYM, R_MASTER, R_SLAVE = range(len(REWARDS))
+N_REWARDS = len(REWARDS)
+#: Actuators per env: master, slave.
+ACT_DIM = 2
 
 
 def pack_params(params: BilateralParams) -> np.ndarray:
@@ -198,50 +225,21 @@ def wall_force(P, x_s, v_s):
 
 
 @njit(cache=True)
-def friction_step(on, fc, fs, fb, m, v, f_app, dt):
-    """New velocity after one substep of mass ``m`` under ``f_app`` with Karnopp friction."""
-    return _kick(on, fc, fs, fb, v, f_app, dt / m)
+def kick_master(P, v, f_app, h):
+    """One substep's kick of the master (``h = sim_dt / (m_m + m_h)``), Coulomb plus viscous."""
+    return karnopp_kick(P[FRIC_ON], P[FC_M], P[FS_M], 0.0, 0.0, P[FB_M], v, f_app, h)
 
 
 @njit(cache=True)
-def _kick(on, fc, fs, fb, v, f_app, h):
-    """``friction_step`` with ``h = dt / m``, which the kernel computes once per step."""
-    if on == 0.0:
-        return v + f_app * h
-    if v == 0.0:
-        if abs(f_app) <= fs:
-            return 0.0  # stuck: friction balances the applied force
-        return (f_app - np.sign(f_app) * fs) * h  # breakaway at the static level
-    v_new = v + (f_app - fc * np.sign(v) - fb * v) * h
-    if v_new * v < 0.0:
-        return 0.0  # friction cannot reverse the motion within a substep: come to rest
-    return v_new
+def kick_slave(P, v, f_app, h):
+    """One substep's kick of the slave (``h = sim_dt / m_s``), Coulomb plus viscous."""
+    return karnopp_kick(P[FRIC_ON], P[FC_S], P[FS_S], 0.0, 0.0, P[FB_S], v, f_app, h)
 
 
 @njit(cache=True)
 def _quantise(P, x):
     res = P[ENC_RES]
     return res * np.floor(x / res + 0.5) if res > 0.0 else x
-
-
-@njit(cache=True)
-def _bound(y):
-    return min(OBS_BOUND, max(-OBS_BOUND, y))
-
-
-@njit(cache=True)
-def _cost_term(w, e, scale):
-    """w (e / scale)^2, and 0 for w = 0 even if the square overflows (0 inf would be NaN)."""
-    if w == 0.0:
-        return 0.0
-    q = e / scale
-    return w * q * q
-
-
-@njit(cache=True)
-def _bounded(j, cap):
-    """min(j, cap), with a NaN cost (unreachable from validated parameters) counted as cap."""
-    return j if j < cap else cap
 
 
 @njit(cache=True)
@@ -263,8 +261,7 @@ def _signals(P, i, t, state, u_m, u_s, sig):
 @njit(cache=True)
 def _measure_and_observe(P, i, k, control_dt, sig, state, key, buf, prev_action, obs):
     """Measure both sides at step ``k``, store in the channel buffer, write both observations."""
-    depth = buf.shape[1]
-    slot = k % depth
+    slot = k % buf.shape[1]
     xq_m = _quantise(P, sig[i, S_XM])
     xq_s = _quantise(P, sig[i, S_XS])
     buf[i, slot, 0] = xq_m
@@ -275,10 +272,7 @@ def _measure_and_observe(P, i, k, control_dt, sig, state, key, buf, prev_action,
     buf[i, slot, 5] = max(0.0, sig[i, S_FE] + P[NOISE_F] * gauss(key[i], k, 1))
     state[i, XQ_M_PREV] = xq_m
     state[i, XQ_S_PREV] = xq_s
-    d = int(P[DELAY])
-    if d > k:
-        d = k
-    read = (k - d) % depth
+    read = delayed_slot(k, P[DELAY], buf.shape[1])
     n = obs.shape[1] // 2
     for side in range(2):
         own = 3 * side
@@ -287,17 +281,17 @@ def _measure_and_observe(P, i, k, control_dt, sig, state, key, buf, prev_action,
         # the master's (x, f) and the slave's as this side has them: own fresh, remote delayed
         at_m = slot if side == 0 else read
         at_s = read if side == 0 else slot
-        obs[i, o + 0] = _bound(buf[i, slot, own + 0] / X_SCALE)
-        obs[i, o + 1] = _bound(buf[i, slot, own + 1] / V_SCALE)
-        obs[i, o + 2] = _bound(buf[i, slot, own + 2] / F_SCALE)
-        obs[i, o + 3] = _bound(buf[i, read, rem + 0] / X_SCALE)
-        obs[i, o + 4] = _bound(buf[i, read, rem + 1] / V_SCALE)
-        obs[i, o + 5] = _bound(buf[i, read, rem + 2] / F_SCALE)
+        obs[i, o + 0] = bound(buf[i, slot, own + 0] / X_SCALE)
+        obs[i, o + 1] = bound(buf[i, slot, own + 1] / V_SCALE)
+        obs[i, o + 2] = bound(buf[i, slot, own + 2] / F_SCALE)
+        obs[i, o + 3] = bound(buf[i, read, rem + 0] / X_SCALE)
+        obs[i, o + 4] = bound(buf[i, read, rem + 1] / V_SCALE)
+        obs[i, o + 5] = bound(buf[i, read, rem + 2] / F_SCALE)
         obs[i, o + 6] = P[ALPHA]
         obs[i, o + 7] = P[BETA]
         obs[i, o + 8] = prev_action[i, side]
-        obs[i, o + 9] = _bound((buf[i, at_m, 0] - P[ALPHA] * buf[i, at_s, 3]) / EPOS_SCALE)
-        obs[i, o + 10] = _bound((buf[i, at_m, 2] - P[BETA] * buf[i, at_s, 5]) / EFORCE_SCALE)
+        obs[i, o + 9] = bound((buf[i, at_m, 0] - P[ALPHA] * buf[i, at_s, 3]) / EPOS_SCALE)
+        obs[i, o + 10] = bound((buf[i, at_m, 2] - P[BETA] * buf[i, at_s, 5]) / EFORCE_SCALE)
 
 
 @njit(cache=True)
@@ -317,9 +311,7 @@ def bilateral_reset(P, idx, state, k, key, buf, prev_action, control_dt, sig, ob
         state[i, XQ_S_PREV] = _quantise(P[i], state[i, X_SC])
         _signals(P[i], i, 0.0, state, 0.0, 0.0, sig)
         _measure_and_observe(P[i], i, 0, control_dt, sig, state, key, buf, prev_action, obs)
-        for s in range(buf.shape[1]):  # the past before t = 0 reads as the first measurement
-            for c in range(N_MEAS):
-                buf[i, s, c] = buf[i, 0, c]
+        fill_past(buf, i)
 
 
 @njit(cache=True)
@@ -336,7 +328,8 @@ def bilateral_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub
         p = P[i]
         u_m = p[FMAX_M] * action[i, 0]
         u_s = p[FMAX_S] * action[i, 1]
-        x_m, v_m, x_s, v_s = state[i, X_MC], state[i, V_MC], state[i, X_SC], state[i, V_SC]
+        x_m_start, x_s_start = state[i, X_MC], state[i, X_SC]
+        x_m, v_m, x_s, v_s = x_m_start, state[i, V_MC], x_s_start, state[i, V_SC]
         v_m_prev = v_m
         # the masses are constant over an episode: one division each per step, not per substep
         h_m = sim_dt / (p[M_M] + p[M_H])
@@ -347,26 +340,26 @@ def bilateral_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub
             xd, vd = operator_motion(p, t)
             f_app_m = u_m + p[K_H] * (xd - x_m) + p[B_H] * (vd - v_m)
             v_m_prev = v_m
-            v_m = _kick(p[FRIC_ON], p[FC_M], p[FS_M], p[FB_M], v_m, f_app_m, h_m)
+            v_m = kick_master(p, v_m, f_app_m, h_m)
             x_m = x_m + v_m * sim_dt
             f_app_s = u_s - wall_force(p, x_s, v_s)
-            v_s = _kick(p[FRIC_ON], p[FC_S], p[FS_S], p[FB_S], v_s, f_app_s, h_s)
+            v_s = kick_slave(p, v_s, f_app_s, h_s)
             x_s = x_s + v_s * sim_dt
         a_m = (v_m - v_m_prev) / sim_dt  # the hand-mass force of f_h uses the last substep's
         k[i] += 1
-        code = 0
+        code = NO_FAILURE
         if not (np.isfinite(x_m) and np.isfinite(v_m) and np.isfinite(x_s)
                 and np.isfinite(v_s) and np.isfinite(a_m)):
-            code = 1
-            # keep every output finite: freeze the state at rest where it was last finite
-            x_m, x_s = sig[i, S_XM], sig[i, S_XS]
+            code = NON_FINITE
+            # frozen where it was last finite, at rest (smc_gym.kernel)
+            x_m, x_s = x_m_start, x_s_start
             v_m = v_s = a_m = 0.0
-            u_m = u_m if np.isfinite(u_m) else 0.0
-            u_s = u_s if np.isfinite(u_s) else 0.0
+            u_m = finite_or_zero(u_m)
+            u_s = finite_or_zero(u_s)
         elif abs(x_m) > p[X_LIMIT] or abs(x_s) > p[X_LIMIT]:
-            code = 2
+            code = LEFT_WORKSPACE
         elif abs(v_m) > p[V_LIMIT] or abs(v_s) > p[V_LIMIT]:
-            code = 3
+            code = OVER_SPEED
         failure[i] = code
         state[i, X_MC], state[i, V_MC], state[i, X_SC], state[i, V_SC] = x_m, v_m, x_s, v_s
         state[i, A_MC] = a_m
@@ -375,20 +368,20 @@ def bilateral_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub
         # rewards (weights in BilateralParams): each the step's cost bounded by step_cost_max;
         # a failure costs at least the worst return the rest of the episode could have earned
         cap = p[STEP_COST_MAX]
-        if code != 0:
-            fail = -cap * max(1.0, p[MAX_STEPS] - k[i] + 1.0)
+        if code != NO_FAILURE:
+            fail = failure_reward(cap, p[MAX_STEPS], k[i])
             reward[i, R_GYM] = reward[i, R_MASTER] = reward[i, R_SLAVE] = fail
         else:
-            j_pos = _cost_term(p[W_POS], sig[i, S_XM] - p[ALPHA] * sig[i, S_XS], p[POS_SCALE])
-            j_force = _cost_term(p[W_FORCE], sig[i, S_FH] - p[BETA] * sig[i, S_FE],
-                                 p[FORCE_SCALE])
+            j_pos = cost_term(p[W_POS], sig[i, S_XM] - p[ALPHA] * sig[i, S_XS], p[POS_SCALE])
+            j_force = cost_term(p[W_FORCE], sig[i, S_FH] - p[BETA] * sig[i, S_FE],
+                                p[FORCE_SCALE])
             da_m = action[i, 0] - prev_action[i, 0]
             da_s = action[i, 1] - prev_action[i, 1]
             rate_m = p[W_RATE] * da_m * da_m
             rate_s = p[W_RATE] * da_s * da_s
-            reward[i, R_GYM] = -_bounded(j_pos + j_force + rate_m + rate_s, cap)
-            reward[i, R_MASTER] = -_bounded(j_force + p[W_SHARED] * j_pos + rate_m, cap)
-            reward[i, R_SLAVE] = -_bounded(j_pos + p[W_SHARED] * j_force + rate_s, cap)
+            reward[i, R_GYM] = -bounded(j_pos + j_force + rate_m + rate_s, cap)
+            reward[i, R_MASTER] = -bounded(j_force + p[W_SHARED] * j_pos + rate_m, cap)
+            reward[i, R_SLAVE] = -bounded(j_pos + p[W_SHARED] * j_force + rate_s, cap)
         prev_action[i, 0] = action[i, 0]
         prev_action[i, 1] = action[i, 1]
         _measure_and_observe(p, i, k[i], control_dt, sig, state, key, buf, prev_action, obs)

@@ -1,57 +1,17 @@
-"""Batched simulator of the bilateral task: the state and buffers the kernel works on.
+"""Batched simulator of the bilateral task: :class:`smc_gym.kernel.BatchSim` with its kernels.
 
-:class:`BilateralSim` is shared by the single Gymnasium env (``num_envs == 1``), the PettingZoo
-env (a view of a Gymnasium env) and the native vector env. It owns no randomness: parameters
-and noise keys are handed to :meth:`reset` by the env, which draws them from its
-``np_random``.
+Both devices start every episode at rest at x = 0 (the base class's zeroed state).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
-import numpy as np
-
 from smc_gym.bilateral import physics as ph
-from smc_gym.bilateral.params import BilateralParams
-from smc_gym.params_base import check_batch_member
+from smc_gym.kernel import BatchSim
 
 
-class BilateralSim:
+class BilateralSim(BatchSim):
     """State of ``num_envs`` bilateral-task environments sharing ``control_dt``/``sim_dt``."""
 
-    def __init__(self, num_envs: int, control_dt: float, n_substeps: int, max_delay: int) -> None:
-        self.num_envs = num_envs
-        self.control_dt = float(control_dt)
-        self.n_substeps = int(n_substeps)
-        self.max_delay = int(max_delay)
-        self.P = np.zeros((num_envs, ph.N_PARAMS))
-        self.state = np.zeros((num_envs, ph.N_STATE))
-        self.k = np.zeros(num_envs, dtype=np.int64)
-        self.key = np.zeros(num_envs, dtype=np.uint64)
-        self.buf = np.zeros((num_envs, self.max_delay + 1, ph.N_MEAS))
-        self.prev_action = np.zeros((num_envs, 2))
-        self.sig = np.zeros((num_envs, ph.N_SIGNALS))
-        self.obs = np.zeros((num_envs, ph.OBS_DIM), dtype=np.float32)
-        self.reward = np.zeros((num_envs, 3))
-        self.failure = np.zeros(num_envs, dtype=np.int64)
-
-    def reset(self, idx: np.ndarray, params: Sequence[BilateralParams], keys: np.ndarray) -> None:
-        """Start new episodes in envs ``idx`` with the given parameters and noise keys."""
-        idx = np.asarray(idx, dtype=np.int64)
-        for j, i in enumerate(idx):
-            p = params[j]
-            check_batch_member(p, self.control_dt, self.n_substeps, self.max_delay)
-            self.P[i] = ph.pack_params(p)
-            self.state[i] = 0.0  # both devices start at rest at x = 0
-        self.key[idx] = keys
-        self.failure[idx] = 0
-        self.reward[idx] = 0.0
-        ph.bilateral_reset(self.P, idx, self.state, self.k, self.key, self.buf, self.prev_action,
-                           self.control_dt, self.sig, self.obs)
-
-    def step(self, action: np.ndarray) -> None:
-        """Advance all envs by one control interval; ``action`` (num_envs, 2) in [-1, 1]."""
-        ph.bilateral_step(self.P, action, self.state, self.k, self.key, self.buf,
-                          self.prev_action, self.control_dt, self.n_substeps, self.sig, self.obs,
-                          self.reward, self.failure)
+    physics = ph
+    reset_kernel = staticmethod(ph.bilateral_reset)
+    step_kernel = staticmethod(ph.bilateral_step)

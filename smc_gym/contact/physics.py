@@ -7,7 +7,8 @@ One compiled kernel, :func:`contact_step`, advances every environment of a batch
 interval (``n_sub`` substeps of ``sim_dt`` with ``u`` held) and writes the signals at the end of
 the interval, the measurement (with noise and delay), the observation and the reward. The single
 Gymnasium env is the ``num_envs == 1`` case of the same call, so the single and vector envs
-cannot drift apart.
+cannot drift apart. What it shares with the other tasks (noise, friction kick, measurement
+channel, bounds, reward rules, the non-finite-state rule) is in :mod:`smc_gym.kernel`.
 
 Integration is velocity Verlet (half kick, drift, half kick) per substep: exact for a constant
 force (free motion is the closed form to rounding), second order while the forces are smooth,
@@ -15,20 +16,24 @@ and symplectic, so the undamped contact spring gains no energy. With the default
 halving ``sim_dt`` changes a 2 s closed-loop trajectory by less than 1e-4 m
 (``tests/test_contact_physics.py``).
 
-The time-varying terms (mass, gain, disturbance, obstacle) are cosines and sines of w t. They
-are evaluated exactly at the start of each control interval, then advanced over the substeps by
-the rotation of w sim_dt (its cos and sin are columns of ``P``, computed at reset), which is
-exact up to a few ulps per interval and replaces six trig calls per substep by 20 multiply-adds.
+The time-varying terms are cosines and sines of w t::
+
+    m(t)     = M0 (1 + M_AMP cos(M_W t))            K_t(t) = KT0 (1 + KT_AMP cos(KT_W t))
+    F_dis(t) = DIS_AMP (1 + cos(DIS_W1 t) + sin(DIS_W2 t))
+    x_env(t) = XE0 (1 + XE_AMP sin(XE_W t + XE_PHASE)),  v_env = x_env'
+
+(the on/off switches and the true-parameter scales are folded into the columns of ``P`` by
+:func:`pack_params`). Their phases are evaluated exactly once per step, at its end, where the
+signals need them (``x_env``, ``f_star``); they are kept in the state, and the next step
+advances them over its substeps by the rotation of w sim_dt (its cos and sin are columns of
+``P``), which is exact up to a few ulps per interval and replaces six trig calls per substep
+by 20 multiply-adds.
 
 Friction is a Karnopp stick/slip model (our reading of the garbled Sec. 3.2 text, see
 :class:`smc_gym.contact.params.ContactParams`): at rest the mass sticks while
 ``|K_t u - F_dis - f_env| < F_s``; in motion friction is the Stribeck curve plus viscous
-friction; a substep in which the velocity would change sign ends at rest, so the stick test
-decides the next substep.
-
-Measurement noise is a counter-based Gaussian (splitmix64 hash of a per-episode key and the step
-index, then Box-Muller). The key is drawn from the env's ``np_random`` at reset, so noise is a
-pure function of the seed and the step: a vector env reproduces single envs exactly.
+friction; a half kick in which the velocity would change sign ends at rest, so the stick test
+decides the next one (:func:`smc_gym.kernel.karnopp_kick`).
 """
 
 from __future__ import annotations
@@ -39,30 +44,52 @@ import numpy as np
 from numba import njit
 
 from smc_gym.contact.params import REF_SHAPES, ContactParams
+from smc_gym.kernel import FAILURES as FAILURES  # the env reads the failure names here
+from smc_gym.kernel import (
+    LEFT_WORKSPACE,
+    NO_FAILURE,
+    NON_FINITE,
+    OBS_BOUND,
+    bound,
+    bounded,
+    check_columns,
+    cost_term,
+    delayed_slot,
+    failure_reward,
+    fill_past,
+    finite_or_zero,
+    gauss,
+    karnopp_kick,
+)
 from smc_gym.metrics import contact_sample_errors
 
 # Columns of the per-env parameter matrix ``P`` (float64, shape (num_envs, N_PARAMS)).
-M0, M_AMP, M_W = 0, 1, 2
-KT0, KT_AMP, KT_W = 3, 4, 5
-DIS_AMP, DIS_W1, DIS_W2 = 6, 7, 8
-FRIC_ON, F_C, F_S, F_STRIBECK, F_VISC = 9, 10, 11, 12, 13
-OBS_ON, XE0, XE_AMP, XE_W, XE_PHASE, K_ENV, B_ENV = 14, 15, 16, 17, 18, 19, 20
-REF_SHAPE, REF_AMP, REF_W, REF_PHASE = 21, 22, 23, 24
-F0, FREF_AMP, FREF_W = 25, 26, 27
-U_MAX, NOISE_X, NOISE_V, NOISE_F, DELAY, X_LIMIT = 28, 29, 30, 31, 32, 33
-W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, STEP_COST_MAX = 34, 35, 36, 37, 38, 39
-# cos and sin of w * sim_dt for the frequencies the substeps rotate (see ``contact_step``)
-ROT_M, ROT_KT, ROT_DIS1, ROT_DIS2, ROT_XE = 40, 42, 44, 46, 48
-MAX_STEPS = 50
-N_PARAMS = 51
+PARAMS = (
+    "M0", "M_AMP", "M_W", "KT0", "KT_AMP", "KT_W", "DIS_AMP", "DIS_W1", "DIS_W2",
+    "FRIC_ON", "F_C", "F_S", "F_HUMP", "F_STRIBECK", "F_VISC",
+    "OBS_ON", "XE0", "XE_AMP", "XE_W", "XE_PHASE", "K_ENV", "B_ENV",
+    "REF_SHAPE", "REF_AMP", "REF_W", "REF_PHASE", "F0", "FREF_AMP", "FREF_W",
+    "U_MAX", "NOISE_X", "NOISE_V", "NOISE_F", "DELAY", "X_LIMIT", "MAX_STEPS",
+    "W_TRACK", "TRACK_SCALE", "W_FORCE", "FORCE_SCALE", "W_RATE", "STEP_COST_MAX",
+    # cos and sin of w sim_dt for the phases the substeps rotate (see ``contact_step``)
+    "ROT_M_C", "ROT_M_S", "ROT_KT_C", "ROT_KT_S", "ROT_D1_C", "ROT_D1_S", "ROT_D2_C",
+    "ROT_D2_S", "ROT_XE_C", "ROT_XE_S",
+)
+(M0, M_AMP, M_W, KT0, KT_AMP, KT_W, DIS_AMP, DIS_W1, DIS_W2,
+ FRIC_ON, F_C, F_S, F_HUMP, F_STRIBECK, F_VISC,
+ OBS_ON, XE0, XE_AMP, XE_W, XE_PHASE, K_ENV, B_ENV,
+ REF_SHAPE, REF_AMP, REF_W, REF_PHASE, F0, FREF_AMP, FREF_W,
+ U_MAX, NOISE_X, NOISE_V, NOISE_F, DELAY, X_LIMIT, MAX_STEPS,
+ W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, STEP_COST_MAX,
+ ROT_M_C, ROT_M_S, ROT_KT_C, ROT_KT_S, ROT_D1_C, ROT_D1_S, ROT_D2_C,
+ ROT_D2_S, ROT_XE_C, ROT_XE_S) = range(len(PARAMS))
+N_PARAMS = check_columns(PARAMS, globals())
 
 # Columns of the state matrix (float64, shape (num_envs, N_STATE)): position, velocity, and the
-# cos and sin of the time-varying terms' phases at the current time k control_dt. The phases are
-# computed exactly once per step, at its end, where the signals (x_env, f_star) need them, and
-# the next step starts its substep rotations from them.
-X, V = 0, 1
-C_M, S_M, C_KT, S_KT, C_D1, S_D1, C_D2, S_D2, C_XE, S_XE = range(2, 12)
-N_STATE = 12
+# cos and sin of the time-varying terms' phases at the current time k control_dt.
+STATE = ("X", "V", "C_M", "S_M", "C_KT", "S_KT", "C_D1", "S_D1", "C_D2", "S_D2", "C_XE", "S_XE")
+X, V, C_M, S_M, C_KT, S_KT, C_D1, S_D1, C_D2, S_D2, C_XE, S_XE = range(len(STATE))
+N_STATE = check_columns(STATE, globals())
 
 # Columns of the signal matrix (float64, shape (num_envs, N_SIGNALS)): the true physical
 # signals of ``info`` at the end of a step. ``F_REF`` is +inf where no force limit is active:
@@ -75,6 +102,10 @@ N_STATE = 12
 SIGNALS = ("t", "x", "v", "x_ref", "v_ref", "x_env", "f_env", "f_ref", "f_star", "u")
 S_T, S_X, S_V, S_XREF, S_VREF, S_XENV, S_FENV, S_FREF, S_FSTAR, S_U = range(len(SIGNALS))
 N_SIGNALS = len(SIGNALS)
+
+# Measurement channels of the delay buffer: what the sensors read at step k.
+MEAS = ("x", "v", "f_env")
+N_MEAS = len(MEAS)
 
 # Observation layout (float32): name, scale. obs[i] = signal / scale.
 OBS_FIELDS = (
@@ -95,13 +126,12 @@ OBS_DIM = len(OBS_FIELDS)
 OBS_SCALE = np.array([s for _, s in OBS_FIELDS])
 X_SCALE, V_SCALE, F_SCALE = OBS_SCALE[0], OBS_SCALE[1], OBS_SCALE[2]
 EX_SCALE, EV_SCALE, EF_SCALE = OBS_SCALE[8], OBS_SCALE[9], OBS_SCALE[10]
-#: Scaled observations are clipped to +-OBS_BOUND (reached only by a diverging episode).
-OBS_BOUND = 100.0
 OBS_LOW = np.array([-OBS_BOUND] * 6 + [0.0, -1.0] + [-OBS_BOUND] * 3, dtype=np.float32)
 OBS_HIGH = np.array([OBS_BOUND] * 6 + [1.0, 1.0] + [OBS_BOUND] * 3, dtype=np.float32)
 
-# Failure codes written by the kernel.
-FAILURES = ("", "non-finite state", "left the workspace |x| > x_limit")
+#: Actuators and rewards per env.
+ACT_DIM = 1
+N_REWARDS = 1
 
 
 def pack_params(params: ContactParams) -> np.ndarray:
@@ -119,6 +149,7 @@ def pack_params(params: ContactParams) -> np.ndarray:
     row[FRIC_ON] = 1.0 if p.friction else 0.0
     row[F_C], row[F_S], row[F_STRIBECK], row[F_VISC] = (
         p.fric_coulomb, p.fric_static, p.fric_stribeck, p.fric_viscous)
+    row[F_HUMP] = p.fric_static - p.fric_coulomb
     row[OBS_ON] = 1.0 if p.obstacle else 0.0
     row[XE0], row[XE_AMP], row[XE_W], row[XE_PHASE] = p.obs_x0, p.obs_amp, p.obs_freq, p.obs_phase
     row[K_ENV], row[B_ENV] = p.env_stiffness, p.env_damping
@@ -129,40 +160,19 @@ def pack_params(params: ContactParams) -> np.ndarray:
     row[NOISE_X], row[NOISE_V], row[NOISE_F] = p.noise_x, p.noise_v, p.noise_f
     row[DELAY] = p.delay_steps
     row[X_LIMIT] = p.x_limit
+    row[MAX_STEPS] = p.max_steps
     row[W_TRACK], row[TRACK_SCALE] = p.w_track, p.track_scale
     row[W_FORCE], row[FORCE_SCALE] = p.w_force, p.force_scale
     row[W_RATE], row[STEP_COST_MAX] = p.w_rate, p.step_cost_max
-    row[MAX_STEPS] = p.max_steps
     sim_dt = p.control_dt / p.n_substeps  # the kernel's substep, to the bit
-    for col, w in ((ROT_M, p.m_var_freq), (ROT_KT, p.kt_var_freq), (ROT_DIS1, p.dis_w1),
-                   (ROT_DIS2, p.dis_w2), (ROT_XE, p.obs_freq)):
-        row[col], row[col + 1] = math.cos(w * sim_dt), math.sin(w * sim_dt)
+    for (c, s), w in (((ROT_M_C, ROT_M_S), p.m_var_freq), ((ROT_KT_C, ROT_KT_S), p.kt_var_freq),
+                      ((ROT_D1_C, ROT_D1_S), p.dis_w1), ((ROT_D2_C, ROT_D2_S), p.dis_w2),
+                      ((ROT_XE_C, ROT_XE_S), p.obs_freq)):
+        row[c], row[s] = math.cos(w * sim_dt), math.sin(w * sim_dt)
     return np.array(row)
 
 
-# --- model pieces (scalar, compiled) ---------------------------------------------------------
-
-@njit(cache=True)
-def mass(P, t):
-    return P[M0] * (1.0 + P[M_AMP] * np.cos(P[M_W] * t))
-
-
-@njit(cache=True)
-def gain(P, t):
-    return P[KT0] * (1.0 + P[KT_AMP] * np.cos(P[KT_W] * t))
-
-
-@njit(cache=True)
-def disturbance(P, t):
-    return P[DIS_AMP] * (1.0 + np.cos(P[DIS_W1] * t) + np.sin(P[DIS_W2] * t))
-
-
-@njit(cache=True)
-def obstacle(P, t):
-    """Obstacle position and velocity x_env, v_env [m, m/s]."""
-    ph = P[XE_W] * t + P[XE_PHASE]
-    return P[XE0] * (1.0 + P[XE_AMP] * np.sin(ph)), P[XE0] * P[XE_AMP] * P[XE_W] * np.cos(ph)
-
+# --- the model (scalar, compiled) --------------------------------------------------------------
 
 @njit(cache=True)
 def contact_force(P, x, v, xe, ve):
@@ -198,111 +208,36 @@ def force_limit(P, t):
 
 
 @njit(cache=True)
-def friction_accel(P, m, v, f_app, dt):
-    """New velocity after one substep under applied force ``f_app`` with Karnopp friction."""
-    return _kick(P, v, f_app, dt / m)
+def obstacle_motion(P, s_xe, c_xe):
+    """x_env and v_env [m, m/s] from the sin and cos of the obstacle's phase."""
+    return P[XE0] * (1.0 + P[XE_AMP] * s_xe), P[XE0] * P[XE_AMP] * P[XE_W] * c_xe
 
 
 @njit(cache=True)
-def _kick(P, v, f_app, h):
-    """``friction_accel`` with ``h = dt / m``: the kernel's substeps share one division."""
-    if P[FRIC_ON] == 0.0:
-        return v + f_app * h
-    f_s = P[F_S]
-    if v == 0.0:
-        if abs(f_app) <= f_s:
-            return 0.0  # stuck: friction balances the applied force
-        # breakaway: friction is at its static level, opposing the applied force
-        return (f_app - np.sign(f_app) * f_s) * h
-    if v > 0.0:
-        f_fric = P[F_C] + (f_s - P[F_C]) * np.exp(-P[F_STRIBECK] * v) + P[F_VISC] * v
-    else:
-        f_fric = -(P[F_C] + (f_s - P[F_C]) * np.exp(P[F_STRIBECK] * v)) + P[F_VISC] * v
-    v_new = v + (f_app - f_fric) * h
-    if v_new * v < 0.0:
-        return 0.0  # friction cannot reverse the motion within a substep: come to rest
-    return v_new
-
-
-@njit(cache=True)
-def _rotate(c, s, P, col):
-    """(cos, sin) of angle + w sim_dt from those of angle: cos/sin(w sim_dt) in P[col:col+2]."""
-    cd, sd = P[col], P[col + 1]
-    return c * cd - s * sd, s * cd + c * sd
-
-
-@njit(cache=True)
-def _mass_and_force(P, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe):
-    """m and K_t u - F_dis - f_env from the cos/sin of the model's phases (as mass(),
-    gain(), disturbance(), obstacle() and contact_force(), term for term)."""
+def mass_and_force(P, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe):
+    """m(t) and K_t(t) u - F_dis(t) - f_env, everything but friction, from the cos/sin of the
+    model's phases at t (module docstring)."""
     m = P[M0] * (1.0 + P[M_AMP] * c_m)
     kt = P[KT0] * (1.0 + P[KT_AMP] * c_kt)
     dis = P[DIS_AMP] * (1.0 + c_d1 + s_d2)
-    xe = P[XE0] * (1.0 + P[XE_AMP] * s_xe)
-    ve = P[XE0] * P[XE_AMP] * P[XE_W] * c_xe
+    xe, ve = obstacle_motion(P, s_xe, c_xe)
     return m, kt * u - dis - contact_force(P, x, v, xe, ve)
 
 
 @njit(cache=True)
-def applied_force(P, t, u, x, v):
-    """Every force on the mass except friction: K_t u - F_dis - f_env [N]."""
-    xe, ve = obstacle(P, t)
-    return gain(P, t) * u - disturbance(P, t) - contact_force(P, x, v, xe, ve)
-
-
-# --- counter-based Gaussian noise ------------------------------------------------------------
-
-@njit(cache=True)
-def _splitmix64(z):
-    z = (z + np.uint64(0x9E3779B97F4A7C15))
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    return z ^ (z >> np.uint64(31))
+def kick(P, v, f_app, h):
+    """One half kick of the Verlet substep with the task's friction (Stribeck plus viscous)."""
+    return karnopp_kick(P[FRIC_ON], P[F_C], P[F_S], P[F_HUMP], P[F_STRIBECK], P[F_VISC], v,
+                        f_app, h)
 
 
 @njit(cache=True)
-def gauss(key, step, channel):
-    """Standard normal number that depends only on (key, step, channel)."""
-    base = _splitmix64(key ^ _splitmix64(np.uint64(step) * np.uint64(8) + np.uint64(channel)))
-    u1 = ((base >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740993.0)
-    u2 = (_splitmix64(base) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+def _rotate(c, s, cd, sd):
+    """(cos, sin) of angle + w sim_dt from those of the angle, with cd, sd = cos, sin(w sim_dt)."""
+    return c * cd - s * sd, s * cd + c * sd
 
 
-# --- the batched step ------------------------------------------------------------------------
-
-@njit(cache=True)
-def _bound(value):
-    return min(OBS_BOUND, max(-OBS_BOUND, value))
-
-
-@njit(cache=True)
-def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
-    """Write noisy measurement into the delay ring buffer and the observation of env ``i``."""
-    depth = buf.shape[1]
-    slot = k % depth
-    buf[i, slot, 0] = sig[i, S_X] + P[NOISE_X] * gauss(key[i], k, 0)
-    buf[i, slot, 1] = sig[i, S_V] + P[NOISE_V] * gauss(key[i], k, 1)
-    buf[i, slot, 2] = max(0.0, sig[i, S_FENV] + P[NOISE_F] * gauss(key[i], k, 2))
-    d = int(P[DELAY])
-    if d > k:
-        d = k
-    read = (k - d) % depth
-    f_ref = sig[i, S_FREF]
-    limit = np.isfinite(f_ref)
-    x_meas, v_meas, f_meas = buf[i, read, 0], buf[i, read, 1], buf[i, read, 2]
-    obs[i, 0] = _bound(x_meas / X_SCALE)
-    obs[i, 1] = _bound(v_meas / V_SCALE)
-    obs[i, 2] = _bound(f_meas / F_SCALE)
-    obs[i, 3] = _bound(sig[i, S_XREF] / X_SCALE)
-    obs[i, 4] = _bound(sig[i, S_VREF] / V_SCALE)
-    obs[i, 5] = _bound(f_ref / F_SCALE) if limit else 0.0
-    obs[i, 6] = 1.0 if limit else 0.0
-    obs[i, 7] = prev_action[i]
-    obs[i, 8] = _bound((sig[i, S_XREF] - x_meas) / EX_SCALE)
-    obs[i, 9] = _bound((sig[i, S_VREF] - v_meas) / EV_SCALE)
-    obs[i, 10] = _bound((f_ref - f_meas) / EF_SCALE) if limit else 0.0
-
+# --- signals, measurement, observation -----------------------------------------------------------
 
 @njit(cache=True)
 def _phases(P, i, t, state):
@@ -320,9 +255,7 @@ def _signals(P, i, t, state, u, sig):
     """The true signals at time ``t`` from ``state[i]`` (position, velocity, exact phases)."""
     x, v = state[i, X], state[i, V]
     xr, vr = reference(P, t)
-    # obstacle(P, t), term for term, from the phases already in the state
-    xe = P[XE0] * (1.0 + P[XE_AMP] * state[i, S_XE])
-    ve = P[XE0] * P[XE_AMP] * P[XE_W] * state[i, C_XE]
+    xe, ve = obstacle_motion(P, state[i, S_XE], state[i, C_XE])
     f_ref = force_limit(P, t)
     kt = P[KT0] * (1.0 + P[KT_AMP] * state[i, C_KT])
     dis = P[DIS_AMP] * (1.0 + state[i, C_D1] + state[i, S_D2])
@@ -340,16 +273,33 @@ def _signals(P, i, t, state, u, sig):
 
 
 @njit(cache=True)
-def _cost_term(w, e, scale):
-    """w (e / scale)^2, and 0 for w = 0 even if the square overflows (0 inf would be NaN)."""
-    if w == 0.0:
-        return 0.0
-    q = e / scale
-    return w * q * q
+def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
+    """Write the noisy measurement into the delay buffer and the observation of env ``i``."""
+    slot = k % buf.shape[1]
+    buf[i, slot, 0] = sig[i, S_X] + P[NOISE_X] * gauss(key[i], k, 0)
+    buf[i, slot, 1] = sig[i, S_V] + P[NOISE_V] * gauss(key[i], k, 1)
+    buf[i, slot, 2] = max(0.0, sig[i, S_FENV] + P[NOISE_F] * gauss(key[i], k, 2))
+    read = delayed_slot(k, P[DELAY], buf.shape[1])
+    f_ref = sig[i, S_FREF]
+    limit = np.isfinite(f_ref)
+    x_meas, v_meas, f_meas = buf[i, read, 0], buf[i, read, 1], buf[i, read, 2]
+    obs[i, 0] = bound(x_meas / X_SCALE)
+    obs[i, 1] = bound(v_meas / V_SCALE)
+    obs[i, 2] = bound(f_meas / F_SCALE)
+    obs[i, 3] = bound(sig[i, S_XREF] / X_SCALE)
+    obs[i, 4] = bound(sig[i, S_VREF] / V_SCALE)
+    obs[i, 5] = bound(f_ref / F_SCALE) if limit else 0.0
+    obs[i, 6] = 1.0 if limit else 0.0
+    obs[i, 7] = prev_action[i]
+    obs[i, 8] = bound((sig[i, S_XREF] - x_meas) / EX_SCALE)
+    obs[i, 9] = bound((sig[i, S_VREF] - v_meas) / EV_SCALE)
+    obs[i, 10] = bound((f_ref - f_meas) / EF_SCALE) if limit else 0.0
 
+
+# --- the batched kernels -------------------------------------------------------------------------
 
 @njit(cache=True)
-def contact_reset(P, idx, state, k, key, buf, prev_action, sig, obs):
+def contact_reset(P, idx, state, k, key, buf, prev_action, control_dt, sig, obs):
     """Initialise envs ``idx``: signals at t = 0, the delay buffer and the first observation.
 
     ``state[i, X]``, ``state[i, V]`` hold x, v (set by the caller); ``k`` the step counters.
@@ -361,10 +311,7 @@ def contact_reset(P, idx, state, k, key, buf, prev_action, sig, obs):
         _phases(P[i], i, 0.0, state)
         _signals(P[i], i, 0.0, state, 0.0, sig)
         _measure_and_observe(P[i], i, 0, sig, key, buf, prev_action, obs)
-        for s in range(buf.shape[1]):  # the past before t = 0 reads as the first measurement
-            buf[i, s, 0] = buf[i, 0, 0]
-            buf[i, s, 1] = buf[i, 0, 1]
-            buf[i, s, 2] = buf[i, 0, 2]
+        fill_past(buf, i)
 
 
 @njit(cache=True)
@@ -378,21 +325,19 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
     Reward: the cost of the step, j = w_track (e_pos / track_scale)^2 + w_force ((exceed +
     deficit) / force_scale)^2 + w_rate (a_k - a_{k-1})^2 with the errors of
     :func:`smc_gym.metrics.contact_sample_errors` (the metric's own definition of a sample's
-    score), bounded: r = -min(j, step_cost_max). On a failure step r = -step_cost_max
-    (max_steps - k + 1), k the step counter after the step: at least the worst return the
-    rest of the episode could have earned, so ending an episode never pays.
+    score), bounded: r = -min(j, step_cost_max); on a failure step
+    :func:`smc_gym.kernel.failure_reward`.
     """
     sim_dt = control_dt / n_sub
     half = 0.5 * sim_dt
     for i in range(P.shape[0]):
         p = P[i]
         u = p[U_MAX] * action[i]
-        x, v = state[i, X], state[i, V]
-        # The time-varying terms are cosines and sines of w t. They are exact at the start of
-        # the interval (computed at the end of the previous one); each substep advances them by
-        # the rotation of w sim_dt (cos/sin stored in P), which replaces six trig calls per
-        # substep by 20 multiply-adds. Over n_sub substeps the rotation drifts by a few ulps,
-        # and the next interval starts exact again.
+        x_start = state[i, X]
+        x, v = x_start, state[i, V]
+        # The phases are exact at the start of the interval (computed at the end of the last
+        # one); each substep advances them by the rotation of w sim_dt. Over n_sub substeps the
+        # rotation drifts by a few ulps, and the next interval starts exact again.
         c_m, s_m = state[i, C_M], state[i, S_M]
         c_kt, s_kt = state[i, C_KT], state[i, S_KT]
         c_d1, s_d1 = state[i, C_D1], state[i, S_D1]
@@ -400,45 +345,44 @@ def contact_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
         c_xe, s_xe = state[i, C_XE], state[i, S_XE]
         # velocity Verlet (kick-drift-kick): exact for a constant force, second order for smooth
         # forces, and symplectic for the contact spring; friction acts in each half kick.
-        m, f_app = _mass_and_force(p, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe)
+        m, f_app = mass_and_force(p, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe)
         h = half / m
         for _ in range(n_sub):
-            v = _kick(p, v, f_app, h)
+            v = kick(p, v, f_app, h)
             x = x + v * sim_dt
-            c_m, s_m = _rotate(c_m, s_m, p, ROT_M)
-            c_kt, s_kt = _rotate(c_kt, s_kt, p, ROT_KT)
-            c_d1, s_d1 = _rotate(c_d1, s_d1, p, ROT_DIS1)
-            c_d2, s_d2 = _rotate(c_d2, s_d2, p, ROT_DIS2)
-            c_xe, s_xe = _rotate(c_xe, s_xe, p, ROT_XE)
-            m, f_app = _mass_and_force(p, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe)
+            c_m, s_m = _rotate(c_m, s_m, p[ROT_M_C], p[ROT_M_S])
+            c_kt, s_kt = _rotate(c_kt, s_kt, p[ROT_KT_C], p[ROT_KT_S])
+            c_d1, s_d1 = _rotate(c_d1, s_d1, p[ROT_D1_C], p[ROT_D1_S])
+            c_d2, s_d2 = _rotate(c_d2, s_d2, p[ROT_D2_C], p[ROT_D2_S])
+            c_xe, s_xe = _rotate(c_xe, s_xe, p[ROT_XE_C], p[ROT_XE_S])
+            m, f_app = mass_and_force(p, u, x, v, c_m, c_kt, c_d1, s_d2, s_xe, c_xe)
             h = half / m  # the second half kick of this substep and the first of the next
-            v = _kick(p, v, f_app, h)
+            v = kick(p, v, f_app, h)
         k[i] += 1
         t = k[i] * control_dt
 
-        code = 0
+        code = NO_FAILURE
         if not (np.isfinite(x) and np.isfinite(v)):
-            code = 1
+            code = NON_FINITE
+            x, v = x_start, 0.0  # frozen where it was last finite, at rest (smc_gym.kernel)
+            u = finite_or_zero(u)
         elif abs(x) > p[X_LIMIT]:
-            code = 2
+            code = LEFT_WORKSPACE
         failure[i] = code
-        if code == 1:  # never hand out NaN: report the lost state as 0 and terminate
-            x, v = 0.0, 0.0
         state[i, X], state[i, V] = x, v
         _phases(p, i, t, state)
         _signals(p, i, t, state, u, sig)
 
-        if code != 0:
-            reward[i] = -p[STEP_COST_MAX] * max(1.0, p[MAX_STEPS] - k[i] + 1.0)
+        if code != NO_FAILURE:
+            reward[i] = failure_reward(p[STEP_COST_MAX], p[MAX_STEPS], k[i])
         else:
             e_pos, exceed, deficit = contact_sample_errors(
                 t, sig[i, S_X], sig[i, S_XREF], sig[i, S_XENV], sig[i, S_FENV], sig[i, S_FREF],
                 sig[i, S_FSTAR], p[OBS_ON] != 0.0)
             da = action[i] - prev_action[i]
-            j_cost = (_cost_term(p[W_TRACK], e_pos, p[TRACK_SCALE])
-                      + _cost_term(p[W_FORCE], exceed + deficit, p[FORCE_SCALE])
+            j_cost = (cost_term(p[W_TRACK], e_pos, p[TRACK_SCALE])
+                      + cost_term(p[W_FORCE], exceed + deficit, p[FORCE_SCALE])
                       + p[W_RATE] * da * da)
-            # a NaN cost (not reachable from validated parameters) counts as the bound too
-            reward[i] = -j_cost if j_cost < p[STEP_COST_MAX] else -p[STEP_COST_MAX]
+            reward[i] = -bounded(j_cost, p[STEP_COST_MAX])
         prev_action[i] = action[i]
         _measure_and_observe(p, i, k[i], sig, key, buf, prev_action, obs)
