@@ -112,6 +112,8 @@ _BOOL = (bool, np.bool_)
 
 
 def _checks(cls: type) -> tuple[list, list]:
+    """(name, lo, hi, lo_open, hi_open) of every ranged field, (name, choices) of the others;
+    a missing bound is an open infinite one, so inf and NaN never pass."""
     if cls not in _CHECKS:
         ranged, choices = [], []
         for f in dataclasses.fields(cls):
@@ -119,7 +121,9 @@ def _checks(cls: type) -> tuple[list, list]:
                 choices.append((f.name, f.metadata["choices"]))
             r = field_range(cls, f.name)
             if r is not None:
-                ranged.append((f.name, r))
+                ranged.append((f.name, -math.inf if r.lo is None else r.lo,
+                               math.inf if r.hi is None else r.hi,
+                               r.lo is None or r.lo_open, r.hi is None or r.hi_open))
         _CHECKS[cls] = (ranged, choices)
     return _CHECKS[cls]
 
@@ -127,17 +131,21 @@ def _checks(cls: type) -> tuple[list, list]:
 def check_fields(p: Any) -> None:
     """``ConfigError`` naming the first field of ``p`` outside its range or choices.
 
-    This runs on every reset, so it is one loop over precomputed (name, range) pairs.
+    This runs on every reset of every env, so it is one loop of plain comparisons over
+    precomputed bounds.
     """
     cls = type(p)
     ranged, choices = _checks(cls)
-    for name, r in ranged:
-        x = getattr(p, name)
-        if not (isinstance(x, _NUMBER) and not isinstance(x, _BOOL) and math.isfinite(x)
-                and x in r):
+    values = p.__dict__
+    for name, lo, hi, lo_open, hi_open in ranged:
+        x = values[name]
+        if type(x) is not float and type(x) is not int and (
+                not isinstance(x, _NUMBER) or isinstance(x, _BOOL)):
+            raise ConfigError(f"{name} must be a number in {accepted(cls, name)}, got {x!r}")
+        if not (lo < x < hi or (x == lo and not lo_open) or (x == hi and not hi_open)):
             raise ConfigError(f"{name} must be in {accepted(cls, name)}, got {x!r}")
     for name, allowed in choices:
-        x = getattr(p, name)
+        x = values[name]
         if x not in allowed:
             raise ConfigError(f"{name} must be one of {', '.join(allowed)}, got {x!r}")
 

@@ -218,25 +218,10 @@ add_ranges(BilateralParams, REWARD_RANGES)
 def validate_params(p: BilateralParams) -> None:
     """Raise ``ConfigError`` (one line) for a parameter set outside the accepted ranges or
     physically meaningless."""
+    # every field in its range: fric_breakaway >= 1 keeps static >= Coulomb friction, and
+    # alpha, beta <= 100 because they are observed unscaled, within +-100
     check_fields(p)
     validate_timing(p)
-    for name in ("m_m0", "m_s0", "mass_scale_m", "mass_scale_s", "f_max_m", "f_max_s",
-                 "alpha", "beta", "x_limit", "v_limit", "op_move", "op_press", "op_period",
-                 "pos_scale", "force_scale", "step_cost_max"):
-        if not getattr(p, name) > 0:
-            raise ValueError(f"{name} must be > 0, got {getattr(p, name)}")
-    for name in ("m_h", "b_h", "k_h", "k_e", "b_e", "enc_res", "noise_f", "fric_c_m",
-                 "fric_b_m", "fric_c_s", "fric_b_s", "op_hold", "op_start", "op_sine_amp",
-                 "w_pos", "w_force", "w_rate", "w_shared"):
-        if getattr(p, name) < 0:
-            raise ValueError(f"{name} must be >= 0, got {getattr(p, name)}")
-    if p.fric_breakaway < 1.0:
-        raise ValueError(f"fric_breakaway must be >= 1 (static >= Coulomb), got "
-                         f"{p.fric_breakaway}")
-    if p.alpha > 100 or p.beta > 100:  # they are observed unscaled, within +-100
-        raise ValueError(f"alpha and beta must be <= 100, got {p.alpha}, {p.beta}")
-    if p.op_shape not in OP_SHAPES:
-        raise ValueError(f"op_shape must be one of {', '.join(OP_SHAPES)}, got {p.op_shape!r}")
     if p.wall and p.x_w < 0:
         raise ConfigError(f"start state: the slave starts at x_s = 0 m, inside the wall at "
                           f"x_w = {p.x_w:g} m; x_w must be >= 0 (or set wall=false)")

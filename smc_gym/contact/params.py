@@ -20,7 +20,6 @@ from smc_gym.params_base import (
     add_ranges,
     check_fields,
     pfield,
-    require,
     validate_timing,
 )
 
@@ -170,19 +169,8 @@ add_ranges(ContactParams, REWARD_RANGES)
 def validate_params(p: ContactParams) -> None:
     """Raise ``ConfigError`` (one line) for a parameter set outside the accepted ranges or
     physically meaningless."""
-    check_fields(p)
+    check_fields(p)  # every field in its range (m_var_amp etc. < 1 keep m, K_t, f_ref > 0)
     validate_timing(p)
-    require(p, positive=("m0", "kt0", "mass_scale", "gain_scale", "u_max", "x_limit",
-                         "track_scale", "force_scale", "step_cost_max"),
-            nonnegative=("dis_amp", "fric_coulomb", "fric_static", "fric_stribeck",
-                         "fric_viscous", "env_stiffness", "env_damping", "ref_amp",
-                         "force_limit", "noise_x", "noise_v", "noise_f", "delay_steps",
-                         "w_track", "w_force", "w_rate"))
-    for name in ("m_var_amp", "kt_var_amp", "fref_amp"):  # keep m, K_t, f_ref positive
-        if not 0 <= getattr(p, name) < 1:
-            raise ValueError(f"{name} must be in [0, 1), got {getattr(p, name)}")
-    if p.ref_shape not in REF_SHAPES:
-        raise ValueError(f"ref_shape must be one of {', '.join(REF_SHAPES)}, got {p.ref_shape!r}")
     if p.fric_static < p.fric_coulomb:
         raise ConfigError(f"fric_static must be >= fric_coulomb, got {p.fric_static:g} N < "
                           f"{p.fric_coulomb:g} N")
