@@ -24,7 +24,8 @@ the ``failure`` code; :class:`BatchSim` owns those arrays. What the tasks share 
   before t = 0 read as the first measurement;
 * **observations** are bounded to +-:data:`OBS_BOUND` by :func:`bound`;
 * **rewards**: each reward is ``-min(cost, step_cost_max)`` (:func:`bounded`, with
-  :func:`cost_term` for the weighted squares), and a failure step pays
+  :func:`cost_term`, a weighted Huber term: square within one scale, linear beyond), and a
+  failure step pays
   ``-step_cost_max (max_steps - k + 1)`` (:func:`failure_reward`): at least the worst return
   the rest of the episode could have earned, so ending an episode never pays;
 * **failures** (:data:`FAILURES`). A state that turns non-finite in a step is a failure with one
@@ -146,11 +147,18 @@ def fill_past(buf, i):
 
 @njit(cache=True)
 def cost_term(w, e, scale):
-    """w (e / scale)^2, and 0 for w = 0 even if the square overflows (0 inf would be NaN)."""
+    """w huber(e / scale): (e/scale)^2 within one scale, 2 |e|/scale - 1 beyond; 0 for w = 0.
+
+    The square rewards precision where good controllers are (a fraction of a scale); beyond one
+    scale the cost grows linearly, so a policy far from its target still sees how far it is
+    instead of sitting at the bound (a squared 30 cm error at a 1 cm scale is 900, far above
+    any useful bound, and the gradient towards the reference would be lost). The two pieces
+    meet with equal value and slope at one scale.
+    """
     if w == 0.0:
         return 0.0
-    q = e / scale
-    return w * q * q
+    q = abs(e) / scale
+    return w * (q * q if q <= 1.0 else 2.0 * q - 1.0)
 
 
 @njit(cache=True)

@@ -182,10 +182,16 @@ def test_layouts_are_numbered_from_their_names():
 
 # --- rewards: bounded per-step costs, failures cost the worst rest of the episode --------------
 
+def huber(q: float) -> float:
+    """q^2 within one scale, linear beyond (the documented per-step cost shape)."""
+    q = abs(q)
+    return q * q if q <= 1.0 else 2.0 * q - 1.0
+
+
 def _costs(sig: np.ndarray, p: BilateralParams, da_m: float, da_s: float) -> np.ndarray:
     """(gym, master, slave) costs recomputed from one row of signals, each bounded."""
-    j_pos = p.w_pos * ((sig[ph.S_XM] - p.alpha * sig[ph.S_XS]) / p.pos_scale) ** 2
-    j_force = p.w_force * ((sig[ph.S_FH] - p.beta * sig[ph.S_FE]) / p.force_scale) ** 2
+    j_pos = p.w_pos * huber((sig[ph.S_XM] - p.alpha * sig[ph.S_XS]) / p.pos_scale)
+    j_force = p.w_force * huber((sig[ph.S_FH] - p.beta * sig[ph.S_FE]) / p.force_scale)
     rate_m, rate_s = p.w_rate * da_m**2, p.w_rate * da_s**2
     j = np.array([j_pos + j_force + rate_m + rate_s, j_force + p.w_shared * j_pos + rate_m,
                   j_pos + p.w_shared * j_force + rate_s])

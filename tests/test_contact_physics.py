@@ -163,13 +163,19 @@ def test_layouts_are_numbered_from_their_names():
 
 # --- reward: the metric's per-sample errors, bounded per step -----------------------------------
 
+def huber(q: float) -> float:
+    """q^2 within one scale, linear beyond (the documented per-step cost shape)."""
+    q = abs(q)
+    return q * q if q <= 1.0 else 2.0 * q - 1.0
+
+
 def _expected_cost(info: dict, p: ContactParams, da: float) -> float:
     """The step cost recomputed from the step's info signals (see ContactParams, reward)."""
     e_pos, exceed, deficit = contact_sample_errors(
         info["t"], info["x"], info["x_ref"], info["x_env"], info["f_env"], info["f_ref"],
         info["f_star"], p.obstacle)
-    j = (p.w_track * (e_pos / p.track_scale) ** 2
-         + p.w_force * ((exceed + deficit) / p.force_scale) ** 2 + p.w_rate * da**2)
+    j = (p.w_track * huber(e_pos / p.track_scale)
+         + p.w_force * huber((exceed + deficit) / p.force_scale) + p.w_rate * da**2)
     return min(j, p.step_cost_max)
 
 
@@ -191,7 +197,7 @@ def _smc_episode(scenario: str, seed: int, **kw):
 @pytest.mark.parametrize("scenario,kw", [
     ("nominal-limit12", {}),                  # deficit and exceedance under a limit
     ("nominal", {}),                          # overshoot past x_ref in contact, no limit
-    ("randomized", {"track_scale": 1e-3}),    # sampled parameters; steps at the bound
+    ("randomized", {"track_scale": 1e-4}),    # sampled parameters; steps at the bound
 ])
 def test_step_reward_is_the_bounded_metric_cost(scenario, kw):
     seen = {"e_pos": 0, "exceed": 0, "deficit": 0, "bounded": 0}

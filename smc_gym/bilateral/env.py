@@ -61,8 +61,9 @@ class Bilateral1DEnv(SimEnv):
     an observation back into SI signals.
 
     ## Rewards
-    Per step, with J_x = w_pos ((x_m - alpha x_s) / pos_scale)^2 and J_F = w_force ((f_h -
-    beta f_e) / force_scale)^2 on the true signals::
+    Per step, with J_x = w_pos H((x_m - alpha x_s) / pos_scale) and J_F = w_force H((f_h -
+    beta f_e) / force_scale) on the true signals, H(q) = q^2 for |q| <= 1 and 2|q| - 1 beyond
+    (``smc_gym.kernel.cost_term``)::
 
         r = -min(J_x + J_F + w_rate (da_m^2 + da_s^2), step_cost_max)
 

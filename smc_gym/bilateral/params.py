@@ -176,9 +176,9 @@ class BilateralParams(EpisodeTiming):
                             "real bench would trip its over-speed protection)", lo=1e-3, hi=100)
 
     # --- reward -----------------------------------------------------------------------------
-    w_pos: float = pfield(1.0, "1", "weight of ((x_m - alpha x_s) / pos_scale)^2")
+    w_pos: float = pfield(1.0, "1", "weight of H((x_m - alpha x_s) / pos_scale)")
     pos_scale: float = pfield(1e-3, "m", "position error that costs w_pos per step")
-    w_force: float = pfield(1.0, "1", "weight of ((f_h - beta f_e) / force_scale)^2")
+    w_force: float = pfield(1.0, "1", "weight of H((f_h - beta f_e) / force_scale)")
     force_scale: float = pfield(1.0, "N", "force error that costs w_force per step")
     w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]")
     w_shared: float = pfield(0.5, "1", "PettingZoo: share of the other agent's transparency term "

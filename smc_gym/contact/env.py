@@ -64,14 +64,17 @@ class Contact1DEnv(SimEnv):
     exceed, deficit)`` of the step's true signals by ``smc_gym.metrics.contact_sample_errors``
     (the function the metrics aggregate) and the weights of ``ContactParams``::
 
-        j = w_track (e_pos / track_scale)^2 + w_force ((exceed + deficit) / force_scale)^2
+        j = w_track H(e_pos / track_scale) + w_force H((exceed + deficit) / force_scale)
             + w_rate (a_k - a_{k-1})^2
         r = -min(j, step_cost_max)
+
+    with H(q) = q^2 for |q| <= 1 and 2|q| - 1 beyond (a Huber cost: precise near the
+    reference, still informative far from it; ``smc_gym.kernel.cost_term``).
 
     e_pos is x_ref - x where the reference is outside the obstacle, the distance to the
     obstacle surface off the obstacle when it is inside, an overshoot past x_ref in contact
     without a limit (all from t = 0.25 s); exceed = max(0, f_env - f_ref) in contact from
-    t = 0; deficit = max(0, f_star - f_env) in contact under a limit with the reference inside.
+    t = 0; deficit = max(0, f_star - f_env) under a limit with the reference inside.
     So pressing into the obstacle or staying away both cost. On a failure step the reward is
     ``-step_cost_max (max_steps - k + 1)`` with k the step count after the step: at least the
     worst return the rest of the episode could have earned, so ending an episode never pays.

@@ -141,10 +141,10 @@ class ContactParams(EpisodeTiming):
                             lo=1e-3, hi=10)
 
     # --- reward -----------------------------------------------------------------------------
-    w_track: float = pfield(1.0, "1", "weight of (e_pos/track_scale)^2, e_pos the scored position "
+    w_track: float = pfield(1.0, "1", "weight of H(e_pos/track_scale), e_pos the scored position "
                             "error of smc_gym.metrics.contact_sample_errors")
     track_scale: float = pfield(0.01, "m", "position error that costs w_track per step")
-    w_force: float = pfield(1.0, "1", "weight of ((exceed + deficit)/force_scale)^2, the scored "
+    w_force: float = pfield(1.0, "1", "weight of H((exceed + deficit)/force_scale), the scored "
                             "force-limit exceedance and deficit of contact_sample_errors")
     force_scale: float = pfield(10.0, "N", "force error that costs w_force per step")
     w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2, a the action in [-1, 1]")
