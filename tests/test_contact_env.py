@@ -38,6 +38,9 @@ def _trajectory(seed, scenario="randomized", steps=300, **kw):
     for _ in range(steps):
         obs, r, term, trunc, info = env.step(rng.uniform(-1, 1, 1).astype(np.float32))
         out.append((obs.tobytes(), r, term, trunc, tuple(info[k] for k in SIGNALS)))
+        if term or trunc:  # a finished episode refuses steps: the next one from the same rng
+            obs, info = env.reset()
+            out.append(obs.tobytes())
     return out
 
 
@@ -132,8 +135,9 @@ def test_divergence_terminates_with_failure():
 
 
 def test_non_finite_state_terminates_with_finite_outputs():
-    env = gym.make(ENV_ID, m0=1e-300, friction=False)
+    env = gym.make(ENV_ID, friction=False)
     env.reset(seed=0)
+    env.unwrapped.sim.state[0, 1] = np.inf  # no in-range parameters diverge in one step
     obs, r, term, _, info = env.step(np.ones(1, np.float32))
     assert term and info["failure"] == "non-finite state"
     assert np.isfinite(obs).all() and np.isfinite(r)
@@ -177,20 +181,33 @@ def test_measurement_delay_and_noise():
     env.reset(seed=0)
     errs = []
     for _ in range(500):
-        obs, _, _, _, info = env.step(np.zeros(1, np.float32))
+        obs, _, term, trunc, info = env.step(np.zeros(1, np.float32))
         errs.append(decode_observation(obs)["x"] - info["x"])
+        if term or trunc:
+            env.reset()
     assert 0.8e-3 < np.std(errs) < 1.2e-3
 
 
 def test_reward_penalises_tracking_error_and_action_rate():
+    from baselines import make_controller
+
     env = gym.make(ENV_ID, scenario="nominal", obstacle=False)
-    env.reset(seed=0)
-    _, r0, _, _, i0 = env.step(np.zeros(1, np.float32))
-    e = (i0["x_ref"] - i0["x"]) / 0.01
-    assert r0 == pytest.approx(-(e**2))
-    _, r1, _, _, i1 = env.step(np.ones(1, np.float32))
-    e = (i1["x_ref"] - i1["x"]) / 0.01
-    assert r1 == pytest.approx(-(e**2) - 0.01 * 1.0)
+    obs, _ = env.reset(seed=0)
+    _, r0, _, _, _ = env.step(np.zeros(1, np.float32))
+    _, r1, _, _, _ = env.step(np.ones(1, np.float32))
+    assert r0 == 0.0 and r1 == pytest.approx(-0.01)  # start-up transient: only the rate term
+    smc = make_controller("contact", "smc", env.unwrapped.nominal)
+    while True:
+        a = smc.act(obs[None])[0].astype(np.float32)
+        obs, r, _, _, info = env.step(a)
+        if info["t"] >= 0.3:
+            break
+    prev = a
+    a = np.clip(prev + 0.5, -1, 1).astype(np.float32)
+    _, r, _, _, info = env.step(a)
+    e = abs(info["x_ref"] - info["x"]) / 0.01
+    huber = e * e if e <= 1 else 2 * e - 1
+    assert r == pytest.approx(-(huber + 0.01 * float(a[0] - prev[0]) ** 2), rel=1e-9)
 
 
 def test_render_rgb_array():
