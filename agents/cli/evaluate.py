@@ -12,7 +12,13 @@ from __future__ import annotations
 
 import argparse
 
-from agents.cli._common import StagedOutputs, format_table, output_path, overrides
+from agents.cli._common import (
+    StagedOutputs,
+    check_env_keys,
+    format_table,
+    output_path,
+    overrides,
+)
 
 HELP = "score a run folder or a baseline on the evaluation seeds"
 
@@ -42,6 +48,7 @@ def run(args: argparse.Namespace) -> int:
     out = output_path(args.out, (".npz",), "--out")
     env_kw = overrides(args.set, ("env",))["env"]
     task, ctrl, label = controller_factory(args.controller, args.task)
+    check_env_keys(task, env_kw)
     spec = TASK_SPECS[task]
     scenario = args.scenario
     if scenario is None:
@@ -49,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
 
         scenario = (read_run_config(args.controller)["scenario"]
                     if Path(args.controller).is_dir() else spec.default_scenario)
-    spec.scenarios.get(scenario)
+    spec.scenarios.get(scenario).base(env_kw)  # names and values, before any work
     seeds = list(eval_seeds(args.episodes))
     trajs = rollout_batched(task, ctrl, scenario, seeds, env_overrides=env_kw,
                             progress=not args.quiet)
