@@ -12,7 +12,9 @@ ratios taken in the same run mean anything):
    sub-envs) at N = 1, 64, 1024, 8192 against Gymnasium's ``SyncVectorEnv`` of the single env
    at N = 64, on the ``randomized`` scenario (parameter variation, sampled parameters, sensor
    noise), random actions, autoreset on; the same for ``Bilateral1D-v0`` at N = 1024 against
-   its ``SyncVectorEnv`` at N = 64;
+   its ``SyncVectorEnv`` at N = 64; and the compiled kernel alone (``sim.step`` of the native
+   vector env at N = 1024, ns per env-step, best of the repeats), which isolates the physics
+   from the Python around it and from most of a shared machine's noise;
 3. evaluating the ``smc`` baseline on ``--episodes`` full episodes: batched
    (``agents.evaluate.evaluate_batched``) against one at a time (``agents.rollout.run_episode``,
    timed on ``--serial-episodes`` of them and extrapolated, which the output says);
@@ -121,6 +123,24 @@ def vector_steps_per_s(env: gym.vector.VectorEnv, steps: int, repeats: int, desc
     return n / t
 
 
+def kernel_ns_per_env_step(env_id: str, steps: int, repeats: int, num_envs: int = 1024) -> float:
+    """Best time of the compiled step kernel alone over ``repeats`` runs [ns per env-step]."""
+    env = gym.make_vec(env_id, num_envs=num_envs, scenario=VEC_SCENARIO)
+    env.reset(seed=0)
+    sim = env.unwrapped.sim
+    rng = np.random.default_rng(0)
+    action = rng.uniform(-0.3, 0.3, size=sim.prev_action.shape)  # moderate: few failures
+    best = float("inf")
+    for _ in range(repeats + 1):  # the first run loads the numba cache
+        env.reset(seed=0)
+        t = time.perf_counter()
+        for _ in range(steps):
+            sim.step(action)
+        best = min(best, time.perf_counter() - t)
+    env.close()
+    return best / (steps * num_envs) * 1e9
+
+
 # -- 3. SMC evaluation ------------------------------------------------------------------------
 
 def smc_evaluation(episodes: int, serial_episodes: int, repeats: int) -> dict[str, Any]:
@@ -205,6 +225,9 @@ def markdown(res: dict[str, Any], command: str) -> str:
                      f"{v['bilateral_native_1024']:,.0f} | SyncVectorEnv N = {SYNC_N}: "
                      f"{v['bilateral_sync_64']:,.0f} | "
                      f"{v['bilateral_ratio_1024_vs_sync_64']:.1f}x |")
+    for env_id, ns in res.get("kernel_ns_per_env_step", {}).items():
+        lines.append(f"| compiled kernel alone, `{env_id.split('/')[1]}`, N = 1024 | "
+                     f"{ns:.0f} ns/env-step | | |")
     lines.append(f"| SMC evaluation, {e['episodes']} episodes | {e['batched_s']:.1f} s batched | "
                  f"{e['serial_extrapolated_s']:.0f} s one at a time (extrapolated from "
                  f"{e['serial_measured_episodes']}) | {e['speedup']:.0f}x |")
@@ -285,6 +308,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         vec["bilateral_ratio_1024_vs_sync_64"] = (vec["bilateral_native_1024"]
                                                   / vec["bilateral_sync_64"])
     res["vector"] = vec
+    res["kernel_ns_per_env_step"] = {
+        env_id: kernel_ns_per_env_step(env_id, 100 if q else 400, max(repeats, 5))
+        for env_id in ids[1:]}
     res["smc_eval"] = smc_evaluation(episodes, serial_episodes, 1 if q else 3)
     res["ppo"] = ppo_steps_per_s(args.ppo_envs, ppo_timesteps, 1 if q else 3)
     res["load_average_1min"]["end"] = _load_average()
@@ -333,6 +359,9 @@ def _table(res: dict[str, Any]) -> str:
         rows.append(("bilateral native vector N=1024",
                      f"{v['bilateral_native_1024']:,.0f} steps/s",
                      f"{v['bilateral_ratio_1024_vs_sync_64']:.1f}x Sync"))
+    for env_id, ns in res.get("kernel_ns_per_env_step", {}).items():
+        rows.append((f"kernel alone {env_id} N=1024", f"{ns:.0f} ns/env-step",
+                     f"{1e9 / ns:,.0f} env-steps/s"))
     e = res["smc_eval"]
     rows.append((f"SMC eval {e['episodes']} episodes, batched", f"{e['batched_s']:.2f} s",
                  f"{e['speedup']:.1f}x faster"))
