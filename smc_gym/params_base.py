@@ -76,20 +76,8 @@ def field_table(cls: type) -> dict[str, dataclasses.Field]:
     return {f.name: f for f in dataclasses.fields(cls)}
 
 
-_EXTRA_RANGES: dict[type, dict[str, Range]] = {}
-
-
-def add_ranges(cls: type, ranges: dict[str, Range]) -> None:
-    """Ranges of fields of ``cls`` declared beside the class rather than in their ``pfield``."""
-    _EXTRA_RANGES.setdefault(cls, {}).update(ranges)
-    _CHECKS.pop(cls, None)
-
-
 def field_range(cls: type, name: str) -> Range | None:
     """The accepted range of numeric field ``name`` of ``cls`` (None if it has none)."""
-    extra = _EXTRA_RANGES.get(cls, {})
-    if name in extra:
-        return extra[name]
     return field_table(cls)[name].metadata.get("range")
 
 

@@ -32,8 +32,6 @@ import numpy as np
 from smc_gym.config import ConfigError
 from smc_gym.params_base import (
     EpisodeTiming,
-    Range,
-    add_ranges,
     check_fields,
     pfield,
     validate_timing,
@@ -176,20 +174,25 @@ class BilateralParams(EpisodeTiming):
                             "real bench would trip its over-speed protection)", lo=1e-3, hi=100)
 
     # --- reward -----------------------------------------------------------------------------
-    w_pos: float = pfield(1.0, "1", "weight of H((x_m - alpha x_s) / pos_scale)")
-    pos_scale: float = pfield(1e-3, "m", "position error that costs w_pos per step")
-    w_force: float = pfield(1.0, "1", "weight of H((f_h - beta f_e) / force_scale)")
-    force_scale: float = pfield(1.0, "N", "force error that costs w_force per step")
-    w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]")
+    w_pos: float = pfield(1.0, "1", "weight of H((x_m - alpha x_s) / pos_scale)",
+                          lo=0, hi=1e6)
+    pos_scale: float = pfield(1e-3, "m", "position error that costs w_pos per step",
+                              lo=1e-6, hi=1e3)
+    w_force: float = pfield(1.0, "1", "weight of H((f_h - beta f_e) / force_scale)",
+                            lo=0, hi=1e6)
+    force_scale: float = pfield(1.0, "N", "force error that costs w_force per step",
+                                lo=1e-3, hi=1e6)
+    w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]",
+                           lo=0, hi=1e6)
     w_shared: float = pfield(0.5, "1", "PettingZoo: share of the other agent's transparency term "
-                             "in each agent's reward")
+                             "in each agent's reward", lo=0, hi=1)
     step_cost_max: float = pfield(100.0, "1", "bound of each per-step cost: reward = -min(cost, "
                                   "step_cost_max); a failure step costs step_cost_max "
-                                  "(max_steps - k + 1). 100 is an error of 10 scales in one "
-                                  "term: 1 cm of position (a sixth of the 6 cm stroke) or 10 N "
-                                  "of force (the operator's whole hold force k_h op_depth), the "
-                                  "same 10-scale point as the contact task; the tuned SMC stays "
-                                  "below 3 per step except single impact steps on steel")
+                                  "(max_steps - k + 1). With the Huber terms 100 is an error "
+                                  "of about 50 scales in one term: 5 cm of position (most of "
+                                  "the 6 cm stroke) or 50 N of force (60% of f_max), a step "
+                                  "about as bad as the task allows; the tuned SMC's worst "
+                                  "steps (impacts) cost 10 to 35", gt=0, hi=1e6)
 
     def __post_init__(self) -> None:
         validate_params(self)
@@ -204,15 +207,6 @@ class BilateralParams(EpisodeTiming):
     def x_hold(self) -> float:
         """Master position the operator aims at while holding [m]."""
         return self.alpha * self.x_w + self.op_depth
-
-
-#: Accepted ranges of the reward fields (the others carry theirs in their ``pfield``).
-REWARD_RANGES = {
-    "w_pos": Range(0, 1e6), "pos_scale": Range(1e-6, 1e3), "w_force": Range(0, 1e6),
-    "force_scale": Range(1e-3, 1e6), "w_rate": Range(0, 1e6), "w_shared": Range(0, 1),
-    "step_cost_max": Range(0, 1e6, lo_open=True), "failure_penalty": Range(0, 1e9),
-}
-add_ranges(BilateralParams, REWARD_RANGES)
 
 
 def validate_params(p: BilateralParams) -> None:

@@ -16,8 +16,6 @@ import numpy as np
 from smc_gym.config import ConfigError
 from smc_gym.params_base import (
     EpisodeTiming,
-    Range,
-    add_ranges,
     check_fields,
     pfield,
     validate_timing,
@@ -142,28 +140,23 @@ class ContactParams(EpisodeTiming):
 
     # --- reward -----------------------------------------------------------------------------
     w_track: float = pfield(1.0, "1", "weight of H(e_pos/track_scale), e_pos the scored position "
-                            "error of smc_gym.metrics.contact_sample_errors")
-    track_scale: float = pfield(0.01, "m", "position error that costs w_track per step")
+                            "error of smc_gym.metrics.contact_sample_errors", lo=0, hi=1e6)
+    track_scale: float = pfield(0.01, "m", "position error that costs w_track per step",
+                                lo=1e-6, hi=1e3)
     w_force: float = pfield(1.0, "1", "weight of H((exceed + deficit)/force_scale), the scored "
-                            "force-limit exceedance and deficit of contact_sample_errors")
-    force_scale: float = pfield(10.0, "N", "force error that costs w_force per step")
-    w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2, a the action in [-1, 1]")
+                            "force-limit exceedance and deficit of contact_sample_errors",
+                            lo=0, hi=1e6)
+    force_scale: float = pfield(10.0, "N", "force error that costs w_force per step",
+                                lo=1e-3, hi=1e6)
+    w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2, a the action in [-1, 1]",
+                           lo=0, hi=1e6)
     step_cost_max: float = pfield(100.0, "1", "bound of the per-step cost: reward = -min(cost, "
                                   "step_cost_max); a failure step costs step_cost_max "
-                                  "(max_steps - k + 1)")
+                                  "(max_steps - k + 1)", gt=0, hi=1e6)
 
     def __post_init__(self) -> None:
         validate_params(self)
 
-
-
-#: Accepted ranges of the reward fields (the others carry theirs in their ``pfield``).
-REWARD_RANGES = {
-    "w_track": Range(0, 1e6), "track_scale": Range(1e-6, 1e3), "w_force": Range(0, 1e6),
-    "force_scale": Range(1e-3, 1e6), "w_rate": Range(0, 1e6),
-    "step_cost_max": Range(0, 1e6, lo_open=True), "failure_penalty": Range(0, 1e9),
-}
-add_ranges(ContactParams, REWARD_RANGES)
 
 
 def validate_params(p: ContactParams) -> None:
