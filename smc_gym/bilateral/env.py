@@ -73,7 +73,7 @@ class Bilateral1DEnv(SimEnv):
     ``-step_cost_max (max_steps - k + 1)``, k the step count after the step: at least the
     worst return the rest of the episode could have earned. Defaults: w_pos = w_force = 1,
     pos_scale = 1 mm, force_scale = 1 N, w_rate = 0.01, w_shared = 0.5, step_cost_max = 100
-    (an error of 10 scales, 1 cm or 10 N; all configurable).
+    (an error of about 50 scales, 5 cm or 50 N; all configurable).
 
     ## Starting state
     Both devices at rest at x = 0, the operator at x_d = 0, at t = 0; the scenario's
