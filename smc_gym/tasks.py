@@ -1,10 +1,12 @@
-"""The tasks of smc-gym and what tools need to know about each: env id, signals, scenarios and
-the metrics function (so the CLI, the benchmark and plots are written once for all tasks)."""
+"""The tasks of smc-gym and what tools need to know about each: env id, signals, scenarios,
+the metrics function, the demo runs and their targets (so the CLI, the benchmark and plots are
+written once for all tasks). A new task is one package under ``smc_gym`` and one entry here
+(plus its controllers in ``baselines.CONTROLLERS`` and its plot in ``agents.plots``)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -28,6 +30,13 @@ class TaskSpec:
     score: Callable[[Mapping[str, np.ndarray], Mapping[str, Any], bool], dict]
     #: the env's default scenario
     default_scenario: str
+    #: ``smc-gym demo``: (scenario, controller overrides, label, scored against the targets)
+    demo_runs: tuple[tuple[str, dict, str, bool], ...] = ()
+    #: the README's targets of the SMC: metric -> (upper bound, unit)
+    targets: Mapping[str, tuple[float, str]] = field(default_factory=dict)
+    #: metric columns of the demo table and its title
+    demo_columns: tuple[str, ...] = ()
+    demo_title: str = ""
 
     def metrics(self, traj: Any) -> dict[str, float | None]:
         return self.score(traj.signals, traj.meta["params"], bool(traj.meta.get("failure")))
@@ -45,8 +54,22 @@ def _bilateral_score(signals, params, failed):
 
 
 TASK_SPECS: dict[str, TaskSpec] = {
-    "contact": TaskSpec("contact", "smc_gym/Contact1D-v0", contact_physics.SIGNALS,
-                        CONTACT_SCENARIOS, _contact_score, "nominal"),
-    "bilateral": TaskSpec("bilateral", "smc_gym/Bilateral1D-v0", bilateral_physics.SIGNALS,
-                          BILATERAL_SCENARIOS, _bilateral_score, "sponge"),
+    "contact": TaskSpec(
+        "contact", "smc_gym/Contact1D-v0", contact_physics.SIGNALS, CONTACT_SCENARIOS,
+        _contact_score, "nominal",
+        demo_runs=(("paper", {}, "smc", True), ("paper", {"alpha": 0.25}, "smc alpha=0.25", False),
+                   ("paper-limit40", {}, "smc", True), ("paper-limit12", {}, "smc", True)),
+        targets={"track_rmse": (2e-3, "m"), "force_exceed_rms": (2.0, "N")},
+        demo_columns=("track_rmse", "track_max", "force_exceed_rms", "force_deficit_rms",
+                      "impact_peak", "u_tv", "cost"),
+        demo_title="Discrete-time SMC on the paper's contact scenarios (Sec. 3.2; seed 0, 2 s, "
+                   "T = 1e-4 s)"),
+    "bilateral": TaskSpec(
+        "bilateral", "smc_gym/Bilateral1D-v0", bilateral_physics.SIGNALS, BILATERAL_SCENARIOS,
+        _bilateral_score, "sponge",
+        demo_runs=(("sponge", {}, "smc", True), ("steel", {}, "smc", True)),
+        targets={"pos_nrmse": (0.05, ""), "force_nrmse": (0.05, "")},
+        demo_columns=("pos_nrmse", "force_nrmse", "impact_force_err", "passivity_min",
+                      "u_tv_m", "u_tv_s", "cost"),
+        demo_title="Bilateral SMC of eqs. 16-18 (Sec. 3.4; seed 0, control_dt = 1 ms)"),
 }
