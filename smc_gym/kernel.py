@@ -189,7 +189,8 @@ class BatchSim:
     vector env. It owns no randomness: parameters and noise keys are handed to :meth:`reset` by
     the env, which draws them from its ``np_random``. A task subclass names its physics module
     (with ``N_PARAMS``, ``N_STATE``, ``N_MEAS``, ``N_SIGNALS``, ``OBS_DIM``, ``ACT_DIM``,
-    ``N_REWARDS`` and ``pack_params``) and its two kernels, and sets the start state.
+    ``N_REWARDS`` and ``pack_params``) and its two kernels; the reset kernel sets the whole
+    start state from the packed parameters.
     """
 
     physics: ClassVar[ModuleType]
@@ -214,9 +215,6 @@ class BatchSim:
         self.reward = np.zeros((num_envs,) if ph.N_REWARDS == 1 else (num_envs, ph.N_REWARDS))
         self.failure = np.zeros(num_envs, dtype=np.int64)
 
-    def start_state(self, i: int, params: Any) -> None:
-        """Set row ``i`` of ``state`` (zeroed) to the start of an episode with ``params``."""
-
     def reset(self, idx: np.ndarray, params: Sequence[Any], keys: np.ndarray) -> None:
         """Start new episodes in envs ``idx`` with the given parameters and noise keys."""
         idx = np.asarray(idx, dtype=np.int64)
@@ -225,8 +223,6 @@ class BatchSim:
             p = params[j]
             check_batch_member(p, self.control_dt, self.n_substeps, self.max_delay)
             self.P[i] = pack(p)
-            self.state[i] = 0.0
-            self.start_state(i, p)
         self.key[idx] = keys
         self.failure[idx] = 0
         self.reward[idx] = 0.0

@@ -296,15 +296,14 @@ def _measure_and_observe(P, i, k, control_dt, sig, state, key, buf, prev_action,
 
 @njit(cache=True)
 def bilateral_reset(P, idx, state, k, key, buf, prev_action, control_dt, sig, obs):
-    """Initialise envs ``idx``: signals at t = 0, the channel buffer and the first observations.
-
-    ``state[i, X_MC..V_SC]`` hold x_m, v_m, x_s, v_s (set by the caller).
-    """
+    """Initialise envs ``idx`` (their rows of ``P`` packed): both devices at rest at x = 0 at
+    t = 0, the signals, the channel buffer and the first observations."""
     for j in range(idx.shape[0]):
         i = idx[j]
         k[i] = 0
         prev_action[i, 0] = 0.0
         prev_action[i, 1] = 0.0
+        state[i, X_MC] = state[i, V_MC] = state[i, X_SC] = state[i, V_SC] = 0.0
         state[i, A_MC] = 0.0
         # at rest before t = 0: the previous encoder reading equals the first one (v_meas = 0)
         state[i, XQ_M_PREV] = _quantise(P[i], state[i, X_MC])

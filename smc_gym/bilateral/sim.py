@@ -1,7 +1,4 @@
-"""Batched simulator of the bilateral task: :class:`smc_gym.kernel.BatchSim` with its kernels.
-
-Both devices start every episode at rest at x = 0 (the base class's zeroed state).
-"""
+"""Batched simulator of the bilateral task: :class:`smc_gym.kernel.BatchSim` with its kernels."""
 
 from __future__ import annotations
 

@@ -69,7 +69,7 @@ PARAMS = (
     "FRIC_ON", "F_C", "F_S", "F_HUMP", "F_STRIBECK", "F_VISC",
     "OBS_ON", "XE0", "XE_AMP", "XE_W", "XE_PHASE", "K_ENV", "B_ENV",
     "REF_SHAPE", "REF_AMP", "REF_W", "REF_PHASE", "F0", "FREF_AMP", "FREF_W",
-    "U_MAX", "NOISE_X", "NOISE_V", "NOISE_F", "DELAY", "X_LIMIT", "MAX_STEPS",
+    "U_MAX", "NOISE_X", "NOISE_V", "NOISE_F", "DELAY", "X_LIMIT", "MAX_STEPS", "X0", "V0",
     "W_TRACK", "TRACK_SCALE", "W_FORCE", "FORCE_SCALE", "W_RATE", "STEP_COST_MAX",
     # cos and sin of w sim_dt for the phases the substeps rotate (see ``contact_step``)
     "ROT_M_C", "ROT_M_S", "ROT_KT_C", "ROT_KT_S", "ROT_D1_C", "ROT_D1_S", "ROT_D2_C",
@@ -79,7 +79,7 @@ PARAMS = (
  FRIC_ON, F_C, F_S, F_HUMP, F_STRIBECK, F_VISC,
  OBS_ON, XE0, XE_AMP, XE_W, XE_PHASE, K_ENV, B_ENV,
  REF_SHAPE, REF_AMP, REF_W, REF_PHASE, F0, FREF_AMP, FREF_W,
- U_MAX, NOISE_X, NOISE_V, NOISE_F, DELAY, X_LIMIT, MAX_STEPS,
+ U_MAX, NOISE_X, NOISE_V, NOISE_F, DELAY, X_LIMIT, MAX_STEPS, X0, V0,
  W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, STEP_COST_MAX,
  ROT_M_C, ROT_M_S, ROT_KT_C, ROT_KT_S, ROT_D1_C, ROT_D1_S, ROT_D2_C,
  ROT_D2_S, ROT_XE_C, ROT_XE_S) = range(len(PARAMS))
@@ -161,6 +161,7 @@ def pack_params(params: ContactParams) -> np.ndarray:
     row[DELAY] = p.delay_steps
     row[X_LIMIT] = p.x_limit
     row[MAX_STEPS] = p.max_steps
+    row[X0], row[V0] = p.x0, p.v0
     row[W_TRACK], row[TRACK_SCALE] = p.w_track, p.track_scale
     row[W_FORCE], row[FORCE_SCALE] = p.w_force, p.force_scale
     row[W_RATE], row[STEP_COST_MAX] = p.w_rate, p.step_cost_max
@@ -300,14 +301,13 @@ def _measure_and_observe(P, i, k, sig, key, buf, prev_action, obs):
 
 @njit(cache=True)
 def contact_reset(P, idx, state, k, key, buf, prev_action, control_dt, sig, obs):
-    """Initialise envs ``idx``: signals at t = 0, the delay buffer and the first observation.
-
-    ``state[i, X]``, ``state[i, V]`` hold x, v (set by the caller); ``k`` the step counters.
-    """
+    """Initialise envs ``idx`` (their rows of ``P`` packed): the state at x0, v0 at t = 0, its
+    signals, the delay buffer and the first observation; ``k`` the step counters."""
     for j in range(idx.shape[0]):
         i = idx[j]
         k[i] = 0
         prev_action[i] = 0.0
+        state[i, X], state[i, V] = P[i, X0], P[i, V0]
         _phases(P[i], i, 0.0, state)
         _signals(P[i], i, 0.0, state, 0.0, sig)
         _measure_and_observe(P[i], i, 0, sig, key, buf, prev_action, obs)

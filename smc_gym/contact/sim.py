@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from smc_gym.contact import physics as ph
-from smc_gym.contact.params import ContactParams
 from smc_gym.kernel import BatchSim
 
 
@@ -13,6 +12,3 @@ class ContactSim(BatchSim):
     physics = ph
     reset_kernel = staticmethod(ph.contact_reset)
     step_kernel = staticmethod(ph.contact_step)
-
-    def start_state(self, i: int, params: ContactParams) -> None:
-        self.state[i, ph.X], self.state[i, ph.V] = params.x0, params.v0
