@@ -52,12 +52,17 @@ def admissible(r: dict) -> bool:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a small grid")
+    ap.add_argument("--gains", action="store_true",
+                    help="the position-loop gains only (C, lam down to 0.1, D), force loop as "
+                         "tuned: the grid used to re-tune for measurement delay")
     ap.add_argument("--scenario", default="randomized",
                     help="training distribution to rank on (randomized, randomized-delay)")
     ap.add_argument("--out", default="tune_contact_smc.json")
     args = ap.parse_args()
     grid = {"C": [150.0], "lam": [0.3], "D": [300.0], "eta_F": [0.2, 0.5],
             "D_F": [1000.0], "sigma_cap": [0.0, 0.5]} if args.quick else {
+        "C": [50.0, 100.0, 150.0, 250.0], "lam": [0.05, 0.1, 0.2, 0.3], "D": [30.0, 100.0, 300.0],
+        "eta_F": [0.2], "D_F": [3000.0], "sigma_cap": [0.0]} if args.gains else {
         "C": [100.0, 150.0, 250.0], "lam": [0.2, 0.3, 0.5], "D": [100.0, 300.0, 1000.0],
         "eta_F": [0.2, 0.5, 1.0], "D_F": [300.0, 1000.0, 3000.0], "sigma_cap": [0.0, 0.5]}
     fixed = {"eta": 0.0, "contact_threshold": 2.0}

@@ -10,6 +10,7 @@ import pytest
 
 import smc_gym  # noqa: F401  (registers the envs)
 from smc_gym.bilateral import SCENARIOS, decode_observation
+from smc_gym.bilateral import physics as ph
 from smc_gym.bilateral.physics import SIGNALS
 from smc_gym.config import ConfigError
 
@@ -30,10 +31,10 @@ def rollout(env, seed, steps=300, action_seed=0):
 
 def test_make_and_spaces():
     env = gym.make("smc_gym/Bilateral1D-v0")
-    assert env.action_space.shape == (2,) and env.observation_space.shape == (18,)
+    assert env.action_space.shape == (2,) and env.observation_space.shape == (ph.OBS_DIM,)
     assert env.observation_space.dtype == np.float32
     obs, info = env.reset(seed=0)
-    assert obs.dtype == np.float32 and obs.shape == (18,)
+    assert obs.dtype == np.float32 and obs.shape == (ph.OBS_DIM,)
     assert set(SIGNALS) <= set(info) and "params" in info and "nominal" in info
 
 

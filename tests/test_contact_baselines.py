@@ -8,6 +8,7 @@ from baselines import CONTROLLERS, make_controller
 from baselines.contact import PAPER, TUNED, ContactSMC
 from smc_gym.config import ConfigError
 from smc_gym.contact import ContactNominal
+from smc_gym.contact.physics import OBS_DIM
 from smc_gym.metrics import onset_window_mask
 
 NOMINAL = ContactNominal(m0=0.1, kt0=0.64, u_max=100.0, control_dt=1e-4)
@@ -61,7 +62,7 @@ def test_batched_controller_equals_single_controllers(name, rng):
     batch = make_controller("contact", name, NOMINAL, num_envs=3)
     singles = [make_controller("contact", name, NOMINAL, num_envs=1) for _ in range(3)]
     for _ in range(20):
-        obs = rng.normal(0, 0.3, (3, 8)).astype(np.float32)
+        obs = rng.normal(0, 0.3, (3, OBS_DIM)).astype(np.float32)
         obs[:, 6] = [0.0, 1.0, 1.0]
         a = batch.act(obs)
         b = np.concatenate([s.act(obs[i:i + 1]) for i, s in enumerate(singles)])
@@ -69,7 +70,7 @@ def test_batched_controller_equals_single_controllers(name, rng):
         assert a.shape == (3, 1) and np.all(np.abs(a) <= 1)
     batch.reset(np.array([True, False, False]))
     singles[0].reset()
-    obs = rng.normal(0, 0.3, (3, 8)).astype(np.float32)
+    obs = rng.normal(0, 0.3, (3, OBS_DIM)).astype(np.float32)
     np.testing.assert_array_equal(
         batch.act(obs), np.concatenate([s.act(obs[i:i + 1]) for i, s in enumerate(singles)]))
 

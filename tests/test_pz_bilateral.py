@@ -14,13 +14,14 @@ from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
 import smc_gym  # noqa: E402, F401
 from baselines.bilateral import make_side_controller  # noqa: E402
+from smc_gym.bilateral.physics import SIDE_OBS_DIM  # noqa: E402
 from smc_gym.pz import bilateral_v0  # noqa: E402
 
 
 def test_agents_and_spaces():
     env = bilateral_v0.parallel_env()
     assert env.possible_agents == ["master", "slave"]
-    assert env.observation_space("master").shape == (9,)
+    assert env.observation_space("master").shape == (SIDE_OBS_DIM,)
     assert env.action_space("slave").shape == (1,)
     assert env.observation_space("master") is env.observation_space("master")
 
@@ -83,8 +84,12 @@ def test_rewards_split_force_to_master_and_position_to_slave():
         _, rew, _, _, info = env.step({"master": np.zeros(1), "slave": np.zeros(1)})
     i = info["master"]
     p = env.params
-    j_x = ((i["x_m"] - p.alpha * i["x_s"]) / p.pos_scale) ** 2
-    j_f = ((i["f_h"] - p.beta * i["f_e"]) / p.force_scale) ** 2
+    def cost(q):  # the documented Huber term, bounded by step_cost_max
+        q = abs(q)
+        return min(q * q if q <= 1 else 2 * q - 1, p.step_cost_max)
+
+    j_x = cost((i["x_m"] - p.alpha * i["x_s"]) / p.pos_scale)
+    j_f = cost((i["f_h"] - p.beta * i["f_e"]) / p.force_scale)
     assert rew["master"] == pytest.approx(-j_f)
     assert rew["slave"] == pytest.approx(-j_x)
 

@@ -29,7 +29,7 @@ class Bilateral1DVectorEnv(SimVectorEnv):
     sub-env and the value.
 
     ## Observation space
-    The single env's observation space batched: ``(num_envs, 18)`` float32 (master side, then
+    The single env's observation space batched: ``(num_envs, 22)`` float32 (master side, then
     slave side).
 
     ## Rewards, starting state, episode end

@@ -26,7 +26,7 @@ class Contact1DVectorEnv(SimVectorEnv):
     sub-env; a non-finite action raises ``ValueError`` naming the sub-env and the value.
 
     ## Observation space
-    The single env's observation space batched: ``(num_envs, 8)`` float32.
+    The single env's observation space batched: ``(num_envs, 11)`` float32.
 
     ## Rewards, starting state, episode end
     As the single env, per sub-env: ``rewards``, ``terminations`` and ``truncations`` are arrays
@@ -48,7 +48,7 @@ class Contact1DVectorEnv(SimVectorEnv):
 
     ## Info
     The single env's keys as arrays with ``_key`` masks (``VectorEnv._add_info`` layout): the true
-    signals ``t, x, v, x_ref, v_ref, x_env, f_env, f_ref, u`` (SI, shape ``(num_envs,)``),
+    signals ``t, x, v, x_ref, v_ref, x_env, f_env, f_ref, f_star, u`` (SI, shape ``(num_envs,)``),
     ``clipped`` and ``n_clipped`` for sub-envs that stepped, ``failure`` for sub-envs that
     terminated, and ``params``, ``scenario`` and ``nominal`` for sub-envs that (auto)reset.
     The current parameters of every sub-env are ``env.params`` (a list of ``ContactParams``).

@@ -12,16 +12,20 @@ Agents, spaces, rewards
 -----------------------
 * ``master`` acts on the master actuator, ``slave`` on the slave actuator; each action is
   ``Box(-1, 1, (1,), float32)`` (f = f_max a).
-* Each observation is ``Box(low, high, (9,), float32)``, that side's half of the single-agent
+* Each observation is ``Box(low, high, (11,), float32)``, that side's half of the single-agent
   observation: its own encoder position, velocity and force sensor (fresh), the other side's
-  position, velocity and force as delivered by the channel (``delay_steps`` late), alpha, beta
-  and its own previous action. Layout: ``smc_gym.bilateral.SIDE_OBS_FIELDS``.
-* Rewards, with J_x = w_pos ((x_m - alpha x_s)/pos_scale)^2 and J_F = w_force ((f_h - beta
-  f_e)/force_scale)^2: the master answers for force reflection, the slave for position
-  tracking, and each carries ``w_shared`` (default 0.5) of the other's term::
+  position, velocity and force as delivered by the channel (``delay_steps`` late), alpha, beta,
+  its own previous action and the position and force errors x_m - alpha x_s, f_h - beta f_e
+  from what it has. Layout: ``smc_gym.bilateral.SIDE_OBS_FIELDS``.
+* Rewards, with J_x = w_pos H((x_m - alpha x_s)/pos_scale) and J_F = w_force H((f_h - beta
+  f_e)/force_scale), H the Huber term of ``smc_gym.kernel.cost_term``: the master answers for
+  force reflection, the slave for position tracking, and each carries ``w_shared`` (default
+  0.5) of the other's term::
 
-      r_master = -(J_F + w_shared J_x) - w_rate (da_m)^2 - failure_penalty [on failure]
-      r_slave  = -(J_x + w_shared J_F) - w_rate (da_s)^2 - failure_penalty [on failure]
+      r_master = -min(J_F + w_shared J_x + w_rate (da_m)^2, step_cost_max)
+      r_slave  = -min(J_x + w_shared J_F + w_rate (da_s)^2, step_cost_max)
+
+  On a failure step both get ``-step_cost_max (max_steps - k + 1)``.
 
   With ``w_shared = 1`` both agents get the full transparency term (fully cooperative).
 * Both agents end together: on a failure both are terminated, at the time limit both are
