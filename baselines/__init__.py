@@ -26,6 +26,9 @@ CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
     "contact": {
         "smc": ControllerSpec(_contact.ContactSMC, _contact.TUNED,
                               "discrete-time SMC with force-limit loop, tuned (docs/tuning.md)"),
+        "smc-delay": ControllerSpec(_contact.ContactSMC, _contact.DELAY,
+                                    "the tuned SMC re-tuned for measurement delay "
+                                    "(randomized-delay, docs/tuning.md)"),
         "smc-paper": ControllerSpec(_contact.ContactSMC, _contact.PAPER,
                                     "discrete-time SMC with the constants of Sec. 3.2"),
         "relay": ControllerSpec(_contact.ContactRelay, _contact.RelayParams(),

@@ -89,6 +89,10 @@ class SMCParams:
 PAPER = SMCParams()
 TUNED = SMCParams(C=150.0, D=300.0, eta=0.0, lam=0.3, D_F=3000.0, eta_F=0.2,
                   contact_threshold=2.0)
+#: TUNED re-tuned for measurement delay: the position-loop gains searched on
+#: ``randomized-delay`` (training seeds; docs/tuning.md, "Re-tuned for measurement delay").
+DELAY = SMCParams(C=150.0, D=100.0, eta=0.0, lam=0.3, D_F=3000.0, eta_F=0.2,
+                  contact_threshold=2.0)
 
 
 @dataclass(frozen=True)
