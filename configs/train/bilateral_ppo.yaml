@@ -1,4 +1,5 @@
 # Pure PPO on the bilateral task, both actuators, sponge environment.
+# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
 name: bilateral_ppo
 task: bilateral
 scenario: sponge

@@ -1,4 +1,5 @@
 # Residual SAC on the tuned bilateral SMC, both sides, training distribution (randomized).
+# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
 name: bilateral_residual_sac
 task: bilateral
 scenario: randomized

@@ -1,5 +1,6 @@
 # Residual PPO on the slave side only, plain SMC master, training distribution (randomized).
 # integrate: own (the SMC integrates its own output; see agents/residual.py).
+# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
 name: bilateral_residual_slave_ppo
 task: bilateral
 scenario: randomized

@@ -1,4 +1,5 @@
 # Pure TD3 on the bilateral task, sponge environment.
+# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
 name: bilateral_td3
 task: bilateral
 scenario: sponge

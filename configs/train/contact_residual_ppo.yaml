@@ -1,5 +1,8 @@
 # Residual PPO on the tuned SMC, contact task, training distribution (randomized).
 # integrate: own (the SMC integrates its own output; see agents/residual.py).
+# Measured (training seed 1, one torch thread, 2 cores): 2.0M env steps, 133 s wall, 64 CPU s.
+# Evaluation seeds 1000000-1000099 of randomized: cost 3.653 (SMC 3.641), IQM 2.564 (2.570),
+# better than the SMC on 69/100 by tiny margins; heldout: 17.46 (SMC 16.89), 41/100.
 name: contact_residual_ppo
 task: contact
 scenario: randomized

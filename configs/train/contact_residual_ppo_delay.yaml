@@ -1,6 +1,9 @@
 # Residual PPO trained where the SMC is weakest: the training distribution plus 0-2 steps of
 # measurement delay (heldout has the same delays). Scored against the SMC and against the SMC
 # re-tuned on the same distribution (docs/training.md).
+# Measured (training seed 1, one torch thread, 2 cores): 2.0M env steps, 96 s wall, 63 CPU s.
+# Evaluation seeds of randomized-delay: cost 7.668 (SMC 7.717, smc-delay 6.487), better than the
+# SMC on 44/100; heldout: 16.93 (SMC 16.89, smc-delay 14.90), 45/100.
 name: contact_residual_ppo_delay
 task: contact
 scenario: randomized-delay

@@ -1,4 +1,5 @@
 # Residual SAC on the tuned SMC, contact task, training distribution (randomized).
+# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
 name: contact_residual_sac
 task: contact
 scenario: randomized

@@ -1,4 +1,5 @@
 # Pure SAC on the contact task, nominal scenario.
+# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
 name: contact_sac
 task: contact
 scenario: nominal

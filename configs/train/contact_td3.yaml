@@ -1,4 +1,5 @@
 # Pure TD3 on the contact task, nominal scenario.
+# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
 name: contact_td3
 task: contact
 scenario: nominal
