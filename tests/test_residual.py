@@ -89,3 +89,16 @@ def test_own_integration_cancels_a_persistent_residual_applied_keeps_it():
     assert own < 3 * base
     # ... but a correction it integrates keeps adding up, and the SMC must fight it
     assert applied > 3 * own
+
+
+def test_plain_sb3_trains_on_the_registered_residual_id():
+    """A user without this project's CLI: SB3's own make_vec_env on the registered id."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env("smc_gym/Contact1DResidual-v0", n_envs=2, seed=0,
+                        env_kwargs={"scenario": "nominal", "time_limit": 0.1, "authority": 0.1})
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    action, _ = model.predict(venv.reset(), deterministic=True)
+    assert action.shape == (2, 1) and np.all(np.abs(action) <= 1)
