@@ -83,7 +83,7 @@ def test_relay_chatters_and_smc_does_not():
 
 
 def test_unknown_controller_and_field():
-    with pytest.raises(ConfigError, match="accepted: smc, smc-paper"):
+    with pytest.raises(ConfigError, match="accepted: smc, smc-delay, smc-paper"):
         make_controller("contact", "lqr", NOMINAL)
     with pytest.raises(ConfigError, match="unknown smc controller field 'etaa'"):
         make_controller("contact", "smc", NOMINAL, etaa=1.0)
