@@ -1,6 +1,9 @@
 # Residual PPO on the tuned bilateral SMC, both sides, training distribution (randomized).
 # integrate: own (the SMC integrates its own output; see agents/residual.py).
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 2.0M env steps, 111 s wall, 76 CPU s.
+# Evaluation seeds 1000000-1000099 of randomized: cost 9.23 (SMC 10.58), IQM 8.52 (SMC 4.73),
+# better than the SMC on 5/100; sponge 10.71 (4.27), steel 12.26 (5.18), 0/100 each; heldout:
+# 65.5 (SMC 209.6), IQM 31.0 (32.3), 31/100.
 name: bilateral_residual_ppo
 task: bilateral
 scenario: randomized
