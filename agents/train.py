@@ -130,7 +130,8 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
     return env, timer
 
 
-def _policy_kwargs(raw: dict[str, Any] | None, residual: bool, algo: str) -> dict[str, Any]:
+def _policy_kwargs(raw: dict[str, Any] | None) -> dict[str, Any]:
+    """``policy_kwargs`` of the config with the activation named by a string as its class."""
     import torch
 
     kw = dict(raw or {})
@@ -149,8 +150,7 @@ def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
     a = dict(cfg["algo"])
     name = a.pop("name")
     cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
-    a["policy_kwargs"] = _policy_kwargs(a.get("policy_kwargs"), cfg["residual"]["enabled"],
-                                        name)
+    a["policy_kwargs"] = _policy_kwargs(a.get("policy_kwargs"))
     std = a.pop("action_noise_std", None)
     if std:
         dim = env.action_space.shape[0]
@@ -317,6 +317,8 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
             raise ConfigError(f"{str(run_dir)!r} has no checkpoint to resume "
                               f"(checkpoint/state.json)")
         state = json.loads(state_path.read_text())
+        old = (run_dir / "command.txt").read_text() if (run_dir / "command.txt").exists() else ""
+        write_text(run_dir / "command.txt", old + command + "\n")  # every command of the run
     else:
         prepare_run_dir(cfg, run_dir, command, force)
         state = {"steps": 0, "seconds": 0.0, "cpu_seconds": 0.0, "env_seconds": 0.0,
