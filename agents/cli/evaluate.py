@@ -14,6 +14,7 @@ import argparse
 
 from agents.cli._common import (
     StagedOutputs,
+    UsageError,
     check_env_keys,
     format_table,
     output_path,
@@ -35,6 +36,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-reference", action="store_true", help="do not run the SMC alongside")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override env.<field> (repeatable)")
+    p.add_argument("--torch-threads", type=int, default=1, metavar="N",
+                   help="torch threads for a learned policy (default 1: the same numbers on "
+                        "every machine)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -45,9 +49,15 @@ def run(args: argparse.Namespace) -> int:
     from agents.seeds import eval_seeds
     from smc_gym.tasks import TASK_SPECS
 
+    if not 1 <= args.torch_threads <= 64:
+        raise UsageError(f"--torch-threads must be in 1..64, got {args.torch_threads}")
     out = output_path(args.out, (".npz",), "--out")
     env_kw = overrides(args.set, ("env",))["env"]
     task, ctrl, label = controller_factory(args.controller, args.task)
+    if not isinstance(ctrl, str):  # a learned policy: torch is loaded already
+        import torch
+
+        torch.set_num_threads(args.torch_threads)
     check_env_keys(task, env_kw)
     spec = TASK_SPECS[task]
     scenario = args.scenario
