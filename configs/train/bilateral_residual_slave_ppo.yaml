@@ -1,6 +1,9 @@
 # Residual PPO on the slave side only, plain SMC master, training distribution (randomized).
 # integrate: own (the SMC integrates its own output; see agents/residual.py).
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 2.0M env steps, 110 s wall, 76 CPU s.
+# Evaluation seeds 1000000-1000099 of randomized: cost 10.48 (SMC 10.58), IQM 8.23 (SMC 4.73),
+# better than the SMC on 4/100; sponge 8.93 (4.27), steel 10.22 (5.18), 0/100 each; heldout:
+# 209.0 (SMC 209.6), IQM 34.1 (32.3), 19/100.
 name: bilateral_residual_slave_ppo
 task: bilateral
 scenario: randomized
