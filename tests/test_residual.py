@@ -102,3 +102,27 @@ def test_plain_sb3_trains_on_the_registered_residual_id():
     model.learn(256)
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (2, 1) and np.all(np.abs(action) <= 1)
+
+
+def test_rl_zoo3_trains_on_the_registered_residual_id(tmp_path):
+    """rl_zoo3's own training script with --gym-packages smc_gym (the README's command)."""
+    pytest.importorskip("rl_zoo3")
+    import subprocess
+    import sys
+
+    from stable_baselines3 import PPO
+
+    (tmp_path / "hp.yml").write_text(
+        "smc_gym/Contact1DResidual-v0:\n  n_envs: 2\n  n_timesteps: 1024\n"
+        "  policy: 'MlpPolicy'\n  n_steps: 256\n  batch_size: 256\n  n_epochs: 1\n"
+        "  env_kwargs: {scenario: nominal, authority: 0.2, time_limit: 0.3}\n")
+    out = subprocess.run(
+        [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env",
+         "smc_gym/Contact1DResidual-v0", "--gym-packages", "smc_gym", "--conf-file", "hp.yml",
+         "-f", "logs", "--seed", "3", "--device", "cpu", "--eval-freq", "-1"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    zips = list((tmp_path / "logs/ppo").glob("*/smc_gym-Contact1DResidual-v0.zip"))
+    assert zips, list((tmp_path / "logs").rglob("*"))
+    model = PPO.load(zips[0], device="cpu")
+    assert model.observation_space.shape == (12,) and model.action_space.shape == (1,)
