@@ -193,9 +193,30 @@ def ppo_steps_per_s(num_envs: int, timesteps: int, repeats: int) -> dict[str, fl
         t, n = _median_time(lambda make=make: run(make, timesteps), repeats, f"PPO {name}")
         out[name] = n / t
     out["ratio"] = out["native"] / out["dummy"]
+    out["env_share"] = ppo_env_share(num_envs, n_steps, timesteps)
     out.update(num_envs=num_envs, n_steps=n_steps, batch_size=256, n_epochs=4,
                timesteps=timesteps)
     return out
+
+
+def ppo_env_share(num_envs: int, n_steps: int, timesteps: int) -> float:
+    """Share of PPO's wall-clock spent in the native vector env and the SB3 adapter (their
+    ``step_wait``, timed by ``agents.train.EnvTimer`` as in every training run)."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from agents.sb3_vec import SB3VecEnv
+    from agents.train import EnvTimer
+
+    sb3 = SB3VecEnv.make(CONTACT, num_envs, scenario=VEC_SCENARIO)
+    timer = EnvTimer(sb3)
+    model = PPO("MlpPolicy", VecMonitor(sb3), n_steps=n_steps, batch_size=256, n_epochs=4,
+                seed=0, device="cpu")
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=timesteps)
+    total = time.perf_counter() - t0
+    model.env.close()
+    return timer.seconds / total
 
 
 # -- report -----------------------------------------------------------------------------------
@@ -233,6 +254,8 @@ def markdown(res: dict[str, Any], command: str) -> str:
                  f"{e['serial_measured_episodes']}) | {e['speedup']:.0f}x |")
     lines.append(f"| PPO training, N = {p['num_envs']}, steps/s | {p['native']:,.0f} "
                  f"(SB3VecEnv) | DummyVecEnv: {p['dummy']:,.0f} | {p['ratio']:.1f}x |")
+    lines.append(f"| PPO training, N = {p['num_envs']}, share of time in env + adapter | "
+                 f"{100 * p['env_share']:.1f} % | goal: below 10 % | |")
     lines += ["", f"Vector envs: `{VEC_SCENARIO}` scenario (parameter variation, sampled "
               "parameters and sensor noise), random actions, autoreset on. PPO: "
               f"n_steps={p['n_steps']}, batch_size={p['batch_size']}, n_epochs={p['n_epochs']}, "
@@ -251,7 +274,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                     help="episodes of the SMC evaluation (default 1000; 200 with --quick)")
     ap.add_argument("--serial-episodes", type=int, default=None,
                     help="episodes timed one at a time, then extrapolated (default 20; 4 quick)")
-    ap.add_argument("--ppo-envs", type=int, default=16, help="N of the PPO comparison")
+    ap.add_argument("--ppo-envs", type=int, default=32, help="N of the PPO comparison")
     ap.add_argument("--out", type=Path, default=Path("runs/speed/speed.json"),
                     help="JSON output; the markdown table goes beside it (.md)")
     args = ap.parse_args(argv)
@@ -373,6 +396,8 @@ def _table(res: dict[str, Any]) -> str:
     rows.append((f"PPO N={p['num_envs']} SB3VecEnv(native)", f"{p['native']:,.0f} steps/s",
                  f"{p['ratio']:.2f}x DummyVecEnv"))
     rows.append((f"PPO N={p['num_envs']} DummyVecEnv", f"{p['dummy']:,.0f} steps/s", ""))
+    rows.append((f"PPO N={p['num_envs']} env + adapter share", f"{100 * p['env_share']:.1f} %",
+                 "goal below 10 %"))
     w = [max(len(r[i]) for r in rows) for i in range(3)]
     return "\n".join("  ".join(c.ljust(w[i]) for i, c in enumerate(r)) for r in rows)
 
