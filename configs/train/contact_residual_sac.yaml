@@ -1,5 +1,7 @@
 # Residual SAC on the tuned SMC, contact task, training distribution (randomized).
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 0.5M env steps, 366 s wall, 352 CPU s.
+# Evaluation seeds 1000000-1000099 of randomized: cost 3.864 (SMC 3.641), IQM 2.593 (2.570),
+# better than the SMC on 53/100; heldout: 17.46 (SMC 16.89), IQM 11.51 (11.63), 56/100.
 name: contact_residual_sac
 task: contact
 scenario: randomized
