@@ -2,6 +2,7 @@
 # Measured (training seed 1, one torch thread, 2 cores): 6.0M env steps, 303 s wall, 176 CPU s.
 # Evaluation seeds 1000000-1000099 of nominal: cost 2.48 (SMC 0.384), track_rmse 2.47 mm
 # (SMC 0.38 mm), better than the SMC on 0/100; heldout: cost 110.2 (SMC 16.9), 1/100.
+# Seeds 2 and 3: track_rmse 4.74 and 4.12 mm, heldout cost 80.9 and 153.8 (167-172 CPU s each).
 name: contact_ppo
 task: contact
 scenario: nominal
