@@ -1,5 +1,7 @@
 # Pure TD3 on the contact task, nominal scenario.
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 1.0M env steps, 523 s wall, 522 CPU s.
+# Evaluation seeds 1000000-1000099 of nominal: cost 17.07 (SMC 0.384), track_rmse 16.7 mm,
+# u_tv 4.1e4 unit/s (chattering), better than the SMC on 0/100; heldout: 232.5 (SMC 16.9), 0/100.
 name: contact_td3
 task: contact
 scenario: nominal
