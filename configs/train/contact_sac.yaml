@@ -1,5 +1,8 @@
 # Pure SAC on the contact task, nominal scenario.
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 1.0M env steps, 711 s wall, 703 CPU s.
+# Did not learn: validation episodes failed throughout; on the evaluation seeds of nominal the
+# best model costs 799.7 (SMC 0.384; the mass ends 0.8 m RMS from the reference), heldout 815
+# (SMC 16.9) with 59/100 failures. These hyperparameters are not a working SAC baseline yet.
 name: contact_sac
 task: contact
 scenario: nominal
