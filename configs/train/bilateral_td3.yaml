@@ -1,5 +1,7 @@
 # Pure TD3 on the bilateral task, sponge environment.
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 1.0M env steps, 545 s wall, 538 CPU s.
+# Did not learn: on the evaluation seeds of sponge the slave never reaches the wall (pos_nrmse
+# 104 %), cost 223.5 (SMC 4.27), 0/100; steel 223.5 (5.18); heldout 977.7 (209.6), 65 failures.
 name: bilateral_td3
 task: bilateral
 scenario: sponge
