@@ -1,5 +1,8 @@
 # Residual SAC on the tuned bilateral SMC, both sides, training distribution (randomized).
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 0.5M env steps, 360 s wall, 352 CPU s.
+# Evaluation seeds 1000000-1000099 of randomized: cost 6.65 (SMC 10.58), IQM 5.63 (SMC 4.73),
+# better than the SMC on 32/100; sponge 8.77 (4.27), steel 21.09 (5.18), 0/100 each; heldout:
+# 72.8 (SMC 209.6), IQM 33.7 (32.3), 38/100.
 name: bilateral_residual_sac
 task: bilateral
 scenario: randomized
