@@ -373,7 +373,7 @@ def _table(res: dict[str, Any]) -> str:
     v = res["vector"]
     rows.append((f"SyncVectorEnv N={SYNC_N}", f"{v['sync_64']:,.0f} steps/s", ""))
     for n in VECTOR_SIZES:
-        target = " (targets: >= 50x, >= 1e6/s)" if n == 1024 else ""
+        target = " (target: >= 1e6/s)" if n == 1024 else ""
         rows.append((f"native vector N={n}", f"{v[f'native_{n}']:,.0f} steps/s",
                      f"{v[f'ratio_{n}_vs_sync_64']:.1f}x Sync{target}"))
     if "bilateral_native_1024" in v:
