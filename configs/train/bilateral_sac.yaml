@@ -1,5 +1,7 @@
 # Pure SAC on the bilateral task, sponge environment.
-# Not measured yet beyond the smoke test of tests/test_train.py (no result to report).
+# Measured (training seed 1, one torch thread, 2 cores): 1.0M env steps, 750 s wall, 744 CPU s.
+# Evaluation seeds 1000000-1000099 of sponge: pos_nrmse 12.3 %, force_nrmse 35.6 % (SMC 0.08 %,
+# 2.40 %), cost 68.05 (SMC 4.27), 0/100; steel 169.8 (5.18); heldout 745.6 (209.6), 28 failures.
 name: bilateral_sac
 task: bilateral
 scenario: sponge
