@@ -3,6 +3,8 @@
 # Measured (training seed 1, one torch thread, 2 cores): 2.0M env steps, 133 s wall, 64 CPU s.
 # Evaluation seeds 1000000-1000099 of randomized: cost 3.653 (SMC 3.641), IQM 2.564 (2.570),
 # better than the SMC on 69/100 by tiny margins; heldout: 17.46 (SMC 16.89), 41/100.
+# Seeds 2 and 3: randomized 3.643 and 3.640 (64/100, 77/100 better); heldout 17.38 and 17.34
+# (34/100, 50/100); about 60 CPU s each.
 name: contact_residual_ppo
 task: contact
 scenario: randomized
