@@ -84,15 +84,37 @@ def read_run_config(run_dir: str | Path) -> dict[str, Any]:
     return cfg
 
 
+def algo_class(name: str) -> type:
+    """The stable-baselines3 class of a config's ``algo.name``."""
+    from stable_baselines3 import PPO, SAC, TD3
+
+    return {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
+
+
+def policy_factory(cfg: dict[str, Any], model: Any, normalizer: Any | None, label: str):
+    """``factory(nominal, num_envs)`` of a policy: the policy alone, or the hybrid on its base
+    controller when the run config's ``residual`` is enabled."""
+    from agents.residual import HybridController, base_controller
+
+    task, res = cfg["task"], cfg.get("residual", {})
+
+    def factory(nominal: Any, num_envs: int):
+        policy = PolicyController(model, normalizer, task, num_envs)
+        if not res.get("enabled"):
+            return policy
+        base = base_controller(task, nominal, num_envs, res["base"], res["integrate"])
+        return HybridController(base, policy, res["authority"], res["side"])
+
+    factory.label = label  # type: ignore[attr-defined]
+    return factory
+
+
 def load_model(run_dir: str | Path, which: str = "best") -> tuple[Any, Any | None]:
     """The model and normalizer of a run: ``which`` = ``"best"`` (by validation cost; the
     final model if no validation ran) or ``"final"``."""
-    import torch  # noqa: F401  (the rl extra)
-    from stable_baselines3 import PPO, SAC, TD3
-
     p = Path(run_dir)
     cfg = read_run_config(p)
-    algo = {"ppo": PPO, "sac": SAC, "td3": TD3}[cfg["algo"]["name"]]
+    algo = algo_class(cfg["algo"]["name"])
     model_path, norm_path = p / MODEL, p / NORM
     if which == "best" and (p / BEST_MODEL).is_file():
         model_path, norm_path = p / BEST_MODEL, p / BEST_NORM
@@ -108,22 +130,10 @@ def load_model(run_dir: str | Path, which: str = "best") -> tuple[Any, Any | Non
 
 def run_factory(run_dir: str | Path, which: str = "best"):
     """``(task, factory(nominal, num_envs), label)`` of a trained run (hybrids included)."""
-    from agents.residual import HybridController, base_controller
-
     cfg = read_run_config(run_dir)
     model, norm = load_model(run_dir, which)
-    task, res = cfg["task"], cfg.get("residual", {})
-
-    def factory(nominal: Any, num_envs: int):
-        policy = PolicyController(model, norm, task, num_envs)
-        if not res.get("enabled"):
-            return policy
-        base = base_controller(task, nominal, num_envs, res["base"], res["integrate"])
-        return HybridController(base, policy, res["authority"], res["side"])
-
     label = f"{cfg['name']}/{cfg['train']['seed']}"
-    factory.label = label  # type: ignore[attr-defined]
-    return task, factory, label
+    return cfg["task"], policy_factory(cfg, model, norm, label), label
 
 
 def controller_factory(ref: str, task: str | None = None):

@@ -36,7 +36,15 @@ import numpy as np
 import yaml
 
 from agents.evaluate import evaluate_batched, summarize
-from agents.policy import BEST_MODEL, BEST_NORM, CONFIG, MODEL, NORM, PolicyController
+from agents.policy import (
+    BEST_MODEL,
+    BEST_NORM,
+    CONFIG,
+    MODEL,
+    NORM,
+    algo_class,
+    policy_factory,
+)
 from agents.rollout import atomic_write_bytes, versions
 from agents.seeds import check_training_seed, eval_seeds
 from smc_gym.config import ConfigError
@@ -144,12 +152,10 @@ def _policy_kwargs(raw: dict[str, Any] | None) -> dict[str, Any]:
 
 
 def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
-    from stable_baselines3 import PPO, SAC, TD3
     from stable_baselines3.common.noise import NormalActionNoise
 
     a = dict(cfg["algo"])
-    name = a.pop("name")
-    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
+    cls = algo_class(a.pop("name"))
     a["policy_kwargs"] = _policy_kwargs(a.get("policy_kwargs"))
     std = a.pop("action_noise_std", None)
     if std:
@@ -190,11 +196,8 @@ def zero_final_layer(model: Any) -> None:
 
 
 def _load_model(cfg: dict[str, Any], path: Path, env: Any, tb_dir: Path | None):
-    from stable_baselines3 import PPO, SAC, TD3
-
-    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[cfg["algo"]["name"]]
-    return cls.load(path, env=env, device="cpu",
-                    tensorboard_log=str(tb_dir) if tb_dir else None)
+    return algo_class(cfg["algo"]["name"]).load(
+        path, env=env, device="cpu", tensorboard_log=str(tb_dir) if tb_dir else None)
 
 
 def _chunk(cfg: dict[str, Any]) -> int:
@@ -206,25 +209,6 @@ def _chunk(cfg: dict[str, Any]) -> int:
 
 # --- validation ----------------------------------------------------------------------------------
 
-def policy_factory(cfg: dict[str, Any], model: Any, env: Any):
-    """``factory(nominal, num_envs)`` of the current policy (hybrid if residual)."""
-    from agents.residual import HybridController, base_controller
-
-    norm = _stats_only(env) if cfg["normalize"]["obs"] else None
-    res = cfg["residual"]
-
-    def factory(nominal: Any, num_envs: int):
-        policy = PolicyController(model, norm, cfg["task"], num_envs)
-        if not res["enabled"]:
-            return policy
-        return HybridController(base_controller(cfg["task"], nominal, num_envs, res["base"],
-                                                res["integrate"]),
-                                policy, res["authority"], res["side"])
-
-    factory.label = cfg["name"]  # type: ignore[attr-defined]
-    return factory
-
-
 def _stats_only(env: Any):
     """A frozen copy of a VecNormalize's statistics, without its env."""
     norm = pickle.loads(pickle.dumps(env))  # VecNormalize pickles without its env
@@ -234,7 +218,8 @@ def _stats_only(env: Any):
 
 def validate(cfg: dict[str, Any], model: Any, env: Any) -> dict[str, float]:
     seeds = validation_seeds(cfg["eval"]["validation_episodes"])
-    ms = evaluate_batched(cfg["task"], policy_factory(cfg, model, env),
+    norm = _stats_only(env) if cfg["normalize"]["obs"] else None
+    ms = evaluate_batched(cfg["task"], policy_factory(cfg, model, norm, cfg["name"]),
                           cfg["scenario"], seeds, env_overrides=cfg["env"])
     c = np.array([m["cost"] for m in ms])
     return {"val_cost_mean": float(c.mean()), "val_cost_median": float(np.median(c)),
