@@ -97,6 +97,10 @@ def policy_factory(cfg: dict[str, Any], model: Any, normalizer: Any | None, labe
     from agents.residual import HybridController, base_controller
 
     task, res = cfg["task"], cfg.get("residual", {})
+    if cfg.get("team", {}).get("mode", "none") != "none":
+        from agents.team import team_factory
+
+        return team_factory(cfg, model, normalizer, label)
 
     def factory(nominal: Any, num_envs: int):
         policy = PolicyController(model, normalizer, task, num_envs)

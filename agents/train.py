@@ -116,8 +116,12 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
     from agents.sb3_vec import SB3VecEnv
 
     spec = TASK_SPECS[cfg["task"]]
-    n, res = cfg["train"]["num_envs"], cfg["residual"]
-    if res["enabled"]:
+    n, res, team = cfg["train"]["num_envs"], cfg["residual"], _team(cfg)
+    if team["mode"] != "none":
+        from agents.team import TeamVectorEnv
+
+        venv = TeamVectorEnv(n, cfg["scenario"], team["mode"], team["fixed"], **cfg["env"])
+    elif res["enabled"]:
         venv = ResidualVectorEnv(cfg["task"], n, cfg["scenario"], res["authority"],
                                  res["integrate"], res["side"], res["base"], **cfg["env"])
     else:
@@ -136,6 +140,18 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
         env = VecNormalize(mon, norm_obs=nm["obs"], norm_reward=nm["reward"],
                            clip_obs=nm["clip_obs"], clip_reward=nm["clip_reward"], gamma=gamma)
     return env, timer
+
+
+def _team(cfg: dict[str, Any]) -> dict[str, Any]:
+    return cfg.get("team") or {"mode": "none", "fixed": "smc"}
+
+
+def rows_per_sim_step(cfg: dict[str, Any]) -> int:
+    """SB3 env steps (agent rows) per simulated step: 2 for a shared or independent pair."""
+    from agents.team import LEARNERS
+
+    mode = _team(cfg)["mode"]
+    return 1 if mode == "none" else len(LEARNERS[mode])
 
 
 def _policy_kwargs(raw: dict[str, Any] | None) -> dict[str, Any]:
@@ -161,7 +177,12 @@ def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
     if std:
         dim = env.action_space.shape[0]
         a["action_noise"] = NormalActionNoise(np.zeros(dim), np.full(dim, float(std)))
-    model = cls("MlpPolicy", env, seed=cfg["train"]["seed"], device="cpu", verbose=0,
+    policy: Any = "MlpPolicy"
+    if _team(cfg)["mode"] == "independent":
+        from agents.team import PerAgentPolicy
+
+        policy = PerAgentPolicy
+    model = cls(policy, env, seed=cfg["train"]["seed"], device="cpu", verbose=0,
                 tensorboard_log=str(tb_dir) if tb_dir else None, **a)
     if cfg["residual"]["enabled"]:
         zero_final_layer(model)
@@ -201,7 +222,7 @@ def _load_model(cfg: dict[str, Any], path: Path, env: Any, tb_dir: Path | None):
 
 
 def _chunk(cfg: dict[str, Any]) -> int:
-    n = cfg["train"]["num_envs"]
+    n = cfg["train"]["num_envs"] * rows_per_sim_step(cfg)
     if cfg["algo"]["name"] == "ppo":
         return cfg["algo"].get("n_steps", 2048) * n
     return OFF_POLICY_CHUNK * n
@@ -383,7 +404,8 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     _save_model(model, run_dir / MODEL)
     _save_norm(env, run_dir / NORM)
     env.close()
-    compute = {"env_steps": int(model.num_timesteps), **elapsed(),
+    compute = {"env_steps": int(model.num_timesteps),
+               "sim_steps": int(model.num_timesteps) // rows_per_sim_step(cfg), **elapsed(),
                "env_share": elapsed()["env_seconds"] / max(elapsed()["seconds"], 1e-9),
                "torch_threads": cfg["train"]["torch_threads"], "cpu_count": os.cpu_count()}
     write_json(run_dir / "compute.json", compute)

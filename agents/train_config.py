@@ -1,6 +1,6 @@
 """The one YAML schema of a training run, validated on load.
 
-A run config has seven sections; every key has a default except ``name`` and ``task``::
+A run config has eight sections; every key has a default except ``name`` and ``task``::
 
     name: contact_ppo            # run folder runs/<name>/<seed>/
     task: contact                # contact | bilateral
@@ -14,6 +14,7 @@ A run config has seven sections; every key has a default except ``name`` and ``t
             checkpoint_freq: 200000}
     normalize: {obs: true, reward: true, clip_obs: 10.0}
     residual: {enabled: false, base: smc, authority: 0.2, integrate: own, side: both}
+    team: {mode: none, fixed: smc}   # bilateral: master and slave as two agents (agents.team)
     eval: {validation_episodes: 32, validation_freq: 100000, final_episodes: 100,
            final_scenarios: [heldout]}
 
@@ -117,6 +118,10 @@ SCHEMA: dict[str, Any] = {
             "integrate": {"enum": ["own", "applied"]},
             "side": {"enum": ["both", "master", "slave"]},
         }},
+        "team": {"type": "object", "additionalProperties": False, "properties": {
+            "mode": {"enum": ["none", "shared", "independent", "master", "slave"]},
+            "fixed": {"type": "string", "minLength": 1},
+        }},
         "eval": {"type": "object", "additionalProperties": False, "properties": {
             "validation_episodes": {"type": "integer", "minimum": 1, "maximum": 1000},
             "validation_freq": _pos_int,
@@ -135,6 +140,7 @@ DEFAULTS: dict[str, Any] = {
     "normalize": {"obs": True, "reward": True, "clip_obs": 10.0, "clip_reward": 10.0},
     "residual": {"enabled": False, "base": "smc", "authority": 0.2, "integrate": "own",
                  "side": "both"},
+    "team": {"mode": "none", "fixed": "smc"},
     "eval": {"validation_episodes": 32, "validation_freq": 50_000, "final_episodes": 100,
              "final_scenarios": ["heldout"]},
 }
@@ -228,6 +234,13 @@ def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
         if res["base"] not in CONTROLLERS[cfg["task"]]:
             raise ConfigError(f"residual.base: unknown {cfg['task']} controller "
                               f"{res['base']!r}; accepted: {', '.join(CONTROLLERS[cfg['task']])}")
+    team = cfg["team"]
+    if team["mode"] != "none":
+        from agents.team import check_team, fixed_factory, fixed_side
+
+        check_team(team["mode"], cfg["task"], name, res["enabled"])
+        if fixed_side(team["mode"]):
+            fixed_factory(team["fixed"])  # a known controller or a run folder
     return cfg
 
 

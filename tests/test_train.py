@@ -41,7 +41,9 @@ def test_shipped_configs_exist_for_every_mode():
     names = {p.stem for p in CONFIGS}
     for need in ("contact_ppo", "contact_sac", "contact_td3", "bilateral_ppo",
                  "contact_residual_ppo", "contact_residual_sac", "bilateral_residual_ppo",
-                 "bilateral_residual_slave_ppo"):
+                 "bilateral_residual_slave_ppo", "bilateral_two_agent_shared_ppo",
+                 "bilateral_two_agent_independent_ppo", "bilateral_learned_slave_smc_master",
+                 "bilateral_learned_master_smc_slave"):
         assert need in names
 
 
@@ -128,12 +130,14 @@ def _cli(args, cwd, **kw):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 
-def test_sigint_checkpoints_and_resume_reaches_the_total_exactly(tmp_path):
+@pytest.mark.parametrize("task,team,rows", [("contact", "none", 1), ("bilateral", "shared", 2)])
+def test_sigint_checkpoints_and_resume_reaches_the_total_exactly(task, team, rows, tmp_path):
     cfg_path = tmp_path / "c.yaml"
     cfg_path.write_text(yaml.safe_dump({
-        "name": "sig", "task": "contact", "env": {"time_limit": 0.2},
+        "name": "sig", "task": task, "env": {"time_limit": 0.2},
         "algo": {"name": "ppo", "n_steps": 64, "batch_size": 256, "n_epochs": 1},
-        "train": {"total_timesteps": 64 * 8 * 200, "num_envs": 8, "seed": 3},
+        "train": {"total_timesteps": 64 * 8 * rows * 200, "num_envs": 8, "seed": 3},
+        "team": {"mode": team},
         "eval": {"validation_episodes": 2, "validation_freq": 10**6, "final_episodes": 2,
                  "final_scenarios": []}}))
     proc = _cli(["train", str(cfg_path), "--quiet", "--no-eval"], tmp_path)
@@ -147,12 +151,13 @@ def test_sigint_checkpoints_and_resume_reaches_the_total_exactly(tmp_path):
     assert proc.returncode == 130, err
     assert "--resume" in out
     state = json.loads((tmp_path / "runs/sig/3/checkpoint/state.json").read_text())
-    assert 0 < state["steps"] < 64 * 8 * 200 and state["steps"] % (64 * 8) == 0
+    chunk = 64 * 8 * rows  # one rollout of every agent row
+    assert 0 < state["steps"] < chunk * 200 and state["steps"] % chunk == 0
     proc = _cli(["train", "--resume", "runs/sig/3", "--quiet", "--no-eval"], tmp_path)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
     compute = json.loads((tmp_path / "runs/sig/3/compute.json").read_text())
-    assert compute["env_steps"] == 64 * 8 * 200
+    assert compute["env_steps"] == chunk * 200 and compute["sim_steps"] == 64 * 8 * 200
     steps = [int(r.split(",")[0]) for r in progress.read_text().splitlines()[1:]]
-    assert steps == sorted(set(steps)) and steps[-1] == 64 * 8 * 200  # none lost or repeated
-    assert np.all(np.diff(steps) == 64 * 8)
+    assert steps == sorted(set(steps)) and steps[-1] == chunk * 200  # none lost or repeated
+    assert np.all(np.diff(steps) == chunk)

@@ -54,7 +54,10 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt as exc:
         print(f"smc-gym: {exc or 'interrupted; checkpoint written'}")
         return 130
-    print(f"trained {cfg['name']}/{cfg['train']['seed']}: {compute['env_steps']} env steps in "
+    steps = f"{compute['env_steps']} env steps"
+    if compute["sim_steps"] != compute["env_steps"]:
+        steps = f"{compute['env_steps']} agent steps ({compute['sim_steps']} simulated)"
+    print(f"trained {cfg['name']}/{cfg['train']['seed']}: {steps} in "
           f"{compute['seconds']:.0f} s ({compute['cpu_seconds']:.0f} CPU s) -> {run_dir}")
     if not args.no_eval:
         ev = final_evaluation(cfg, run_dir, progress=not args.quiet)

@@ -1,0 +1,21 @@
+# A mixed team: a learned master with the SMC's slave half (team.fixed: smc), sponge.
+# The master trains on its own reward (r_master, w_shared 0.5); 6M simulated steps, the budget
+# of bilateral_ppo.yaml.
+name: bilateral_learned_master_smc_slave
+task: bilateral
+scenario: sponge
+algo:
+  name: ppo
+  learning_rate: 3.0e-4
+  n_steps: 256
+  batch_size: 2048
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+train: {total_timesteps: 6000000, num_envs: 32, seed: 1, torch_threads: 1,
+        checkpoint_freq: 500000}
+normalize: {obs: true, reward: true}
+team: {mode: master, fixed: smc}
+eval: {validation_episodes: 16, validation_freq: 250000, final_episodes: 100,
+       final_scenarios: [steel, randomized, heldout]}

@@ -1,0 +1,21 @@
+# Master and slave as two agents with one shared policy (agent indicator in the observation), sponge.
+# Each agent trains on its own reward (r_master, r_slave; w_shared 0.5). total_timesteps counts
+# agent steps: 12M agent steps are 6M simulated steps, the budget of bilateral_ppo.yaml.
+name: bilateral_two_agent_shared_ppo
+task: bilateral
+scenario: sponge
+algo:
+  name: ppo
+  learning_rate: 3.0e-4
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
+train: {total_timesteps: 12000000, num_envs: 32, seed: 1, torch_threads: 1,
+        checkpoint_freq: 1000000}
+normalize: {obs: true, reward: true}
+team: {mode: shared}
+eval: {validation_episodes: 16, validation_freq: 500000, final_episodes: 100,
+       final_scenarios: [steel, randomized, heldout]}
