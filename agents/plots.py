@@ -89,3 +89,122 @@ def save_plot(traj: Trajectory, path: Path) -> None:
     """:func:`write_plot` to ``path``, atomically, in the format its suffix names."""
     fmt = Path(path).suffix.lower().lstrip(".") or "png"
     atomic_write_bytes(Path(path), lambda tmp: write_plot(traj, tmp, fmt))
+
+
+# --- benchmark plots -----------------------------------------------------------------------------
+
+def _save(fig: plt.Figure, path: Path) -> None:
+    try:
+        atomic_write_bytes(Path(path), lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    finally:
+        plt.close(fig)
+
+
+def plot_scores(rows: list[dict], task: str, path: Path) -> None:
+    """Score IQM with its 95 % interval per entry, one panel per suite (log axis; 1 = SMC)."""
+    rows = [r for r in rows if r["task"] == task and "score" in r]
+    suites = list(dict.fromkeys(r["suite"] for r in rows))
+    entries = list(dict.fromkeys(r["entry"] for r in rows))
+    fig, axes = plt.subplots(1, len(suites), figsize=(3.2 * len(suites) + 1.5,
+                                                       0.45 * len(entries) + 1.8),
+                             sharey=True, squeeze=False, constrained_layout=True)
+    for ax, suite in zip(axes[0], suites, strict=True):
+        for y, e in enumerate(entries):
+            r = next((r for r in rows if r["suite"] == suite and r["entry"] == e), None)
+            if r is None:
+                continue
+            sc = r["score"]
+            lo, hi = sc["score_ci"]
+            ax.errorbar([sc["score_iqm"]], [y], xerr=[[sc["score_iqm"] - lo], [hi - sc[
+                "score_iqm"]]], fmt="o", color="tab:blue" if sc["score_iqm"] >= 1 else
+                "tab:red", capsize=3)
+        ax.axvline(1.0, color="k", lw=0.8, ls="--")
+        ax.set_xscale("log")
+        ax.set_title(suite, fontsize=10)
+        ax.set_xlabel("score IQM (cost_SMC / cost)")
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].set_yticks(range(len(entries)), entries, fontsize=8)
+    axes[0][0].invert_yaxis()
+    fig.suptitle(f"{task}: score against the SMC (95 % stratified bootstrap CI)", fontsize=11)
+    _save(fig, path)
+
+
+def plot_profiles(rows: list[dict], task: str, path: Path) -> None:
+    """Performance profiles: fraction of episodes (all suites of the task) with score > tau."""
+    rows = [r for r in rows if r["task"] == task and r.get("episode_scores")]
+    entries = list(dict.fromkeys(r["entry"] for r in rows))
+    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    taus = np.logspace(-3, 1, 200)
+    for e in entries:
+        s = np.concatenate([r["episode_scores"] for r in rows if r["entry"] == e])
+        ax.plot(taus, [(s > t).mean() for t in taus], label=f"{e} ({s.size} ep.)")
+    ax.axvline(1.0, color="k", lw=0.8, ls="--")
+    ax.set_xscale("log")
+    ax.set_xlabel("tau (score = cost_SMC / cost)")
+    ax.set_ylabel("fraction of episodes with score > tau")
+    ax.set_title(f"{task}: performance profiles over all suites")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    _save(fig, path)
+
+
+def plot_degradation(sweep: dict, path: Path) -> None:
+    """Score IQM (95 % CI) against one parameter, per entry; the training range shaded."""
+    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    for c in sweep["curves"]:
+        pts = [p for p in c["points"] if p.get("score_iqm") is not None]
+        if not pts:
+            continue
+        x = np.array([float(p["value"]) for p in pts])
+        y = np.array([p["score_iqm"] for p in pts])
+        lo = np.array([p["score_ci"][0] for p in pts])
+        hi = np.array([p["score_ci"][1] for p in pts])
+        line, = ax.plot(x, y, "o-", label=c["entry"])
+        ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.15)
+    if sweep.get("train_range"):
+        ax.axvspan(*sweep["train_range"], color="0.85", alpha=0.5, label="training range")
+    ax.axhline(1.0, color="k", lw=0.8, ls="--")
+    ax.set_yscale("log")
+    ax.set_xlabel(sweep["field"])
+    ax.set_ylabel("score IQM (cost_SMC / cost)")
+    ax.set_title(f"{sweep['task']} {sweep['scenario']}: degradation in {sweep['field']}")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    _save(fig, path)
+
+
+def plot_overlay(trajs: list[Trajectory], path: Path) -> None:
+    """Two or more controllers on the same seed (paper Fig. 3 / Fig. 7 style)."""
+    task = trajs[0].meta["task"]
+    fig, ax = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True, constrained_layout=True)
+    for k, tr in enumerate(trajs):
+        s, lbl, ls = tr.signals, tr.meta["controller"], "-" if k == 0 else "--"
+        t = s["t"]
+        if task == "contact":
+            if k == 0:
+                ax[0].plot(t, s["x_ref"], ":", color="k", label="x_ref")
+                ax[0].plot(t, s["x_env"], color="0.6", label="x_env (obstacle)")
+                if np.isfinite(s["f_ref"]).any():
+                    ax[1].plot(t, s["f_ref"], ":", color="k", label="f_ref (limit)")
+            ax[0].plot(t, s["x"], ls, label=f"x ({lbl})")
+            ax[1].plot(t, s["f_env"], ls, label=f"f_env ({lbl})")
+            ax[2].plot(t, s["u"], ls, lw=0.8, label=f"u ({lbl})")
+            units = ("position [m]", "contact force [N]", "control u [unit]")
+        else:
+            p = tr.meta["params"]
+            if k == 0:
+                ax[0].plot(t, s["x_m"] * 1e3, ":", color="k", label="x_m (SMC run)")
+            ax[0].plot(t, (s["x_m"] - p["alpha"] * s["x_s"]) * 1e3, ls,
+                       label=f"x_m - alpha x_s ({lbl})")
+            ax[1].plot(t, s["f_h"] - p["beta"] * s["f_e"], ls, label=f"f_h - beta f_e ({lbl})")
+            ax[2].plot(t, s["u_s"], ls, lw=0.8, label=f"u_s ({lbl})")
+            units = ("position [mm]", "force error [N]", "slave actuator [N]")
+    for a, u in zip(ax, units, strict=True):
+        a.set_ylabel(u)
+        a.grid(alpha=0.3)
+        a.legend(loc="upper right", fontsize=7)
+    ax[2].set_xlabel("time [s]")
+    m = trajs[0].meta
+    ax[0].set_title(f"{task} / {m['scenario']} / seed {m['seed']}: "
+                    + " vs ".join(tr.meta["controller"] for tr in trajs))
+    _save(fig, path)

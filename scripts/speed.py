@@ -22,6 +22,11 @@ ratios taken in the same run mean anything):
    ``agents.sb3_vec.SB3VecEnv`` against SB3's ``DummyVecEnv`` of single envs, same N and
    hyperparameters.
 
+5. two-agent training throughput: simulated steps per second of PPO on the bilateral task with
+   the shipped configs' settings at the same N (``bilateral_ppo.yaml``, one policy on both
+   actuators, against ``bilateral_two_agent_shared_ppo.yaml`` and
+   ``bilateral_two_agent_independent_ppo.yaml``, two agent rows per simulated step).
+
 Prints a table, writes JSON (``--out``) and a markdown table beside it (``.md``) for the README.
 The process runs on one core: the kernels are single-threaded and torch is set to one thread.
 The 1-minute load average before and after the run is part of the output: on a loaded machine
@@ -219,6 +224,45 @@ def ppo_env_share(num_envs: int, n_steps: int, timesteps: int) -> float:
     return timer.seconds / total
 
 
+# -- 5. two agents ----------------------------------------------------------------------------
+
+TEAM_CONFIGS = {"single": "bilateral_ppo", "shared": "bilateral_two_agent_shared_ppo",
+                "independent": "bilateral_two_agent_independent_ppo"}
+
+
+def team_sim_steps_per_s(num_envs: int, sim_steps: int, repeats: int) -> dict[str, Any]:
+    """Simulated steps per second of the shipped bilateral PPO configs (single agent, shared
+    pair, independent pair) at ``num_envs`` simulated envs, through ``agents.train``."""
+    import torch
+
+    from agents import train_config
+    from agents.train import make_model, make_train_env, rows_per_sim_step
+
+    torch.set_num_threads(1)
+    root = Path(__file__).resolve().parents[1] / "configs" / "train"
+
+    def run(cfg: dict[str, Any]) -> int:
+        env, _ = make_train_env(cfg)
+        model = make_model(cfg, env, None)
+        model.learn(total_timesteps=cfg["train"]["total_timesteps"])
+        env.close()
+        return model.num_timesteps // rows_per_sim_step(cfg)
+
+    out: dict[str, Any] = {"num_envs": num_envs}
+    for name, stem in TEAM_CONFIGS.items():
+        cfg = train_config.load(root / f"{stem}.yaml", [f"train.num_envs={num_envs}"])
+        rows = rows_per_sim_step(cfg)
+        cfg["train"]["total_timesteps"] = sim_steps * rows
+        run({**cfg, "train": {**cfg["train"], "total_timesteps": num_envs * rows
+                              * cfg["algo"]["n_steps"]}})  # warm-up
+        t, n = _median_time(lambda cfg=cfg: run(cfg), repeats, f"PPO bilateral {name}")
+        out[name] = n / t
+    for name in ("shared", "independent"):
+        out[f"{name}_vs_single"] = out[name] / out["single"]
+    out["sim_steps"] = sim_steps
+    return out
+
+
 # -- report -----------------------------------------------------------------------------------
 
 def markdown(res: dict[str, Any], command: str) -> str:
@@ -256,11 +300,19 @@ def markdown(res: dict[str, Any], command: str) -> str:
                  f"(SB3VecEnv) | DummyVecEnv: {p['dummy']:,.0f} | {p['ratio']:.1f}x |")
     lines.append(f"| PPO training, N = {p['num_envs']}, share of time in env + adapter | "
                  f"{100 * p['env_share']:.1f} % | goal: below 10 % | |")
+    if "team" in res:
+        t = res["team"]
+        for name in ("shared", "independent"):
+            lines.append(f"| two-agent PPO ({name}), bilateral, N = {t['num_envs']}, simulated "
+                         f"steps/s | {t[name]:,.0f} | single-agent PPO: {t['single']:,.0f} | "
+                         f"{t[f'{name}_vs_single']:.2f}x (goal: at least 0.5x) |")
     lines += ["", f"Vector envs: `{VEC_SCENARIO}` scenario (parameter variation, sampled "
               "parameters and sensor noise), random actions, autoreset on. PPO: "
               f"n_steps={p['n_steps']}, batch_size={p['batch_size']}, n_epochs={p['n_epochs']}, "
               f"{p['timesteps']} steps, one torch thread; the ratio is diluted by the network "
-              "updates, which cost the same on both sides."]
+              "updates, which cost the same on both sides. Two-agent PPO: the shipped configs' "
+              "settings (`configs/train/bilateral_*ppo.yaml`); a pair trains on two agent rows "
+              "per simulated step."]
     return "\n".join(lines) + "\n"
 
 
@@ -336,6 +388,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         for env_id in ids[1:]}
     res["smc_eval"] = smc_evaluation(episodes, serial_episodes, 1 if q else 3)
     res["ppo"] = ppo_steps_per_s(args.ppo_envs, ppo_timesteps, 1 if q else 3)
+    if BILATERAL in single:
+        res["team"] = team_sim_steps_per_s(args.ppo_envs, args.ppo_envs * 256 * (2 if q else 6),
+                                           1 if q else 3)
     res["load_average_1min"]["end"] = _load_average()
 
     print(_table(res))
@@ -398,6 +453,11 @@ def _table(res: dict[str, Any]) -> str:
     rows.append((f"PPO N={p['num_envs']} DummyVecEnv", f"{p['dummy']:,.0f} steps/s", ""))
     rows.append((f"PPO N={p['num_envs']} env + adapter share", f"{100 * p['env_share']:.1f} %",
                  "goal below 10 %"))
+    if "team" in res:
+        t = res["team"]
+        for name in ("single", "shared", "independent"):
+            rows.append((f"PPO bilateral N={t['num_envs']} {name}", f"{t[name]:,.0f} sim steps/s",
+                         "" if name == "single" else f"{t[f'{name}_vs_single']:.2f}x single"))
     w = [max(len(r[i]) for r in rows) for i in range(3)]
     return "\n".join("  ".join(c.ljust(w[i]) for i, c in enumerate(r)) for r in rows)
 

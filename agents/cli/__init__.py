@@ -7,6 +7,7 @@
     smc-gym train configs/train/contact_ppo.yaml [--seed 1] [--set algo.learning_rate=3e-4]
     smc-gym train --resume runs/contact_ppo/1
     smc-gym evaluate runs/contact_ppo/1 --scenario heldout --episodes 100 [--json]
+    smc-gym benchmark configs/benchmark/quick.yaml [--jobs 2] [--executor ray]
 
 A verb is a module of this package named in :data:`VERBS` that defines ``HELP`` (one line),
 ``add_arguments(parser)`` and ``run(args) -> int | None``; it imports what its work needs
@@ -32,7 +33,7 @@ import numpy as np
 from agents.cli._common import EXIT_FAILURE, EXIT_USAGE, ConfigError, Parser, UsageError
 
 #: The verbs, in the order ``--help`` lists them; each is the module ``agents.cli.<verb>``.
-VERBS = ("list", "simulate", "demo", "train", "evaluate")
+VERBS = ("list", "simulate", "demo", "train", "evaluate", "benchmark")
 
 
 def build_parser() -> Parser:

@@ -1,0 +1,649 @@
+"""The benchmark: does a learned controller beat the SMC here, how sure are we, what did it cost?
+
+    smc-gym benchmark configs/benchmark/quick.yaml [--jobs 2] [--executor ray --address auto]
+
+A benchmark config names **entries** (baselines, shipped agents, run folders and train configs
+trained on demand), **suites** (task, scenario, env overrides, episodes), **sweeps** (one
+parameter at a time, for degradation curves) and the paper's **claims** to reproduce. Reading
+order of a run:
+
+1. :func:`load_config` validates the YAML (one-line errors, like every config) and resolves
+   every entry to its strata: one per training seed of a learned entry (a baseline has one);
+2. the work is a list of independent **cells** (:func:`run_cell`): train one config with one
+   seed, evaluate one stratum on one suite (or one sweep point) on the fixed evaluation seeds,
+   or measure one claim. Cells run on an executor (:mod:`agents.executors`: a local process
+   pool, or Ray), each in a fresh process state with one torch thread, so the same config gives
+   the same numbers, bit for bit, on either. A finished cell is stored in
+   ``results/<name>/cells/`` and a rerun resumes from it; a cell that fails is reported with its
+   error and the others finish;
+3. :func:`aggregate` scores every (entry, suite) against the reference (the SMC) on the same
+   seeds with :mod:`agents.stats` (IQM of ``cost_SMC / cost_entry`` with a 95 % stratified
+   bootstrap interval, probability of improvement);
+4. :mod:`agents.report` writes ``results.json``, ``results.csv``, ``results.md`` and the plots.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import time
+import traceback
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+from smc_gym.config import ConfigError
+from smc_gym.tasks import TASK_SPECS
+
+SCHEMA_VERSION = 1
+#: where the shipped agents live (run folders inside the installed package)
+SHIPPED_DIR = Path(__file__).resolve().parent / "shipped"
+CLAIMS = ("fig3", "fig7", "sec2.3", "sec2.4")
+MIN_EPISODES = 10
+
+_env = {"type": "object"}
+_SUITE = {"type": "object", "additionalProperties": False, "required": ["task", "scenario"],
+          "properties": {
+              "name": {"type": "string", "pattern": r"^[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}$"},
+              "task": {"enum": list(TASK_SPECS)},
+              "scenario": {"type": "string", "minLength": 1},
+              "env": _env,
+              "episodes": {"type": "integer", "minimum": MIN_EPISODES, "maximum": 1000}}}
+_SWEEP = {"type": "object", "additionalProperties": False,
+          "required": ["task", "scenario", "field", "values"],
+          "properties": {
+              "task": {"enum": list(TASK_SPECS)},
+              "scenario": {"type": "string", "minLength": 1},
+              "field": {"type": "string", "minLength": 1},
+              "values": {"type": "array", "minItems": 2, "maxItems": 20},
+              "train_range": {"type": "array", "items": {"type": "number"}, "minItems": 2,
+                              "maxItems": 2},
+              "env": _env,
+              "episodes": {"type": "integer", "minimum": MIN_EPISODES, "maximum": 1000}}}
+_ENTRY = {"type": "object", "additionalProperties": False, "properties": {
+    "baseline": {"type": "string", "minLength": 1},
+    "agent": {"type": "string", "minLength": 1},
+    "run": {"oneOf": [{"type": "string", "minLength": 1},
+                      {"type": "array", "items": {"type": "string", "minLength": 1},
+                       "minItems": 1}]},
+    "train": {"type": "string", "minLength": 1},
+    "seeds": {"type": "array", "items": {"type": "integer", "minimum": 0, "maximum": 999},
+              "minItems": 1, "uniqueItems": True},
+    "set": {"type": "array", "items": {"type": "string"}},
+    "label": {"type": "string", "minLength": 1, "maxLength": 64},
+}}
+SCHEMA: dict[str, Any] = {
+    "type": "object", "additionalProperties": False, "required": ["name", "entries"],
+    "properties": {
+        "name": {"type": "string", "pattern": r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"},
+        "description": {"type": "string"},
+        "reference": {"type": "string", "minLength": 1},
+        "episodes": {"type": "integer", "minimum": MIN_EPISODES, "maximum": 1000},
+        "entries": {"type": "array", "items": _ENTRY},
+        "suites": {"type": "array", "items": _SUITE},
+        "sweeps": {"type": "array", "items": _SWEEP},
+        "claims": {"type": "array", "items": {"enum": list(CLAIMS)}, "uniqueItems": True},
+        "timeseries": {"type": "boolean"},
+    },
+}
+DEFAULTS = {"description": "", "reference": "smc", "episodes": 100, "suites": [], "sweeps": [],
+            "claims": [], "timeseries": True}
+
+
+# --- config --------------------------------------------------------------------------------------
+
+def _validate(raw: Any) -> None:
+    from agents.train_config import _one_line
+
+    validator = jsonschema.Draft202012Validator(SCHEMA)
+    errors = sorted(validator.iter_errors(raw), key=lambda e: (len(e.absolute_path), e.path))
+    if errors:
+        raise ConfigError(_one_line(errors[0], SCHEMA))
+
+
+def shipped_agents() -> list[str]:
+    """Names of the agents shipped inside the package (``agents/shipped/<name>/``)."""
+    if not SHIPPED_DIR.is_dir():
+        return []
+    return sorted(p.name for p in SHIPPED_DIR.iterdir() if (p / "config.yaml").is_file())
+
+
+def _resolve_path(ref: str, base: Path) -> Path:
+    """A path of the config: as given if it exists (relative to the working directory), else
+    relative to the config file's folder."""
+    p = Path(ref)
+    return p if p.is_absolute() or p.exists() else base / p
+
+
+def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path,
+           tasks_in_use: set[str]) -> dict[str, Any]:
+    """One entry resolved to ``{label, kind, task(s), strata}``; a stratum is
+    ``{"ref": baseline name or run folder, "seed": training seed or None, "train": ...}``."""
+    from agents.policy import read_run_config
+    from baselines import CONTROLLERS
+
+    kinds = [k for k in ("baseline", "agent", "run", "train") if k in raw]
+    where = f"entries[{i}]"
+    if len(kinds) != 1:
+        raise ConfigError(f"{where}: give exactly one of baseline, agent, run, train; got "
+                          f"{', '.join(kinds) or 'none'}")
+    kind = kinds[0]
+    if kind != "train" and ("seeds" in raw or "set" in raw):
+        raise ConfigError(f"{where}: seeds and set apply to train entries only")
+    if kind == "baseline":
+        name = raw["baseline"]
+        tasks = [t for t in TASK_SPECS if name in CONTROLLERS[t]]
+        if not tasks:
+            accepted = sorted({n for t in CONTROLLERS.values() for n in t})
+            raise ConfigError(f"{where}: unknown baseline {name!r}; accepted: "
+                              f"{', '.join(accepted)}")
+        return {"label": raw.get("label", name), "kind": kind, "tasks": tasks,
+                "strata": [{"ref": name, "seed": None}]}
+    if kind == "agent":
+        name = raw["agent"]
+        if name not in shipped_agents():
+            raise ConfigError(f"{where}: unknown shipped agent {name!r}; accepted: "
+                              f"{', '.join(shipped_agents()) or 'none shipped'}")
+        cfg = read_run_config(SHIPPED_DIR / name)
+        return {"label": raw.get("label", name), "kind": kind, "tasks": [cfg["task"]],
+                "strata": [{"ref": str(SHIPPED_DIR / name), "seed": cfg["train"]["seed"]}]}
+    if kind == "run":
+        refs = raw["run"] if isinstance(raw["run"], list) else [raw["run"]]
+        strata, tasks, names = [], set(), set()
+        for ref in refs:
+            p = _resolve_path(ref, base)
+            cfg = read_run_config(p)  # a one-line error if it is not a run folder
+            tasks.add(cfg["task"])
+            names.add(cfg["name"])
+            strata.append({"ref": str(p), "seed": cfg["train"]["seed"]})
+        if len(tasks) != 1:
+            raise ConfigError(f"{where}: the run folders of one entry must share a task")
+        return {"label": raw.get("label", "/".join(sorted(names))), "kind": kind,
+                "tasks": sorted(tasks), "strata": strata}
+    from agents import train_config
+    from agents.train import run_dir_for
+
+    path = _resolve_path(raw["train"], base)
+    sets = list(raw.get("set", []))
+    cfg = train_config.load(path, sets)
+    seeds = raw.get("seeds", [cfg["train"]["seed"]])
+    strata = []
+    for s in seeds:
+        c = train_config.load(path, [*sets, f"train.seed={s}"])
+        strata.append({"ref": str(run_dir_for(c, runs_dir)), "seed": s,
+                       "train": {"config": str(path), "set": [*sets, f"train.seed={s}"]}})
+    return {"label": raw.get("label", cfg["name"]), "kind": kind, "tasks": [cfg["task"]],
+            "strata": strata}
+
+
+def load_config(path: str | Path, runs_dir: str | Path = "runs") -> dict[str, Any]:
+    """Read, validate and resolve a benchmark config (``ConfigError``: one line)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"benchmark config {str(p)!r} does not exist")
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{p}: not valid YAML: {str(exc).splitlines()[0]}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"cannot read benchmark config {str(p)!r}: {exc}") from None
+    return resolve(raw, base=p.parent, runs_dir=runs_dir)
+
+
+def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> dict[str, Any]:
+    """Validate a raw benchmark config and resolve its entries, suites and sweeps."""
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"a benchmark config must be a YAML mapping, got "
+                          f"{type(raw).__name__}")
+    _validate(dict(raw))
+    cfg = {**copy.deepcopy(DEFAULTS), **copy.deepcopy(dict(raw))}
+    base = Path(base)
+    from baselines import CONTROLLERS
+
+    for t in TASK_SPECS:
+        if cfg["reference"] not in CONTROLLERS[t]:
+            raise ConfigError(f"reference: {cfg['reference']!r} is not a controller of task {t}")
+    suites = []
+    for i, s in enumerate(cfg["suites"]):
+        spec = TASK_SPECS[s["task"]]
+        if s["scenario"] not in spec.scenarios.names():
+            raise ConfigError(f"suites[{i}]: unknown {s['task']} scenario {s['scenario']!r}; "
+                              f"accepted: {', '.join(spec.scenarios.names())}")
+        spec.scenarios.get(s["scenario"]).base(s.get("env", {}))
+        suites.append({"name": s.get("name", s["scenario"]), "task": s["task"],
+                       "scenario": s["scenario"], "env": dict(s.get("env", {})),
+                       "episodes": s.get("episodes", cfg["episodes"])})
+    names = [(s["task"], s["name"]) for s in suites]
+    if len(set(names)) != len(names):
+        raise ConfigError("suites: two suites of one task have the same name; give them names")
+    sweeps = []
+    for i, s in enumerate(cfg["sweeps"]):
+        spec = TASK_SPECS[s["task"]]
+        if s["scenario"] not in spec.scenarios.names():
+            raise ConfigError(f"sweeps[{i}]: unknown {s['task']} scenario {s['scenario']!r}")
+        for v in s["values"]:  # names and ranges, as every env override
+            spec.scenarios.get(s["scenario"]).base({**s.get("env", {}), s["field"]: v})
+        sweeps.append({"task": s["task"], "scenario": s["scenario"], "field": s["field"],
+                       "values": list(s["values"]), "env": dict(s.get("env", {})),
+                       "train_range": s.get("train_range"),
+                       "episodes": s.get("episodes", max(MIN_EPISODES, cfg["episodes"] // 5))})
+    tasks = {s["task"] for s in suites} | {s["task"] for s in sweeps}
+    entries = [_entry(e, i, base, Path(runs_dir), tasks) for i, e in enumerate(cfg["entries"])]
+    labels = [e["label"] for e in entries]
+    if len(set(labels)) != len(labels):
+        dup = next(x for x in labels if labels.count(x) > 1)
+        raise ConfigError(f"entries: two entries are labelled {dup!r}; give one a label")
+    cfg.update(suites=suites, sweeps=sweeps, entries=entries)
+    return cfg
+
+
+# --- cells ---------------------------------------------------------------------------------------
+
+def cell_key(cell: Mapping[str, Any]) -> str:
+    """A stable name for a cell: a hash of what it computes."""
+    blob = json.dumps(cell, sort_keys=True, default=str).encode()
+    return f"{cell['kind']}-{hashlib.sha256(blob).hexdigest()[:16]}"
+
+
+def train_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
+    out = []
+    for e in cfg["entries"]:
+        for s in e["strata"]:
+            if "train" in s:
+                out.append({"kind": "train", "run_dir": s["ref"], **s["train"]})
+    return out
+
+
+def eval_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Every (stratum, suite) and (stratum, sweep point), the reference's included."""
+    from agents.seeds import eval_seeds
+
+    ref = {"label": cfg["reference"], "kind": "baseline", "tasks": list(TASK_SPECS),
+           "strata": [{"ref": cfg["reference"], "seed": None}]}
+    entries = [ref] + [e for e in cfg["entries"] if e["label"] != cfg["reference"]]
+    out = []
+    for e in entries:
+        for s in e["strata"]:
+            for suite in cfg["suites"]:
+                if suite["task"] in e["tasks"]:
+                    out.append({"kind": "eval", "task": suite["task"], "ref": s["ref"],
+                                "scenario": suite["scenario"], "env": suite["env"],
+                                "seeds": list(eval_seeds(suite["episodes"]))})
+            for sw in cfg["sweeps"]:
+                if sw["task"] not in e["tasks"]:
+                    continue
+                for v in sw["values"]:
+                    out.append({"kind": "eval", "task": sw["task"], "ref": s["ref"],
+                                "scenario": sw["scenario"], "env": {**sw["env"], sw["field"]: v},
+                                "seeds": list(eval_seeds(sw["episodes"]))})
+    unique = {cell_key(c): c for c in out}
+    return list(unique.values())
+
+
+def claim_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
+    return [{"kind": "claim", "claim": c} for c in cfg["claims"]]
+
+
+def run_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
+    """Compute one cell; deterministic (fixed seeds, one torch thread). Never raises: a failure
+    is returned as ``{"error": ...}`` so the other cells finish."""
+    t0 = time.perf_counter()
+    try:
+        out = _CELL_KINDS[cell["kind"]](cell)
+        return {"ok": True, "result": out, "seconds": time.perf_counter() - t0}
+    except Exception as exc:  # reported in the results with its cell; the benchmark goes on
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        return {"ok": False, "error": f"{type(exc).__name__}: {msg}",
+                "traceback": traceback.format_exc(), "seconds": time.perf_counter() - t0}
+
+
+def _torch_one_thread() -> None:
+    try:
+        import torch
+    except ImportError:  # baselines only
+        return
+    torch.set_num_threads(1)
+
+
+def _eval_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
+    from agents.evaluate import evaluate_batched
+    from agents.policy import controller_factory
+
+    _torch_one_thread()
+    task, controller, _ = controller_factory(cell["ref"], task=cell["task"])
+    rows = evaluate_batched(task, controller, cell["scenario"], cell["seeds"],
+                            env_overrides=cell["env"])
+    return {"metrics": rows}
+
+
+def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
+    from agents import train_config
+    from agents.policy import read_run_config
+    from agents.train import final_evaluation, train
+
+    _torch_one_thread()
+    cfg = train_config.load(cell["config"], cell["set"])
+    run_dir = Path(cell["run_dir"])
+    if (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file():
+        old = train_config.resolve(read_run_config(run_dir))
+        if old != cfg:
+            raise ConfigError(f"run folder {str(run_dir)!r} holds a run with another config; "
+                              f"move it away to retrain")
+        return {"run_dir": str(run_dir), "reused": True,
+                "compute": json.loads((run_dir / "compute.json").read_text())}
+    resume = (run_dir / "checkpoint" / "state.json").is_file()
+    command = f"smc-gym benchmark (train {cell['config']} {' '.join(cell['set'])})"
+    compute = train(cfg, run_dir, command=command, resume=resume, force=not resume,
+                    progress=False)
+    final_evaluation(cfg, run_dir, progress=False)
+    return {"run_dir": str(run_dir), "reused": False, "compute": compute}
+
+
+def _claim_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
+    from agents import claims
+
+    return claims.CLAIM_FUNCTIONS[cell["claim"]]()
+
+
+_CELL_KINDS: dict[str, Callable[[Mapping[str, Any]], dict[str, Any]]] = {
+    "eval": _eval_cell, "train": _train_cell, "claim": _claim_cell}
+
+
+class CellStore:
+    """Finished cells as JSON files in ``<out>/cells/``: a rerun resumes from them."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root / "cells"
+
+    def get(self, cell: Mapping[str, Any]) -> dict[str, Any] | None:
+        p = self.root / f"{cell_key(cell)}.json"
+        if not p.is_file():
+            return None
+        try:
+            data = json.loads(p.read_text())
+        except (OSError, json.JSONDecodeError):
+            return None  # a damaged cache file is recomputed, never trusted
+        return data if data.get("cell") == json.loads(json.dumps(cell, default=str)) else None
+
+    def put(self, cell: Mapping[str, Any], out: Mapping[str, Any]) -> None:
+        from agents.rollout import atomic_write_bytes, strict_json
+
+        self.root.mkdir(parents=True, exist_ok=True)
+        text = strict_json({"cell": cell, **out})
+        atomic_write_bytes(self.root / f"{cell_key(cell)}.json",
+                           lambda tmp: Path(tmp).write_text(text))
+
+
+def run_cells(cells: list[dict[str, Any]], store: CellStore, executor: Any,
+              progress: bool = True, desc: str = "cells") -> dict[str, dict[str, Any]]:
+    """Every cell's output by key: stored ones are read, the rest computed on ``executor``."""
+    out: dict[str, dict[str, Any]] = {}
+    todo = []
+    for c in cells:
+        got = store.get(c)
+        if got is not None:
+            out[cell_key(c)] = got
+        else:
+            todo.append(c)
+    bar = None
+    if progress and cells:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(cells), initial=len(cells) - len(todo), desc=desc, unit="cell",
+                   dynamic_ncols=True)
+    for cell, result in executor.map(run_cell, todo):
+        key = cell_key(cell)
+        if result["ok"]:
+            store.put(cell, result)
+        out[key] = {"cell": cell, **result}
+        if bar is not None:
+            bar.update(1)
+            if not result["ok"]:
+                bar.write(f"cell {key} failed: {result['error']}")
+    if bar is not None:
+        bar.close()
+    return out
+
+
+# --- scoring -------------------------------------------------------------------------------------
+
+#: the raw metrics the tables show per task (besides the cost)
+KEY_METRICS = {"contact": ("track_rmse", "force_rms"), "bilateral": ("pos_nrmse", "force_nrmse")}
+
+
+def _eval_key(task: str, ref: str, scenario: str, env: Mapping[str, Any],
+              seeds: list[int]) -> str:
+    return cell_key({"kind": "eval", "task": task, "ref": ref, "scenario": scenario,
+                     "env": dict(env), "seeds": list(seeds)})
+
+
+def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapping[str, Any],
+                 task: str, scenario: str, env: Mapping[str, Any], n: int) -> dict[str, Any]:
+    """One entry on one suite (or sweep point): pooled metrics and the score against the
+    reference on the same seeds, across the entry's strata."""
+    from agents.evaluate import describe
+    from agents.seeds import eval_seeds
+    from agents.stats import compare
+
+    seeds = list(eval_seeds(n))
+    ref_out = outputs.get(_eval_key(task, cfg["reference"], scenario, env, seeds))
+    strata, errors = [], []
+    for s in entry["strata"]:
+        o = outputs.get(_eval_key(task, s["ref"], scenario, env, seeds))
+        if o is None or not o.get("ok"):
+            errors.append(o["error"] if o else "not computed")
+            continue
+        strata.append(o["result"]["metrics"])
+    block: dict[str, Any] = {"n_strata": len(strata), "n_episodes": sum(map(len, strata)),
+                             "errors": errors}
+    if not strata or ref_out is None or not ref_out.get("ok"):
+        if ref_out is not None and not ref_out.get("ok"):
+            block["errors"].append(f"reference: {ref_out['error']}")
+        return block
+    ref_rows = ref_out["result"]["metrics"]
+    pooled = [m for rows in strata for m in rows]
+    keys = [k for k in pooled[0] if k not in ("seed", "failed")]
+    block["metrics"] = {k: describe([m[k] for m in pooled]) for k in keys}
+    block["failures"] = int(sum(m["failed"] for m in pooled))
+    ref_cost = [m["cost"] for m in ref_rows]
+    block["score"] = compare([[m["cost"] for m in rows] for rows in strata],
+                             [ref_cost] * len(strata))
+    block["episode_costs"] = [m["cost"] for m in pooled]
+    block["episode_scores"] = [r / max(m["cost"], 1e-12) for rows in strata
+                               for m, r in zip(rows, ref_cost, strict=True)]
+    return block
+
+
+def _compute(entry: Mapping[str, Any], outputs_train: Mapping[str, Any]) -> dict[str, Any] | None:
+    """Training compute of a learned entry, summed over its strata (from ``compute.json``)."""
+    if entry["kind"] == "baseline":
+        return None
+    rows = []
+    for s in entry["strata"]:
+        p = Path(s["ref"]) / "compute.json"
+        if p.is_file():
+            rows.append(json.loads(p.read_text()))
+    if not rows:
+        return None
+    total = {k: float(sum(r.get(k, 0.0) for r in rows))
+             for k in ("env_steps", "seconds", "cpu_seconds")}
+    sims = [r.get("sim_steps", r.get("env_steps", 0)) for r in rows]
+    return {**total, "sim_steps": float(sum(sims)), "runs": len(rows),
+            "cpu_minutes_per_run": total["cpu_seconds"] / 60 / len(rows)}
+
+
+def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, Any]:
+    """Every (entry, suite) and sweep point scored against the reference."""
+    ref_entry = {"label": cfg["reference"], "kind": "baseline", "tasks": list(TASK_SPECS),
+                 "strata": [{"ref": cfg["reference"], "seed": None}]}
+    entries = [ref_entry] + [e for e in cfg["entries"] if e["label"] != cfg["reference"]]
+    rows = []
+    for e in entries:
+        compute = _compute(e, outputs)
+        for suite in cfg["suites"]:
+            if suite["task"] not in e["tasks"]:
+                continue
+            block = _score_block(cfg, outputs, e, suite["task"], suite["scenario"],
+                                 suite["env"], suite["episodes"])
+            row = {"task": suite["task"], "suite": suite["name"], "scenario": suite["scenario"],
+                   "entry": e["label"], "kind": e["kind"], "reference": cfg["reference"],
+                   "training_seeds": [s["seed"] for s in e["strata"]], **block}
+            if compute is not None:
+                row["compute"] = dict(compute)
+                if "score" in block and compute["cpu_seconds"] > 0:
+                    row["compute"]["score_per_cpu_minute"] = (
+                        block["score"]["score_iqm"] / (compute["cpu_minutes_per_run"]))
+            rows.append(row)
+    sweeps = []
+    for sw in cfg["sweeps"]:
+        curves = []
+        for e in entries:
+            if sw["task"] not in e["tasks"]:
+                continue
+            points = []
+            for v in sw["values"]:
+                b = _score_block(cfg, outputs, e, sw["task"], sw["scenario"],
+                                 {**sw["env"], sw["field"]: v}, sw["episodes"])
+                points.append({"value": v, "n_episodes": b["n_episodes"],
+                               "cost_mean": b.get("metrics", {}).get("cost", {}).get("mean"),
+                               "failures": b.get("failures"), "errors": b["errors"],
+                               **({k: b["score"][k] for k in ("score_iqm", "score_ci",
+                                                              "p_improve")}
+                                  if "score" in b else {})})
+            curves.append({"entry": e["label"], "points": points})
+        sweeps.append({**sw, "curves": curves})
+    return {"rows": rows, "sweeps": sweeps}
+
+
+# --- the run -------------------------------------------------------------------------------------
+
+def _machine() -> str:
+    import os
+    import platform
+
+    return f"{platform.machine()}, {os.cpu_count()} logical CPUs, Python " \
+           f"{platform.python_version()}"
+
+
+def _versions() -> dict[str, str]:
+    from agents.rollout import versions
+
+    out = versions()
+    for mod in ("torch", "stable_baselines3", "pettingzoo", "ray"):
+        try:
+            out[mod] = __import__(mod).__version__
+        except ImportError:
+            continue
+    return out
+
+
+def _timeseries(cfg: Mapping[str, Any], agg: Mapping[str, Any], plots: Path) -> list[str]:
+    """The reference against the best learned entry, on the first evaluation seed of each suite
+    where a learned entry was scored (paper Fig. 3 / Fig. 7 style)."""
+    from agents.evaluate import rollout_batched
+    from agents.plots import plot_overlay
+    from agents.policy import controller_factory
+    from agents.seeds import EVAL_SEEDS
+
+    learned = {e["label"]: e for e in cfg["entries"] if e["kind"] != "baseline"}
+    names = []
+    for suite in cfg["suites"]:
+        rows = [r for r in agg["rows"] if r["task"] == suite["task"]
+                and r["suite"] == suite["name"] and r["entry"] in learned and "score" in r]
+        if not rows:
+            continue
+        best = max(rows, key=lambda r: r["score"]["score_iqm"])
+        entry = learned[best["entry"]]
+        seed = [EVAL_SEEDS[0]]
+        _, factory, _ = controller_factory(entry["strata"][0]["ref"], task=suite["task"])
+        trajs = [rollout_batched(suite["task"], cfg["reference"], suite["scenario"], seed,
+                                 env_overrides=suite["env"])[0],
+                 rollout_batched(suite["task"], factory, suite["scenario"], seed,
+                                 env_overrides=suite["env"])[0]]
+        trajs[1].meta["controller"] = best["entry"]
+        name = f"timeseries_{suite['task']}_{suite['name']}.png"
+        plot_overlay(trajs, plots / name)
+        names.append(name)
+    return names
+
+
+def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path) -> list[str]:
+    from agents import plots as pl
+
+    d = out_dir / "plots"
+    d.mkdir(parents=True, exist_ok=True)
+    names = []
+    for task in dict.fromkeys(r["task"] for r in result["rows"]):
+        if any("score" in r for r in result["rows"] if r["task"] == task):
+            pl.plot_scores(result["rows"], task, d / f"scores_{task}.png")
+            pl.plot_profiles(result["rows"], task, d / f"profiles_{task}.png")
+            names += [f"scores_{task}.png", f"profiles_{task}.png"]
+    for sw in result["sweeps"]:
+        name = f"degradation_{sw['task']}_{sw['scenario']}_{sw['field']}.png"
+        pl.plot_degradation(sw, d / name)
+        names.append(name)
+    for c in result.get("claims", []):
+        for name, spec in c.get("plots", {}).items():
+            from agents import claims
+
+            fn, _, arg = spec.partition(":")
+            claims.PLOTTERS[fn](c, d / name, arg)
+            names.append(name)
+    if cfg.get("timeseries"):
+        names += _timeseries(cfg, result, d)
+    return names
+
+
+def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, command: str = "",
+                  progress: bool = True, plots: bool = True) -> dict[str, Any]:
+    """Train what is missing, evaluate every cell, score, and write ``out_dir``."""
+    import datetime
+    import shutil
+
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    store = CellStore(out_dir)
+    trains = train_cells(cfg)
+    failed = []
+    if trains:  # run folders are their own cache: a finished run with the same config is reused
+        for cell, res in executor.map(run_cell, trains) if not progress else _bar(
+                executor.map(run_cell, trains), len(trains), "train"):
+            if not res["ok"]:
+                failed.append({"key": cell_key(cell), "cell": cell, "error": res["error"]})
+    outputs = run_cells(eval_cells(cfg) + claim_cells(cfg), store, executor, progress,
+                        desc=f"benchmark {cfg['name']}")
+    failed += [{"key": k, "cell": o["cell"], "error": o["error"]} for k, o in outputs.items()
+               if not o.get("ok")]
+    agg = aggregate(cfg, outputs)
+    claims = []
+    for c in claim_cells(cfg):
+        o = outputs[cell_key(c)]
+        claims.append({"name": c["claim"], **(o["result"] if o.get("ok") else
+                                             {"ok": False, "error": o["error"]})})
+    result: dict[str, Any] = {
+        "schema_version": SCHEMA_VERSION, "name": cfg["name"], "command": command,
+        "created": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "machine": _machine(), "versions": _versions(), "config": cfg, **agg,
+        "claims": claims, "failed_cells": failed}
+    from agents import report
+
+    if plots:
+        if (out_dir / "plots").is_dir():
+            shutil.rmtree(out_dir / "plots")
+        result["plots"] = write_plots(cfg, result, out_dir)
+    result["seconds"] = time.perf_counter() - t0
+    report.write_all(out_dir, result)
+    return result
+
+
+def _bar(it, total: int, desc: str):
+    from tqdm import tqdm
+
+    with tqdm(total=total, desc=desc, unit="run", dynamic_ncols=True) as bar:
+        for item in it:
+            bar.update(1)
+            yield item

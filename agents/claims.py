@@ -1,0 +1,610 @@
+"""The paper's claims as measurements: Fig. 3, Fig. 7 and two analytic claims of Sec. 2.
+
+Each measurement is a pure function that runs short episodes through
+:func:`agents.rollout.run_episode` (the env's physics and the ``baselines`` controllers, nothing
+re-implemented) and returns a plain JSON-able dict with the keys ``claim`` (what the paper
+says), ``where`` (its place in the paper), ``measured`` (one sentence with the numbers),
+``holds`` (bool) and the raw data. ``plot_boundary_layer`` and ``plot_error_dynamics`` draw
+them as PNGs. The future ``smc-gym benchmark configs/benchmark/paper.yaml`` puts each one in a
+row of its table.
+
+Notation: the code's sliding function (``baselines/contact.py``) is
+``sigma = C (x_ref - x) + (v_ref - v)`` [m/s], the paper's ``sigma_q = Q q' + C q - (Q q_ref' +
+C q_ref)`` (eq. 2, Sec. 2.4) with the sign flipped (reference minus actual) and ``Q = 1``. The
+SMC's increment law ``u(k) = u(k-1) + eta ((1 + D T) sigma(k) - sigma(k-1))`` is eq. 6 with
+``Psi(sigma) = D sigma`` (the docstring of ``baselines/contact.py`` derives it and the sign);
+eq. 6's gain ``M Q^-1 T^-1`` is ``eta = m0 / (T kt0)``, i.e. ``lam = 1`` in ``SMCParams``.
+
+1. Boundary layer against the sample time (Sec. 2.3, last paragraph; Sec. 1 and Sec. 4)
+---------------------------------------------------------------------------------------
+The paper: the discrete-time SMC keeps the motion within an ``o(T^2)`` boundary layer of the
+manifold, the relay implementation chatters in an ``o(T)`` one. We read the little-o as
+"of the order of" (big-O), the usual meaning in this literature, and the layer as the size of
+the sampled sliding variable ``sigma(k)`` once sliding is reached.
+
+Measurement (:func:`boundary_layer`): free motion on the ``paper`` scenario with the obstacle
+off (no contact, so no force loop: theta = 0), friction off, sensor noise and delay pinned to 0
+(``noise_x = noise_v = noise_f = 0``, ``delay_steps = 0``; noise would set a T-independent
+floor). Friction is off because the claim is made "for systems with smooth disturbances"
+(Sec. 1) and the Karnopp/Stribeck friction of Sec. 3.2 jumps with sign(v) at every velocity
+reversal. The smooth disturbances stay on: F_dis and the time variation of m and K_t (Sec.
+3.2), which the equivalent control has to follow. The reference is the paper's x_ref = 0.35
+sin(2 pi t). For each T, ``control_dt = T`` and ``sim_dt = T / 10``; the statistic is
+max |sigma(k)| (the controller's own ``sigma`` diagnostic) over kT in :data:`BL_WINDOW` =
+[0.25, 0.75] s: the reaching phase ends before 0.05 s in every run (sigma falls from 2.2 m/s to
+the layer), and the window holds one full 0.5 s period of F_dis (2 Hz and 6 Hz). The slope of
+log max|sigma| against log T is a least-squares fit (``scipy.stats.linregress``).
+
+Which gains are held fixed decides the order, so four series are run:
+
+* ``relay``: ``u = U sign(sigma)`` with U = 100 = u_max (Sec. 3.2) and C = 150 (the tuned
+  SMC's C, so the four sigmas are comparable); nothing depends on T.
+* ``smc``: the shipped ``TUNED`` preset: C = 150, eta = lam m0 / (T kt0) with lam = 0.3
+  (eta follows T), D = 300 1/s fixed.
+* ``smc-DT``: the same but with ``D = D_T / T``, D_T = 0.3 (:data:`BL_D_T`; equal to TUNED's D
+  at T = 1 ms): Psi contracts sigma by a fixed fraction per sample.
+* ``smc-paper``: the constants of Sec. 3.2 as printed, eta = 120, D = 250, C = 100, all fixed.
+
+What to expect. Over one interval ``sigma(k+1) - sigma(k) = T (h - g u(k)) + O(T^2)`` with
+g = K_t/m and h the rest of sigma'. Differencing and inserting the increment law gives
+``sigma(k+1) = (2 - lam'(1 + D T)) sigma(k) - (1 - lam') sigma(k-1) + T^2 w`` with lam' =
+lam (g/g0) and w = d(g u_eq)/dt, the rate of change of the equivalent control: the one-step-old
+F_eq(k-1) of eq. 6 leaves the O(T^2) error per sample that the paper's argument (Sec. 2.3,
+``sigma(kT + tau) - sigma(kT) = -int Psi dt + o(T^2)``) names. In steady state these errors
+accumulate over the 1/(D T) samples Psi needs to remove them: ``sigma ~ T^2 w / (lam' D T) =
+T w / (lam' D)``. So
+
+* D T fixed (``smc-DT``; D = 1/T with lam = 1 is the one-step law): sigma = O(T^2);
+* D fixed, eta ~ 1/T (``smc``): sigma = O(T), about ten times below the relay;
+* eta and D fixed (``smc-paper``): sigma = w / (eta g0 D), independent of T (a continuous PI);
+* relay: sigma moves by T (g U +- h) per sample and changes sign every few samples: O(T).
+
+Our reading: the paper's O(T^2) layer needs Psi's rate to scale as 1/T (a fixed fraction per
+sample), which the paper does not state; its own example keeps D and eta fixed. ``holds`` is
+therefore judged on ``smc-DT`` against ``relay``; each series also says whether its slope
+matches the order the paper gives for its kind of controller (``matches_paper``).
+
+2. Error dynamics with Psi(sigma) = D sigma (Sec. 2.4)
+------------------------------------------------------
+The paper: with Psi(sigma_q) = D sigma_q the tracking error obeys ``Q e'' + (C + D Q) e' + C D e
+= 0`` (e = q - q_ref): mass Q, damping C + D Q, spring C D. The printed text says ``Psi(sigma_q)
+= -D sigma_q``; with sigma' = -Psi(sigma) of Sec. 2.2 that sign would make sigma grow and would
+not give the printed equation with its positive coefficients, so we read Psi = D sigma. The
+code's sigma is -sigma_q with Q = 1, and Psi is odd, so sigma' = -D sigma either way and the
+equation is ``e'' + (C + D) e' + C D e = 0``; it factors as (Q s + C)(s + D), roots -C/Q and -D.
+
+Measurement (:func:`error_dynamics`): free motion (obstacle off, noise and delay 0) with x_ref
+= 0 (``ref_amp = 0``) and an initial error x0 = e0 = 5 mm, v0 = 0; T = 1e-4 s (Sec. 3.2),
+0.1 s (ten time constants 1/C). The prediction is the ODE's exact solution at the sample
+instants (``scipy.linalg.expm``) from the same e(0), e'(0); the error measure is max_k
+|e_measured(kT) - e_predicted(kT)| / |e0|. The largest input the ODE asks for is ``m0 C D e0 /
+(Q kt0)`` (12.5 N = 19.5 units at e0 = 5 mm, a fifth of u_max = 100), so the actuator does
+not saturate; the result records the peak |u| and ``holds`` requires it below u_max. Three
+runs:
+
+* ``eq6-ideal`` (judged): eq. 6's gain (lam = 1) with C = 100, D = 250 of Sec. 3.2 on the
+  nominal plant (no disturbance, friction or parameter variation), the plant the derivation
+  assumes (m0, kt0 known);
+* ``eq6-paper-plant``: the same controller on the Sec. 3.2 plant (F_dis, friction, m(t),
+  K_t(t)): the sliding-mode invariance the paper claims for eq. 4;
+* ``sec32-gain``: the printed eta = 120 (lam = 0.077 at T = 1e-4 s) on the nominal plant. In
+  continuous time the law is a PI on sigma with sigma'' + (lam/T) sigma' + (lam/T) D sigma = 0;
+  with lam/T = 768 1/s its roots are -384 +- 211j instead of -D and a fast one, so sigma' = -D
+  sigma, and with it the equation, holds only roughly.
+
+On the Sec. 3.2 plant the SMC also has to supply the disturbance force (up to 45 N, up to 88
+units at the lowest K_t), so a negative e0 (moving against F_dis) saturates there; each run
+records its peak |u| and ``saturated``.
+
+For contrast the result also gives the error of the "ideal sliding" prediction e' = -(C/Q) e
+(sigma = 0 from t = 0), which ignores the D transient: a measure of how much the
+second-order equation explains.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import scipy.stats
+
+from agents.rollout import Trajectory, atomic_write_bytes, run_episode
+from baselines.contact import PAPER, TUNED
+
+TASK = "contact"
+SCENARIO = "paper"
+
+# --- claim 1: boundary layer (Sec. 2.3) -----------------------------------------------------
+
+#: Sample times T [s] of the default sweep: 1.3 decades around the paper's 1e-4 s (Sec. 3.2).
+BL_T_VALUES: tuple[float, ...] = (5e-5, 1e-4, 2e-4, 5e-4, 1e-3)
+#: Steady-state window [s] of max |sigma|: after the reaching phase (< 0.05 s), one period of
+#: F_dis (Sec. 3.2: 15 (1 + cos 4 pi t + sin 12 pi t), period 0.5 s).
+BL_WINDOW: tuple[float, float] = (0.25, 0.75)
+#: D T of the ``smc-DT`` series: Psi removes this fraction of sigma per sample.
+BL_D_T = 0.3
+#: physics substeps per control step in the sweep (sim_dt = T / BL_SUBSTEPS)
+BL_SUBSTEPS = 10
+#: Orders the paper gives (Sec. 2.3): discrete-time SMC O(T^2), relay O(T).
+PAPER_ORDER_SMC = 2.0
+PAPER_ORDER_RELAY = 1.0
+#: Accepted distance of a fitted slope from the paper's order. The relay's discrete limit
+#: cycle changes pattern with T (it turns every 1-3 samples), which moves max|sigma| by up to
+#: a factor 2 between neighbouring T; over 1.3 decades that tilts the slope by up to ~0.2. The
+#: smc-DT layer is a smooth forced response, T^2 w / (lam' D T) to leading order; the next
+#: terms are smaller by about T times the fastest disturbance frequency (128 rad/s: 0.13 at
+#: T = 1 ms) and tilt the slope by less than 0.1: 0.3 leaves room for other sweeps.
+SLOPE_TOL_RELAY = 0.2
+SLOPE_TOL_SMC = 0.3
+#: Relay amplitude [unit]: the actuator limit of Sec. 3.2 (-100 < u < 100).
+RELAY_U = 100.0
+
+#: The free-motion plant of the boundary-layer sweep (module docstring).
+BL_ENV: dict[str, Any] = {"obstacle": False, "friction": False, "noise_x": 0.0, "noise_v": 0.0,
+                          "noise_f": 0.0, "delay_steps": 0}
+
+# --- claim 2: error dynamics (Sec. 2.4) ----------------------------------------------------
+
+#: Initial error e0 = x0 - x_ref(0) [m]; peak input m0 C D e0 / kt0 = 19.5 units < u_max.
+ED_E0 = 0.005
+#: Sample time [s] of the paper's example (Sec. 3.2: T = 0.0001 s).
+ED_T = 1e-4
+#: Length [s]: ten time constants 1/C of the slow root.
+ED_DURATION = 0.1
+#: Accepted max |e_measured - e_predicted| / |e0| for ``holds``. The discrete loop realises
+#: sigma(k+1) = (1 - D T) sigma(k) instead of exp(-D T) and F_eq is one sample old, which are
+#: O(D T) = 2.5 % effects on the D mode at T = 1e-4 s; we accept 5 %.
+ED_TOL = 0.05
+#: Velocity coefficient of the sliding function: the code's sigma has Q = 1 (Sec. 2.4).
+Q_CODE = 1.0
+
+#: The nominal plant of the error-dynamics runs (the model eq. 6 is derived for).
+ED_ENV_IDEAL: dict[str, Any] = {"obstacle": False, "friction": False, "disturbance": False,
+                                "param_variation": False, "noise_x": 0.0, "noise_v": 0.0,
+                                "noise_f": 0.0, "delay_steps": 0, "ref_amp": 0.0, "v0": 0.0}
+#: The Sec. 3.2 plant in free motion: disturbance, friction and parameter variation on.
+ED_ENV_PAPER: dict[str, Any] = {**ED_ENV_IDEAL, "friction": True, "disturbance": True,
+                                "param_variation": True}
+
+
+def _series(D_T: float) -> dict[str, dict[str, Any]]:
+    """The four series of the sweep: controller, its overrides as a function of T, the order
+    the paper gives for that kind of controller, and a label."""
+    c = TUNED.C
+    return {
+        "smc-DT": {"controller": "smc", "overrides": lambda T: {"D": D_T / T},
+                   "order": PAPER_ORDER_SMC,
+                   "label": f"discrete SMC, D T = {D_T:g} fixed (lam = {TUNED.lam:g}, "
+                            f"C = {c:g})"},
+        "smc": {"controller": "smc", "overrides": lambda T: {}, "order": PAPER_ORDER_SMC,
+                "label": f"discrete SMC as tuned, D = {TUNED.D:g} 1/s fixed (lam = "
+                         f"{TUNED.lam:g}, C = {c:g})"},
+        "smc-paper": {"controller": "smc-paper", "overrides": lambda T: {},
+                      "order": PAPER_ORDER_SMC,
+                      "label": f"discrete SMC, Sec. 3.2 constants fixed (eta = {PAPER.eta:g}, "
+                               f"D = {PAPER.D:g}, C = {PAPER.C:g})"},
+        "relay": {"controller": "relay", "overrides": lambda T: {"C": c, "U": RELAY_U},
+                  "order": PAPER_ORDER_RELAY,
+                  "label": f"relay, U = {RELAY_U:g}, C = {c:g}"},
+    }
+
+
+def _check_T_values(T_values: Sequence[float], window: tuple[float, float]) -> list[float]:
+    try:
+        Ts = [float(T) for T in T_values]
+    except (TypeError, ValueError):
+        raise ValueError(f"T_values must be a sequence of numbers, got {T_values!r}") from None
+    if len(Ts) < 4:
+        raise ValueError(f"T_values needs at least 4 sample times for a slope fit, got {len(Ts)}")
+    bad = [T for T in Ts if not (math.isfinite(T) and T > 0)]
+    if bad:
+        raise ValueError(f"sample times must be finite and > 0 s, got {bad[0]!r}")
+    if len(set(Ts)) != len(Ts):
+        raise ValueError(f"sample times must be distinct, got {sorted(Ts)}")
+    t0, t1 = (float(w) for w in window)
+    if not (math.isfinite(t0) and math.isfinite(t1) and 0 <= t0 < t1):
+        raise ValueError(f"window must be (start, end) with 0 <= start < end [s], got {window!r}")
+    too_long = [T for T in Ts if T > (t1 - t0) / 10]
+    if too_long:
+        raise ValueError(f"sample time {too_long[0]:g} s leaves fewer than 10 samples in the "
+                         f"window {t0:g}..{t1:g} s")
+    return sorted(Ts)
+
+
+def _fit(Ts: list[float], ys: list[float | None]) -> dict[str, float | None]:
+    pts = [(T, y) for T, y in zip(Ts, ys) if y is not None and y > 0]
+    if len(pts) < 2:
+        return {"slope": None, "slope_stderr": None, "intercept": None, "r": None}
+    fit = scipy.stats.linregress(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]))
+    stderr = float(fit.stderr) if len(pts) > 2 else None
+    return {"slope": float(fit.slope), "slope_stderr": stderr, "intercept": float(fit.intercept),
+            "r": float(fit.rvalue)}
+
+
+def boundary_layer(T_values: Sequence[float] = BL_T_VALUES, *,
+                   window: tuple[float, float] = BL_WINDOW, D_T: float = BL_D_T,
+                   seed: int = 0) -> dict[str, Any]:
+    """Claim 1 (Sec. 2.3): max |sigma| in steady state against the sample time T.
+
+    ``T_values`` [s]: at least 4 distinct positive sample times; ``window`` [s]: the
+    steady-state window of kT; ``D_T``: D T of the ``smc-DT`` series; ``seed``: the episode
+    seed (the settings are deterministic). See the module docstring for the plant, the series
+    and the expected orders. A failed episode gives ``None`` in ``max_abs_sigma`` and its
+    reason in ``failure``; the fit uses the other points.
+    """
+    Ts = _check_T_values(T_values, window)
+    if not (math.isfinite(D_T) and 0 < D_T < 2):
+        raise ValueError(f"D_T must be in (0, 2) (the discrete loop's stable range), got {D_T!r}")
+    t0, t1 = float(window[0]), float(window[1])
+    series = _series(D_T)
+    out: dict[str, Any] = {}
+    for name, spec in series.items():
+        peaks: list[float | None] = []
+        failures: list[str] = []
+        overrides: list[dict[str, float]] = []
+        for T in Ts:
+            n_steps = math.ceil(t1 / T - 1e-9) + 1
+            env = {**BL_ENV, "control_dt": T, "sim_dt": T / BL_SUBSTEPS,
+                   "time_limit": n_steps * T}
+            ov = spec["overrides"](T)
+            traj = run_episode(TASK, spec["controller"], SCENARIO, seed, env, ov)
+            kT = np.arange(len(traj.signals["sigma"])) * T  # sigma(k) is sampled at kT
+            sel = (kT >= t0 - 1e-12) & (kT <= t1 + 1e-12)
+            sigma = traj.signals["sigma"][sel]
+            failure = str(traj.meta["failure"])
+            ok = not failure and sigma.size and bool(np.isfinite(sigma).all())
+            peaks.append(float(np.max(np.abs(sigma))) if ok else None)
+            failures.append(failure)
+            overrides.append({k: float(v) for k, v in ov.items()})
+        fit = _fit(Ts, peaks)
+        tol = SLOPE_TOL_RELAY if spec["order"] == PAPER_ORDER_RELAY else SLOPE_TOL_SMC
+        matches = (fit["slope"] is not None and None not in peaks
+                   and abs(fit["slope"] - spec["order"]) <= tol)
+        out[name] = {"label": spec["label"], "controller": spec["controller"],
+                     "controller_overrides": overrides, "max_abs_sigma": peaks,
+                     "failure": failures, **fit, "paper_order": spec["order"],
+                     "slope_tol": tol, "matches_paper": bool(matches)}
+    s_dt, s_relay = out["smc-DT"]["slope"], out["relay"]["slope"]
+    holds = bool(out["smc-DT"]["matches_paper"] and out["relay"]["matches_paper"]
+                 and s_dt > s_relay)
+
+    def sl(name: str) -> str:
+        s = out[name]["slope"]
+        return "n/a" if s is None else f"{s:.2f}"
+
+    measured = (f"slope of log max|sigma| over kT in [{t0:g}, {t1:g}] s against log T for T = "
+                f"{Ts[0]:g}..{Ts[-1]:g} s: {sl('smc-DT')} for the discrete SMC with D T = "
+                f"{D_T:g} fixed, {sl('smc')} with D = {TUNED.D:g} 1/s fixed (tuned preset), "
+                f"{sl('smc-paper')} with the Sec. 3.2 constants eta = {PAPER.eta:g}, D = "
+                f"{PAPER.D:g} fixed, {sl('relay')} for the relay (paper: 2 and 1)")
+    return {
+        "claim": "The discrete-time SMC of eq. 6 keeps the sliding variable in a boundary layer "
+                 "of order T^2 in the sample time T, while the relay implementation chatters "
+                 "in a layer of order T.",
+        "where": "Sec. 2.3, last paragraph (after eq. 8); also Sec. 1 and Sec. 4",
+        "measured": measured,
+        "holds": holds,
+        "conditions": f"order T^2 only with D proportional to 1/T (D T = {D_T:g}); with D fixed "
+                      f"the discrete SMC's layer is order T (slope {sl('smc')}), with eta and D "
+                      f"fixed it does not shrink with T (slope {sl('smc-paper')})",
+        "T": Ts,
+        "window": [t0, t1],
+        "D_T": float(D_T),
+        "scenario": SCENARIO,
+        "seed": int(seed),
+        "env_overrides": dict(BL_ENV),
+        "sim_dt_per_T": 1.0 / BL_SUBSTEPS,
+        "plots": {"sec2.3_boundary_layer.png": "sec2.3"},
+        "series": out,
+    }
+
+
+# --- claim 2 ---------------------------------------------------------------------------------
+
+def _predict(C: float, D: float, Q: float, e0: float, de0: float, T: float,
+             n: int) -> np.ndarray:
+    """e(kT), k = 0..n, of Q e'' + (C + D Q) e' + C D e = 0 from e(0) = e0, e'(0) = de0:
+    the exact solution at the samples (the state transition exp(A T) applied k times)."""
+    A = np.array([[0.0, 1.0], [-C * D / Q, -(C + D * Q) / Q]])
+    phi = scipy.linalg.expm(A * T)
+    x = np.array([e0, de0])
+    out = np.empty(n + 1)
+    out[0] = e0
+    for k in range(1, n + 1):
+        x = phi @ x
+        out[k] = x[0]
+    return out
+
+
+def _measured_error(traj: Trajectory) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """t [s], e = x - x_ref [m] at t = 0, T, 2T, ... (the initial state first), e(0), e'(0)."""
+    s, p = traj.signals, traj.meta["params"]
+    phase = p["ref_phase"]
+    x_ref0 = p["ref_amp"] * math.sin(phase)  # the sine reference at t = 0
+    v_ref0 = p["ref_amp"] * p["ref_freq"] * math.cos(phase)
+    e0, de0 = p["x0"] - x_ref0, p["v0"] - v_ref0
+    t = np.concatenate([[0.0], s["t"]])
+    e = np.concatenate([[e0], s["x"] - s["x_ref"]])
+    return t, e, float(e0), float(de0)
+
+
+def error_dynamics(*, e0: float = ED_E0, control_dt: float = ED_T,
+                   duration: float = ED_DURATION, C: float = PAPER.C, D: float = PAPER.D,
+                   tol: float = ED_TOL, seed: int = 0) -> dict[str, Any]:
+    """Claim 2 (Sec. 2.4): the measured tracking error against the solution of
+    ``Q e'' + (C + D Q) e' + C D e = 0`` (Q = 1) from the same e(0) = e0, e'(0) = 0.
+
+    ``e0`` [m]: initial error (x0 = e0, x_ref = 0); ``control_dt`` [s]: the sample time;
+    ``duration`` [s]; ``C``, ``D`` [1/s]: the sliding-function slope and the rate of Psi, given
+    to every run's controller; ``tol``: accepted max |e_measured - e_predicted| / |e0| for
+    ``holds`` (judged on the ``eq6-ideal`` run, which must also stay below u_max).
+    """
+    for name, val in (("e0", e0), ("control_dt", control_dt), ("duration", duration),
+                      ("C", C), ("D", D), ("tol", tol)):
+        if not isinstance(val, int | float) or not math.isfinite(val):
+            raise ValueError(f"{name} must be a finite number, got {val!r}")
+    if e0 == 0 or abs(e0) > 0.5:
+        raise ValueError(f"e0 must be nonzero and |e0| <= 0.5 m, got {e0!r}")
+    for name, val in (("control_dt", control_dt), ("duration", duration), ("C", C), ("D", D),
+                      ("tol", tol)):
+        if val <= 0:
+            raise ValueError(f"{name} must be > 0, got {val!r}")
+    if duration < 10 * control_dt:
+        raise ValueError(f"duration must hold at least 10 samples of control_dt = "
+                         f"{control_dt:g} s, got {duration!r} s")
+    n_steps = math.ceil(duration / control_dt - 1e-9)
+    timing = {"control_dt": float(control_dt), "sim_dt": control_dt / BL_SUBSTEPS,
+              "time_limit": n_steps * control_dt, "x0": float(e0)}
+    eq6 = {"eta": 0.0, "lam": 1.0, "C": float(C), "D": float(D)}
+    runs_spec = (
+        ("eq6-ideal", "eq. 6 gain (lam = 1), nominal plant", "smc-paper", eq6, ED_ENV_IDEAL),
+        ("eq6-paper-plant", "eq. 6 gain (lam = 1), Sec. 3.2 disturbance, friction, m(t), "
+         "K_t(t)", "smc-paper", eq6, ED_ENV_PAPER),
+        ("sec32-gain", f"Sec. 3.2 gain eta = {PAPER.eta:g}, nominal plant", "smc-paper",
+         {"C": float(C), "D": float(D)}, ED_ENV_IDEAL),
+    )
+    runs: dict[str, dict[str, Any]] = {}
+    for key, label, ctrl, ov, env in runs_spec:
+        traj = run_episode(TASK, ctrl, SCENARIO, seed, {**env, **timing}, ov)
+        t, e, e_init, de_init = _measured_error(traj)
+        pred = _predict(C, D, Q_CODE, e_init, de_init, control_dt, len(t) - 1)
+        first_order = e_init * np.exp(-(C / Q_CODE) * t)
+        u_max = float(traj.meta["nominal"]["u_max"])
+        u_peak = float(np.max(np.abs(traj.signals["u"])))
+        failure = str(traj.meta["failure"])
+        finite = bool(np.isfinite(e).all())
+        rel = float(np.max(np.abs(e - pred)) / abs(e_init)) if finite else None
+        rel_first = float(np.max(np.abs(e - first_order)) / abs(e_init)) if finite else None
+        runs[key] = {"label": label, "controller": ctrl, "controller_overrides": ov,
+                     "env_overrides": {**env, **timing}, "failure": failure,
+                     "t": t.tolist(), "e_measured": e.tolist(), "e_predicted": pred.tolist(),
+                     "e_first_order": first_order.tolist(), "e0": e_init, "de0": de_init,
+                     "rel_err": rel, "rel_err_first_order": rel_first, "u_peak": u_peak,
+                     "u_max": u_max, "saturated": bool(u_peak >= u_max * (1 - 1e-9))}
+    main = runs["eq6-ideal"]
+    holds = bool(main["rel_err"] is not None and not main["failure"] and not main["saturated"]
+                 and main["rel_err"] <= tol)
+
+    def pct(x: float | None) -> str:
+        return "n/a" if x is None else f"{100 * x:.2g} %"
+
+    def err(key: str) -> str:
+        run = runs[key]
+        return pct(run["rel_err"]) + (" (saturated)" if run["saturated"] else "")
+
+    measured = (f"max |e_measured - e_predicted| / |e0| with e0 = {e0 * 1e3:g} mm, T = "
+                f"{control_dt:g} s, C = {C:g}, D = {D:g}: {err('eq6-ideal')} with eq. 6's "
+                f"gain on the nominal plant (peak |u| = {main['u_peak']:.3g} of "
+                f"{main['u_max']:g}), {err('eq6-paper-plant')} on the Sec. 3.2 plant, "
+                f"{err('sec32-gain')} with the printed eta = {PAPER.eta:g}; the first-order "
+                f"e' = -C e misses by {pct(main['rel_err_first_order'])}")
+    return {
+        "claim": "With Psi(sigma) = D sigma the tracking error obeys Q e'' + (C + D Q) e' + C D e "
+                 "= 0: an impedance of mass Q, damping C + D Q and spring C D.",
+        "where": "Sec. 2.4, second paragraph (with Sec. 2.2's sigma' = -Psi(sigma) and eq. 6)",
+        "measured": measured,
+        "holds": holds,
+        "conditions": f"tolerance {pct(tol)} of |e0|; eq. 6's gain M Q^-1 T^-1 (eta = m0 / "
+                      f"(T kt0)); no saturation",
+        "Q": Q_CODE, "C": float(C), "D": float(D),
+        "roots": [-float(C) / Q_CODE, -float(D)],
+        "impedance": {"mass": Q_CODE, "damping": float(C) + float(D) * Q_CODE,
+                      "spring": float(C) * float(D)},
+        "e0": float(e0), "control_dt": float(control_dt), "duration": n_steps * control_dt,
+        "tol": float(tol), "scenario": SCENARIO, "seed": int(seed), "judged": "eq6-ideal",
+        "plots": {"sec2.4_error_dynamics.png": "sec2.4"},
+        "runs": runs,
+    }
+
+
+# --- plots -----------------------------------------------------------------------------------
+
+def _save(fig: Any, path: str | Path) -> None:
+    """Write ``fig`` as PNG to ``path`` atomically (Agg canvas; pyplot's state is untouched)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    write: Callable[[str], Any] = lambda tmp: fig.savefig(tmp, dpi=110, format="png")  # noqa: E731
+    atomic_write_bytes(Path(path), write)
+
+
+def plot_boundary_layer(result: dict[str, Any], path: str | Path) -> None:
+    """Log-log max |sigma| against T for every series of :func:`boundary_layer`, with
+    reference lines of slope 1 and 2 through the relay's and the smc-DT's first points."""
+    from matplotlib.figure import Figure
+
+    Ts = np.asarray(result["T"])
+    fig = Figure(figsize=(7, 5), constrained_layout=True)
+    ax = fig.add_subplot()
+    styles = {"smc-DT": ("o-", "tab:blue"), "smc": ("s-", "tab:green"),
+              "smc-paper": ("^-", "tab:purple"), "relay": ("D-", "tab:red")}
+    for name, s in result["series"].items():
+        pts = [(T, y) for T, y in zip(Ts, s["max_abs_sigma"]) if y is not None]
+        if not pts:
+            continue
+        fmt, color = styles.get(name, ("x-", "0.3"))
+        slope = "n/a" if s["slope"] is None else f"{s['slope']:.2f}"
+        ax.loglog(*zip(*pts), fmt, color=color, label=f"{s['label']}: slope {slope}")
+    for name, order, ls in (("relay", 1, "--"), ("smc-DT", 2, ":")):
+        y = result["series"].get(name, {}).get("max_abs_sigma", [None])
+        if y and y[0] is not None:
+            ax.loglog(Ts, y[0] * (Ts / Ts[0]) ** order, ls, color="0.5", lw=1,
+                      label=f"reference slope {order} (O(T^{order}))")
+    w = result["window"]
+    ax.set_xlabel("sample time T = control_dt [s]")
+    ax.set_ylabel(f"max |sigma| over kT in [{w[0]:g}, {w[1]:g}] s [m/s]")
+    ax.set_title("Boundary layer against T (paper Sec. 2.3), free motion, "
+                 f"holds: {result['holds']}", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="best")
+    _save(fig, path)
+
+
+def plot_error_dynamics(result: dict[str, Any], path: str | Path) -> None:
+    """Measured e(t) against the Sec. 2.4 prediction (top) and their difference in % of |e0|
+    (bottom), for every run of :func:`error_dynamics`."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 6.5), constrained_layout=True)
+    ax = fig.subplots(2, 1, sharex=True)
+    colors = ("tab:blue", "tab:orange", "tab:purple", "tab:green")
+    main = result["runs"][result["judged"]]
+    t = np.asarray(main["t"]) * 1e3
+    ax[0].plot(t, np.asarray(main["e_predicted"]) * 1e3, "--", color="k", lw=1.5,
+               label="predicted: Q e'' + (C + DQ) e' + CD e = 0")
+    ax[0].plot(t, np.asarray(main["e_first_order"]) * 1e3, ":", color="0.5",
+               label="ideal sliding e' = -(C/Q) e (contrast)")
+    for (name, run), color in zip(result["runs"].items(), colors):
+        tt = np.asarray(run["t"]) * 1e3
+        e, pred = np.asarray(run["e_measured"]), np.asarray(run["e_predicted"])
+        rel = "n/a" if run["rel_err"] is None else f"{100 * run['rel_err']:.2g} %"
+        ax[0].plot(tt, e * 1e3, color=color, lw=1, label=f"measured, {run['label']}")
+        ax[1].plot(tt, 100 * (e - pred) / abs(run["e0"]), color=color, lw=1,
+                   label=f"{name}: max {rel}")
+    ax[0].set_ylabel("e = x - x_ref [mm]")
+    ax[0].set_title(f"Error dynamics with Psi = D sigma (paper Sec. 2.4), C = {result['C']:g}, "
+                    f"D = {result['D']:g}, T = {result['control_dt']:g} s, holds: "
+                    f"{result['holds']}", fontsize=10)
+    ax[0].legend(fontsize=7, loc="upper right")
+    ax[1].axhline(100 * result["tol"], color="0.6", lw=0.8, ls="--")
+    ax[1].axhline(-100 * result["tol"], color="0.6", lw=0.8, ls="--", label="tolerance")
+    ax[1].set_ylabel("(e_measured - e_predicted) / |e0| [%]")
+    ax[1].set_xlabel("time [ms]")
+    ax[1].legend(fontsize=7, loc="upper right")
+    for a in ax:
+        a.grid(alpha=0.3)
+    _save(fig, path)
+
+
+# --- the paper's figures: Fig. 3 (contact) and Fig. 7 (bilateral) ------------------------------
+
+#: Fig. 3 (Sec. 3.2): the compliant run (alpha = 0.25, no force limit) and the force limits
+#: F0 = 40 N and 12 N, with the SMC on the paper's plant and sample time (seed 0, as the demo)
+FIG3_RUNS = (("paper", {}, "tracking, no force limit"),
+             ("paper", {"alpha": 0.25}, "compliance alpha = 0.25"),
+             ("paper-limit40", {}, "force limit F0 = 40 N"),
+             ("paper-limit12", {}, "force limit F0 = 12 N"))
+#: Fig. 7 (Sec. 3.4): contact with a soft (sponge) and a hard (steel rod) environment
+FIG7_RUNS = (("sponge", "soft environment (sponge)"), ("steel", "hard environment (steel rod)"))
+FIG_SEED = 0
+
+
+def _fig3_run(scenario: str, ctrl: Mapping[str, Any]) -> Trajectory:
+    return run_episode("contact", "smc", scenario, FIG_SEED, controller_overrides=dict(ctrl))
+
+
+def fig3() -> dict[str, Any]:
+    """Fig. 3: the SMC tracks, yields under compliance and holds the force limits.
+
+    Judged against the task's targets (``smc_gym.tasks.TASK_SPECS["contact"].targets``:
+    ``track_rmse`` below 2 mm, ``force_exceed_rms`` below 2 N) on the three non-compliant runs;
+    the compliant run holds if it stays stable and its peak contact force is below the
+    non-compliant run's (compliance yields to the obstacle, the paper's "modification of the
+    system behavior due to the interaction").
+    """
+    from smc_gym.tasks import TASK_SPECS
+
+    targets = TASK_SPECS["contact"].targets
+    runs, ok = {}, True
+    for scenario, ctrl, label in FIG3_RUNS:
+        tr = _fig3_run(scenario, ctrl)
+        m = tr.metrics()
+        key = scenario + ("-alpha0.25" if ctrl else "")
+        runs[key] = {"label": label, "scenario": scenario, "controller_overrides": dict(ctrl),
+                     "failed": bool(m["failed"]), "track_rmse": m["track_rmse"],
+                     "force_exceed_rms": m["force_exceed_rms"],
+                     "f_env_peak": float(np.max(tr.signals["f_env"]))}
+        if not ctrl:
+            ok &= not m["failed"] and all((m[k] or 0.0) <= bound
+                                          for k, (bound, _) in targets.items())
+    comp, stiff = runs["paper-alpha0.25"], runs["paper"]
+    yields = not comp["failed"] and comp["f_env_peak"] < stiff["f_env_peak"]
+    measured = ("track_rmse " + ", ".join(f"{r['label']}: {1e3 * r['track_rmse']:.3g} mm"
+                                          for k, r in runs.items() if k != "paper-alpha0.25")
+                + "; force above the limit (RMS) "
+                + ", ".join(f"F0 = {k[-2:]} N: {r['force_exceed_rms']:.3g} N"
+                            for k, r in runs.items() if k.startswith("paper-limit"))
+                + f"; peak contact force {stiff['f_env_peak']:.3g} N without and "
+                  f"{comp['f_env_peak']:.3g} N with compliance alpha = 0.25")
+    return {"claim": "The SMC with the force loop tracks the position reference, yields under "
+                     "compliance and keeps the contact force at the limit F0 = 40 and 12 N "
+                     "against a moving obstacle, with smooth transitions between the tasks.",
+            "where": "Sec. 3.2, Fig. 3", "measured": measured, "holds": bool(ok and yields),
+            "conditions": f"seed {FIG_SEED}, the tuned SMC (smc), T = 1e-4 s; targets "
+                          + ", ".join(f"{k} < {b:g} {u}" for k, (b, u) in targets.items()),
+            "runs": runs, "plots": {f"fig3_{k}.png": f"fig3:{k}" for k in runs}}
+
+
+def fig7() -> dict[str, Any]:
+    """Fig. 7: the bilateral SMC keeps positions and forces equal on soft and hard contact,
+    judged against the task's targets (``pos_nrmse`` and ``force_nrmse`` below 5 %)."""
+    from smc_gym.tasks import TASK_SPECS
+
+    targets = TASK_SPECS["bilateral"].targets
+    runs, ok = {}, True
+    for scenario, label in FIG7_RUNS:
+        m = run_episode("bilateral", "smc", scenario, FIG_SEED).metrics()
+        runs[scenario] = {"label": label, "failed": bool(m["failed"]),
+                          **{k: m[k] for k in targets}}
+        ok &= not m["failed"] and all((m[k] or 0.0) <= b for k, (b, _) in targets.items())
+    measured = "; ".join(f"{r['label']}: pos_nrmse {100 * r['pos_nrmse']:.2g} %, force_nrmse "
+                         f"{100 * r['force_nrmse']:.2g} %" for r in runs.values())
+    return {"claim": "The bilateral SMC keeps master and slave positions and forces equal "
+                     "(x_m = alpha x_s, f_h = beta f_e) in contact with a soft and with a hard "
+                     "environment.",
+            "where": "Sec. 3.4, Fig. 7", "measured": measured, "holds": bool(ok),
+            "conditions": f"seed {FIG_SEED}, the tuned bilateral SMC (smc), control_dt = 1 ms; "
+                          "targets " + ", ".join(f"{k} < {100 * b:g} %"
+                                                 for k, (b, _) in targets.items()),
+            "runs": runs, "plots": {f"fig7_{k}.png": f"fig7:{k}" for k in runs}}
+
+
+def _plot_fig3(result: dict[str, Any], path: str | Path, key: str) -> None:
+    from agents.plots import save_plot
+
+    r = result["runs"][key]
+    save_plot(_fig3_run(r["scenario"], r["controller_overrides"]), Path(path))
+
+
+def _plot_fig7(result: dict[str, Any], path: str | Path, key: str) -> None:
+    from agents.plots import save_plot
+
+    save_plot(run_episode("bilateral", "smc", key, FIG_SEED), Path(path))
+
+
+#: ``smc-gym benchmark`` claims by name (configs/benchmark/paper.yaml)
+CLAIM_FUNCTIONS: dict[str, Callable[[], dict[str, Any]]] = {
+    "fig3": fig3, "fig7": fig7, "sec2.3": boundary_layer, "sec2.4": error_dynamics}
+#: plot specs ``name[:arg]`` of a claim's ``plots`` -> ``fn(result, path, arg)``
+PLOTTERS: dict[str, Callable[..., None]] = {
+    "fig3": _plot_fig3, "fig7": _plot_fig7,
+    "sec2.3": lambda r, p, _: plot_boundary_layer(r, p),
+    "sec2.4": lambda r, p, _: plot_error_dynamics(r, p)}
+
+
+__all__ = ["BL_T_VALUES", "BL_WINDOW", "CLAIM_FUNCTIONS", "PLOTTERS", "boundary_layer",
+           "error_dynamics", "fig3", "fig7", "plot_boundary_layer", "plot_error_dynamics"]

@@ -1,0 +1,73 @@
+"""``smc-gym benchmark``: score baselines, shipped agents and trained runs against the SMC.
+
+    smc-gym benchmark configs/benchmark/quick.yaml            # baselines + shipped agents
+    smc-gym benchmark configs/benchmark/full.yaml --jobs 2    # trains what it needs
+    smc-gym benchmark configs/benchmark/full.yaml --executor ray --address auto
+
+Writes ``<--out-dir>/<name>/`` (``results.json``, ``results.csv``, ``results.md``, ``plots/``,
+``cells/``) and prints ``results.md``. A rerun resumes from the finished cells; a failed cell is
+reported and the others finish (exit code 1 if any failed). See ``agents.benchmark``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from agents.cli._common import UsageError
+
+HELP = "benchmark learned controllers against the SMC (configs/benchmark/*.yaml)"
+
+
+def _jobs(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--jobs must be an integer >= 1, got {text!r}") \
+            from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--jobs must be an integer >= 1, got {text!r}")
+    return n
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="benchmark config (configs/benchmark/*.yaml)")
+    p.add_argument("--jobs", type=_jobs, default=1, help="worker processes (default 1)")
+    p.add_argument("--executor", choices=("local", "ray"), default="local",
+                   help="local process pool (default) or a Ray cluster")
+    p.add_argument("--address", default=None,
+                   help="Ray cluster address (auto: this machine's cluster; default: a local "
+                        "Ray instance with --jobs CPUs)")
+    p.add_argument("--out-dir", default="results", help="parent of the results folder")
+    p.add_argument("--runs-dir", default="runs",
+                   help="parent of the run folders trained on demand (runs)")
+    p.add_argument("--fresh", action="store_true",
+                   help="recompute every evaluation cell instead of resuming")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+
+
+def run(args: argparse.Namespace) -> int:
+    import shutil
+
+    from agents.benchmark import load_config, run_benchmark
+    from agents.executors import make_executor
+
+    if args.address and args.executor != "ray":
+        raise UsageError("--address applies to --executor ray only")
+    cfg = load_config(args.config, runs_dir=args.runs_dir)
+    out = Path(args.out_dir) / cfg["name"]
+    if args.fresh and (out / "cells").is_dir():
+        shutil.rmtree(out / "cells")
+    executor = make_executor(args.executor, args.jobs, args.address)
+    result = run_benchmark(cfg, out, executor, command=args.command,
+                           progress=not args.quiet, plots=not args.no_plots)
+    if not args.quiet:
+        print((out / "results.md").read_text())
+    print(f"wrote {out}/results.json, results.csv, results.md"
+          + (f" and {len(result.get('plots', []))} plots" if result.get("plots") else "")
+          + f" in {result['seconds']:.0f} s")
+    if result["failed_cells"]:
+        print(f"smc-gym: {len(result['failed_cells'])} cells failed; see results.md")
+        return 1
+    return 0

@@ -1,0 +1,39 @@
+# Baselines and the shipped agents on both tasks, no training: the README's results table.
+#   smc-gym benchmark configs/benchmark/quick.yaml --jobs 2
+name: quick
+description: >
+  The analytic baselines and the agents shipped with smc-gym (trained with the configs in
+  configs/train, training seed 1), on both tasks, 100 evaluation seeds per suite, against the
+  tuned SMC on the same seeds.
+reference: smc
+episodes: 100
+entries:
+  - baseline: smc-delay
+  - baseline: pd
+  - baseline: dob
+  - baseline: force-reflect
+  - agent: contact_ppo
+  - agent: contact_residual_ppo
+  - agent: contact_residual_ppo_delay
+  - agent: bilateral_ppo
+  - agent: bilateral_residual_ppo
+  - agent: bilateral_two_agent_shared_ppo
+suites:
+  - {task: contact, scenario: nominal}
+  - {task: contact, scenario: randomized}
+  - {task: contact, scenario: randomized-delay}
+  - {task: contact, scenario: heldout}
+  - {task: bilateral, scenario: sponge}
+  - {task: bilateral, scenario: steel}
+  - {task: bilateral, scenario: randomized}
+  - {task: bilateral, scenario: heldout}
+sweeps:
+  - {task: contact, scenario: randomized, field: mass_scale, values: [0.6, 0.8, 1.0, 1.2, 1.6, 2.0],
+     train_range: [0.8, 1.2], episodes: 20}
+  - {task: contact, scenario: randomized, field: delay_steps, values: [0, 1, 2, 3, 4],
+     train_range: [0, 0], episodes: 20}
+  - {task: bilateral, scenario: randomized, field: k_e, values: [200.0, 1000.0, 10000.0, 1.0e+5,
+     1.0e+6, 3.0e+6], train_range: [500.0, 1.0e+6], episodes: 20}
+  - {task: bilateral, scenario: randomized, field: delay_steps, values: [0, 1, 2, 4, 8],
+     train_range: [0, 0], episodes: 20}
+timeseries: true

@@ -1,0 +1,31 @@
+"""Every agent shipped in the package loads and reproduces its recorded score."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from agents.benchmark import SHIPPED_DIR, shipped_agents
+from agents.evaluate import evaluate_batched
+from agents.policy import run_factory
+
+AGENTS = shipped_agents()
+
+
+def test_agents_are_shipped_and_small():
+    assert len(AGENTS) >= 5
+    for name in AGENTS:
+        d = SHIPPED_DIR / name
+        for f in ("config.yaml", "command.txt", "best_model.zip", "score.json", "compute.json"):
+            assert (d / f).is_file(), (name, f)
+        assert (d / "best_model.zip").stat().st_size < 1_000_000, name
+
+
+@pytest.mark.parametrize("name", AGENTS)
+def test_shipped_agent_reproduces_its_recorded_score(name):
+    d = SHIPPED_DIR / name
+    score = json.loads((d / "score.json").read_text())
+    task, factory, _ = run_factory(d)
+    rows = evaluate_batched(task, factory, score["scenario"], score["seeds"])
+    assert [m["cost"] for m in rows] == pytest.approx(score["cost"], rel=1e-9)
