@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: setup demo test test-slow test-all lint clean
+.PHONY: setup demo paper test test-slow test-all lint clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,8 +15,13 @@ $(VENV)/.installed: pyproject.toml
 
 setup: $(VENV)/.installed
 
+# the benchmark's quick suite: baselines and the shipped agents against the SMC (results/quick/)
 demo: setup
-	$(VENV)/bin/smc-gym demo --out-dir demo
+	$(VENV)/bin/smc-gym benchmark configs/benchmark/quick.yaml --jobs 2
+
+# the paper's figures and claims (results/paper/)
+paper: setup
+	$(VENV)/bin/smc-gym benchmark configs/benchmark/paper.yaml --jobs 2
 
 test: setup
 	$(PY) -m pytest -q
@@ -31,4 +36,4 @@ lint: setup
 	$(VENV)/bin/ruff check .
 
 clean:
-	rm -rf $(VENV) demo .pytest_cache
+	rm -rf $(VENV) demo results .pytest_cache

@@ -109,7 +109,8 @@ def shipped_agents() -> list[str]:
     """Names of the agents shipped inside the package (``agents/shipped/<name>/``)."""
     if not SHIPPED_DIR.is_dir():
         return []
-    return sorted(p.name for p in SHIPPED_DIR.iterdir() if (p / "config.yaml").is_file())
+    return sorted(p.name for p in SHIPPED_DIR.iterdir()
+                  if (p / "config.yaml").is_file() and not p.name.endswith(".tmp"))
 
 
 def _resolve_path(ref: str, base: Path) -> Path:
@@ -213,7 +214,10 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
         if s["scenario"] not in spec.scenarios.names():
             raise ConfigError(f"suites[{i}]: unknown {s['task']} scenario {s['scenario']!r}; "
                               f"accepted: {', '.join(spec.scenarios.names())}")
-        spec.scenarios.get(s["scenario"]).base(s.get("env", {}))
+        try:
+            spec.scenarios.get(s["scenario"]).base(s.get("env", {}))
+        except ConfigError as exc:
+            raise ConfigError(f"suites[{i}].env: {exc}") from None
         suites.append({"name": s.get("name", s["scenario"]), "task": s["task"],
                        "scenario": s["scenario"], "env": dict(s.get("env", {})),
                        "episodes": s.get("episodes", cfg["episodes"])})
@@ -225,14 +229,26 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
         spec = TASK_SPECS[s["task"]]
         if s["scenario"] not in spec.scenarios.names():
             raise ConfigError(f"sweeps[{i}]: unknown {s['task']} scenario {s['scenario']!r}")
+        if any(isinstance(v, bool) or not isinstance(v, int | float) for v in s["values"]):
+            raise ConfigError(f"sweeps[{i}]: a degradation curve in {s['field']!r} needs "
+                              f"numeric values, got {s['values']!r}")
         for v in s["values"]:  # names and ranges, as every env override
-            spec.scenarios.get(s["scenario"]).base({**s.get("env", {}), s["field"]: v})
-        sweeps.append({"task": s["task"], "scenario": s["scenario"], "field": s["field"],
+            try:
+                spec.scenarios.get(s["scenario"]).base({**s.get("env", {}), s["field"]: v})
+            except ConfigError as exc:
+                raise ConfigError(f"sweeps[{i}]: {exc}") from None
+        sweeps.append({"id": f"{s['task']}_{s['scenario']}_{s['field']}_{i + 1}",
+                       "task": s["task"], "scenario": s["scenario"], "field": s["field"],
                        "values": list(s["values"]), "env": dict(s.get("env", {})),
                        "train_range": s.get("train_range"),
                        "episodes": s.get("episodes", max(MIN_EPISODES, cfg["episodes"] // 5))})
     tasks = {s["task"] for s in suites} | {s["task"] for s in sweeps}
     entries = [_entry(e, i, base, Path(runs_dir), tasks) for i, e in enumerate(cfg["entries"])]
+    for i, e in enumerate(entries):
+        if e["label"] == cfg["reference"] and not (
+                e["kind"] == "baseline" and e["strata"][0]["ref"] == cfg["reference"]):
+            raise ConfigError(f"entries[{i}]: label {e['label']!r} is the reference's; give "
+                              f"this entry another label")
     labels = [e["label"] for e in entries]
     if len(set(labels)) != len(labels):
         dup = next(x for x in labels if labels.count(x) > 1)
@@ -367,6 +383,8 @@ class CellStore:
             data = json.loads(p.read_text())
         except (OSError, json.JSONDecodeError):
             return None  # a damaged cache file is recomputed, never trusted
+        if not isinstance(data, dict):
+            return None
         return data if data.get("cell") == json.loads(json.dumps(cell, default=str)) else None
 
     def put(self, cell: Mapping[str, Any], out: Mapping[str, Any]) -> None:
@@ -583,7 +601,7 @@ def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path
             pl.plot_profiles(result["rows"], task, d / f"profiles_{task}.png")
             names += [f"scores_{task}.png", f"profiles_{task}.png"]
     for sw in result["sweeps"]:
-        name = f"degradation_{sw['task']}_{sw['scenario']}_{sw['field']}.png"
+        name = f"degradation_{sw['id']}.png"
         pl.plot_degradation(sw, d / name)
         names.append(name)
     for c in result.get("claims", []):

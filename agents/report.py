@@ -165,7 +165,9 @@ def markdown(result: Mapping[str, Any]) -> str:
                              f"{_fmt(c['cpu_seconds'] / c['runs'])} | {per} |")
         lines.append("")
     for sw in result["sweeps"]:
-        lines += [f"## Degradation: {sw['task']} `{sw['scenario']}`, `{sw['field']}`", "",
+        extra = ", ".join(f"{k} = {v}" for k, v in sw.get("env", {}).items())
+        lines += [f"## Degradation: {sw['task']} `{sw['scenario']}`, `{sw['field']}`"
+                  + (f" ({extra})" if extra else ""), "",
                   "| entry | " + " | ".join(f"{v}" for v in sw["values"]) + " |",
                   "|---" * (len(sw["values"]) + 1) + "|"]
         for c in sw["curves"]:

@@ -11,8 +11,8 @@ evaluation seeds, so episode ``i`` of a stratum is the same start state for both
 - **IQM** (:func:`iqm`): ``scipy.stats.trim_mean(x, 0.25)``, the mean of what is left after
   cutting ``floor(0.25 * n)`` values from each end of the sorted sample (for n = 8: the mean of
   the 3rd to 6th smallest).
-- **Probability of improvement** (:func:`probability_of_improvement`), as in rliable
-  (Agarwal et al., 2021): with X the entry's costs and Y the SMC's, pooled over the strata,
+- **Probability of improvement** (:func:`probability_of_improvement`), as in rliable:
+  with X the entry's costs and Y the SMC's, pooled over the strata,
   ``P(X < Y) + 0.5 P(X = Y)`` over all ``n * m`` pairs ``(x, y)``. That is the Mann-Whitney U of
   the SMC's sample, ``scipy.stats.mannwhitneyu(Y, X).statistic / (n * m)`` (scipy's statistic
   counts the pairs where its *first* sample is larger, ties as 0.5). 1 means every entry

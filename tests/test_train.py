@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import signal
@@ -64,6 +65,8 @@ def test_every_shipped_config_trains_end_to_end(path, tmp_path):
     s = ev["scenarios"][cfg["scenario"]]
     assert np.isfinite(s["metrics"]["cost"]["mean"]) and s["episodes"] == 3
     assert yaml.safe_load((run_dir / "config.yaml").read_text()) == cfg
+    if importlib.util.find_spec("tensorboard"):  # in the dev extra
+        assert list((run_dir / "tb").rglob("events.out.tfevents.*")), "no TensorBoard log"
 
 
 def test_untrained_residual_policy_is_the_smc(tmp_path):

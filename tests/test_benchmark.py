@@ -1,0 +1,486 @@
+"""The benchmark end to end on tiny configs: one-line config errors, scores recomputed by hand
+from the stored cells, resume, failed cells, the local pool and Ray giving the same numbers bit
+for bit, degradation sweeps, plots and the shipped benchmark configs."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import shlex
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from scipy import stats
+
+from agents import benchmark
+from agents.benchmark import SHIPPED_DIR, cell_key, eval_cells, load_config, resolve, run_benchmark
+from agents.cli import main
+from agents.executors import LocalExecutor
+from smc_gym.config import ConfigError
+
+REPO = Path(__file__).resolve().parents[1]
+PNG = b"\x89PNG\r\n\x1a\n"
+SHORT = {"time_limit": 0.2}  # 200 steps at control_dt = 1 ms
+SWEEP = {"task": "contact", "scenario": "randomized", "field": "mass_scale",
+         "values": [0.8, 1.6], "env": dict(SHORT), "episodes": 10}
+#: the baseline `pd` against the implicit reference `smc` on one contact suite
+TINY = {"name": "tiny", "episodes": 10, "timeseries": False, "entries": [{"baseline": "pd"}],
+        "suites": [{"task": "contact", "scenario": "randomized", "env": dict(SHORT)}]}
+#: two suites and one sweep of two values: 2 strata x (2 + 2) = 8 evaluation cells
+TWO_SUITES = {**TINY, "name": "two",
+              "suites": [{"task": "contact", "scenario": "nominal", "env": dict(SHORT)},
+                         {"task": "contact", "scenario": "randomized", "env": dict(SHORT)}],
+              "sweeps": [SWEEP]}
+
+
+def _config(tmp_path: Path, raw: dict, name: str = "bench.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return p
+
+
+def _cli(config: Path, out: Path, *extra: str) -> int:
+    return main(["benchmark", str(config), "--out-dir", str(out), "--quiet", *extra])
+
+
+def _results(out: Path, name: str) -> dict:
+    return json.loads((out / name / "results.json").read_text())
+
+
+def _cells(out: Path, name: str) -> dict[str, dict]:
+    """The stored cells by file stem: ``{"cell": ..., "ok": ..., "result": {"metrics": ...}}``."""
+    return {p.stem: json.loads(p.read_text()) for p in (out / name / "cells").glob("*.json")}
+
+
+def _row(result: dict, entry: str, suite: str) -> dict:
+    (row,) = [r for r in result["rows"] if r["entry"] == entry and r["suite"] == suite]
+    return row
+
+
+def _costs(cells: dict[str, dict], ref: str, scenario: str, env: dict) -> list[float]:
+    (cell,) = [c for c in cells.values() if c["cell"]["ref"] == ref
+               and c["cell"]["scenario"] == scenario and c["cell"]["env"] == env]
+    assert cell["ok"] and [m["seed"] for m in cell["result"]["metrics"]] == cell["cell"]["seeds"]
+    return [m["cost"] for m in cell["result"]["metrics"]]
+
+
+def _same(a: dict, b: dict) -> None:
+    """Rows and sweeps identical, bit for bit (as JSON text)."""
+    for key in ("rows", "sweeps"):
+        assert json.dumps(a[key], sort_keys=True) == json.dumps(b[key], sort_keys=True), key
+
+
+@pytest.fixture(scope="module")
+def two_suites(tmp_path_factory) -> tuple[Path, Path, dict]:
+    """TWO_SUITES run once through the CLI with one job: (config, out dir, results.json)."""
+    d = tmp_path_factory.mktemp("two_suites")
+    config = _config(d, TWO_SUITES)
+    assert _cli(config, d / "out", "--no-plots") == 0
+    return config, d / "out", _results(d / "out", "two")
+
+
+# --- bad configs ---------------------------------------------------------------------------------
+
+def _bad_run_folder(tmp_path: Path) -> str:
+    d = tmp_path / "not_a_run"
+    d.mkdir()
+    (d / "model.zip").write_bytes(b"no config.yaml beside me")
+    return str(d)
+
+
+BAD_CONFIGS = [
+    ("unknown-key", lambda r, t: r.update(bogus=1), "unknown key 'bogus'"),
+    ("unknown-baseline", lambda r, t: r["entries"].append({"baseline": "nope"}),
+     "entries[1]: unknown baseline 'nope'"),
+    ("unknown-agent", lambda r, t: r["entries"].append({"agent": "nope"}),
+     "entries[1]: unknown shipped agent 'nope'"),
+    ("few-episodes", lambda r, t: r.update(episodes=9), "episodes: 9 is less than the minimum"),
+    ("few-suite-episodes", lambda r, t: r["suites"][0].update(episodes=5),
+     "is less than the minimum of 10"),
+    ("unknown-scenario", lambda r, t: r["suites"].append({"task": "contact", "scenario": "nope"}),
+     "suites[1]: unknown contact scenario 'nope'"),
+    ("sweep-unknown-field", lambda r, t: r.update(sweeps=[{**SWEEP, "field": "nope"}]),
+     "unknown contact env field 'nope'"),
+    ("two-kinds", lambda r, t: r["entries"].append({"baseline": "pd", "run": "runs/x/1"}),
+     "entries[1]: give exactly one of baseline, agent, run, train; got baseline, run"),
+    ("duplicate-labels", lambda r, t: r["entries"].append({"baseline": "pd"}),
+     "two entries are labelled 'pd'"),
+    ("not-a-run-folder", lambda r, t: r["entries"].append({"run": _bad_run_folder(t)}),
+     "is not a run folder (no config.yaml)"),
+]
+
+
+@pytest.mark.parametrize("mutate, needle", [b[1:] for b in BAD_CONFIGS],
+                         ids=[b[0] for b in BAD_CONFIGS])
+def test_bad_config_is_a_one_line_config_error(tmp_path, mutate, needle):
+    raw = copy.deepcopy(TINY)
+    mutate(raw, tmp_path)
+    with pytest.raises(ConfigError) as info:
+        resolve(raw, base=tmp_path, runs_dir=tmp_path / "runs")
+    assert needle in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("mutate, needle", [b[1:] for b in BAD_CONFIGS],
+                         ids=[b[0] for b in BAD_CONFIGS])
+def test_bad_config_through_the_cli_exits_2_and_writes_nothing(tmp_path, capsys, mutate,
+                                                               needle):
+    raw = copy.deepcopy(TINY)
+    mutate(raw, tmp_path)
+    out = tmp_path / "out"
+    code = _cli(_config(tmp_path, raw), out, "--no-plots", "--runs-dir", str(tmp_path / "runs"))
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith("smc-gym: error: ") and err.count("\n") == 1 and needle in err
+    assert not out.exists() and not (tmp_path / "runs").exists()
+
+
+def _write_bad_file(tmp_path: Path, what: str) -> Path:
+    p = tmp_path / "bench.yaml"
+    if what == "not-yaml":
+        p.write_text("name: tiny\nentries: [{baseline: pd}\n  suites: ]]\n")
+    elif what == "binary":
+        p.write_bytes(b"\xff\xfe\x00\x81 not text")
+    elif what == "a-list":
+        p.write_text("- baseline: pd\n- baseline: smc\n")
+    return p  # "missing": never written
+
+
+BAD_FILES = [("not-yaml", "not valid YAML"), ("binary", "cannot read benchmark config"),
+             ("a-list", "must be a YAML mapping, got list"), ("missing", "does not exist")]
+
+
+@pytest.mark.parametrize("what, needle", BAD_FILES, ids=[b[0] for b in BAD_FILES])
+def test_bad_config_file_is_a_one_line_error(tmp_path, capsys, what, needle):
+    p = _write_bad_file(tmp_path, what)
+    with pytest.raises(ConfigError) as info:
+        load_config(p)
+    assert needle in str(info.value) and "\n" not in str(info.value)
+    out = tmp_path / "out"
+    assert _cli(p, out, "--no-plots") == 2
+    err = capsys.readouterr().err
+    assert err.startswith("smc-gym: error: ") and err.count("\n") == 1 and needle in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--jobs", "0"], "--jobs must be an integer >= 1, got '0'"),
+    (["--jobs", "two"], "--jobs must be an integer >= 1, got 'two'"),
+    (["--address", "auto"], "--address applies to --executor ray only"),
+    (["--executor", "dask"], "invalid choice: 'dask'"),
+], ids=["jobs-0", "jobs-text", "address-without-ray", "unknown-executor"])
+def test_bad_options_exit_2_and_write_nothing(tmp_path, capsys, argv, needle):
+    out = tmp_path / "out"
+    assert _cli(_config(tmp_path, TINY), out, "--no-plots", *argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("smc-gym: error: ") and err.count("\n") == 1 and needle in err
+    assert not out.exists()
+
+
+def test_local_executor_rejects_a_bad_job_count():
+    for jobs in (0, -1, 1.5, True):
+        with pytest.raises(ConfigError, match="--jobs must be an integer >= 1"):
+            LocalExecutor(jobs)
+
+
+def test_an_entry_labelled_like_the_reference_is_an_error_or_evaluated():
+    raw = {**copy.deepcopy(TINY), "entries": [{"agent": "contact_ppo", "label": "smc"}]}
+    try:
+        cfg = resolve(raw)
+    except ConfigError as exc:
+        assert "smc" in str(exc)
+        return
+    assert str(SHIPPED_DIR / "contact_ppo") in {c["ref"] for c in eval_cells(cfg)}
+
+
+# --- a tiny benchmark ----------------------------------------------------------------------------
+
+def test_tiny_benchmark_scores_match_the_stored_cells(tmp_path, capsys):
+    config = _config(tmp_path, TINY)
+    out = tmp_path / "out"
+    argv = ["benchmark", str(config), "--out-dir", str(out), "--quiet", "--no-plots"]
+    assert main(argv) == 0
+    assert "wrote" in capsys.readouterr().out
+    assert sorted(p.name for p in (out / "tiny").iterdir()) == [
+        "cells", "results.csv", "results.json", "results.md"]
+    res = _results(out, "tiny")
+    assert res["schema_version"] == 1 and res["name"] == "tiny"
+    assert res["command"] == shlex.join(["smc-gym", *argv])
+    assert res["config"] == json.loads(json.dumps(load_config(config)))
+    assert {"smc_gym", "numpy", "scipy", "gymnasium"} <= set(res["versions"])
+    assert res["failed_cells"] == [] and res["claims"] == [] and res["sweeps"] == []
+    assert [(r["entry"], r["suite"]) for r in res["rows"]] == [("smc", "randomized"),
+                                                               ("pd", "randomized")]
+
+    ref = _row(res, "smc", "randomized")
+    assert ref["score"]["score_iqm"] == 1.0 and ref["score"]["p_improve"] == 0.5
+    assert ref["score"]["score_ci"] == [1.0, 1.0] and ref["errors"] == []
+
+    cells = _cells(out, "tiny")
+    assert len(cells) == 2 and all(k == cell_key(c["cell"]) for k, c in cells.items())
+    smc = np.array(_costs(cells, "smc", "randomized", SHORT))
+    pd = np.array(_costs(cells, "pd", "randomized", SHORT))
+    assert len(set(smc / pd)) > 1  # a randomized suite: the trimming matters
+    row = _row(res, "pd", "randomized")
+    assert row["n_episodes"] == 10 and row["n_strata"] == 1 and row["errors"] == []
+    assert row["score"]["score_iqm"] == stats.trim_mean(smc / pd, 0.25)
+    assert row["score"]["wins"] == int(np.sum(pd < smc))
+    pairs = np.mean([(p < s) + 0.5 * (p == s) for p in pd for s in smc])
+    assert row["score"]["p_improve"] == pytest.approx(pairs, abs=1e-12)
+    assert row["metrics"]["cost"]["mean"] == pytest.approx(pd.mean(), rel=1e-12)
+    assert row["episode_costs"] == list(pd)
+    lo, hi = row["score"]["score_ci"]
+    assert lo < hi  # the seeds differ, so the bootstrap interval has a width
+
+    with (out / "tiny" / "results.csv").open() as f:
+        table = list(csv.DictReader(f))
+    assert [(t["entry"], t["suite"]) for t in table] == [("smc", "randomized"),
+                                                         ("pd", "randomized")]
+    for t, r in zip(table, res["rows"], strict=True):
+        assert float(t["score_iqm"]) == r["score"]["score_iqm"]
+        assert float(t["p_improve"]) == r["score"]["p_improve"]
+        assert int(t["n_episodes"]) == r["n_episodes"] == 10
+        assert float(t["cost_mean"]) == r["metrics"]["cost"]["mean"]
+        assert t["errors"] == ""
+
+    md = (out / "tiny" / "results.md").read_text()
+    assert md.startswith("# Benchmark `tiny`")
+    for r in res["rows"]:
+        sc = r["score"]
+        assert f"| `{r['entry']}` | " in md
+        assert f"{sc['score_iqm']:.3f} [{sc['score_ci'][0]:.3f}, {sc['score_ci'][1]:.3f}]" in md
+    assert "## Failed cells" not in md
+
+
+def test_results_md_is_printed_without_quiet(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["benchmark", str(_config(tmp_path, TINY)), "--out-dir", str(out),
+                 "--no-plots"]) == 0
+    printed = capsys.readouterr().out
+    assert (out / "tiny" / "results.md").read_text() in printed
+
+
+# --- resume --------------------------------------------------------------------------------------
+
+def test_rerun_resumes_from_the_cells_and_recomputes_exactly_a_deleted_one(tmp_path,
+                                                                         monkeypatch):
+    cfg = load_config(_config(tmp_path, TWO_SUITES))
+    calls: list[dict] = []
+    real = benchmark.run_cell
+
+    def counting(cell):
+        calls.append(cell)
+        return real(cell)
+
+    monkeypatch.setattr(benchmark, "run_cell", counting)
+    out = tmp_path / "out"
+
+    def run() -> dict:
+        calls.clear()
+        run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
+        return json.loads((out / "results.json").read_text())
+
+    first = run()
+    assert len(calls) == len(eval_cells(cfg)) == 8 and first["failed_cells"] == []
+    mtimes = {p: p.stat().st_mtime_ns for p in (out / "cells").iterdir()}
+    assert len(mtimes) == 8
+
+    second = run()
+    assert calls == []
+    _same(first, second)
+    assert {p: p.stat().st_mtime_ns for p in (out / "cells").iterdir()} == mtimes
+
+    victim = sorted(mtimes)[3]
+    victim.unlink()
+    third = run()
+    assert [cell_key(c) for c in calls] == [victim.stem]
+    _same(first, third)
+    assert sorted(p.name for p in (out / "cells").iterdir()) == sorted(p.name for p in mtimes)
+
+    victim.write_text('{"cell": {"kind": "eval"')  # a damaged cache file is recomputed
+    fourth = run()
+    assert [cell_key(c) for c in calls] == [victim.stem]
+    _same(first, fourth)
+    assert json.loads(victim.read_text())["ok"] is True
+
+
+def test_fresh_recomputes_every_cell(tmp_path):
+    config, out = _config(tmp_path, TINY), tmp_path / "out"
+    assert _cli(config, out, "--no-plots") == 0
+    first = _results(out, "tiny")
+    stray = out / "tiny" / "cells" / "eval-0000000000000000.json"
+    stray.write_text("{}")
+    assert _cli(config, out, "--no-plots", "--fresh") == 0
+    assert not stray.exists() and len(_cells(out, "tiny")) == 2
+    _same(first, _results(out, "tiny"))
+
+
+@pytest.mark.parametrize("text", ["null", "[]", '"cell"'])
+def test_a_cell_file_that_is_not_an_object_is_recomputed(tmp_path, text):
+    store = benchmark.CellStore(tmp_path)
+    cell = {"kind": "eval", "task": "contact", "ref": "pd", "scenario": "nominal", "env": {},
+            "seeds": [1]}
+    store.put(cell, {"ok": True, "result": {"metrics": []}})
+    assert store.get(cell)["ok"] is True
+    (tmp_path / "cells" / f"{cell_key(cell)}.json").write_text(text)
+    assert store.get(cell) is None
+
+
+# --- failures ------------------------------------------------------------------------------------
+
+def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, capsys):
+    run_dir = tmp_path / "broken_run"
+    shutil.copytree(SHIPPED_DIR / "contact_ppo", run_dir)
+    (run_dir / "best_model.zip").write_bytes(b"this is not a zip file")
+    raw = {**copy.deepcopy(TINY), "entries": [{"baseline": "pd"},
+                                              {"run": str(run_dir), "label": "broken"}]}
+    config, out = _config(tmp_path, raw), tmp_path / "out"
+
+    assert _cli(config, out, "--no-plots") == 1
+    assert "1 cells failed" in capsys.readouterr().out
+    res = _results(out, "tiny")
+    broken = _row(res, "broken", "randomized")
+    assert "score" not in broken and broken["n_episodes"] == 0
+    assert len(broken["errors"]) == 1 and "best_model.zip" in broken["errors"][0]
+    assert _row(res, "pd", "randomized")["score"]["score_iqm"] > 0
+    assert _row(res, "smc", "randomized")["score"]["score_iqm"] == 1.0
+    (failed,) = res["failed_cells"]
+    assert failed["cell"]["ref"] == str(run_dir) and failed["error"] == broken["errors"][0]
+    md = (out / "tiny" / "results.md").read_text()
+    assert "## Failed cells" in md and f"- `{failed['key']}`: " in md
+    assert "| `broken` | failed: " in md
+    with (out / "tiny" / "results.csv").open() as f:
+        errors = {t["entry"]: t["errors"] for t in csv.DictReader(f)}
+    assert errors["pd"] == "" and "best_model.zip" in errors["broken"]
+    cells = _cells(out, "tiny")
+    assert len(cells) == 2 and failed["key"] not in cells  # the failure is not cached
+
+    shutil.copy(SHIPPED_DIR / "contact_ppo" / "best_model.zip", run_dir / "best_model.zip")
+    assert _cli(config, out, "--no-plots") == 0
+    res2 = _results(out, "tiny")
+    assert res2["failed_cells"] == [] and _row(res2, "broken", "randomized")["n_episodes"] == 10
+    assert _row(res2, "broken", "randomized")["score"]["score_iqm"] > 0
+    assert _row(res2, "pd", "randomized") == _row(res, "pd", "randomized")
+    assert failed["key"] in _cells(out, "tiny")
+
+
+# --- executors -----------------------------------------------------------------------------------
+
+def test_two_local_jobs_give_the_rows_of_one_bit_for_bit(two_suites, tmp_path):
+    config, _, one = two_suites
+    assert len(one["rows"]) == 4 and one["failed_cells"] == []
+    assert _cli(config, tmp_path, "--no-plots", "--jobs", "2") == 0
+    two = _results(tmp_path, "two")
+    _same(one, two)
+    assert two["command"].endswith("--jobs 2")
+
+
+@pytest.mark.slow
+def test_ray_gives_the_rows_of_the_local_executor_bit_for_bit(two_suites, tmp_path):
+    ray = pytest.importorskip("ray")
+    config, _, local = two_suites
+    try:
+        assert _cli(config, tmp_path, "--no-plots", "--executor", "ray", "--jobs", "2") == 0
+    finally:
+        ray.shutdown()
+    remote = _results(tmp_path, "two")
+    assert remote["failed_cells"] == [] and "ray" in remote["versions"]
+    _same(local, remote)
+
+
+# --- sweeps and plots ----------------------------------------------------------------------------
+
+def test_degradation_sweep_has_one_curve_per_entry_and_one_point_per_value(two_suites):
+    _, out, res = two_suites
+    (sw,) = res["sweeps"]
+    assert (sw["field"], sw["values"], sw["episodes"]) == ("mass_scale", [0.8, 1.6], 10)
+    assert [c["entry"] for c in sw["curves"]] == ["smc", "pd"]
+    cells = _cells(out, "two")
+    for curve in sw["curves"]:
+        assert [p["value"] for p in curve["points"]] == [0.8, 1.6]
+        for p in curve["points"]:
+            assert p["n_episodes"] == 10 and p["errors"] == [] and p["failures"] == 0
+            env = {**SHORT, "mass_scale": p["value"]}
+            costs = _costs(cells, curve["entry"], "randomized", env)
+            assert p["cost_mean"] == pytest.approx(np.mean(costs), rel=1e-12)
+        # the pinned value reaches the plant: a heavier mass costs something else
+        assert curve["points"][0]["cost_mean"] != curve["points"][1]["cost_mean"]
+    ref = sw["curves"][0]
+    assert all(p["score_iqm"] == 1.0 and p["p_improve"] == 0.5 for p in ref["points"])
+    smc = {v: np.array(_costs(cells, "smc", "randomized", {**SHORT, "mass_scale": v}))
+           for v in sw["values"]}
+    for p in sw["curves"][1]["points"]:
+        pd = np.array(_costs(cells, "pd", "randomized", {**SHORT, "mass_scale": p["value"]}))
+        assert p["score_iqm"] == stats.trim_mean(smc[p["value"]] / pd, 0.25)
+    md = (out / "two" / "results.md").read_text()
+    assert "## Degradation: contact `randomized`, `mass_scale`" in md
+    assert "| entry | 0.8 | 1.6 |" in md and "| `smc` | 1 | 1 |" in md
+
+
+def test_plots_are_png_files(two_suites, tmp_path):
+    config, cached, res = two_suites
+    shutil.copytree(cached / "two" / "cells", tmp_path / "two" / "cells")  # plots only
+    assert _cli(config, tmp_path) == 0
+    plotted = _results(tmp_path, "two")
+    names = ["scores_contact.png", "profiles_contact.png",
+             "degradation_contact_randomized_mass_scale_1.png"]
+    assert plotted["plots"] == names
+    assert sorted(p.name for p in (tmp_path / "two" / "plots").iterdir()) == sorted(names)
+    for name in names:
+        data = (tmp_path / "two" / "plots" / name).read_bytes()
+        assert data.startswith(PNG) and len(data) > 1000, name
+    md = (tmp_path / "two" / "results.md").read_text()
+    assert all(f"- [{n}](plots/{n})" in md for n in names)
+    _same(res, plotted)
+
+
+def test_a_sweep_over_a_categorical_field_is_refused_or_plotted(tmp_path):
+    raw = {**copy.deepcopy(TINY), "suites": [],
+           "sweeps": [{**SWEEP, "field": "ref_shape", "values": ["sine", "square"]}]}
+    try:
+        resolve(raw)
+    except ConfigError as exc:  # refusing it up front is a fix too
+        assert "ref_shape" in str(exc) and "\n" not in str(exc)
+        return
+    assert _cli(_config(tmp_path, raw), tmp_path) == 0
+    png = tmp_path / "tiny" / "plots" / "degradation_contact_randomized_ref_shape.png"
+    assert png.read_bytes().startswith(PNG)
+
+
+def test_two_sweeps_of_one_field_get_two_plots(tmp_path):
+    raw = {**copy.deepcopy(TINY), "suites": [],
+           "sweeps": [SWEEP, {**SWEEP, "env": {**SHORT, "delay_steps": 2}}]}
+    assert _cli(_config(tmp_path, raw), tmp_path) == 0
+    plots = _results(tmp_path, "tiny")["plots"]
+    assert len(plots) == len(set(plots)) == 2
+    assert len(list((tmp_path / "tiny" / "plots").glob("degradation_*.png"))) == 2
+
+
+# --- the shipped configs -------------------------------------------------------------------------
+
+def _shipped_names(path: Path) -> list[str]:
+    return [e["agent"] for e in yaml.safe_load(path.read_text())["entries"] if "agent" in e]
+
+
+def test_paper_config_loads():
+    cfg = load_config(REPO / "configs/benchmark/paper.yaml")
+    assert cfg["name"] == "paper" and cfg["reference"] == "smc" and cfg["episodes"] == 10
+    assert set(cfg["claims"]) == set(benchmark.CLAIMS)
+    assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral"}
+
+
+def test_quick_config_loads_and_its_shipped_agents_exist():
+    quick = REPO / "configs/benchmark/quick.yaml"
+    names = _shipped_names(quick)
+    assert names and [n for n in names if not (SHIPPED_DIR / n / "config.yaml").is_file()] == []
+    cfg = load_config(quick)
+    assert cfg["name"] == "quick" and cfg["episodes"] == 100
+    agents = [e for e in cfg["entries"] if e["kind"] == "agent"]
+    assert [e["label"] for e in agents] == names
+    for e in agents:
+        (stratum,) = e["strata"]
+        assert Path(stratum["ref"]).parent == SHIPPED_DIR and stratum["seed"] == 1
+    assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral"}
