@@ -154,14 +154,16 @@ def markdown(result: Mapping[str, Any]) -> str:
                          f"{r['score']['wins']}/{r['n_episodes']} |")
         comp = [r for r in rows if r.get("compute")]
         if comp:
-            lines += ["", "| learned entry | training runs | env steps per run | CPU s per run "
-                      "| score IQM per CPU-minute, per suite |", "|---|---|---|---|---|"]
+            lines += ["", "| learned entry | training runs | env steps per run | wall-clock s "
+                      "per run | CPU s per run | score IQM per CPU-minute, per suite |",
+                      "|---|---|---|---|---|---|"]
             for e in _order([r["entry"] for r in comp]):
                 rs = [r for r in comp if r["entry"] == e]
                 c = rs[0]["compute"]
                 per = ", ".join(f"`{r['suite']}` {_fmt(r['compute'].get('score_per_cpu_minute'))}"
                                 for r in rs)
                 lines.append(f"| `{e}` | {c['runs']} | {_fmt(c['env_steps'] / c['runs'])} | "
+                             f"{_fmt(c['seconds'] / c['runs'])} | "
                              f"{_fmt(c['cpu_seconds'] / c['runs'])} | {per} |")
         lines.append("")
     for sw in result["sweeps"]:

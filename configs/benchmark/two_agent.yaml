@@ -1,0 +1,22 @@
+# Master and slave as two agents against one policy on both actuators and the SMC, all on the
+# same budget (6M simulated steps) and the same evaluation seeds.
+#   smc-gym benchmark configs/benchmark/two_agent.yaml --jobs 2
+name: two_agent
+description: >
+  The shipped two-agent runs (shared policy, independent policies, a learned slave with the SMC
+  master, a learned master with the SMC slave) and single-agent PPO on both actuators, each
+  trained for 6M simulated steps on sponge (training seed 1), scored against the bilateral SMC
+  on 100 evaluation seeds of sponge, steel and randomized.
+reference: smc
+episodes: 100
+entries:
+  - {agent: bilateral_two_agent_shared_ppo, label: shared}
+  - {agent: bilateral_two_agent_independent_ppo, label: independent}
+  - {agent: bilateral_learned_slave_smc_master, label: learned slave + SMC master}
+  - {agent: bilateral_learned_master_smc_slave, label: learned master + SMC slave}
+  - {agent: bilateral_ppo, label: single-agent PPO}
+suites:
+  - {task: bilateral, scenario: sponge}
+  - {task: bilateral, scenario: steel}
+  - {task: bilateral, scenario: randomized}
+timeseries: true
