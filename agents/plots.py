@@ -192,13 +192,13 @@ def plot_overlay(trajs: list[Trajectory], path: Path) -> None:
             units = ("position [m]", "contact force [N]", "control u [unit]")
         else:
             p = tr.meta["params"]
-            if k == 0:
-                ax[0].plot(t, s["x_m"] * 1e3, ":", color="k", label="x_m (SMC run)")
-            ax[0].plot(t, (s["x_m"] - p["alpha"] * s["x_s"]) * 1e3, ls,
-                       label=f"x_m - alpha x_s ({lbl})")
-            ax[1].plot(t, s["f_h"] - p["beta"] * s["f_e"], ls, label=f"f_h - beta f_e ({lbl})")
-            ax[2].plot(t, s["u_s"], ls, lw=0.8, label=f"u_s ({lbl})")
-            units = ("position [mm]", "force error [N]", "slave actuator [N]")
+            ax[0].plot(t, s["x_m"] * 1e3, ls, label=f"x_m ({lbl})")
+            ax[0].plot(t, p["alpha"] * s["x_s"] * 1e3, ls, lw=0.8, label=f"alpha x_s ({lbl})")
+            ax[1].plot(t, s["f_h"], ls, label=f"f_h ({lbl})")
+            ax[1].plot(t, p["beta"] * s["f_e"], ls, lw=0.8, label=f"beta f_e ({lbl})")
+            ax[2].plot(t, s["f_h"] - p["beta"] * s["f_e"], ls, lw=0.8,
+                       label=f"f_h - beta f_e ({lbl})")
+            units = ("position [mm]", "force [N]", "force error [N]")
     for a, u in zip(ax, units, strict=True):
         a.set_ylabel(u)
         a.grid(alpha=0.3)

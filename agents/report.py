@@ -38,6 +38,11 @@ def _fmt(x: float | None, digits: int = 3) -> str:
     return f"{x:.{max(digits - 1, 1)}e}"
 
 
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell: a literal ``|`` would end the cell."""
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
 def _metric_mean(row: Mapping[str, Any], name: str) -> float | None:
     return row.get("metrics", {}).get(name, {}).get("mean")
 
@@ -185,8 +190,9 @@ def markdown(result: Mapping[str, Any]) -> str:
             if not c.get("ok", True):
                 lines.append(f"| {c.get('name')} | | failed: {c.get('error')} | – | |")
                 continue
-            lines.append(f"| {c['claim']} | {c['where']} | {c['measured']} | "
-                         f"{'yes' if c['holds'] else 'no'} | {c.get('conditions', '')} |")
+            lines.append(f"| {_cell(c['claim'])} | {_cell(c['where'])} | "
+                         f"{_cell(c['measured'])} | {'yes' if c['holds'] else 'no'} | "
+                         f"{_cell(c.get('conditions', ''))} |")
         lines.append("")
     if result.get("failed_cells"):
         lines += ["## Failed cells", ""]

@@ -18,6 +18,7 @@ entries:
   - agent: bilateral_ppo
   - agent: bilateral_residual_ppo
   - agent: bilateral_two_agent_shared_ppo
+  - agent: bilateral_learned_master_smc_slave
 suites:
   - {task: contact, scenario: nominal}
   - {task: contact, scenario: randomized}
