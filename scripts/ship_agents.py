@@ -6,11 +6,16 @@ Each run's best model (by validation cost) goes to ``agents/shipped/<config name
 resolved config, command, versions, compute and ``eval.json``, plus ``score.json``: the agent's
 metrics on 100 evaluation seeds of its training scenario, measured now, which
 ``tests/test_shipped.py`` reproduces. ``smc-gym benchmark`` refers to them as ``agent: <name>``.
+
+A shipped folder names no path of the machine it was trained on: the command's ``--runs-dir``
+becomes ``runs``, paths inside the repository become relative, and the model forgets its
+TensorBoard folder (SB3 stores it in the zip).
 """
 
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 from pathlib import Path
 
@@ -23,6 +28,7 @@ from agents.seeds import eval_seeds
 FILES = ("config.yaml", "command.txt", "versions.json", "compute.json", "eval.json",
          BEST_MODEL, BEST_NORM)
 EPISODES = 100
+REPO = Path(__file__).resolve().parents[1]
 
 
 def ship(run_dir: Path) -> Path:
@@ -34,6 +40,11 @@ def ship(run_dir: Path) -> Path:
     for f in FILES:
         if (run_dir / f).is_file():
             shutil.copy2(run_dir / f, tmp / f)
+    cmd = tmp / "command.txt"
+    if cmd.is_file():
+        text = cmd.read_text().replace(f"{REPO}/", "")
+        cmd.write_text(re.sub(r"--runs-dir(=|\s+)\S+", "--runs-dir runs", text))
+    _forget_tensorboard_dir(cfg, tmp / BEST_MODEL)
     task, factory, _ = run_factory(tmp)
     seeds = list(eval_seeds(EPISODES))
     rows = evaluate_batched(task, factory, cfg["scenario"], seeds)
@@ -43,6 +54,15 @@ def ship(run_dir: Path) -> Path:
     shutil.rmtree(dest, ignore_errors=True)
     tmp.rename(dest)
     return dest
+
+
+def _forget_tensorboard_dir(cfg: dict, model_path: Path) -> None:
+    from agents.policy import algo_class
+
+    model = algo_class(cfg["algo"]["name"]).load(model_path, device="cpu")
+    if model.tensorboard_log is not None:
+        model.tensorboard_log = None
+        model.save(model_path)
 
 
 def main(argv: list[str] | None = None) -> None:
