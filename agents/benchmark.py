@@ -34,9 +34,8 @@ from pathlib import Path
 from typing import Any
 
 import jsonschema
-import yaml
 
-from smc_gym.config import ConfigError
+from smc_gym.config import ConfigError, read_yaml
 from smc_gym.tasks import TASK_SPECS
 
 SCHEMA_VERSION = 1
@@ -183,16 +182,8 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path,
 
 def load_config(path: str | Path, runs_dir: str | Path = "runs") -> dict[str, Any]:
     """Read, validate and resolve a benchmark config (``ConfigError``: one line)."""
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"benchmark config {str(p)!r} does not exist")
-    try:
-        raw = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{p}: not valid YAML: {str(exc).splitlines()[0]}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"cannot read benchmark config {str(p)!r}: {exc}") from None
-    return resolve(raw, base=p.parent, runs_dir=runs_dir)
+    raw = read_yaml(path, "benchmark config")
+    return resolve(raw, base=Path(path).parent, runs_dir=runs_dir)
 
 
 def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> dict[str, Any]:

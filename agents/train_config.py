@@ -32,9 +32,8 @@ from pathlib import Path
 from typing import Any
 
 import jsonschema
-import yaml
 
-from smc_gym.config import ConfigError, parse_assignments
+from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.tasks import TASK_SPECS
 
 ALGOS = ("ppo", "sac", "td3")
@@ -246,15 +245,5 @@ def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
 
 def load(path: str | Path, overrides: Iterable[str] = ()) -> dict[str, Any]:
     """Read, override (``["algo.learning_rate=3e-4", ...]``), validate and resolve a config."""
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"config file {str(p)!r} does not exist")
-    try:
-        raw = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{p}: not valid YAML: {str(exc).splitlines()[0]}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"cannot read config {str(p)!r}: {exc}") from None
-    if raw is None:
-        raise ConfigError(f"config file {str(p)!r} is empty")
+    raw = read_yaml(path, "config file")
     return resolve(apply_overrides(raw, parse_assignments(overrides)))

@@ -13,6 +13,7 @@ import dataclasses
 import difflib
 import math
 from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
@@ -40,6 +41,23 @@ def parse_value(text: str) -> Any:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ConfigError(f"cannot parse value {text!r}: {str(exc).splitlines()[0]}") from None
+
+
+def read_yaml(path: str | Path, what: str = "config file") -> Any:
+    """The content of a YAML file; a missing, unreadable, invalid or empty file is a
+    :class:`ConfigError` naming ``what`` and the path."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{what} {str(p)!r} does not exist")
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{p}: not valid YAML: {str(exc).splitlines()[0]}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"cannot read {what} {str(p)!r}: {exc}") from None
+    if raw is None:
+        raise ConfigError(f"{what} {str(p)!r} is empty")
+    return raw
 
 
 def parse_assignments(items: Iterable[str]) -> dict[str, Any]:
