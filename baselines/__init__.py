@@ -40,6 +40,9 @@ CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
         "smc": ControllerSpec(_bilateral.BilateralSMC, _bilateral.TUNED,
                               "bilateral SMC of eqs. 16-18, discrete eq. 6, tuned "
                               "(docs/tuning_bilateral.md)"),
+        "smc-sponge": ControllerSpec(
+            _bilateral.BilateralSMC, _bilateral.SPONGE,
+            "the SMC re-tuned for the soft wall only (sponge; chatters on steel)"),
         "smc-deadbeat": ControllerSpec(
             _bilateral.BilateralSMC, _bilateral.DEADBEAT,
             "untuned SMC: full one-step gain of eq. 6 (chatters on steel)"),

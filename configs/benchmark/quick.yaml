@@ -11,6 +11,7 @@ entries:
   - baseline: smc-delay
   - baseline: pd
   - baseline: dob
+  - baseline: smc-sponge
   - baseline: force-reflect
   - agent: contact_ppo
   - agent: contact_residual_ppo

@@ -5,11 +5,13 @@ name: two_agent
 description: >
   The shipped two-agent runs (shared policy, independent policies, a learned slave with the SMC
   master, a learned master with the SMC slave) and single-agent PPO on both actuators, each
-  trained for 6M simulated steps on sponge (training seed 1), scored against the bilateral SMC
+  trained for 6M simulated steps on sponge (training seed 1), and the SMC re-tuned for sponge
+  (smc-sponge, training seeds), scored against the bilateral SMC
   on 100 evaluation seeds of sponge, steel and randomized.
 reference: smc
 episodes: 100
 entries:
+  - baseline: smc-sponge
   - {agent: bilateral_two_agent_shared_ppo, label: shared}
   - {agent: bilateral_two_agent_independent_ppo, label: independent}
   - {agent: bilateral_learned_slave_smc_master, label: learned slave + SMC master}
