@@ -119,8 +119,7 @@ def _resolve_path(ref: str, base: Path) -> Path:
     return p if p.is_absolute() or p.exists() else base / p
 
 
-def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path,
-           tasks_in_use: set[str]) -> dict[str, Any]:
+def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[str, Any]:
     """One entry resolved to ``{label, kind, task(s), strata}``; a stratum is
     ``{"ref": baseline name or run folder, "seed": training seed or None, "train": ...}``."""
     from agents.policy import read_run_config
@@ -233,8 +232,7 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
                        "values": list(s["values"]), "env": dict(s.get("env", {})),
                        "train_range": s.get("train_range"),
                        "episodes": s.get("episodes", max(MIN_EPISODES, cfg["episodes"] // 5))})
-    tasks = {s["task"] for s in suites} | {s["task"] for s in sweeps}
-    entries = [_entry(e, i, base, Path(runs_dir), tasks) for i, e in enumerate(cfg["entries"])]
+    entries = [_entry(e, i, base, Path(runs_dir)) for i, e in enumerate(cfg["entries"])]
     for i, e in enumerate(entries):
         if e["label"] == cfg["reference"] and not (
                 e["kind"] == "baseline" and e["strata"][0]["ref"] == cfg["reference"]):
@@ -467,7 +465,7 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
     return block
 
 
-def _compute(entry: Mapping[str, Any], outputs_train: Mapping[str, Any]) -> dict[str, Any] | None:
+def _compute(entry: Mapping[str, Any]) -> dict[str, Any] | None:
     """Training compute of a learned entry, summed over its strata (from ``compute.json``)."""
     if entry["kind"] == "baseline":
         return None
@@ -492,7 +490,7 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
     entries = [ref_entry] + [e for e in cfg["entries"] if e["label"] != cfg["reference"]]
     rows = []
     for e in entries:
-        compute = _compute(e, outputs)
+        compute = _compute(e)
         for suite in cfg["suites"]:
             if suite["task"] not in e["tasks"]:
                 continue
