@@ -63,7 +63,7 @@ TEAM_OBS_SPACE = spaces.Box(np.concatenate([SIDE_OBS_LOW, np.zeros(2, np.float32
 ENV_ID = "smc_gym/Bilateral1D-v0"
 
 
-def check_team(mode: str, task: str, algo: str, residual: bool) -> None:
+def check_team(mode: str, task: str, algo: str, residual: bool, use_sde: bool = False) -> None:
     """``ConfigError`` (one line) for a team mode a run cannot have."""
     if mode not in MODES:
         raise ConfigError(f"team.mode must be one of {', '.join(MODES)}, got {mode!r}")
@@ -77,6 +77,9 @@ def check_team(mode: str, task: str, algo: str, residual: bool) -> None:
     if mode == "independent" and algo != "ppo":
         raise ConfigError(f"team.mode independent trains with ppo only, got algo.name {algo!r}; "
                           f"shared, master and slave accept ppo, sac and td3")
+    if mode == "independent" and use_sde:
+        raise ConfigError("team.mode independent does not support algo.use_sde (each agent's "
+                          "network has its own noise); set algo.use_sde: false")
 
 
 def side_rows(obs: np.ndarray, agent: str) -> np.ndarray:

@@ -237,7 +237,7 @@ def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
     if team["mode"] != "none":
         from agents.team import check_team, fixed_factory, fixed_side
 
-        check_team(team["mode"], cfg["task"], name, res["enabled"])
+        check_team(team["mode"], cfg["task"], name, res["enabled"], bool(algo.get("use_sde")))
         if fixed_side(team["mode"]):
             fixed_factory(team["fixed"])  # a known controller or a run folder
     return cfg

@@ -215,6 +215,8 @@ def test_a_trained_run_can_be_the_fixed_side(tmp_path):
      "cannot be combined"),
     ({"task": "bilateral", "team": {"mode": "slave", "fixed": "nope"}}, "team.fixed"),
     ({"task": "bilateral", "team": {"mode": "pair"}}, "team.mode"),
+    ({"task": "bilateral", "team": {"mode": "independent"},
+      "algo": {"name": "ppo", "use_sde": True}}, "use_sde"),
     ({"task": "bilateral", "team": {"fixd": "smc"}}, "team.fixd"),
 ])
 def test_bad_team_configs_are_one_line_errors(raw, needle):
