@@ -5,7 +5,8 @@
 # wall, 381 CPU s. Did not converge: validation cost swung between 62 and 6200 through training;
 # the best model (62.4 at 5.1M agent steps) never brings the slave to the wall (no contact:
 # pos_nrmse 11.1 %, force_nrmse undefined). Sponge and steel 62.4 (SMC 4.27, 5.18), 0/100;
-# randomized 246.8 (10.58), 1/100; heldout 262.2 (209.6), 22/100.
+# randomized 246.8 (10.58), 1/100; heldout 262.2 (209.6), 22/100. With learning_rate 1e-4
+# (399 CPU s) it was worse: sponge 257.5, randomized 609.9 with 18 failures.
 name: bilateral_two_agent_independent_ppo
 task: bilateral
 scenario: sponge
