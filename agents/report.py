@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -209,7 +208,3 @@ def write_all(out_dir: Path, result: Mapping[str, Any]) -> None:
     _write(out_dir / "results.json", strict_json(result, indent=1) + "\n")
     _write(out_dir / "results.csv", to_csv(result["rows"]))
     _write(out_dir / "results.md", markdown(result))
-
-
-def load(path: Path) -> dict[str, Any]:
-    return json.loads(Path(path).read_text())
