@@ -6,8 +6,9 @@
 # 2.49 %), cost 3.458 (SMC 4.268), better than the SMC on 100/100 (score IQM 1.233 [1.228,
 # 1.238]); it does not transfer: steel 11.27 (5.18), 0/100; randomized 78.7 (10.58), 5/100;
 # heldout 109.4 (209.6, inflated by the SMC's failures; IQM 98.9 against 32.3), 26/100.
-# The SMC re-tuned for sponge alone (smc-sponge, training seeds) costs 2.57 there: cheaper than
-# this run on all 100 evaluation seeds.
+# Seeds 2 and 3: sponge 3.522 and 3.443, 100/100 better each (228, 220 CPU s). The SMC
+# re-tuned for sponge alone (smc-sponge, training seeds) costs 2.57 there: cheaper than every
+# seed of this config on all 100 evaluation seeds.
 name: bilateral_learned_master_smc_slave
 task: bilateral
 scenario: sponge
