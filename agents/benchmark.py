@@ -41,6 +41,9 @@ from smc_gym.tasks import TASK_SPECS
 SCHEMA_VERSION = 1
 #: where the shipped agents live (run folders inside the installed package)
 SHIPPED_DIR = Path(__file__).resolve().parent / "shipped"
+#: the shipped benchmark configs (``configs/benchmark/*.yaml``, also inside the installed
+#: package), so ``smc-gym benchmark quick`` works without a clone
+BENCHMARKS_DIR = Path(__file__).resolve().parent / "benchmarks"
 CLAIMS = ("fig3", "fig7", "sec2.3", "sec2.4")
 MIN_EPISODES = 10
 
@@ -179,10 +182,30 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
             "strata": strata}
 
 
+def shipped_benchmarks() -> list[str]:
+    """Names of the benchmark configs shipped in the package (``quick``, ``paper``, ...)."""
+    return sorted(p.stem for p in BENCHMARKS_DIR.glob("*.yaml"))
+
+
+def config_path(ref: str | Path) -> Path:
+    """A benchmark config file, or the shipped config of that name (``quick``)."""
+    p = Path(ref)
+    if not p.exists() and p.suffix == "" and len(p.parts) == 1:
+        shipped = BENCHMARKS_DIR / f"{p.name}.yaml"
+        if shipped.is_file():
+            return shipped
+        raise ConfigError(f"benchmark config {str(ref)!r} does not exist; give a YAML file or a "
+                          f"shipped config: {', '.join(shipped_benchmarks())}")
+    return p
+
+
 def load_config(path: str | Path, runs_dir: str | Path = "runs") -> dict[str, Any]:
-    """Read, validate and resolve a benchmark config (``ConfigError``: one line)."""
-    raw = read_yaml(path, "benchmark config")
-    return resolve(raw, base=Path(path).parent, runs_dir=runs_dir)
+    """Read, validate and resolve a benchmark config (``ConfigError``: one line): a file or a
+    shipped config by name."""
+    p = config_path(path)
+    raw = read_yaml(p, "benchmark config")
+    # relative paths inside follow the real file (a shipped config links into configs/)
+    return resolve(raw, base=p.resolve().parent, runs_dir=runs_dir)
 
 
 def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> dict[str, Any]:

@@ -484,3 +484,17 @@ def test_quick_config_loads_and_its_shipped_agents_exist():
         (stratum,) = e["strata"]
         assert Path(stratum["ref"]).parent == SHIPPED_DIR and stratum["seed"] == 1
     assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral"}
+
+
+def test_shipped_benchmark_configs_load_by_name_from_anywhere(tmp_path, monkeypatch):
+    from agents.benchmark import BENCHMARKS_DIR, config_path, load_config, shipped_benchmarks
+
+    assert {"quick", "paper", "two_agent", "full"} <= set(shipped_benchmarks())
+    monkeypatch.chdir(tmp_path)  # no configs/ here: the names resolve inside the package
+    assert config_path("quick") == BENCHMARKS_DIR / "quick.yaml"
+    assert load_config("quick")["name"] == "quick"
+    full = load_config("full")  # its train configs are found next to the real file
+    assert all(Path(s["train"]["config"]).is_file()
+               for e in full["entries"] for s in e["strata"] if "train" in s)
+    with pytest.raises(ConfigError, match="shipped config: .*quick"):
+        config_path("quik")

@@ -1,6 +1,7 @@
 """``smc-gym benchmark``: score baselines, shipped agents and trained runs against the SMC.
 
     smc-gym benchmark configs/benchmark/quick.yaml            # baselines + shipped agents
+    smc-gym benchmark quick                                    # the same, shipped in the package
     smc-gym benchmark configs/benchmark/full.yaml --jobs 2    # trains what it needs
     smc-gym benchmark configs/benchmark/full.yaml --executor ray --address auto
 
@@ -31,7 +32,8 @@ def _jobs(text: str) -> int:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("config", help="benchmark config (configs/benchmark/*.yaml)")
+    p.add_argument("config", help="benchmark config: a YAML file (configs/benchmark/*.yaml) or "
+                                  "a shipped one by name (quick, paper, two_agent, full)")
     p.add_argument("--jobs", type=_jobs, default=1, help="worker processes (default 1)")
     p.add_argument("--executor", choices=("local", "ray"), default="local",
                    help="local process pool (default) or a Ray cluster")
