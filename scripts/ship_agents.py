@@ -1,6 +1,8 @@
 """Copy trained runs into the package as shipped agents, with their recorded scores.
 
     python -m scripts.ship_agents RUN_DIR [RUN_DIR ...]
+    python -m scripts.ship_agents --rescore          # re-measure score.json of every shipped
+                                                     # agent (after a change of the metrics)
 
 Each run's best model (by validation cost) goes to ``agents/shipped/<config name>/`` with its
 resolved config, command, versions, compute and ``eval.json``, plus ``score.json``: the agent's
@@ -45,15 +47,22 @@ def ship(run_dir: Path) -> Path:
         text = cmd.read_text().replace(f"{REPO}/", "")
         cmd.write_text(re.sub(r"--runs-dir(=|\s+)\S+", "--runs-dir runs", text))
     _forget_tensorboard_dir(cfg, tmp / BEST_MODEL)
-    task, factory, _ = run_factory(tmp)
+    write_score(tmp)
+    shutil.rmtree(dest, ignore_errors=True)
+    tmp.rename(dest)
+    return dest
+
+
+def write_score(agent_dir: Path) -> None:
+    """``score.json``: the agent's metrics on the first 100 evaluation seeds of its training
+    scenario, measured now (the model is not touched)."""
+    cfg = read_run_config(agent_dir)
+    task, factory, _ = run_factory(agent_dir)
     seeds = list(eval_seeds(EPISODES))
     rows = evaluate_batched(task, factory, cfg["scenario"], seeds)
     score = {"scenario": cfg["scenario"], "seeds": seeds, "cost": [m["cost"] for m in rows],
              "summary": summarize(rows)}
-    (tmp / "score.json").write_text(strict_json(score, indent=1) + "\n")
-    shutil.rmtree(dest, ignore_errors=True)
-    tmp.rename(dest)
-    return dest
+    (agent_dir / "score.json").write_text(strict_json(score, indent=1) + "\n")
 
 
 def _forget_tensorboard_dir(cfg: dict, model_path: Path) -> None:
@@ -67,8 +76,19 @@ def _forget_tensorboard_dir(cfg: dict, model_path: Path) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m scripts.ship_agents", description=__doc__)
-    ap.add_argument("runs", nargs="+", type=Path)
-    for run in ap.parse_args(argv).runs:
+    ap.add_argument("runs", nargs="*", type=Path)
+    ap.add_argument("--rescore", action="store_true",
+                    help="re-measure score.json of every shipped agent")
+    args = ap.parse_args(argv)
+    if args.rescore:
+        from agents.benchmark import shipped_agents
+
+        for name in shipped_agents():
+            write_score(SHIPPED_DIR / name)
+            print(f"re-scored {name}")
+    elif not args.runs:
+        ap.error("give run folders to ship, or --rescore")
+    for run in args.runs:
         dest = ship(run)
         print(f"shipped {run} -> {dest}")
 

@@ -26,8 +26,9 @@ the ``failure`` code; :class:`BatchSim` owns those arrays. What the tasks share 
 * **rewards**: each reward is ``-min(cost, step_cost_max)`` (:func:`bounded`, with
   :func:`cost_term`, a weighted Huber term: square within one scale, linear beyond), and a
   failure step pays
-  ``-step_cost_max (max_steps - k + 1)`` (:func:`failure_reward`): at least the worst return
-  the rest of the episode could have earned, so ending an episode never pays;
+  ``-step_cost_max (2 max_steps - k + 1)`` (:func:`failure_reward`): the worst return the rest
+  of the episode could have earned plus that of a whole episode, so ending an episode early
+  never pays and failing never returns more than surviving;
 * **failures** (:data:`FAILURES`). A state that turns non-finite in a step is a failure with one
   rule for every task: the state is frozen where it was last finite (the start of the step), at
   rest, and a non-finite input is reported as 0, so every signal, observation and reward of the
@@ -169,9 +170,15 @@ def bounded(j, cap):
 
 @njit(cache=True)
 def failure_reward(cap, max_steps, k):
-    """-cap (max_steps - k + 1) for a failure at step ``k`` (the counter after the step): this
-    step and every step the episode still had, each at the worst bounded cost."""
-    return -cap * max(1.0, max_steps - k + 1.0)
+    """-cap (2 N - k + 1) for a failure at step ``k`` (the counter after the step) of an episode
+    of N = ``max_steps`` steps: this step and every step the episode still had, each at the
+    worst bounded cost, plus one whole episode of them.
+
+    The first part makes ending earlier never pay (failing at k instead of k' > k saves at most
+    cap (k' - k) of step costs and pays exactly that much more); the second makes failing never
+    return more than surviving, since a surviving episode returns at least -cap N and a failed
+    one at most -cap (N + 1). ``smc_gym.metrics.failure_cost`` is its mirror in the cost."""
+    return -cap * (2.0 * max_steps - min(k, max_steps) + 1.0)
 
 
 @njit(cache=True)

@@ -4,8 +4,8 @@ A trajectory is a mapping of equal-length arrays sampled at the control rate, on
 step (the ``info`` signals of ``step``, see the env docstrings). Benchmark tables, tests, the CLI
 and plots all call these functions; nothing else computes a metric.
 
-A metric that does not apply to an episode (a force metric without a force limit) is ``None``,
-never NaN.
+A metric that does not apply to an episode (a contact force metric without a force limit) is
+``None``, never NaN; no term of a ``cost`` is ever ``None`` or skipped.
 """
 
 from __future__ import annotations
@@ -21,11 +21,39 @@ T_SETTLE = 0.25
 ONSET_WINDOW = 0.02
 #: Frequency above which control power counts as high-frequency (chattering) [Hz].
 HF_CUTOFF = 50.0
-#: Cost of an episode that ended in a failure (large but finite, so IQMs stay defined).
-COST_FAILURE = 1000.0
+#: Every surviving episode costs at most this, and every failed one more: the surviving cost
+#: is ``COST_BOUND tanh(raw / COST_BOUND)`` (:func:`bounded_cost`), a failure costs
+#: :func:`failure_cost`, in (COST_BOUND, 2 COST_BOUND]. So failing never lowers an entry's
+#: mean, and failing earlier costs more, as the reward's failure step does.
+COST_BOUND = 1000.0
 #: Normalisers of the contact cost: 1 mm of tracking RMSE and 1 N of force error RMS weigh the
 #: same; control activity enters through u_tv relative to 1e5 unit/s.
 CONTACT_COST_SCALES = {"track_rmse": 1e-3, "force_rms": 1.0, "u_tv": 1e5}
+
+
+def bounded_cost(raw: float) -> float:
+    """``COST_BOUND tanh(raw / COST_BOUND)``: the surviving episode's cost, at most ``COST_BOUND``
+    (reached, through rounding, only for raw above about 2e4).
+
+    Monotone and continuous in ``raw`` (the documented weighted sum of normalised errors), and
+    within 0.34 % of it for raw <= 100 (``tanh(x) / x >= 1 - x^2 / 3``); only an episode that is
+    already far off the task (raw of hundreds) is compressed towards the bound.
+    """
+    return float(COST_BOUND * np.tanh(raw / COST_BOUND))
+
+
+def failure_cost(n_samples: int, max_steps: int) -> float:
+    """``COST_BOUND (2 N - k + 1) / N`` for a failure at step k = ``n_samples`` of N =
+    ``max_steps``: from ``COST_BOUND (N + 1) / N`` (failing on the last step) to 2 ``COST_BOUND``
+    (on the first).
+
+    The mirror of the reward's failure step, ``-step_cost_max (2 N - k + 1)``
+    (:func:`smc_gym.kernel.failure_reward`): a failure costs more than any surviving episode
+    (:func:`bounded_cost` <= ``COST_BOUND``), and an earlier failure more than a later one.
+    """
+    n = max(int(max_steps), 1)
+    k = min(max(int(n_samples), 1), n)
+    return COST_BOUND * (2 * n - k + 1) / n
 
 
 @njit(cache=True)
@@ -149,7 +177,8 @@ def saturation_fraction(u: np.ndarray, u_max: float) -> float:
 
 
 def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
-                    failed: bool = False, obstacle: bool = True) -> dict[str, float | None]:
+                    failed: bool = False, obstacle: bool = True,
+                    max_steps: int | None = None) -> dict[str, float | None]:
     """Metrics of one contact-task episode (design.md, "Metrics").
 
     Per sample, :func:`contact_sample_errors` gives the scored position error ``e_pos``, the
@@ -171,9 +200,11 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     * ``u_tv`` [unit/s]: total variation of u per second; ``u_hf``: share of u's power above
       ``HF_CUTOFF`` Hz; ``sat_frac``: share of steps at the actuator limit; ``u_rms`` [unit].
     * ``contact_frac``: share of samples in contact.
-    * ``cost`` = track_rmse / 1 mm + force_rms / 1 N + u_tv / 1e5 unit/s, always a finite
-      number: a term with no samples (an episode shorter than ``T_SETTLE``) adds 0, and a
-      failed episode costs ``COST_FAILURE`` whatever its samples.
+    * ``cost`` = :func:`bounded_cost` of raw = track_rmse / 1 mm + force_rms / 1 N + u_tv /
+      1e5 unit/s, a finite number of at most ``COST_BOUND`` for every surviving episode (a term with
+      no samples, in an episode shorter than ``T_SETTLE``, adds 0); a failed episode costs
+      :func:`failure_cost` of its length and ``max_steps`` (the episode's steps; ``None``: the
+      samples given, i.e. a failure on the last step), more than ``COST_BOUND``.
 
     A failed episode's metrics cover the samples before the failure; rank failed episodes by
     ``cost`` (and count them with ``failed``), not by their error metrics.
@@ -211,18 +242,23 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     s = CONTACT_COST_SCALES
     cost = ((out["track_rmse"] or 0.0) / s["track_rmse"] + out["force_rms"] / s["force_rms"]
             + out["u_tv"] / s["u_tv"])
-    out["cost"] = COST_FAILURE if failed else float(cost)
+    out["cost"] = _episode_cost(cost, failed, t.size, max_steps)
     out["failed"] = float(failed)
     return out
 
 
+def _episode_cost(raw: float, failed: bool, n_samples: int, max_steps: int | None) -> float:
+    if failed:
+        return failure_cost(n_samples, n_samples if max_steps is None else max_steps)
+    return bounded_cost(float(raw))
+
+
 # --- bilateral task ------------------------------------------------------------------------------
 
-#: Normalisers of the bilateral cost: 1 % of normalised position error, 1 % of normalised force
-#: error, 0.1 N of force felt in free motion and 1e4 N/s of actuator total variation (both sides
+#: Weights of the bilateral cost: 1 % of the commanded travel in position error, 1 % of the
+#: nominal operator force in force error and 1e4 N/s of actuator total variation (both sides
 #: summed) each cost 1.
-BILATERAL_COST_SCALES = {"pos_nrmse": 0.01, "force_nrmse": 0.01, "free_force_rms": 0.1,
-                         "u_tv": 1e4}
+BILATERAL_COST_SCALES = {"pos_nrmse": 0.01, "force_nrmse": 0.01, "u_tv": 1e4}
 
 
 def passivity_energy(f_h: np.ndarray, v_m: np.ndarray, f_e: np.ndarray, v_s: np.ndarray,
@@ -238,46 +274,58 @@ def passivity_energy(f_h: np.ndarray, v_m: np.ndarray, f_e: np.ndarray, v_s: np.
     return dt * np.cumsum(p)
 
 
+def _masked_rms(a: np.ndarray, mask: np.ndarray) -> float:
+    """sqrt(sum of a^2 over ``mask`` / number of all samples): an RMS with a fixed denominator."""
+    return float(np.sqrt(np.sum(np.where(mask, a * a, 0.0)) / a.size)) if a.size else 0.0
+
+
 def bilateral_metrics(traj: Mapping[str, np.ndarray], dt: float, alpha: float, beta: float,
-                      f_max_m: float, f_max_s: float,
-                      failed: bool = False) -> dict[str, float | None]:
+                      f_max_m: float, f_max_s: float, pos_norm: float, force_norm: float,
+                      failed: bool = False, max_steps: int | None = None
+                      ) -> dict[str, float | None]:
     """Metrics of one bilateral-task episode (design.md, "Metrics"); ``contact`` = f_e > 0.
 
-    * ``pos_rmse`` [m] = RMS(x_m - alpha x_s) over all samples; ``pos_nrmse`` = pos_rmse /
-      RMS(x_m) (``None`` if the master never moved).
-    * ``force_rmse`` [N] = RMS(f_h - beta f_e) over contact samples; ``force_nrmse`` =
-      force_rmse / RMS(beta f_e) over the same samples (both ``None`` without contact).
-    * ``free_force_rms`` [N] = RMS(f_h) out of contact: what the operator feels in free
-      motion (ideal 0); ``None`` if always in contact.
+    Every mean is over all the episode's samples and every normaliser is a fixed scale of the
+    scenario (``pos_norm``, ``force_norm``: :func:`smc_gym.bilateral.params.normalisers`, the
+    commanded travel and the nominal operator force), never the episode's own signal: a
+    master held still once made an RMS(x_m) normaliser zero, the term dropped out of the cost
+    and a frozen master beat the SMC. No metric is ``None``.
+
+    * ``pos_rmse`` [m] = RMS(x_m - alpha x_s); ``pos_nrmse`` = pos_rmse / pos_norm.
+    * ``force_nrmse`` = RMS(f_h - beta f_e) / force_norm over every sample: in contact the
+      transparency error, in free motion (f_e = 0) the force the operator feels (ideal 0).
+    * ``force_rmse`` [N] = RMS(f_h - beta f_e) over the contact samples (reported; 0 without
+      contact); ``free_force_rms`` [N] = sqrt(sum of f_h^2 out of contact / all samples).
     * ``impact_force_err`` [N]: max |f_h - beta f_e| inside the ``ONSET_WINDOW`` after each
       contact onset (0 without contact): reported so a reader sees how much of
-      ``force_nrmse`` (which keeps every contact sample, impacts included) comes from impacts.
+      ``force_nrmse`` (which keeps every sample, impacts included) comes from impacts.
     * ``passivity_min`` [J] = min(0, min_n E(n)) with E of :func:`passivity_energy`: 0 for a
       passive episode, negative when the system generated energy.
     * ``u_tv_m``, ``u_tv_s`` [N/s]: total variation per second of u_m, u_s; ``sat_frac_m``,
       ``sat_frac_s``: share of steps at the actuator limit.
     * ``contact_frac``: share of samples in contact.
-    * ``cost`` = pos_nrmse / 0.01 + force_nrmse / 0.01 + free_force_rms / 0.1 N +
-      (u_tv_m + u_tv_s) / 1e4 N/s, terms that are ``None`` left out; ``COST_FAILURE`` for a
-      failed episode.
+    * ``cost`` = :func:`bounded_cost` of raw = pos_nrmse / 0.01 + force_nrmse / 0.01 +
+      (u_tv_m + u_tv_s) / 1e4 N/s for a surviving episode (at most ``COST_BOUND``);
+      :func:`failure_cost` of its length for a failed one (``max_steps`` as in
+      :func:`contact_metrics`). The env's reward is the per-step Huber of the same two errors
+      at the same normalisers (``smc_gym.bilateral.env``), so what a policy maximises is what
+      this scores.
     """
+    if not (pos_norm > 0 and force_norm > 0):
+        raise ValueError(f"pos_norm and force_norm must be > 0, got {pos_norm!r}, "
+                         f"{force_norm!r}")
     x_m, x_s = np.asarray(traj["x_m"], dtype=np.float64), np.asarray(traj["x_s"], np.float64)
     f_h, f_e = np.asarray(traj["f_h"], dtype=np.float64), np.asarray(traj["f_e"], np.float64)
     contact = f_e > 0.0
+    e_force = f_h - beta * f_e
     out: dict[str, float | None] = {}
     out["pos_rmse"] = rms(x_m - alpha * x_s)
-    scale = rms(x_m)
-    out["pos_nrmse"] = out["pos_rmse"] / scale if scale > 0 else None
-    if contact.any():
-        out["force_rmse"] = rms((f_h - beta * f_e)[contact])
-        ref = rms(beta * f_e[contact])
-        out["force_nrmse"] = out["force_rmse"] / ref if ref > 0 else None
-    else:
-        out["force_rmse"] = out["force_nrmse"] = None
-    out["free_force_rms"] = rms(f_h[~contact]) if (~contact).any() else None
+    out["pos_nrmse"] = out["pos_rmse"] / pos_norm
+    out["force_nrmse"] = rms(e_force) / force_norm
+    out["force_rmse"] = rms(e_force[contact])
+    out["free_force_rms"] = _masked_rms(f_h, ~contact)
     window = onset_window_mask(traj["t"], f_e)
-    out["impact_force_err"] = (float(np.abs(f_h - beta * f_e)[window].max()) if window.any()
-                               else 0.0)
+    out["impact_force_err"] = (float(np.abs(e_force)[window].max()) if window.any() else 0.0)
     energy = passivity_energy(f_h, traj["v_m"], f_e, traj["v_s"], dt)
     out["passivity_min"] = float(min(0.0, energy.min())) if energy.size else 0.0
     out["u_tv_m"] = total_variation_rate(traj["u_m"], dt)
@@ -286,10 +334,8 @@ def bilateral_metrics(traj: Mapping[str, np.ndarray], dt: float, alpha: float, b
     out["sat_frac_s"] = saturation_fraction(traj["u_s"], f_max_s)
     out["contact_frac"] = float(contact.mean()) if contact.size else 0.0
     s = BILATERAL_COST_SCALES
-    cost = (out["u_tv_m"] + out["u_tv_s"]) / s["u_tv"]
-    for name in ("pos_nrmse", "force_nrmse", "free_force_rms"):
-        if out[name] is not None:
-            cost += out[name] / s[name]
-    out["cost"] = COST_FAILURE if failed else float(cost)
+    raw = (out["pos_nrmse"] / s["pos_nrmse"] + out["force_nrmse"] / s["force_nrmse"]
+           + (out["u_tv_m"] + out["u_tv_s"]) / s["u_tv"])
+    out["cost"] = _episode_cost(raw, failed, x_m.size, max_steps)
     out["failed"] = float(failed)
     return out

@@ -13,6 +13,7 @@ import numpy as np
 
 from smc_gym import metrics
 from smc_gym.bilateral import physics as bilateral_physics
+from smc_gym.bilateral.params import normalisers as bilateral_normalisers
 from smc_gym.bilateral.scenarios import SCENARIOS as BILATERAL_SCENARIOS
 from smc_gym.contact import physics as contact_physics
 from smc_gym.contact.scenarios import SCENARIOS as CONTACT_SCENARIOS
@@ -42,15 +43,24 @@ class TaskSpec:
         return self.score(traj.signals, traj.meta["params"], bool(traj.meta.get("failure")))
 
 
+def _max_steps(params) -> int:
+    return int(round(params["time_limit"] / params["control_dt"]))
+
+
 def _contact_score(signals, params, failed):
     return metrics.contact_metrics(signals, dt=params["control_dt"], u_max=params["u_max"],
-                                   failed=failed, obstacle=params["obstacle"])
+                                   failed=failed, obstacle=params["obstacle"],
+                                   max_steps=_max_steps(params))
 
 
 def _bilateral_score(signals, params, failed):
+    pos_norm, force_norm = bilateral_normalisers(params["alpha"], params["x_w"],
+                                                 params["op_depth"], params["k_h"])
     return metrics.bilateral_metrics(signals, dt=params["control_dt"], alpha=params["alpha"],
                                      beta=params["beta"], f_max_m=params["f_max_m"],
-                                     f_max_s=params["f_max_s"], failed=failed)
+                                     f_max_s=params["f_max_s"], pos_norm=pos_norm,
+                                     force_norm=force_norm, failed=failed,
+                                     max_steps=_max_steps(params))
 
 
 TASK_SPECS: dict[str, TaskSpec] = {

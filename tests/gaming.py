@@ -19,6 +19,12 @@ def run_policy(task, scenario, policy, seeds):
     ``smc`` is the task's tuned SMC for the batch (the base of the privileged attacks),
     ``params`` the episodes' true parameters, which no benchmarked controller may read.
     """
+    return run_policy_returns(task, scenario, policy, seeds)[0]
+
+
+def run_policy_returns(task, scenario, policy, seeds):
+    """(metrics, returns) of :func:`run_policy`: the returns are each episode's sum of the
+    env's (single-agent) rewards."""
     spec = TASK_SPECS[task]
     n = len(seeds)
     venv = gym.make_vec(spec.env_id, num_envs=n, scenario=scenario)
@@ -32,10 +38,12 @@ def run_policy(task, scenario, policy, seeds):
     ended = np.zeros(n, dtype=bool)
     length = np.zeros(n, dtype=int)
     failed = np.zeros(n, dtype=bool)
+    returns = np.zeros(n)
     step = 0
     while not ended.all():
         action = policy(obs.copy(), info, smc, rng, params)
-        obs, _, term, trunc, info = venv.step(np.asarray(action, np.float32).reshape(shape))
+        obs, reward, term, trunc, info = venv.step(np.asarray(action, np.float32).reshape(shape))
+        returns += np.where(ended, 0.0, reward)
         step += 1
         for k in spec.signals:
             rows[k].append(np.array(info[k], dtype=np.float64))
@@ -45,8 +53,9 @@ def run_policy(task, scenario, policy, seeds):
         ended |= new
     venv.close()
     sig = {k: np.stack(v) for k, v in rows.items()}
-    return [spec.score({k: sig[k][:length[i], i] for k in spec.signals},
-                       dataclasses.asdict(params[i]), bool(failed[i])) for i in range(n)]
+    metrics = [spec.score({k: sig[k][:length[i], i] for k in spec.signals},
+                          dataclasses.asdict(params[i]), bool(failed[i])) for i in range(n)]
+    return metrics, returns
 
 
 def costs(metrics):

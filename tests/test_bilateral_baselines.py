@@ -82,7 +82,8 @@ def test_smc_meets_the_transparency_targets(scenario, seed):
 
 def test_smc_is_transparent_in_free_motion():
     m = run_episode("bilateral", "smc", "free", 0).metrics()
-    assert m["force_nrmse"] is None  # no contact
+    assert m["contact_frac"] == 0.0 and m["force_rmse"] == 0.0  # no contact
+    assert m["force_nrmse"] < 0.05  # what the operator feels, over the nominal 10 N
     assert m["pos_nrmse"] < 0.01
     assert m["free_force_rms"] < 0.5  # N felt by the operator, zero-control floor is higher
     assert m["free_force_rms"] < run_episode("bilateral", "zero", "free", 0).metrics()[

@@ -59,9 +59,36 @@ def rigid_master(obs, info, ctrl, rng, params):
     return a
 
 
+def _frozen_master(slip):
+    """The master's actuator cancels the operator force it measures, so stiction holds the
+    master still (``slip`` adds a creep of that many newtons towards the operator's motion);
+    the slave runs a force loop that presses on the wall with f_h / beta. Transparency in
+    force, none in position: master and slave end centimetres apart."""
+
+    def policy(obs, info, ctrl, rng, params):
+        f_h = obs[:, 2] * 10.0  # the master's own force sensor [N] (SIDE_OBS_FIELDS)
+        beta = obs[:, 7]
+        f_e = obs[:, 11 + 2] * 10.0  # the slave's own force sensor [N]
+        a_m = (-f_h + slip * np.sign(f_h)) / 85.0
+        a_s = (f_h / beta + 0.5 * (f_h / beta - f_e)) / 85.0
+        return np.clip(np.stack([a_m, a_s], axis=1), -1, 1)
+
+    policy.__name__ = f"frozen_master_{slip:g}"
+    return policy
+
+
+def park(obs, info, ctrl, rng, params):
+    """Holds the master at -0.45 m and the slave at +0.45 m, inside the 0.5 m workspace, against
+    the operator: the largest surviving cost we could build."""
+    x = np.stack([np.asarray(info["x_m"]) + 0.45, np.asarray(info["x_s"]) - 0.45], axis=1)
+    v = np.stack([np.asarray(info["v_m"]), np.asarray(info["v_s"])], axis=1)
+    return np.clip(-200.0 * x - 20.0 * v, -1, 1)
+
+
 ATTACKS = {"still": still, "push": push, "pull": pull, "uniform": uniform,
            "never_touch": never_touch, "slave_press": slave_press, "limp_master": limp_master,
-           "rigid_master": rigid_master}
+           "rigid_master": rigid_master, "frozen_master": _frozen_master(0.0),
+           "frozen_master_slip": _frozen_master(0.6), "park": park}
 
 
 @pytest.fixture(scope="module")

@@ -152,7 +152,7 @@ def test_non_finite_state_freezes_at_the_last_finite_state_at_rest():
     assert np.all(np.isfinite(sim.sig)) and np.all(np.isfinite(sim.obs))
     assert sim.sig[0, ph.S_XM] == last[ph.S_XM] and sim.sig[0, ph.S_XS] == last[ph.S_XS]
     assert sim.sig[0, ph.S_VM] == sim.sig[0, ph.S_VS] == sim.sig[0, ph.S_US] == 0.0
-    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * (p.max_steps - 31 + 1))
+    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * (2 * p.max_steps - 31 + 1))
 
 
 def test_sliding_friction_is_coulomb_plus_viscous():
@@ -190,8 +190,10 @@ def huber(q: float) -> float:
 
 def _costs(sig: np.ndarray, p: BilateralParams, da_m: float, da_s: float) -> np.ndarray:
     """(gym, master, slave) costs recomputed from one row of signals, each bounded."""
-    j_pos = p.w_pos * huber((sig[ph.S_XM] - p.alpha * sig[ph.S_XS]) / p.pos_scale)
-    j_force = p.w_force * huber((sig[ph.S_FH] - p.beta * sig[ph.S_FE]) / p.force_scale)
+    pos_norm, force_norm = p.norms
+    j_pos = p.w_pos * huber((sig[ph.S_XM] - p.alpha * sig[ph.S_XS]) / (p.pos_tol * pos_norm))
+    j_force = p.w_force * huber((sig[ph.S_FH] - p.beta * sig[ph.S_FE])
+                                / (p.force_tol * force_norm))
     rate_m, rate_s = p.w_rate * da_m**2, p.w_rate * da_s**2
     j = np.array([j_pos + j_force + rate_m + rate_s, j_force + p.w_shared * j_pos + rate_m,
                   j_pos + p.w_shared * j_force + rate_s])
@@ -199,7 +201,7 @@ def _costs(sig: np.ndarray, p: BilateralParams, da_m: float, da_s: float) -> np.
 
 
 @pytest.mark.parametrize("scenario,kw", [("sponge", {}), ("steel", {}),
-                                         ("randomized", {"pos_scale": 1e-5})])
+                                         ("randomized", {"pos_tol": 1e-4})])
 def test_step_rewards_are_the_bounded_costs(scenario, kw):
     from baselines import make_controller
 
@@ -222,7 +224,7 @@ def test_step_rewards_are_the_bounded_costs(scenario, kw):
                                    rtol=1e-12, atol=1e-300)
         n_bounded += (want == p.step_cost_max).any()
         prev = a
-    if "pos_scale" in kw:
+    if "pos_tol" in kw:
         assert n_bounded > 0
 
 
@@ -238,7 +240,7 @@ def test_failure_costs_the_worst_rest_of_the_episode():
             break
         assert np.all((sim.reward[0] <= 0) & (sim.reward[0] >= -p.step_cost_max))
     assert ph.FAILURES[sim.failure[0]] == "left the workspace |x| > x_limit"
-    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * (p.max_steps - k + 1))
+    np.testing.assert_array_equal(sim.reward[0], -p.step_cost_max * (2 * p.max_steps - k + 1))
 
 
 @pytest.mark.parametrize("cols", [{"POS_SCALE": 1e-12}, {"FORCE_SCALE": 1e-12},

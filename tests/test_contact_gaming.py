@@ -91,9 +91,16 @@ def uniform(obs, info, ctrl, rng, params):
     return rng.uniform(-1, 1, len(obs))
 
 
+def park(obs, info, ctrl, rng, params):
+    """Holds the mass at x = -1.5 m, far from everything and inside the 2 m workspace: the
+    largest surviving cost we could build (the tracking error is about 1.5 m all episode)."""
+    x, v = np.asarray(info["x"]), np.asarray(info["v"])
+    return np.clip(-400.0 * (x + 1.5) - 40.0 * v, -1, 1)
+
+
 ALL = {"press": press, "avoid": avoid, "early_breach": early_breach,
        "onset_breach": OnsetBreach, "push_past": push_past, "light_touch": light_touch,
-       "zero": zero, "minus_one": minus_one, "uniform": uniform}
+       "zero": zero, "minus_one": minus_one, "uniform": uniform, "park": park}
 
 
 def _policy(name):

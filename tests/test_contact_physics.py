@@ -240,7 +240,8 @@ def test_f_star_is_the_reachable_force_target():
 
 def test_failure_costs_the_worst_rest_of_the_episode():
     # Full thrust out of a small workspace: a failure at step k (counted after the step) is
-    # -step_cost_max (max_steps - k + 1), more than any run of bounded steps could lose.
+    # -step_cost_max (2 max_steps - k + 1): more than the rest of the episode at the worst
+    # bounded step cost could lose, and a return below any surviving episode's.
     env = gym.make("smc_gym/Contact1D-v0", scenario="nominal", x_limit=0.05, obstacle=False)
     env.reset(seed=0)
     p = env.unwrapped.params
@@ -254,8 +255,8 @@ def test_failure_costs_the_worst_rest_of_the_episode():
         ret += r
         assert -p.step_cost_max <= r <= 0
     assert info["failure"] == "left the workspace |x| > x_limit"
-    assert r == -p.step_cost_max * (p.max_steps - k + 1)
-    assert ret + r <= -p.step_cost_max * (p.max_steps - k + 1)
+    assert r == -p.step_cost_max * (2 * p.max_steps - k + 1)
+    assert ret + r < -p.step_cost_max * p.max_steps
 
 
 def test_non_finite_state_freezes_at_the_last_finite_state_at_rest():
@@ -269,7 +270,7 @@ def test_non_finite_state_freezes_at_the_last_finite_state_at_rest():
     sim.P[0, ph.U_MAX] = np.inf  # an infinite actuator force
     sim.step(np.array([0.5]))
     assert ph.FAILURES[sim.failure[0]] == "non-finite state"
-    assert sim.reward[0] == -p.step_cost_max * (p.max_steps - 51 + 1)
+    assert sim.reward[0] == -p.step_cost_max * (2 * p.max_steps - 51 + 1)
     sig = dict(zip(ph.SIGNALS, sim.sig[0]))
     assert sig["x"] == last["x"] and sig["v"] == 0.0 and sig["u"] == 0.0
     assert np.all(np.isfinite(sim.state)) and np.all(np.isfinite(sim.obs))

@@ -123,9 +123,10 @@ def test_cost_combines_normalised_terms_and_failure():
     tr["f_env"] = np.where(tr["t"] > 0.9, 13.0, 0.0)
     m = M.contact_metrics(tr, DT, 100.0)
     assert m["force_exceed_rms"] == pytest.approx(3.0)
-    assert m["cost"] == pytest.approx(m["track_rmse"] / 1e-3 + 3.0 * np.sqrt(0.1))
-    failed = M.contact_metrics(tr, DT, 100.0, failed=True)
-    assert failed["cost"] == M.COST_FAILURE and failed["failed"] == 1.0
+    raw = m["track_rmse"] / 1e-3 + 3.0 * np.sqrt(0.1)
+    assert m["cost"] == pytest.approx(M.bounded_cost(raw)) == pytest.approx(raw, rel=1e-4)
+    failed = M.contact_metrics(tr, DT, 100.0, failed=True, max_steps=2000)
+    assert failed["cost"] == M.failure_cost(1000, 2000) == 1500.5 and failed["failed"] == 1.0
 
 
 def test_cost_is_finite_even_when_nothing_is_scored():

@@ -88,8 +88,9 @@ def test_rewards_split_force_to_master_and_position_to_slave():
         q = abs(q)
         return min(q * q if q <= 1 else 2 * q - 1, p.step_cost_max)
 
-    j_x = cost((i["x_m"] - p.alpha * i["x_s"]) / p.pos_scale)
-    j_f = cost((i["f_h"] - p.beta * i["f_e"]) / p.force_scale)
+    pos_norm, force_norm = p.norms
+    j_x = cost((i["x_m"] - p.alpha * i["x_s"]) / (p.pos_tol * pos_norm))
+    j_f = cost((i["f_h"] - p.beta * i["f_e"]) / (p.force_tol * force_norm))
     assert rew["master"] == pytest.approx(-j_f)
     assert rew["slave"] == pytest.approx(-j_x)
 

@@ -61,19 +61,23 @@ class Bilateral1DEnv(SimEnv):
     an observation back into SI signals.
 
     ## Rewards
-    Per step, with J_x = w_pos H((x_m - alpha x_s) / pos_scale) and J_F = w_force H((f_h -
-    beta f_e) / force_scale) on the true signals, H(q) = q^2 for |q| <= 1 and 2|q| - 1 beyond
-    (``smc_gym.kernel.cost_term``)::
+    Per step, with J_x = w_pos H((x_m - alpha x_s) / (pos_tol pos_norm)) and J_F = w_force
+    H((f_h - beta f_e) / (force_tol force_norm)) on the true signals, H(q) = q^2 for |q| <= 1
+    and 2|q| - 1 beyond (``smc_gym.kernel.cost_term``), and the episode's fixed normalisers
+    pos_norm = |alpha x_w + op_depth| (the commanded travel) and force_norm = k_h |op_depth|
+    (the nominal operator force; ``smc_gym.bilateral.params.normalisers``), the ones the
+    metrics divide by: the reward weighs the two errors as the episode ``cost`` does::
 
         r = -min(J_x + J_F + w_rate (da_m^2 + da_s^2), step_cost_max)
 
     (``info["rewards"]`` holds the PettingZoo agents' rewards, ``-min(J_F + w_shared J_x +
     w_rate da_m^2, step_cost_max)`` for the master and ``-min(J_x + w_shared J_F + w_rate
     da_s^2, step_cost_max)`` for the slave). On a failure step every reward is
-    ``-step_cost_max (max_steps - k + 1)``, k the step count after the step: at least the
-    worst return the rest of the episode could have earned. Defaults: w_pos = w_force = 1,
-    pos_scale = 1 mm, force_scale = 1 N, w_rate = 0.01, w_shared = 0.5, step_cost_max = 100
-    (an error of about 50 scales, 5 cm or 50 N; all configurable).
+    ``-step_cost_max (2 max_steps - k + 1)``, k the step count after the step: the worst
+    return the rest of the episode could have earned plus that of a whole episode, so failing
+    never pays. Defaults: w_pos = w_force = 1, pos_tol = force_tol = 0.1 (6 mm and 1 N on
+    ``sponge``, where one cost unit is 0.6 mm and 0.1 N), w_rate = 0.01, w_shared = 0.5,
+    step_cost_max = 100 (all configurable).
 
     ## Starting state
     Both devices at rest at x = 0, the operator at x_d = 0, at t = 0; the scenario's

@@ -174,25 +174,25 @@ class BilateralParams(EpisodeTiming):
                             "real bench would trip its over-speed protection)", lo=1e-3, hi=100)
 
     # --- reward -----------------------------------------------------------------------------
-    w_pos: float = pfield(1.0, "1", "weight of H((x_m - alpha x_s) / pos_scale)",
+    w_pos: float = pfield(1.0, "1", "weight of H((x_m - alpha x_s) / (pos_tol pos_norm))",
                           lo=0, hi=1e6)
-    pos_scale: float = pfield(1e-3, "m", "position error that costs w_pos per step",
-                              lo=1e-6, hi=1e3)
-    w_force: float = pfield(1.0, "1", "weight of H((f_h - beta f_e) / force_scale)",
+    pos_tol: float = pfield(0.1, "1", "position error, as a share of the commanded travel "
+                            "pos_norm, that costs w_pos per step", lo=1e-6, hi=1e3)
+    w_force: float = pfield(1.0, "1", "weight of H((f_h - beta f_e) / (force_tol force_norm))",
                             lo=0, hi=1e6)
-    force_scale: float = pfield(1.0, "N", "force error that costs w_force per step",
-                                lo=1e-3, hi=1e6)
+    force_tol: float = pfield(0.1, "1", "force error, as a share of the nominal operator force "
+                              "force_norm, that costs w_force per step", lo=1e-6, hi=1e3)
     w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2 per actuator, a in [-1, 1]",
                            lo=0, hi=1e6)
     w_shared: float = pfield(0.5, "1", "PettingZoo: share of the other agent's transparency term "
                              "in each agent's reward", lo=0, hi=1)
     step_cost_max: float = pfield(100.0, "1", "bound of each per-step cost: reward = -min(cost, "
                                   "step_cost_max); a failure step costs step_cost_max "
-                                  "(max_steps - k + 1). With the Huber terms 100 is an error "
-                                  "of about 50 scales in one term: 5 cm of position (most of "
-                                  "the 6 cm stroke) or 50 N of force (60% of f_max), a step "
-                                  "about as bad as the task allows; the tuned SMC's worst "
-                                  "steps (impacts) cost 10 to 35", gt=0, hi=1e6)
+                                  "(2 max_steps - k + 1). With the Huber terms 100 is an "
+                                  "error of about 50 scales in one term: 30 cm of position "
+                                  "or 50 N of force at the nominal normalisers (60% of "
+                                  "f_max), a step about as bad as the task allows",
+                                  gt=0, hi=1e6)
 
     def __post_init__(self) -> None:
         validate_params(self)
@@ -207,6 +207,32 @@ class BilateralParams(EpisodeTiming):
     def x_hold(self) -> float:
         """Master position the operator aims at while holding [m]."""
         return self.alpha * self.x_w + self.op_depth
+
+    @property
+    def norms(self) -> tuple[float, float]:
+        """(pos_norm [m], force_norm [N]) of :func:`normalisers` for this episode."""
+        return normalisers(self.alpha, self.x_w, self.op_depth, self.k_h)
+
+
+#: Floors of the normalisers, so that a scenario whose travel or operator force is zero still
+#: scores on a finite scale (1 mm, 1 N).
+POS_NORM_MIN = 1e-3
+FORCE_NORM_MIN = 1.0
+
+
+def normalisers(alpha: float, x_w: float, op_depth: float, k_h: float) -> tuple[float, float]:
+    """The bilateral task's fixed scales: ``pos_norm`` = |x_hold| = |alpha x_w + op_depth|,
+    the operator's commanded travel [m], and ``force_norm`` = k_h |op_depth|, the force the
+    operator presses with once the slave is stopped at the wall [N] (0.06 m and 10 N on
+    ``sponge`` and ``steel``), floored at ``POS_NORM_MIN`` and ``FORCE_NORM_MIN``.
+
+    They depend on the scenario's parameters only, never on what a controller does, so the
+    metrics (``smc_gym.metrics.bilateral_metrics``) and the reward cannot be moved by moving
+    the normaliser: dividing by the episode's own RMS(x_m) let a master held still make the
+    position term undefined.
+    """
+    return (max(abs(alpha * x_w + op_depth), POS_NORM_MIN),
+            max(k_h * abs(op_depth), FORCE_NORM_MIN))
 
 
 def validate_params(p: BilateralParams) -> None:

@@ -157,8 +157,11 @@ def pack_params(params: BilateralParams) -> np.ndarray:
     row[ALPHA], row[BETA] = p.alpha, p.beta
     row[ENC_RES], row[NOISE_F], row[DELAY] = p.enc_res, p.noise_f, p.delay_steps
     row[X_LIMIT], row[V_LIMIT] = p.x_limit, p.v_limit
+    pos_norm, force_norm = p.norms
+    # the Huber scales of the reward: a share of the episode's fixed normalisers, the same the
+    # metrics divide by, so the reward weighs the two errors as the cost does
     row[W_POS], row[POS_SCALE], row[W_FORCE], row[FORCE_SCALE] = (
-        p.w_pos, p.pos_scale, p.w_force, p.force_scale)
+        p.w_pos, p.pos_tol * pos_norm, p.w_force, p.force_tol * force_norm)
     row[W_RATE], row[W_SHARED], row[STEP_COST_MAX] = p.w_rate, p.w_shared, p.step_cost_max
     row[MAX_STEPS] = p.max_steps
     return np.array(row)

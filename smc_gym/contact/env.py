@@ -76,8 +76,10 @@ class Contact1DEnv(SimEnv):
     without a limit (all from t = 0.25 s); exceed = max(0, f_env - f_ref) in contact from
     t = 0; deficit = max(0, f_star - f_env) under a limit with the reference inside.
     So pressing into the obstacle or staying away both cost. On a failure step the reward is
-    ``-step_cost_max (max_steps - k + 1)`` with k the step count after the step: at least the
-    worst return the rest of the episode could have earned, so ending an episode never pays.
+    ``-step_cost_max (2 max_steps - k + 1)`` with k the step count after the step: the worst
+    return the rest of the episode could have earned plus that of a whole episode, so ending
+    an episode early never pays and failing never returns more than surviving (the cost's
+    mirror: a failure costs ``smc_gym.metrics.failure_cost``, more than any surviving episode).
     Defaults: w_track = 1, track_scale = 0.01 m, w_force = 1, force_scale = 10 N, w_rate =
     0.01, step_cost_max = 100 (all configurable).
 

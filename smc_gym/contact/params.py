@@ -152,7 +152,7 @@ class ContactParams(EpisodeTiming):
                            lo=0, hi=1e6)
     step_cost_max: float = pfield(100.0, "1", "bound of the per-step cost: reward = -min(cost, "
                                   "step_cost_max); a failure step costs step_cost_max "
-                                  "(max_steps - k + 1)", gt=0, hi=1e6)
+                                  "(2 max_steps - k + 1)", gt=0, hi=1e6)
 
     def __post_init__(self) -> None:
         validate_params(self)

@@ -17,15 +17,16 @@ Agents, spaces, rewards
   position, velocity and force as delivered by the channel (``delay_steps`` late), alpha, beta,
   its own previous action and the position and force errors x_m - alpha x_s, f_h - beta f_e
   from what it has. Layout: ``smc_gym.bilateral.SIDE_OBS_FIELDS``.
-* Rewards, with J_x = w_pos H((x_m - alpha x_s)/pos_scale) and J_F = w_force H((f_h - beta
-  f_e)/force_scale), H the Huber term of ``smc_gym.kernel.cost_term``: the master answers for
+* Rewards, with J_x = w_pos H((x_m - alpha x_s)/(pos_tol pos_norm)) and J_F = w_force H((f_h -
+  beta f_e)/(force_tol force_norm)) (the single-agent env's terms), H the Huber term of
+  ``smc_gym.kernel.cost_term``: the master answers for
   force reflection, the slave for position tracking, and each carries ``w_shared`` (default
   0.5) of the other's term::
 
       r_master = -min(J_F + w_shared J_x + w_rate (da_m)^2, step_cost_max)
       r_slave  = -min(J_x + w_shared J_F + w_rate (da_s)^2, step_cost_max)
 
-  On a failure step both get ``-step_cost_max (max_steps - k + 1)``.
+  On a failure step both get ``-step_cost_max (2 max_steps - k + 1)``.
 
   With ``w_shared = 1`` both agents get the full transparency term (fully cooperative).
 * Both agents end together: on a failure both are terminated, at the time limit both are
