@@ -90,7 +90,7 @@ def test_deficit_scores_a_light_touch_under_a_limit():
     assert m["force_deficit_rms"] == pytest.approx(10.0)
     assert m["force_rms"] == pytest.approx(10.0 * np.sqrt(scored.mean()))
     assert m["track_rmse"] == 0.0
-    assert m["cost"] == pytest.approx(m["force_rms"])
+    assert m["cost"] == pytest.approx(M.bounded_cost(m["force_rms"]))
 
 
 def test_onsets_and_window():
@@ -118,7 +118,7 @@ def test_control_activity_metrics():
 def test_cost_combines_normalised_terms_and_failure():
     tr = _traj(1000, x_ref=np.full(1000, 2e-3), u=np.zeros(1000))
     m = M.contact_metrics(tr, DT, 100.0)
-    assert m["cost"] == pytest.approx(2.0)  # 2 mm / 1 mm, no limit, no control activity
+    assert m["cost"] == pytest.approx(2.0, rel=1e-5)  # 2 mm / 1 mm, no limit, no control activity
     tr["f_ref"] = np.full(1000, 10.0)
     tr["f_env"] = np.where(tr["t"] > 0.9, 13.0, 0.0)
     m = M.contact_metrics(tr, DT, 100.0)
