@@ -114,6 +114,7 @@ import scipy.stats
 
 from agents.rollout import Trajectory, atomic_write_bytes, run_episode
 from baselines.contact import PAPER, TUNED
+from smc_gym.config import ConfigError
 
 TASK = "contact"
 SCENARIO = "paper"
@@ -502,98 +503,246 @@ def plot_error_dynamics(result: dict[str, Any], path: str | Path) -> None:
 
 # --- the paper's figures: Fig. 3 (contact) and Fig. 7 (bilateral) ------------------------------
 
-#: Fig. 3 (Sec. 3.2): the compliant run (alpha = 0.25, no force limit) and the force limits
-#: F0 = 40 N and 12 N, with the SMC on the paper's plant and sample time (seed 0, as the demo)
-FIG3_RUNS = (("paper", {}, "tracking, no force limit"),
-             ("paper", {"alpha": 0.25}, "compliance alpha = 0.25"),
-             ("paper-limit40", {}, "force limit F0 = 40 N"),
-             ("paper-limit12", {}, "force limit F0 = 12 N"))
+#: Fig. 3 (Sec. 3.2): the tracking run (no force limit), the compliant run (alpha = 0.25, no
+#: force limit) and the force limits F0 = 40 N and 12 N, on the paper's plant and sample time
+#: (seed 0, as the demo): (key, scenario, controller overrides of the run, label)
+FIG3_RUNS = (("paper", "paper", {}, "tracking, no force limit"),
+             ("paper-alpha0.25", "paper", {"alpha": 0.25}, "compliance alpha = 0.25"),
+             ("paper-limit40", "paper-limit40", {}, "force limit F0 = 40 N"),
+             ("paper-limit12", "paper-limit12", {}, "force limit F0 = 12 N"))
+#: Fig. 3 targets (module docstring, "Fig. 3"): track_rmse [m] on every run
+FIG3_TRACK_RMSE = 2e-4
+#: force_exceed_rms, force_exceed_max and force_deficit_rms as fractions of F0 (limit runs)
+FIG3_EXCEED_RMS = 0.05
+FIG3_EXCEED_MAX = 0.25
+FIG3_DEFICIT_RMS = 0.25
+#: u_hf, the share of u's power above 50 Hz, on every run (no chattering)
+FIG3_U_HF = 0.1
 #: Fig. 7 (Sec. 3.4): contact with a soft (sponge) and a hard (steel rod) environment
 FIG7_RUNS = (("sponge", "soft environment (sponge)"), ("steel", "hard environment (steel rod)"))
+#: Fig. 7 targets (module docstring, "Fig. 7"): pos_rmse over the commanded travel
+#: x_hold = alpha x_w + op_depth, force_rmse over the nominal operator force k_h |op_depth|
+FIG7_POS = 0.0025
+FIG7_FORCE = 0.05
 FIG_SEED = 0
 
 
-def _fig3_run(scenario: str, ctrl: Mapping[str, Any]) -> Trajectory:
-    return run_episode("contact", "smc", scenario, FIG_SEED, controller_overrides=dict(ctrl))
+def _overrides(ov: Mapping[str, Any] | None, what: str = "controller_overrides"
+               ) -> dict[str, Any]:
+    if ov is None:
+        return {}
+    if not isinstance(ov, Mapping):
+        raise ValueError(f"{what} must be a mapping of controller fields, got {ov!r}")
+    return dict(ov)
 
 
-def fig3() -> dict[str, Any]:
-    """Fig. 3: the SMC tracks, yields under compliance and holds the force limits.
+def _ctrl_label(controller: str, ov: Mapping[str, Any]) -> str:
+    if not ov:
+        return controller
+    return controller + " (" + ", ".join(f"{k} = {v:g}" if isinstance(v, int | float)
+                                         and not isinstance(v, bool) else f"{k} = {v}"
+                                         for k, v in ov.items()) + ")"
 
-    Judged against the task's targets (``smc_gym.tasks.TASK_SPECS["contact"].targets``:
-    ``track_rmse`` below 2 mm, ``force_exceed_rms`` below 2 N) on the three non-compliant runs;
-    the compliant run holds if it stays stable and its peak contact force is below the
-    non-compliant run's (compliance yields to the obstacle, the paper's "modification of the
-    system behavior due to the interaction").
+
+def _time_limit(time_limit: float | None) -> dict[str, Any]:
+    if time_limit is None:
+        return {}
+    if (not isinstance(time_limit, int | float) or isinstance(time_limit, bool)
+            or not math.isfinite(time_limit) or time_limit <= 0):
+        raise ValueError(f"time_limit must be a finite number > 0 [s], got {time_limit!r}")
+    return {"time_limit": float(time_limit)}
+
+
+def _check(name: str, value: float | None, bound: float, unit: str = "") -> dict[str, Any]:
+    """One judged quantity: ``value <= bound`` (``None``, a metric without samples, fails)."""
+    ok = value is not None and math.isfinite(value) and value <= bound
+    return {"name": name, "value": value, "bound": float(bound), "unit": unit, "ok": bool(ok)}
+
+
+def _fig3_run(controller: str, scenario: str, ctrl: Mapping[str, Any], seed: int = FIG_SEED,
+              env: Mapping[str, Any] | None = None) -> Trajectory:
+    return run_episode("contact", controller, scenario, seed, dict(env or {}) or None,
+                       dict(ctrl))
+
+
+def fig3(controller: str = "smc", controller_overrides: Mapping[str, Any] | None = None, *,
+         time_limit: float | None = None, seed: int = FIG_SEED) -> dict[str, Any]:
+    """Fig. 3 (Sec. 3.2): the controller tracks, yields under compliance, holds the force at
+    the limit and passes between the tasks smoothly; ``holds`` only if every check passes.
+
+    ``controller``: a contact controller of ``baselines.CONTROLLERS`` (default the shipped
+    ``smc``); ``controller_overrides``: its fields (``--set controller.X=``); each run adds its
+    own (``alpha = 0.25`` for the compliant one; a controller without ``alpha`` cannot yield,
+    and that check fails). ``time_limit`` [s]: episode length (default the scenarios' 2 s).
+    Targets and their source in the module docstring ("Fig. 3").
     """
-    from smc_gym.tasks import TASK_SPECS
-
-    targets = TASK_SPECS["contact"].targets
-    runs, ok = {}, True
-    for scenario, ctrl, label in FIG3_RUNS:
-        tr = _fig3_run(scenario, ctrl)
+    ov = _overrides(controller_overrides)
+    env = _time_limit(time_limit)
+    runs: dict[str, dict[str, Any]] = {}
+    checks: list[dict[str, Any]] = []
+    for key, scenario, run_ov, label in FIG3_RUNS:
+        try:
+            tr = _fig3_run(controller, scenario, {**ov, **run_ov}, seed, env)
+        except ConfigError as exc:
+            if not run_ov:
+                raise
+            runs[key] = {"label": label, "scenario": scenario, "controller_overrides":
+                         {**ov, **run_ov}, "ran": False, "error": str(exc)}
+            checks.append({"name": f"{key}: yields (compliance)", "value": None, "bound": None,
+                           "unit": "", "ok": False, "why": str(exc)})
+            continue
         m = tr.metrics()
-        key = scenario + ("-alpha0.25" if ctrl else "")
-        runs[key] = {"label": label, "scenario": scenario, "controller_overrides": dict(ctrl),
-                     "failed": bool(m["failed"]), "track_rmse": m["track_rmse"],
-                     "force_exceed_rms": m["force_exceed_rms"],
-                     "f_env_peak": float(np.max(tr.signals["f_env"]))}
-        if not ctrl:
-            ok &= not m["failed"] and all((m[k] or 0.0) <= bound
-                                          for k, (bound, _) in targets.items())
+        f0 = float(tr.meta["params"]["force_limit"])
+        run = {"label": label, "scenario": scenario, "controller_overrides": {**ov, **run_ov},
+               "ran": True, "failed": bool(m["failed"]), "failure": str(tr.meta["failure"]),
+               "F0": f0, "f_env_peak": float(np.max(tr.signals["f_env"])),
+               **{k: m[k] for k in ("track_rmse", "track_max", "force_exceed_rms",
+                                    "force_exceed_max", "force_deficit_rms", "force_rms",
+                                    "impact_peak", "u_tv", "u_hf", "sat_frac")}}
+        runs[key] = run
+        checks.append({"name": f"{key}: finished without failure", "value": None,
+                       "bound": None, "unit": "", "ok": not run["failed"],
+                       "why": run["failure"]})
+        if not run_ov:  # compliance moves the mass off the reference by design
+            checks.append(_check(f"{key}: track_rmse", m["track_rmse"], FIG3_TRACK_RMSE, "m"))
+        checks.append(_check(f"{key}: u_hf", m["u_hf"], FIG3_U_HF))
+        if f0 > 0:
+            checks.append(_check(f"{key}: force_exceed_rms", m["force_exceed_rms"],
+                                 FIG3_EXCEED_RMS * f0, "N"))
+            checks.append(_check(f"{key}: force_exceed_max", m["force_exceed_max"],
+                                 FIG3_EXCEED_MAX * f0, "N"))
+            checks.append(_check(f"{key}: force_deficit_rms", m["force_deficit_rms"],
+                                 FIG3_DEFICIT_RMS * f0, "N"))
     comp, stiff = runs["paper-alpha0.25"], runs["paper"]
-    yields = not comp["failed"] and comp["f_env_peak"] < stiff["f_env_peak"]
-    measured = ("track_rmse " + ", ".join(f"{r['label']}: {1e3 * r['track_rmse']:.3g} mm"
-                                          for k, r in runs.items() if k != "paper-alpha0.25")
-                + "; force above the limit (RMS) "
-                + ", ".join(f"F0 = {k[-2:]} N: {r['force_exceed_rms']:.3g} N"
-                            for k, r in runs.items() if k.startswith("paper-limit"))
-                + f"; peak contact force {stiff['f_env_peak']:.3g} N without and "
-                  f"{comp['f_env_peak']:.3g} N with compliance alpha = 0.25")
+    if comp["ran"]:
+        checks.append({"name": "paper-alpha0.25: yields (peak f_env below the stiff run's)",
+                       "value": comp["f_env_peak"], "bound": stiff["f_env_peak"], "unit": "N",
+                       "ok": bool(not comp["failed"]
+                                  and comp["f_env_peak"] < stiff["f_env_peak"])})
+    failed = [c["name"] for c in checks if not c["ok"]]
+    holds = not failed
+    verdict = "holds" if holds else "does not hold"
+
+    def mm(key: str) -> str:
+        r = runs[key]
+        return "n/a" if not r.get("ran") or r["track_rmse"] is None else \
+            f"{1e3 * r['track_rmse']:.3g}"
+
+    def pct(key: str, metric: str) -> str:
+        r = runs[key]
+        v = r.get(metric)
+        return "n/a" if v is None else f"{100 * v / r['F0']:.2g} %"
+
+    limits = [k for k in ("paper-limit40", "paper-limit12")]
+    u_hf = max((r["u_hf"] for r in runs.values() if r.get("ran")), default=float("nan"))
+    measured = (f"{verdict}: track_rmse {mm('paper')}, {mm('paper-limit40')}, "
+                f"{mm('paper-limit12')} mm without limit, F0 = 40, 12 N (target "
+                f"{1e3 * FIG3_TRACK_RMSE:g} mm; {mm('paper-alpha0.25')} mm with compliance, not "
+                f"judged); of F0 = 40 and 12 N: force above the "
+                f"limit RMS {pct(limits[0], 'force_exceed_rms')}, "
+                f"{pct(limits[1], 'force_exceed_rms')} (target {100 * FIG3_EXCEED_RMS:g} %), "
+                f"max {pct(limits[0], 'force_exceed_max')}, {pct(limits[1], 'force_exceed_max')}"
+                f" (target {100 * FIG3_EXCEED_MAX:g} %), deficit RMS "
+                f"{pct(limits[0], 'force_deficit_rms')}, {pct(limits[1], 'force_deficit_rms')} "
+                f"(target {100 * FIG3_DEFICIT_RMS:g} %); u_hf max {u_hf:.2g} (target "
+                f"{FIG3_U_HF:g}); peak contact force {stiff['f_env_peak']:.3g} N without and "
+                + (f"{comp['f_env_peak']:.3g} N with compliance alpha = 0.25" if comp["ran"]
+                   else "no compliance run (the controller has no alpha)")
+                + (f"; fails: {', '.join(failed)}" if failed else ""))
+    label = _ctrl_label(controller, ov)
     return {"claim": "The SMC with the force loop tracks the position reference, yields under "
                      "compliance and keeps the contact force at the limit F0 = 40 and 12 N "
                      "against a moving obstacle, with smooth transitions between the tasks.",
-            "where": "Sec. 3.2, Fig. 3", "measured": measured, "holds": bool(ok and yields),
-            "conditions": f"seed {FIG_SEED}, the tuned SMC (smc), T = 1e-4 s; targets "
-                          + ", ".join(f"{k} < {b:g} {u}" for k, (b, u) in targets.items()),
-            "runs": runs, "plots": {f"fig3_{k}.png": f"fig3:{k}" for k in runs}}
+            "where": "Sec. 3.2, Fig. 3", "measured": measured, "holds": bool(holds),
+            "verdict": verdict,
+            "conditions": f"{label}, seed {seed}, T = 1e-4 s, "
+                          f"{'2 s' if not env else format(env['time_limit'], 'g') + ' s'};"
+                          f" targets from Sec. 3.2 and eq. 8 (agents/claims.py, Fig. 3)",
+            "controller": controller, "controller_overrides": ov, "seed": int(seed),
+            "env_overrides": env, "checks": checks, "failed_checks": failed, "runs": runs,
+            "plots": {f"fig3_{k}.png": f"fig3:{k}" for k in runs if runs[k]["ran"]}}
 
 
-def fig7() -> dict[str, Any]:
-    """Fig. 7: the bilateral SMC keeps positions and forces equal on soft and hard contact,
-    judged against the task's targets (``pos_nrmse`` and ``force_nrmse`` below 5 %)."""
-    from smc_gym.tasks import TASK_SPECS
+def _fig7_scales(params: Mapping[str, Any]) -> tuple[float, float]:
+    """The fixed scales of a bilateral scenario: the operator's commanded travel x_hold =
+    alpha x_w + op_depth [m] and the nominal operator force k_h |op_depth| [N]."""
+    x_hold = float(params["alpha"]) * float(params["x_w"]) + float(params["op_depth"])
+    return abs(x_hold), float(params["k_h"]) * abs(float(params["op_depth"]))
 
-    targets = TASK_SPECS["bilateral"].targets
-    runs, ok = {}, True
+
+def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None = None, *,
+         time_limit: float | None = None, seed: int = FIG_SEED) -> dict[str, Any]:
+    """Fig. 7 (Sec. 3.4): positions and forces of master and slave equal on the soft and on the
+    hard environment; ``holds`` only if both runs finish and both transparency targets pass.
+
+    ``controller``: a bilateral controller of ``baselines.CONTROLLERS`` (default the shipped
+    ``smc``); ``controller_overrides``: its fields; ``time_limit`` [s]: episode length (default
+    the scenarios' 3.6 s). Targets and their source in the module docstring ("Fig. 7").
+    """
+    ov = _overrides(controller_overrides)
+    env = _time_limit(time_limit)
+    runs: dict[str, dict[str, Any]] = {}
+    checks: list[dict[str, Any]] = []
     for scenario, label in FIG7_RUNS:
-        m = run_episode("bilateral", "smc", scenario, FIG_SEED).metrics()
-        runs[scenario] = {"label": label, "failed": bool(m["failed"]),
-                          **{k: m[k] for k in targets}}
-        ok &= not m["failed"] and all((m[k] or 0.0) <= b for k, (b, _) in targets.items())
-    measured = "; ".join(f"{r['label']}: pos_nrmse {100 * r['pos_nrmse']:.2g} %, force_nrmse "
-                         f"{100 * r['force_nrmse']:.2g} %" for r in runs.values())
+        tr = run_episode("bilateral", controller, scenario, seed, dict(env) or None, dict(ov))
+        m = tr.metrics()
+        x_hold, f_nom = _fig7_scales(tr.meta["params"])
+        run = {"label": label, "failed": bool(m["failed"]), "failure": str(tr.meta["failure"]),
+               "x_hold": x_hold, "f_nom": f_nom,
+               **{k: m[k] for k in ("pos_rmse", "force_rmse", "pos_nrmse", "force_nrmse",
+                                    "impact_force_err", "free_force_rms", "passivity_min",
+                                    "contact_frac")}}
+        runs[scenario] = run
+        checks.append({"name": f"{scenario}: finished without failure", "value": None,
+                       "bound": None, "unit": "", "ok": not run["failed"],
+                       "why": run["failure"]})
+        checks.append(_check(f"{scenario}: pos_rmse", m["pos_rmse"], FIG7_POS * x_hold, "m"))
+        checks.append(_check(f"{scenario}: force_rmse", m["force_rmse"], FIG7_FORCE * f_nom,
+                             "N"))
+    failed = [c["name"] for c in checks if not c["ok"]]
+    holds = not failed
+    verdict = "holds" if holds else "does not hold"
+
+    def frac(r: Mapping[str, Any], key: str, scale: str, digits: int = 2) -> str:
+        return "n/a" if r[key] is None else f"{100 * r[key] / r[scale]:.{digits}g} %"
+
+    measured = (f"{verdict}: " + "; ".join(
+        f"{r['label']}: pos_rmse {1e3 * r['pos_rmse']:.2g} mm = {frac(r, 'pos_rmse', 'x_hold')}"
+        f" of the travel {1e3 * r['x_hold']:g} mm, force_rmse "
+        + ("n/a (no contact)" if r["force_rmse"] is None else f"{r['force_rmse']:.2g} N")
+        + f" = {frac(r, 'force_rmse', 'f_nom')} of {r['f_nom']:g} N"
+        for r in runs.values())
+        + f" (targets {100 * FIG7_POS:g} % and {100 * FIG7_FORCE:g} %)"
+        + (f"; fails: {', '.join(failed)}" if failed else ""))
+    label = _ctrl_label(controller, ov)
     return {"claim": "The bilateral SMC keeps master and slave positions and forces equal "
                      "(x_m = alpha x_s, f_h = beta f_e) in contact with a soft and with a hard "
                      "environment.",
-            "where": "Sec. 3.4, Fig. 7", "measured": measured, "holds": bool(ok),
-            "conditions": f"seed {FIG_SEED}, the tuned bilateral SMC (smc), control_dt = 1 ms; "
-                          "targets " + ", ".join(f"{k} < {100 * b:g} %"
-                                                 for k, (b, _) in targets.items()),
-            "runs": runs, "plots": {f"fig7_{k}.png": f"fig7:{k}" for k in runs}}
+            "where": "Sec. 3.4, Fig. 7", "measured": measured, "holds": bool(holds),
+            "verdict": verdict,
+            "conditions": f"{label}, seed {seed}, control_dt = 1 ms; pos_rmse over the "
+                          f"commanded travel alpha x_w + op_depth, force_rmse over k_h "
+                          f"|op_depth| (agents/claims.py, Fig. 7)",
+            "controller": controller, "controller_overrides": ov, "seed": int(seed),
+            "env_overrides": env, "checks": checks, "failed_checks": failed, "runs": runs,
+            "plots": {f"fig7_{k}.png": f"fig7:{k}" for k in runs}}
 
 
 def _plot_fig3(result: dict[str, Any], path: str | Path, key: str) -> None:
     from agents.plots import save_plot
 
     r = result["runs"][key]
-    save_plot(_fig3_run(r["scenario"], r["controller_overrides"]), Path(path))
+    save_plot(_fig3_run(result.get("controller", "smc"), r["scenario"],
+                        r["controller_overrides"], result.get("seed", FIG_SEED),
+                        result.get("env_overrides")), Path(path))
 
 
 def _plot_fig7(result: dict[str, Any], path: str | Path, key: str) -> None:
     from agents.plots import save_plot
 
-    save_plot(run_episode("bilateral", "smc", key, FIG_SEED), Path(path))
+    save_plot(run_episode("bilateral", result.get("controller", "smc"), key,
+                          result.get("seed", FIG_SEED), result.get("env_overrides") or None,
+                          result.get("controller_overrides") or None), Path(path))
 
 
 #: ``smc-gym benchmark`` claims by name (configs/benchmark/paper.yaml)
