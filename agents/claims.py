@@ -103,18 +103,23 @@ second-order equation explains.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import scipy.linalg
 import scipy.stats
 
 from agents.rollout import Trajectory, atomic_write_bytes, run_episode
-from baselines.contact import PAPER, TUNED
-from smc_gym.config import ConfigError
+from baselines import CONTROLLERS, make_controller
+from baselines.contact import PAPER
+from smc_gym.config import ConfigError, replace_fields
+from smc_gym.tasks import TASK_SPECS
 
 TASK = "contact"
 SCENARIO = "paper"
@@ -126,10 +131,15 @@ BL_T_VALUES: tuple[float, ...] = (5e-5, 1e-4, 2e-4, 5e-4, 1e-3)
 #: Steady-state window [s] of max |sigma|: after the reaching phase (< 0.05 s), one period of
 #: F_dis (Sec. 3.2: 15 (1 + cos 4 pi t + sin 12 pi t), period 0.5 s).
 BL_WINDOW: tuple[float, float] = (0.25, 0.75)
-#: D T of the ``smc-DT`` series: Psi removes this fraction of sigma per sample.
+#: D T of the series with D = D_T / T: Psi removes this fraction of sigma per sample.
 BL_D_T = 0.3
 #: physics substeps per control step in the sweep (sim_dt = T / BL_SUBSTEPS)
 BL_SUBSTEPS = 10
+#: points per sample interval at which sigma is read (every BL_SUBSTEPS / BL_FINE substeps;
+#: T / BL_FINE = 1e-5 s at the shortest T, the env's shortest step)
+BL_FINE = 5
+#: controllers swept as shipped beside the checked one, reported and not judged
+BL_CONTRAST: tuple[str, ...] = ("smc-paper",)
 #: Orders the paper gives (Sec. 2.3): discrete-time SMC O(T^2), relay O(T).
 PAPER_ORDER_SMC = 2.0
 PAPER_ORDER_RELAY = 1.0
@@ -141,6 +151,9 @@ PAPER_ORDER_RELAY = 1.0
 #: T = 1 ms) and tilt the slope by less than 0.1: 0.3 leaves room for other sweeps.
 SLOPE_TOL_RELAY = 0.2
 SLOPE_TOL_SMC = 0.3
+#: Least correlation of the log-log fit for a slope to count as an order: a layer that grows
+#: out of sliding at the longer T (a gain too small to hold sigma) is no power law.
+BL_R_MIN = 0.99
 #: Relay amplitude [unit]: the actuator limit of Sec. 3.2 (-100 < u < 100).
 RELAY_U = 100.0
 
@@ -172,26 +185,90 @@ ED_ENV_PAPER: dict[str, Any] = {**ED_ENV_IDEAL, "friction": True, "disturbance":
                                 "param_variation": True}
 
 
-def _series(D_T: float) -> dict[str, dict[str, Any]]:
-    """The four series of the sweep: controller, its overrides as a function of T, the order
-    the paper gives for that kind of controller, and a label."""
-    c = TUNED.C
-    return {
-        "smc-DT": {"controller": "smc", "overrides": lambda T: {"D": D_T / T},
-                   "order": PAPER_ORDER_SMC,
-                   "label": f"discrete SMC, D T = {D_T:g} fixed (lam = {TUNED.lam:g}, "
-                            f"C = {c:g})"},
-        "smc": {"controller": "smc", "overrides": lambda T: {}, "order": PAPER_ORDER_SMC,
-                "label": f"discrete SMC as tuned, D = {TUNED.D:g} 1/s fixed (lam = "
-                         f"{TUNED.lam:g}, C = {c:g})"},
-        "smc-paper": {"controller": "smc-paper", "overrides": lambda T: {},
-                      "order": PAPER_ORDER_SMC,
-                      "label": f"discrete SMC, Sec. 3.2 constants fixed (eta = {PAPER.eta:g}, "
-                               f"D = {PAPER.D:g}, C = {PAPER.C:g})"},
-        "relay": {"controller": "relay", "overrides": lambda T: {"C": c, "U": RELAY_U},
-                  "order": PAPER_ORDER_RELAY,
-                  "label": f"relay, U = {RELAY_U:g}, C = {c:g}"},
-    }
+#: Overrides of a checked controller: its fields, or a function of the sample time T [s] that
+#: returns them (``lambda T: {"D": 0.3 / T}``)
+Overrides = Mapping[str, Any] | Callable[[float], Mapping[str, Any]] | None
+
+
+def _ov_of_T(ov: Overrides) -> Callable[[float], dict[str, Any]]:
+    if ov is None:
+        return lambda T: {}
+    if isinstance(ov, Mapping):
+        fixed = dict(ov)
+        return lambda T: dict(fixed)
+    if callable(ov):
+        def of_T(T: float) -> dict[str, Any]:
+            out = ov(T)
+            if not isinstance(out, Mapping):
+                raise ValueError(f"controller_overrides(T) must return a mapping of controller "
+                                 f"fields, got {out!r} for T = {T:g} s")
+            return dict(out)
+        return of_T
+    raise ValueError(f"controller_overrides must be a mapping of controller fields or a "
+                     f"function of T returning one, got {ov!r}")
+
+
+def _contact_params(controller: str, ov: Mapping[str, Any]) -> Any:
+    """The parameter set of contact controller ``controller`` with ``ov`` applied (the checks
+    ``make_controller`` makes: a bad name or field is a one-line ``ConfigError``)."""
+    table = CONTROLLERS[TASK]
+    if controller not in table:
+        raise ConfigError(f"unknown {TASK} controller {controller!r}; accepted: "
+                          f"{', '.join(table)}")
+    return replace_fields(table[controller].params, ov, what=f"{controller} controller field")
+
+
+@functools.lru_cache(maxsize=512)
+def _layer_run(controller: str, ov_items: tuple[tuple[str, Any], ...], T: float, t0: float,
+               t1: float, seed: int, n_fine: int) -> tuple[float | None, float | None, float,
+                                                          str]:
+    """One free-motion run of the sweep, the controller sampling at T with its output held.
+
+    The env steps at ``T / n_fine`` (``sim_dt = T / BL_SUBSTEPS`` as in a run at T, so the
+    physics is the same substeps to rounding) and the controller acts at every ``n_fine``-th
+    step; the true sigma = C (x_ref - x) + (v_ref - v) is read from the signals of every step.
+    Returns (max |sigma| over t in [t0, t1] at every point, the same at the sample instants
+    kT only, max |sigma_controller(k) - sigma(kT)| over the run, failure).
+    """
+    ov = dict(ov_items)
+    n_steps = math.ceil(t1 / T - 1e-9) + 1
+    spec = TASK_SPECS[TASK]
+    env = gym.make(spec.env_id, scenario=SCENARIO, **BL_ENV, control_dt=T / n_fine,
+                   sim_dt=T / BL_SUBSTEPS, time_limit=n_steps * T)
+    nominal = dataclasses.replace(env.unwrapped.nominal, control_dt=T)
+    ctrl = make_controller(TASK, controller, nominal, 1, **ov)
+    C = float(ctrl.params.C)
+    obs, info = env.reset(seed=seed)
+    ctrl.reset()
+    keys = ("t", "x", "v", "x_ref", "v_ref")
+    rec = np.full((n_steps * n_fine + 1, len(keys)), np.nan)
+    rec[0] = [info[k] for k in keys]
+    sig_ctrl = np.full(n_steps, np.nan)
+    failure, j, done = "", 0, False
+    for k in range(n_steps):
+        action = ctrl.act(obs[None, :])[0].astype(np.float32)
+        sig_ctrl[k] = ctrl.diagnostics()["sigma"][0]
+        for _ in range(n_fine):
+            obs, _, terminated, truncated, info = env.step(action)
+            j += 1
+            rec[j] = [info[key] for key in keys]
+            if terminated or truncated:
+                failure, done = str(info.get("failure", "")), True
+                break
+        if done:
+            break
+    env.close()
+    rec = rec[:j + 1]
+    t = rec[:, 0]
+    sigma = C * (rec[:, 3] - rec[:, 1]) + (rec[:, 4] - rec[:, 2])
+    k_done = min(n_steps, j // n_fine + 1)
+    mismatch = float(np.nanmax(np.abs(sig_ctrl[:k_done] - sigma[::n_fine][:k_done])))
+    win = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    at_samples = win & (np.arange(t.size) % n_fine == 0)
+    if failure or not win.any() or not np.isfinite(sigma[win]).all():
+        return None, None, mismatch, failure
+    return (float(np.max(np.abs(sigma[win]))), float(np.max(np.abs(sigma[at_samples]))),
+            mismatch, failure)
 
 
 def _check_T_values(T_values: Sequence[float], window: tuple[float, float]) -> list[float]:
@@ -226,81 +303,178 @@ def _fit(Ts: list[float], ys: list[float | None]) -> dict[str, float | None]:
             "r": float(fit.rvalue)}
 
 
-def boundary_layer(T_values: Sequence[float] = BL_T_VALUES, *,
-                   window: tuple[float, float] = BL_WINDOW, D_T: float = BL_D_T,
-                   seed: int = 0) -> dict[str, Any]:
-    """Claim 1 (Sec. 2.3): max |sigma| in steady state against the sample time T.
+def _layer_series(label: str, controller: str, ov_of_T: Callable[[float], dict[str, Any]],
+                  Ts: list[float], window: tuple[float, float], seed: int, n_fine: int,
+                  order: float, judged: bool) -> dict[str, Any]:
+    t0, t1 = window
+    between: list[float | None] = []
+    samples: list[float | None] = []
+    mismatch: list[float] = []
+    failures: list[str] = []
+    overrides: list[dict[str, Any]] = []
+    for T in Ts:
+        ov = ov_of_T(T)
+        b, s, mis, fail = _layer_run(controller, tuple(sorted(ov.items())), T, t0, t1, seed,
+                                     n_fine)
+        between.append(b)
+        samples.append(s)
+        mismatch.append(mis)
+        failures.append(fail)
+        overrides.append({k: float(v) if isinstance(v, int | float) and not isinstance(v, bool)
+                          else v for k, v in ov.items()})
+    fit = _fit(Ts, between)
+    tol = SLOPE_TOL_RELAY if order == PAPER_ORDER_RELAY else SLOPE_TOL_SMC
+    matches = (fit["slope"] is not None and None not in between
+               and abs(fit["slope"] - order) <= tol and fit["r"] >= BL_R_MIN)
+    return {"label": label, "controller": controller, "controller_overrides": overrides,
+            "judged": judged, "max_abs_sigma": between, "max_abs_sigma_samples": samples,
+            "sigma_mismatch": mismatch, "failure": failures, **fit,
+            "slope_samples": _fit(Ts, samples)["slope"], "paper_order": order,
+            "slope_tol": tol, "matches_paper": bool(matches)}
 
-    ``T_values`` [s]: at least 4 distinct positive sample times; ``window`` [s]: the
-    steady-state window of kT; ``D_T``: D T of the ``smc-DT`` series; ``seed``: the episode
-    seed (the settings are deterministic). See the module docstring for the plant, the series
-    and the expected orders. A failed episode gives ``None`` in ``max_abs_sigma`` and its
-    reason in ``failure``; the fit uses the other points.
+
+def _why(sr: Mapping[str, Any], Ts: list[float]) -> str:
+    """Why a series of the sweep does not show its order: slope, fit, failures, relay."""
+    out = []
+    if None in sr["max_abs_sigma"]:
+        out.append("failed at T = " + ", ".join(
+            f"{T:g} s" for T, y in zip(Ts, sr["max_abs_sigma"]) if y is None))
+    if sr["slope"] is not None:
+        out.append(f"slope {sr['slope']:.2f}")
+        if abs(sr["slope"] - sr["paper_order"]) <= sr["slope_tol"] and sr["r"] < BL_R_MIN:
+            out.append(f"log-log fit r = {sr['r']:.3f} < {BL_R_MIN:g}: no power law")
+    if sr.get("below_relay") is False and sr["controller"] != "relay":
+        above = [f"{T:g}" for T, y, r in zip(Ts, sr["max_abs_sigma"], sr.get("_relay", []))
+                 if y is not None and r is not None and y >= r]
+        out.append("not below the relay's layer" + (f" at T = {', '.join(above)} s"
+                                                    if above else ""))
+    return ", ".join(out) or "no fit"
+
+
+def boundary_layer(controller: str = "smc", controller_overrides: Overrides = None, *,
+                   T_values: Sequence[float] = BL_T_VALUES,
+                   window: tuple[float, float] = BL_WINDOW, D_T: float = BL_D_T,
+                   contrast: Sequence[str] = BL_CONTRAST, n_fine: int = BL_FINE,
+                   seed: int = 0) -> dict[str, Any]:
+    """Claim 1 (Sec. 2.3): max |sigma(t)| in steady state, between the samples too, against
+    the sample time T, for ``controller`` and for the relay.
+
+    ``controller``: a contact controller with a sliding function (``smc``, ``smc-paper``,
+    ``relay``, ...; default the shipped ``smc``); ``controller_overrides``: its fields, or a
+    function of T returning them; ``T_values`` [s]: at least 4 distinct positive sample times;
+    ``window`` [s]: the steady-state window of t; ``D_T``: D T of the series with D = D_T / T;
+    ``contrast``: controllers swept as given and reported, not judged; ``n_fine``: points per
+    sample interval at which sigma is read (a divisor of ``BL_SUBSTEPS``; T / n_fine >= 1e-5 s,
+    the env's shortest step); ``seed``: the episode seed (the settings are deterministic).
+
+    ``verdict``: "holds" if the controller's layer is O(T^2) and the relay's O(T); "holds only
+    if D ∝ 1/T" if it is O(T^2) only with D = D_T / T; else "does not hold". ``holds`` is
+    ``verdict == "holds"``. A failed episode gives ``None`` in ``max_abs_sigma`` and its reason
+    in ``failure``; that series then matches no order. See the module docstring.
     """
     Ts = _check_T_values(T_values, window)
     if not (math.isfinite(D_T) and 0 < D_T < 2):
         raise ValueError(f"D_T must be in (0, 2) (the discrete loop's stable range), got {D_T!r}")
+    if not isinstance(n_fine, int) or isinstance(n_fine, bool) or n_fine < 1 \
+            or BL_SUBSTEPS % n_fine:
+        raise ValueError(f"n_fine must be a divisor of BL_SUBSTEPS = {BL_SUBSTEPS}, got "
+                         f"{n_fine!r}")
+    if isinstance(contrast, str):
+        raise ValueError(f"contrast must be a sequence of controller names, got {contrast!r}")
     t0, t1 = float(window[0]), float(window[1])
-    series = _series(D_T)
-    out: dict[str, Any] = {}
-    for name, spec in series.items():
-        peaks: list[float | None] = []
-        failures: list[str] = []
-        overrides: list[dict[str, float]] = []
-        for T in Ts:
-            n_steps = math.ceil(t1 / T - 1e-9) + 1
-            env = {**BL_ENV, "control_dt": T, "sim_dt": T / BL_SUBSTEPS,
-                   "time_limit": n_steps * T}
-            ov = spec["overrides"](T)
-            traj = run_episode(TASK, spec["controller"], SCENARIO, seed, env, ov)
-            kT = np.arange(len(traj.signals["sigma"])) * T  # sigma(k) is sampled at kT
-            sel = (kT >= t0 - 1e-12) & (kT <= t1 + 1e-12)
-            sigma = traj.signals["sigma"][sel]
-            failure = str(traj.meta["failure"])
-            ok = not failure and sigma.size and bool(np.isfinite(sigma).all())
-            peaks.append(float(np.max(np.abs(sigma))) if ok else None)
-            failures.append(failure)
-            overrides.append({k: float(v) for k, v in ov.items()})
-        fit = _fit(Ts, peaks)
-        tol = SLOPE_TOL_RELAY if spec["order"] == PAPER_ORDER_RELAY else SLOPE_TOL_SMC
-        matches = (fit["slope"] is not None and None not in peaks
-                   and abs(fit["slope"] - spec["order"]) <= tol)
-        out[name] = {"label": spec["label"], "controller": spec["controller"],
-                     "controller_overrides": overrides, "max_abs_sigma": peaks,
-                     "failure": failures, **fit, "paper_order": spec["order"],
-                     "slope_tol": tol, "matches_paper": bool(matches)}
-    s_dt, s_relay = out["smc-DT"]["slope"], out["relay"]["slope"]
-    holds = bool(out["smc-DT"]["matches_paper"] and out["relay"]["matches_paper"]
-                 and s_dt > s_relay)
+    ov_of_T = _ov_of_T(controller_overrides)
+    params = _contact_params(controller, ov_of_T(Ts[0]))
+    for name in contrast:
+        _contact_params(name, {})
+    if not hasattr(params, "C"):
+        raise ValueError(f"controller {controller!r} has no sliding function (no field C); "
+                         f"the boundary layer is measured on sigma = C (x_ref - x) + (v_ref - v)")
+    C = float(params.C)
+    label = _ctrl_label(controller, {} if callable(controller_overrides) else ov_of_T(Ts[0]))
+    if callable(controller_overrides) and not isinstance(controller_overrides, Mapping):
+        label += " (overrides as a function of T)"
+    series: dict[str, dict[str, Any]] = {}
+    series["checked"] = _layer_series(label, controller, ov_of_T, Ts, (t0, t1), seed, n_fine,
+                                      PAPER_ORDER_SMC, True)
+    has_D = hasattr(params, "D")
+    if has_D:
+        series["checked-DT"] = _layer_series(
+            f"{label}, D = {D_T:g} / T", controller, lambda T: {**ov_of_T(T), "D": D_T / T},
+            Ts, (t0, t1), seed, n_fine, PAPER_ORDER_SMC, True)
+    series["relay"] = _layer_series(
+        f"relay, U = {RELAY_U:g}, C = {C:g}", "relay", lambda T: {"C": C, "U": RELAY_U}, Ts,
+        (t0, t1), seed, n_fine, PAPER_ORDER_RELAY, True)
+    for name in contrast:
+        if name != controller and name not in series:
+            series[name] = _layer_series(f"{name} as shipped (contrast)", name, lambda T: {},
+                                         Ts, (t0, t1), seed, n_fine, PAPER_ORDER_SMC, False)
+    relay = series["relay"]["max_abs_sigma"]
+    for sr in series.values():
+        if sr is not series["relay"]:
+            ys = sr["max_abs_sigma"]
+            sr["below_relay"] = bool(None not in ys and None not in relay
+                                     and all(y < r for y, r in zip(ys, relay)))
+            sr["_relay"] = relay
+            sr["meets_claim"] = bool(sr["matches_paper"] and sr["below_relay"])
+            sr["between_over_samples"] = max(
+                (b / s for b, s in zip(ys, sr["max_abs_sigma_samples"]) if b and s),
+                default=None)
+    relay_ok = series["relay"]["matches_paper"]
+    if series["checked"]["meets_claim"] and relay_ok:
+        verdict = "holds"
+    elif has_D and series["checked-DT"]["meets_claim"] and relay_ok:
+        verdict = "holds only if D ∝ 1/T"
+    else:
+        verdict = "does not hold"
 
-    def sl(name: str) -> str:
-        s = out[name]["slope"]
+    def sl(name: str, key: str = "slope") -> str:
+        s = series[name][key]
         return "n/a" if s is None else f"{s:.2f}"
 
-    measured = (f"slope of log max|sigma| over kT in [{t0:g}, {t1:g}] s against log T for T = "
-                f"{Ts[0]:g}..{Ts[-1]:g} s: {sl('smc-DT')} for the discrete SMC with D T = "
-                f"{D_T:g} fixed, {sl('smc')} with D = {TUNED.D:g} 1/s fixed (tuned preset), "
-                f"{sl('smc-paper')} with the Sec. 3.2 constants eta = {PAPER.eta:g}, D = "
-                f"{PAPER.D:g} fixed, {sl('relay')} for the relay (paper: 2 and 1)")
+    names = [n for n in series if n not in ("checked", "checked-DT", "relay")]
+    measured = (f"{verdict}: slope of log max|sigma(t)| over t in [{t0:g}, {t1:g}] s, between "
+                f"the samples, against log T for T = {Ts[0]:g}..{Ts[-1]:g} s: {sl('checked')} "
+                f"for {label}"
+                + (f", {sl('checked-DT')} with D = {D_T:g}/T" if has_D else " (no D to scale)")
+                + f", {sl('relay')} for the relay"
+                + "".join(f", {sl(n)} for {n}" for n in names)
+                + " (paper: 2 for the discrete SMC, 1 for the relay); at the sample instants "
+                  "alone " + ", ".join(sl(n, "slope_samples") for n in series))
+    if verdict == "holds only if D ∝ 1/T":
+        conditions = (f"order T^2 only with D proportional to 1/T (D T = {D_T:g}); as given the "
+                      f"layer is order T^{sl('checked')}")
+    elif verdict == "holds":
+        conditions = "order T^2 as given"
+    else:
+        conditions = (f"not order T^2 as given ({_why(series['checked'], Ts)})"
+                      + (f" nor with D = {D_T:g}/T ({_why(series['checked-DT'], Ts)})"
+                         if has_D else "")
+                      + ("" if relay_ok else f"; the relay is not order T "
+                         f"({_why(series['relay'], Ts)})"))
+    conditions += (f"; free motion, sigma from the true state at {n_fine} points per sample "
+                   f"interval, seed {seed}")
+    for sr in series.values():
+        sr.pop("_relay", None)
     return {
         "claim": "The discrete-time SMC of eq. 6 keeps the sliding variable in a boundary layer "
                  "of order T^2 in the sample time T, while the relay implementation chatters "
                  "in a layer of order T.",
         "where": "Sec. 2.3, last paragraph (after eq. 8); also Sec. 1 and Sec. 4",
         "measured": measured,
-        "holds": holds,
-        "conditions": f"order T^2 only with D proportional to 1/T (D T = {D_T:g}); with D fixed "
-                      f"the discrete SMC's layer is order T (slope {sl('smc')}), with eta and D "
-                      f"fixed it does not shrink with T (slope {sl('smc-paper')})",
+        "holds": verdict == "holds",
+        "verdict": verdict,
+        "conditions": conditions,
+        "controller": controller,
         "T": Ts,
         "window": [t0, t1],
         "D_T": float(D_T),
+        "n_fine": n_fine,
         "scenario": SCENARIO,
         "seed": int(seed),
         "env_overrides": dict(BL_ENV),
         "sim_dt_per_T": 1.0 / BL_SUBSTEPS,
         "plots": {"sec2.3_boundary_layer.png": "sec2.3"},
-        "series": out,
+        "series": series,
     }
 
 
