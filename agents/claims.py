@@ -1,12 +1,19 @@
 """The paper's claims as measurements: Fig. 3, Fig. 7 and two analytic claims of Sec. 2.
 
-Each measurement is a pure function that runs short episodes through
-:func:`agents.rollout.run_episode` (the env's physics and the ``baselines`` controllers, nothing
-re-implemented) and returns a plain JSON-able dict with the keys ``claim`` (what the paper
-says), ``where`` (its place in the paper), ``measured`` (one sentence with the numbers),
-``holds`` (bool) and the raw data. ``plot_boundary_layer`` and ``plot_error_dynamics`` draw
-them as PNGs. The future ``smc-gym benchmark configs/benchmark/paper.yaml`` puts each one in a
-row of its table.
+Each measurement is a pure function that runs short episodes of the env's physics with the
+``baselines`` controllers (nothing re-implemented; the metrics are those of
+``smc_gym.metrics``) and returns a plain JSON-able dict with the keys ``claim`` (what the paper
+says), ``where`` (its place in the paper), ``measured`` (one sentence with the numbers, led by
+the verdict), ``holds`` (bool), ``verdict`` (a string), ``conditions`` (the table's "under"
+column), ``plots`` and the raw data. ``smc-gym benchmark configs/benchmark/paper.yaml`` puts
+each one in a row of its table.
+
+Every claim function takes the controller it checks as its first argument (a name of
+``baselines.CONTROLLERS``, default the shipped ``smc``) and its field overrides as the second
+(what ``--set controller.X=`` sets), so a deliberately broken controller runs through the same
+check; ``tests/test_claims.py`` runs the shipped SMC and broken ones through each. A claim
+``holds`` only if every part of it holds; ``checks`` (Fig. 3, Fig. 7) lists each judged
+quantity with its bound and ``failed_checks`` the ones that failed.
 
 Notation: the code's sliding function (``baselines/contact.py``) is
 ``sigma = C (x_ref - x) + (v_ref - v)`` [m/s], the paper's ``sigma_q = Q q' + C q - (Q q_ref' +
@@ -18,9 +25,10 @@ eq. 6's gain ``M Q^-1 T^-1`` is ``eta = m0 / (T kt0)``, i.e. ``lam = 1`` in ``SM
 1. Boundary layer against the sample time (Sec. 2.3, last paragraph; Sec. 1 and Sec. 4)
 ---------------------------------------------------------------------------------------
 The paper: the discrete-time SMC keeps the motion within an ``o(T^2)`` boundary layer of the
-manifold, the relay implementation chatters in an ``o(T)`` one. We read the little-o as
-"of the order of" (big-O), the usual meaning in this literature, and the layer as the size of
-the sampled sliding variable ``sigma(k)`` once sliding is reached.
+manifold, the relay implementation chatters in an ``o(T)`` one, from ``sigma(kT + tau) -
+sigma(kT) = -int_kT^{kT+tau} Psi dt + o(T^2)``: a statement about the motion *between* the
+samples, 0 <= tau <= T. We read the little-o as "of the order of" (big-O), the usual meaning in
+this literature, and the layer as max |sigma(t)| over continuous time once sliding is reached.
 
 Measurement (:func:`boundary_layer`): free motion on the ``paper`` scenario with the obstacle
 off (no contact, so no force loop: theta = 0), friction off, sensor noise and delay pinned to 0
@@ -29,40 +37,61 @@ floor). Friction is off because the claim is made "for systems with smooth distu
 (Sec. 1) and the Karnopp/Stribeck friction of Sec. 3.2 jumps with sign(v) at every velocity
 reversal. The smooth disturbances stay on: F_dis and the time variation of m and K_t (Sec.
 3.2), which the equivalent control has to follow. The reference is the paper's x_ref = 0.35
-sin(2 pi t). For each T, ``control_dt = T`` and ``sim_dt = T / 10``; the statistic is
-max |sigma(k)| (the controller's own ``sigma`` diagnostic) over kT in :data:`BL_WINDOW` =
-[0.25, 0.75] s: the reaching phase ends before 0.05 s in every run (sigma falls from 2.2 m/s to
-the layer), and the window holds one full 0.5 s period of F_dis (2 Hz and 6 Hz). The slope of
-log max|sigma| against log T is a least-squares fit (``scipy.stats.linregress``).
+sin(2 pi t).
 
-Which gains are held fixed decides the order, so four series are run:
+Between the samples. The env reports its true signals once per step; its substeps at
+``sim_dt`` are internal. So for each T the env steps at ``T / BL_FINE`` (``BL_FINE`` = 5) with
+``sim_dt = T / 10`` as in a run at ``control_dt = T`` (two substeps per env step), and the
+controller, built with ``control_dt = T``, acts at every fifth step and its output is held in
+between: the zero-order hold the env applies over its substeps, so the physics is the same
+(positions agree with a run at ``control_dt = T`` to 4e-15 m). The true sigma = C (x_ref - x)
++ (v_ref - v) is computed from the true state and the reference of every step (free motion:
+theta = 0 and f_env = 0, so this is the controller's own sliding function; at the sample
+instants it agrees with the controller's ``sigma`` diagnostic, which reads the float32
+observation, to 5e-6 m/s, recorded as ``sigma_mismatch``). No physics is re-implemented and
+none changed. The statistic is max |sigma(t)| over t in :data:`BL_WINDOW` = [0.25, 0.75] s at
+all these points (``max_abs_sigma``; at the sample instants alone ``max_abs_sigma_samples``):
+the reaching phase ends before 0.05 s in every run, and the window holds one full 0.5 s period
+of F_dis (2 Hz and 6 Hz). The slope of log max|sigma| against log T is a least-squares fit
+(``scipy.stats.linregress``). Finding: between the samples the layer is no thicker than at the
+samples (``between_over_samples`` = 1.000 for every series): with u held, sigma is smooth
+between two samples and its extremes fall on the sample instants, where u changes; the
+curvature in between is O(T^2) w, far below every layer measured here.
 
-* ``relay``: ``u = U sign(sigma)`` with U = 100 = u_max (Sec. 3.2) and C = 150 (the tuned
-  SMC's C, so the four sigmas are comparable); nothing depends on T.
-* ``smc``: the shipped ``TUNED`` preset: C = 150, eta = lam m0 / (T kt0) with lam = 0.3
-  (eta follows T), D = 300 1/s fixed.
-* ``smc-DT``: the same but with ``D = D_T / T``, D_T = 0.3 (:data:`BL_D_T`; equal to TUNED's D
-  at T = 1 ms): Psi contracts sigma by a fixed fraction per sample.
-* ``smc-paper``: the constants of Sec. 3.2 as printed, eta = 120, D = 250, C = 100, all fixed.
+Which gains are held fixed decides the order, so the checked controller is swept as given
+(``checked``; eta = lam m0 / (T kt0) follows T where it is derived from ``lam``, as in the
+shipped ``smc``), and, if it has a D, with ``D = D_T / T`` (``checked-DT``, D_T = 0.3,
+:data:`BL_D_T`: Psi contracts sigma by a fixed fraction per sample), beside ``relay`` (``u = U
+sign(sigma)``, U = 100 = u_max of Sec. 3.2, with the checked controller's C so the sigmas are
+comparable) and the contrasts of ``contrast`` (default ``smc-paper``, the constants of Sec. 3.2
+as printed: eta = 120, D = 250, C = 100, all fixed; reported, not judged).
 
 What to expect. Over one interval ``sigma(k+1) - sigma(k) = T (h - g u(k)) + O(T^2)`` with
 g = K_t/m and h the rest of sigma'. Differencing and inserting the increment law gives
 ``sigma(k+1) = (2 - lam'(1 + D T)) sigma(k) - (1 - lam') sigma(k-1) + T^2 w`` with lam' =
 lam (g/g0) and w = d(g u_eq)/dt, the rate of change of the equivalent control: the one-step-old
-F_eq(k-1) of eq. 6 leaves the O(T^2) error per sample that the paper's argument (Sec. 2.3,
-``sigma(kT + tau) - sigma(kT) = -int Psi dt + o(T^2)``) names. In steady state these errors
-accumulate over the 1/(D T) samples Psi needs to remove them: ``sigma ~ T^2 w / (lam' D T) =
-T w / (lam' D)``. So
+F_eq(k-1) of eq. 6 leaves the O(T^2) error per sample that the paper's argument names. In
+steady state these errors accumulate over the 1/(D T) samples Psi needs to remove them:
+``sigma ~ T^2 w / (lam' D T) = T w / (lam' D)``. So
 
-* D T fixed (``smc-DT``; D = 1/T with lam = 1 is the one-step law): sigma = O(T^2);
-* D fixed, eta ~ 1/T (``smc``): sigma = O(T), about ten times below the relay;
+* D T fixed (D = 1/T with lam = 1 is the one-step law): sigma = O(T^2);
+* D fixed, eta ~ 1/T (the shipped ``smc``): sigma = O(T), about ten times below the relay;
 * eta and D fixed (``smc-paper``): sigma = w / (eta g0 D), independent of T (a continuous PI);
+  with D = D_T / T but eta fixed, lam' ~ T and sigma = O(T) again;
 * relay: sigma moves by T (g U +- h) per sample and changes sign every few samples: O(T).
 
-Our reading: the paper's O(T^2) layer needs Psi's rate to scale as 1/T (a fixed fraction per
-sample), which the paper does not state; its own example keeps D and eta fixed. ``holds`` is
-therefore judged on ``smc-DT`` against ``relay``; each series also says whether its slope
-matches the order the paper gives for its kind of controller (``matches_paper``).
+Verdict. A series shows an order if its slope is within :data:`SLOPE_TOL_SMC` = 0.3 of 2
+(:data:`SLOPE_TOL_RELAY` = 0.2 of 1 for the relay; see there for the margins), its log-log fit
+has r >= :data:`BL_R_MIN` = 0.99 (a layer that leaves sliding at the longer T, as with a gain
+cut to a tenth, is no power law) and, for the SMC, its layer is below the relay's at every T
+(the contrast the paper draws). ``verdict`` is "holds" if ``checked`` shows O(T^2) and the
+relay O(T); "holds only if D ∝ 1/T" if only ``checked-DT`` does; "does not hold" otherwise.
+``holds`` is True only for "holds": the paper states no condition on D, and its own example
+keeps D and eta fixed. Measured on the default sweep (T = 5e-5..1e-3 s): the shipped ``smc``
+1.06 as given, 2.04 with D = 0.3/T, relay 0.97, ``smc-paper`` -0.01 (0.99 with D = 0.3/T): the
+shipped SMC "holds only if D ∝ 1/T"; the relay (0.98), the paper's constants and the gain cut
+to a tenth (``lam`` = 0.03: its layer leaves sliding at T >= 5e-4 s and is above the relay's
+at every T) "do not hold".
 
 2. Error dynamics with Psi(sigma) = D sigma (Sec. 2.4)
 ------------------------------------------------------
@@ -76,29 +105,122 @@ equation is ``e'' + (C + D) e' + C D e = 0``; it factors as (Q s + C)(s + D), ro
 Measurement (:func:`error_dynamics`): free motion (obstacle off, noise and delay 0) with x_ref
 = 0 (``ref_amp = 0``) and an initial error x0 = e0 = 5 mm, v0 = 0; T = 1e-4 s (Sec. 3.2),
 0.1 s (ten time constants 1/C). The prediction is the ODE's exact solution at the sample
-instants (``scipy.linalg.expm``) from the same e(0), e'(0); the error measure is max_k
-|e_measured(kT) - e_predicted(kT)| / |e0|. The largest input the ODE asks for is ``m0 C D e0 /
-(Q kt0)`` (12.5 N = 19.5 units at e0 = 5 mm, a fifth of u_max = 100), so the actuator does
-not saturate; the result records the peak |u| and ``holds`` requires it below u_max. Three
-runs:
+instants (``scipy.linalg.expm``) with the checked controller's C and D, from the same e(0),
+e'(0); the error measure is max_k |e_measured(kT) - e_predicted(kT)| / |e0|. The largest input
+the ODE asks for is ``m0 C D e0 / (Q kt0)`` (28 units for the shipped C = 150, D = 300 at e0 =
+5 mm, below u_max = 100); ``holds`` requires both judged runs below u_max. Runs:
 
-* ``eq6-ideal`` (judged): eq. 6's gain (lam = 1) with C = 100, D = 250 of Sec. 3.2 on the
-  nominal plant (no disturbance, friction or parameter variation), the plant the derivation
-  assumes (m0, kt0 known);
-* ``eq6-paper-plant``: the same controller on the Sec. 3.2 plant (F_dis, friction, m(t),
-  K_t(t)): the sliding-mode invariance the paper claims for eq. 4;
-* ``sec32-gain``: the printed eta = 120 (lam = 0.077 at T = 1e-4 s) on the nominal plant. In
-  continuous time the law is a PI on sigma with sigma'' + (lam/T) sigma' + (lam/T) D sigma = 0;
-  with lam/T = 768 1/s its roots are -384 +- 211j instead of -D and a fast one, so sigma' = -D
-  sigma, and with it the equation, holds only roughly.
+* ``nominal`` (judged): the checked controller on the nominal plant (no disturbance, friction
+  or parameter variation), the plant the derivation assumes;
+* ``paper-plant`` (judged): the same on the Sec. 3.2 plant (F_dis, friction, m(t), K_t(t)):
+  the equation is derived for system (1) with its disturbances, which the equivalent control
+  removes (the invariance of eq. 4), so it is part of the claim;
+* ``eq6`` (contrast): eq. 6's own gain (lam = 1) with the same C and D on the nominal plant.
 
-On the Sec. 3.2 plant the SMC also has to supply the disturbance force (up to 45 N, up to 88
-units at the lowest K_t), so a negative e0 (moving against F_dis) saturates there; each run
-records its peak |u| and ``saturated``.
+Tolerance :data:`ED_TOL` = 5 % of |e0|: the discrete loop realises sigma(k+1) = (1 - D T)
+sigma(k) instead of exp(-D T) and F_eq is one sample old, O(D T) = 3 % effects on the D mode at
+T = 1e-4 s. Measured: the shipped ``smc`` 0.87 % (nominal) and 2.8 % (Sec. 3.2 plant): holds;
+eq. 6's gain 0.47 %. Does not hold: the gain cut to a tenth (13 %, 36 %; lam = 0.03 makes the
+discrete loop's sigma mode oscillate instead of decaying at D), the paper's constants (3.1 %
+nominal but 13 % on its own plant: eta = 120 is lam = 0.077, too weak to remove F_dis within
+the layer), the relay (20 %, saturated; its Psi is U sign(sigma), not D sigma, and it is
+predicted with the paper's D = 250). The force loop plays no part in free motion (force loop
+off: the same 0.87 %, 2.8 %). On the Sec. 3.2 plant the SMC also has to supply the disturbance
+force (up to 45 N, up to 88 units at the lowest K_t), so a negative e0 (moving against F_dis)
+saturates there. For contrast the result also gives the error of the "ideal sliding"
+prediction e' = -(C/Q) e (sigma = 0 from t = 0), which ignores the D transient (25 %): a
+measure of how much the second-order equation explains.
 
-For contrast the result also gives the error of the "ideal sliding" prediction e' = -(C/Q) e
-(sigma = 0 from t = 0), which ignores the D transient: a measure of how much the
-second-order equation explains.
+3. Fig. 3: tracking, compliance and force limit on the contact task (Sec. 3.2)
+------------------------------------------------------------------------------
+What the paper shows. The figure itself is not in the text we have, only its caption and the
+text around it: the 1-DOF plant of eq. 10 with m(t), K_t(t), F_dis(t) and stiction, T = 1e-4
+s, x_ref = 0.35 sin(2 pi t), an obstacle at x_e = 0.15 (1 + 0.3 sin 8 pi t) with F_e = 1000
+(x - x_e) + 5 (x' - x_e'), run with compliance alpha = 0.25 and no limit, and with the force
+limited by F_e^ref = F0 (1 + 0.25 sin 10 pi t), F0 = 40 and 12 N. The text: "despite large
+changes of the system parameters and disturbance, the motion of the system is tracking the
+reference", the force is held at the (time-varying) limit, compliance yields to the obstacle,
+and the structure keeps "stability of the system under different control tasks and smooth
+transition between them". A figure at print resolution would show overlapping position curves
+for any error below about 1 % of the 0.35 m amplitude, which every controller tried meets
+(the relay, the paper's constants, a gain cut to a tenth: 0.2-0.4 mm), so the tracking level
+is taken from the paper's own discrete-time analysis instead, and the other parts from the
+text's numbers. Runs (:data:`FIG3_RUNS`, seed 0, the scenarios' 2 s): ``paper`` (no limit),
+``paper`` with alpha = 0.25, ``paper-limit40``, ``paper-limit12``. Checks, all on the metrics
+of ``smc_gym.metrics.contact_metrics``:
+
+* every run finishes without failure ("keeps stability");
+* tracking: ``track_rmse`` <= :data:`FIG3_TRACK_RMSE` = 0.2 mm on the three runs without
+  compliance (compliance moves the mass off the reference by design; its track_rmse is
+  reported). Source: eq. 8, sigma' + D sigma = -Q M^-1 (F_eq(k) - F_eq(k-1)) ~ -T w, puts the
+  steady layer at |sigma| ~ T w / D and the tracking error at |sigma| / C. With the paper's
+  C = 100, D = 250, T = 1e-4 s and the rate w of the equivalent control on the Sec. 3.2 plant
+  (|F_dis'| <= 15 (4 pi + 12 pi) = 754 N/s and |K_t'| u_eq up to ~1400 N/s on m = 0.1 kg: w ~
+  1e4 m/s^3 typical, 2.2e4 at most) this is e ~ 0.04 mm (0.09 mm at most). Margin: 5x the
+  typical estimate, for the contact transitions the estimate leaves out. Measured: the shipped
+  ``smc`` 0.045, 0.045, 0.14 mm (the 12 N run is limited by its force-loop transitions);
+  the gain cut to a tenth 0.38-0.40 mm, the paper's constants 0.22-0.51 mm, the relay 0.23 mm.
+* force held at the limit, not above it: ``force_exceed_rms`` <= :data:`FIG3_EXCEED_RMS` =
+  5 % of F0 (2 N at 40 N, 0.6 N at 12 N). Source: the limit's own modulation, 0.25 F0; the
+  force follows it only if the exceedance is well inside it; we take a fifth. Measured: 2.0 %
+  and 2.5 % (margin 2x); the paper's constants 24 % and 92 %, the relay and the force loop off
+  66 % and 390 %.
+* smooth transition into force control: ``force_exceed_max`` <= :data:`FIG3_EXCEED_MAX` =
+  25 % of F0, the contact-onset overshoot within the limit's modulation. Measured: 16 % and
+  8 % (margin 1.5x); the gain cut 19 % and 17 %; the paper's constants 62 % and 210 %.
+* force held at the limit, not below it: ``force_deficit_rms`` <= :data:`FIG3_DEFICIT_RMS` =
+  25 % of F0, a deficit below the force tracking would press with (capped at the limit and the
+  actuator) within the limit's modulation. Looser than the exceedance because the metric's
+  f_star = k_env (x_ref - x_env) leaves out the contact damping b (x' - x_e'): a mass that
+  tracks x_ref perfectly while the reference leaves the obstacle (x' ~ -2 m/s) shows a deficit
+  of ~10 N there, and the saturated actuator cannot always follow the obstacle. Measured: 8.9 %
+  and 11 % (margin 2.3x); a controller that yields too much (``alpha`` = 1 under the limit) 50 %
+  and 32 %; the paper's constants 14 % and 62 %.
+* no chattering: ``u_hf`` (share of u's power above 50 Hz) <= :data:`FIG3_U_HF` = 0.1 on every
+  run: every printed frequency of the plant is below 21 Hz (K_t(t) at 128 rad/s), and Sec. 2.3
+  contrasts the discrete SMC with the chattering relay. Measured: at most 0.021 (margin 5x);
+  the relay 0.76, eq. 6's full gain (lam = 1) with the shipped force loop 0.52.
+* compliance yields: the compliant run's peak contact force below the stiff run's (88.6 N ->
+  72.8 N). A controller without ``alpha`` (the relay) cannot yield and fails this check.
+
+Does not hold (the margins above): the gain cut to a tenth (tracking), the force loop off
+(``eta_F`` = 0: exceedance), the relay (tracking, exceedance, u_hf, no compliance), the
+paper's constants (tracking, exceedance, and the deficit at 12 N), ``alpha`` = 1 (deficit,
+tracking, u_hf).
+
+4. Fig. 7: transparency of the bilateral system (Sec. 3.4)
+----------------------------------------------------------
+What the paper shows: positions of master and slave (a) and their forces (b) in contact with a
+soft (sponge) and a hard (steel rod) environment; the text: the controller "is capable of
+handling both" and "guaranties the functional relation between master and slave system
+(equality of positions and forces)". The figure is not in the text we have, and the paper
+gives no controller constants for it, so the targets are a reading of "equal" curves. Runs
+(:data:`FIG7_RUNS`, seed 0, the scenarios' 3.6 s): ``sponge`` and ``steel``. Checks, on the
+metrics of ``smc_gym.metrics.bilateral_metrics`` over fixed scales of the scenario (the ones
+the metrics' own normalisation is moving to), computed here from its parameters: the
+commanded travel x_hold = alpha x_w + op_depth (60 mm on both) and the nominal operator force
+k_h |op_depth| (10 N on both):
+
+* both runs finish without failure ("capable of handling both");
+* positions equal: ``pos_rmse`` = RMS(x_m - alpha x_s) <= :data:`FIG7_POS` = 0.25 % of the
+  travel (0.15 mm). Reading: two curves on an axis spanning the travel look like one when they
+  differ by less than a line width, about 0.5 % of the span; the RMS gap at half of that.
+  Measured: the shipped ``smc`` 0.047 % and 0.071 % (margin 3.5x); ``force-reflect`` (slave PD
+  on the master) 0.32 % and 0.49 %, the SMC with both gains cut to a tenth (``lam_x`` =
+  ``lam_F`` = 0.05) 0.49 % and 0.73 %.
+* forces equal: ``force_rmse`` = RMS(f_h - beta f_e) over contact <= :data:`FIG7_FORCE` = 5 %
+  of the nominal operator force (0.5 N). Reading: a force difference the operator cannot tell
+  apart (force discrimination thresholds of the hand are commonly put at 5-10 %), the impact
+  transients of the hard wall included (``impact_force_err`` is reported beside it). Measured:
+  the shipped ``smc`` 1.4 % and 3.2 % (margin 1.6x, set by steel's impact); ``dob`` 4.9 % and
+  8.7 %, the force gain cut to a tenth (``lam_F`` = 0.05) 3.8 % and 7.1 %, ``smc-sponge`` on
+  steel 250 % (it chatters).
+
+The fixed scales make the targets independent of the pending change of ``pos_nrmse`` and
+``force_nrmse`` (today over RMS(x_m) and RMS(beta f_e) in contact); both are reported. With the
+force error over all samples instead of the contact ones (the announced ``force_nrmse``) the
+verdicts are the same: the shipped SMC 1.5 % and 2.4 %, ``dob`` 6.3 % and the force gain cut
+5.8 % on steel.
 """
 
 from __future__ import annotations
@@ -507,90 +629,117 @@ def _measured_error(traj: Trajectory) -> tuple[np.ndarray, np.ndarray, float, fl
     return t, e, float(e0), float(de0)
 
 
-def error_dynamics(*, e0: float = ED_E0, control_dt: float = ED_T,
-                   duration: float = ED_DURATION, C: float = PAPER.C, D: float = PAPER.D,
-                   tol: float = ED_TOL, seed: int = 0) -> dict[str, Any]:
+def error_dynamics(controller: str = "smc", controller_overrides: Mapping[str, Any] | None = None,
+                   *, e0: float = ED_E0, control_dt: float = ED_T,
+                   duration: float = ED_DURATION, C: float | None = None,
+                   D: float | None = None, tol: float = ED_TOL,
+                   seed: int = 0) -> dict[str, Any]:
     """Claim 2 (Sec. 2.4): the measured tracking error against the solution of
     ``Q e'' + (C + D Q) e' + C D e = 0`` (Q = 1) from the same e(0) = e0, e'(0) = 0.
 
-    ``e0`` [m]: initial error (x0 = e0, x_ref = 0); ``control_dt`` [s]: the sample time;
-    ``duration`` [s]; ``C``, ``D`` [1/s]: the sliding-function slope and the rate of Psi, given
-    to every run's controller; ``tol``: accepted max |e_measured - e_predicted| / |e0| for
-    ``holds`` (judged on the ``eq6-ideal`` run, which must also stay below u_max).
+    ``controller``: a contact controller with a sliding function (default the shipped
+    ``smc``); ``controller_overrides``: its fields; ``C``, ``D`` [1/s]: shorthands for the
+    overrides of the sliding-function slope and the rate of Psi (default the controller's
+    own); the prediction uses the controller's C and D (a controller without D, the relay,
+    is predicted with the paper's D = 250 and cannot hold: its Psi is not D sigma). ``e0``
+    [m]: initial error (x0 = e0, x_ref = 0); ``control_dt`` [s]: the sample time;
+    ``duration`` [s]; ``tol``: accepted max |e_measured - e_predicted| / |e0|. ``holds`` if
+    both judged runs, the nominal plant and the Sec. 3.2 plant, stay within ``tol`` without
+    saturating or failing.
     """
     for name, val in (("e0", e0), ("control_dt", control_dt), ("duration", duration),
-                      ("C", C), ("D", D), ("tol", tol)):
-        if not isinstance(val, int | float) or not math.isfinite(val):
+                      ("tol", tol)) + tuple((n, v) for n, v in (("C", C), ("D", D))
+                                            if v is not None):
+        if not isinstance(val, int | float) or isinstance(val, bool) or not math.isfinite(val):
             raise ValueError(f"{name} must be a finite number, got {val!r}")
     if e0 == 0 or abs(e0) > 0.5:
         raise ValueError(f"e0 must be nonzero and |e0| <= 0.5 m, got {e0!r}")
     for name, val in (("control_dt", control_dt), ("duration", duration), ("C", C), ("D", D),
                       ("tol", tol)):
-        if val <= 0:
+        if val is not None and val <= 0:
             raise ValueError(f"{name} must be > 0, got {val!r}")
     if duration < 10 * control_dt:
         raise ValueError(f"duration must hold at least 10 samples of control_dt = "
                          f"{control_dt:g} s, got {duration!r} s")
+    ov = _overrides(controller_overrides)
+    ov.update({n: float(v) for n, v in (("C", C), ("D", D)) if v is not None})
+    params = _contact_params(controller, ov)
+    if not hasattr(params, "C"):
+        raise ValueError(f"controller {controller!r} has no sliding function (no field C)")
+    C_ = float(params.C)
+    has_D = hasattr(params, "D")
+    D_ = float(params.D) if has_D else float(PAPER.D)
+    if not D_ > 0:
+        raise ValueError(f"D must be > 0 for the second-order prediction, got {D_!r}")
     n_steps = math.ceil(duration / control_dt - 1e-9)
     timing = {"control_dt": float(control_dt), "sim_dt": control_dt / BL_SUBSTEPS,
               "time_limit": n_steps * control_dt, "x0": float(e0)}
-    eq6 = {"eta": 0.0, "lam": 1.0, "C": float(C), "D": float(D)}
+    label = _ctrl_label(controller, ov)
     runs_spec = (
-        ("eq6-ideal", "eq. 6 gain (lam = 1), nominal plant", "smc-paper", eq6, ED_ENV_IDEAL),
-        ("eq6-paper-plant", "eq. 6 gain (lam = 1), Sec. 3.2 disturbance, friction, m(t), "
-         "K_t(t)", "smc-paper", eq6, ED_ENV_PAPER),
-        ("sec32-gain", f"Sec. 3.2 gain eta = {PAPER.eta:g}, nominal plant", "smc-paper",
-         {"C": float(C), "D": float(D)}, ED_ENV_IDEAL),
+        ("nominal", f"{label}, nominal plant", controller, ov, ED_ENV_IDEAL, True),
+        ("paper-plant", f"{label}, Sec. 3.2 disturbance, friction, m(t), K_t(t)", controller,
+         ov, ED_ENV_PAPER, True),
+        ("eq6", f"eq. 6 gain (lam = 1), C = {C_:g}, D = {D_:g}, nominal plant (contrast)",
+         "smc-paper", {"eta": 0.0, "lam": 1.0, "C": C_, "D": D_}, ED_ENV_IDEAL, False),
     )
     runs: dict[str, dict[str, Any]] = {}
-    for key, label, ctrl, ov, env in runs_spec:
-        traj = run_episode(TASK, ctrl, SCENARIO, seed, {**env, **timing}, ov)
+    for key, run_label, ctrl, run_ov, env, judged in runs_spec:
+        traj = run_episode(TASK, ctrl, SCENARIO, seed, {**env, **timing}, run_ov)
         t, e, e_init, de_init = _measured_error(traj)
-        pred = _predict(C, D, Q_CODE, e_init, de_init, control_dt, len(t) - 1)
-        first_order = e_init * np.exp(-(C / Q_CODE) * t)
+        pred = _predict(C_, D_, Q_CODE, e_init, de_init, control_dt, len(t) - 1)
+        first_order = e_init * np.exp(-(C_ / Q_CODE) * t)
         u_max = float(traj.meta["nominal"]["u_max"])
         u_peak = float(np.max(np.abs(traj.signals["u"])))
         failure = str(traj.meta["failure"])
         finite = bool(np.isfinite(e).all())
         rel = float(np.max(np.abs(e - pred)) / abs(e_init)) if finite else None
         rel_first = float(np.max(np.abs(e - first_order)) / abs(e_init)) if finite else None
-        runs[key] = {"label": label, "controller": ctrl, "controller_overrides": ov,
-                     "env_overrides": {**env, **timing}, "failure": failure,
+        saturated = bool(u_peak >= u_max * (1 - 1e-9))
+        runs[key] = {"label": run_label, "controller": ctrl, "controller_overrides": run_ov,
+                     "env_overrides": {**env, **timing}, "judged": judged, "failure": failure,
                      "t": t.tolist(), "e_measured": e.tolist(), "e_predicted": pred.tolist(),
                      "e_first_order": first_order.tolist(), "e0": e_init, "de0": de_init,
                      "rel_err": rel, "rel_err_first_order": rel_first, "u_peak": u_peak,
-                     "u_max": u_max, "saturated": bool(u_peak >= u_max * (1 - 1e-9))}
-    main = runs["eq6-ideal"]
-    holds = bool(main["rel_err"] is not None and not main["failure"] and not main["saturated"]
-                 and main["rel_err"] <= tol)
+                     "u_max": u_max, "saturated": saturated,
+                     "ok": bool(rel is not None and not failure and not saturated
+                                and rel <= tol)}
+    judged_runs = [k for k, *_, j in runs_spec if j]
+    holds = bool(has_D and all(runs[k]["ok"] for k in judged_runs))
+    verdict = "holds" if holds else "does not hold"
 
     def pct(x: float | None) -> str:
         return "n/a" if x is None else f"{100 * x:.2g} %"
 
     def err(key: str) -> str:
         run = runs[key]
-        return pct(run["rel_err"]) + (" (saturated)" if run["saturated"] else "")
+        return pct(run["rel_err"]) + (" (saturated)" if run["saturated"] else "") + \
+            (f" (failed: {run['failure']})" if run["failure"] else "")
 
-    measured = (f"max |e_measured - e_predicted| / |e0| with e0 = {e0 * 1e3:g} mm, T = "
-                f"{control_dt:g} s, C = {C:g}, D = {D:g}: {err('eq6-ideal')} with eq. 6's "
-                f"gain on the nominal plant (peak |u| = {main['u_peak']:.3g} of "
-                f"{main['u_max']:g}), {err('eq6-paper-plant')} on the Sec. 3.2 plant, "
-                f"{err('sec32-gain')} with the printed eta = {PAPER.eta:g}; the first-order "
-                f"e' = -C e misses by {pct(main['rel_err_first_order'])}")
+    main = runs["nominal"]
+    measured = (f"{verdict}: max |e_measured - e_predicted| / |e0| with e0 = {e0 * 1e3:g} mm, "
+                f"T = {control_dt:g} s, C = {C_:g}, D = {D_:g}: {err('nominal')} for {label} "
+                f"on the nominal plant (peak |u| = {main['u_peak']:.3g} of {main['u_max']:g}), "
+                f"{err('paper-plant')} on the Sec. 3.2 plant (target {pct(tol)} on both); "
+                f"{err('eq6')} with eq. 6's gain; the first-order e' = -C e misses by "
+                f"{pct(main['rel_err_first_order'])}"
+                + ("" if has_D else f"; {controller} has no D (its Psi is not D sigma), "
+                                    f"predicted with the paper's D = {D_:g}"))
     return {
         "claim": "With Psi(sigma) = D sigma the tracking error obeys Q e'' + (C + D Q) e' + C D e "
                  "= 0: an impedance of mass Q, damping C + D Q and spring C D.",
         "where": "Sec. 2.4, second paragraph (with Sec. 2.2's sigma' = -Psi(sigma) and eq. 6)",
         "measured": measured,
         "holds": holds,
-        "conditions": f"tolerance {pct(tol)} of |e0|; eq. 6's gain M Q^-1 T^-1 (eta = m0 / "
-                      f"(T kt0)); no saturation",
-        "Q": Q_CODE, "C": float(C), "D": float(D),
-        "roots": [-float(C) / Q_CODE, -float(D)],
-        "impedance": {"mass": Q_CODE, "damping": float(C) + float(D) * Q_CODE,
-                      "spring": float(C) * float(D)},
+        "verdict": verdict,
+        "conditions": f"{label}; tolerance {pct(tol)} of |e0| on the nominal and the Sec. 3.2 "
+                      f"plant; no saturation",
+        "controller": controller, "controller_overrides": ov,
+        "Q": Q_CODE, "C": C_, "D": D_, "psi_is_D_sigma": has_D,
+        "roots": [-C_ / Q_CODE, -D_],
+        "impedance": {"mass": Q_CODE, "damping": C_ + D_ * Q_CODE, "spring": C_ * D_},
         "e0": float(e0), "control_dt": float(control_dt), "duration": n_steps * control_dt,
-        "tol": float(tol), "scenario": SCENARIO, "seed": int(seed), "judged": "eq6-ideal",
+        "tol": float(tol), "scenario": SCENARIO, "seed": int(seed), "judged": "nominal",
+        "judged_runs": judged_runs,
         "plots": {"sec2.4_error_dynamics.png": "sec2.4"},
         "runs": runs,
     }
@@ -608,15 +757,16 @@ def _save(fig: Any, path: str | Path) -> None:
 
 
 def plot_boundary_layer(result: dict[str, Any], path: str | Path) -> None:
-    """Log-log max |sigma| against T for every series of :func:`boundary_layer`, with
-    reference lines of slope 1 and 2 through the relay's and the smc-DT's first points."""
+    """Log-log max |sigma| (between the samples) against T for every series of
+    :func:`boundary_layer`, with reference lines of slope 1 and 2 through the relay's and the
+    D ∝ 1/T series' first points."""
     from matplotlib.figure import Figure
 
     Ts = np.asarray(result["T"])
     fig = Figure(figsize=(7, 5), constrained_layout=True)
     ax = fig.add_subplot()
-    styles = {"smc-DT": ("o-", "tab:blue"), "smc": ("s-", "tab:green"),
-              "smc-paper": ("^-", "tab:purple"), "relay": ("D-", "tab:red")}
+    styles = {"checked": ("s-", "tab:green"), "checked-DT": ("o-", "tab:blue"),
+              "relay": ("D-", "tab:red"), "smc-paper": ("^-", "tab:purple")}
     for name, s in result["series"].items():
         pts = [(T, y) for T, y in zip(Ts, s["max_abs_sigma"]) if y is not None]
         if not pts:
@@ -624,16 +774,17 @@ def plot_boundary_layer(result: dict[str, Any], path: str | Path) -> None:
         fmt, color = styles.get(name, ("x-", "0.3"))
         slope = "n/a" if s["slope"] is None else f"{s['slope']:.2f}"
         ax.loglog(*zip(*pts), fmt, color=color, label=f"{s['label']}: slope {slope}")
-    for name, order, ls in (("relay", 1, "--"), ("smc-DT", 2, ":")):
+    ref2 = "checked-DT" if "checked-DT" in result["series"] else "checked"
+    for name, order, ls in (("relay", 1, "--"), (ref2, 2, ":")):
         y = result["series"].get(name, {}).get("max_abs_sigma", [None])
         if y and y[0] is not None:
             ax.loglog(Ts, y[0] * (Ts / Ts[0]) ** order, ls, color="0.5", lw=1,
                       label=f"reference slope {order} (O(T^{order}))")
     w = result["window"]
     ax.set_xlabel("sample time T = control_dt [s]")
-    ax.set_ylabel(f"max |sigma| over kT in [{w[0]:g}, {w[1]:g}] s [m/s]")
-    ax.set_title("Boundary layer against T (paper Sec. 2.3), free motion, "
-                 f"holds: {result['holds']}", fontsize=10)
+    ax.set_ylabel(f"max |sigma(t)| over t in [{w[0]:g}, {w[1]:g}] s [m/s]")
+    ax.set_title(f"Boundary layer against T (paper Sec. 2.3), free motion: "
+                 f"{result.get('verdict', result['holds'])}", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, loc="best")
     _save(fig, path)
@@ -662,8 +813,8 @@ def plot_error_dynamics(result: dict[str, Any], path: str | Path) -> None:
                    label=f"{name}: max {rel}")
     ax[0].set_ylabel("e = x - x_ref [mm]")
     ax[0].set_title(f"Error dynamics with Psi = D sigma (paper Sec. 2.4), C = {result['C']:g}, "
-                    f"D = {result['D']:g}, T = {result['control_dt']:g} s, holds: "
-                    f"{result['holds']}", fontsize=10)
+                    f"D = {result['D']:g}, T = {result['control_dt']:g} s: "
+                    f"{result.get('verdict', result['holds'])}", fontsize=10)
     ax[0].legend(fontsize=7, loc="upper right")
     ax[1].axhline(100 * result["tol"], color="0.6", lw=0.8, ls="--")
     ax[1].axhline(-100 * result["tol"], color="0.6", lw=0.8, ls="--", label="tolerance")
@@ -919,8 +1070,9 @@ def _plot_fig7(result: dict[str, Any], path: str | Path, key: str) -> None:
                           result.get("controller_overrides") or None), Path(path))
 
 
-#: ``smc-gym benchmark`` claims by name (configs/benchmark/paper.yaml)
-CLAIM_FUNCTIONS: dict[str, Callable[[], dict[str, Any]]] = {
+#: ``smc-gym benchmark`` claims by name (configs/benchmark/paper.yaml); each called with no
+#: arguments checks the shipped controller, and takes the controller to check as its first
+CLAIM_FUNCTIONS: dict[str, Callable[..., dict[str, Any]]] = {
     "fig3": fig3, "fig7": fig7, "sec2.3": boundary_layer, "sec2.4": error_dynamics}
 #: plot specs ``name[:arg]`` of a claim's ``plots`` -> ``fn(result, path, arg)``
 PLOTTERS: dict[str, Callable[..., None]] = {

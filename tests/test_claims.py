@@ -1,33 +1,61 @@
-"""The paper's Sec. 2 claims as measurements (agents/claims.py): the boundary layer's order in
-the sample time (Sec. 2.3) and the error dynamics with Psi = D sigma (Sec. 2.4)."""
+"""The paper's claims as measurements (agents/claims.py): Fig. 3, Fig. 7, the boundary layer's
+order in the sample time (Sec. 2.3) and the error dynamics with Psi = D sigma (Sec. 2.4).
+
+Each claim must be able to fail: the shipped controllers hold (Sec. 2.3: only if D ∝ 1/T) and
+deliberately broken ones, run through the same function, do not. Episodes are short (Fig. 3:
+1 s; Sec. 2.3: T = 1e-4..1e-3 s) except the benchmark's own Fig. 3 row."""
 
 from __future__ import annotations
 
 import json
+import math
 
+import numpy as np
 import pytest
 
 from agents.claims import (
+    BL_R_MIN,
+    CLAIM_FUNCTIONS,
     ED_TOL,
+    FIG3_TRACK_RMSE,
+    PLOTTERS,
     SLOPE_TOL_RELAY,
     SLOPE_TOL_SMC,
     boundary_layer,
     error_dynamics,
+    fig3,
+    fig7,
     plot_boundary_layer,
     plot_error_dynamics,
 )
+from agents.rollout import run_episode
+from smc_gym.config import ConfigError
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: a shorter sweep than the default (5e-5..1e-3 s): the same verdicts at half the cost
+T_TEST = (1e-4, 2e-4, 5e-4, 1e-3)
+#: Fig. 3 episodes of the verdict tests [s]: one contact phase after the 0.25 s start-up
+FIG3_SHORT = 1.0
+#: the shipped SMC with its gain cut to a tenth (lam 0.3 -> 0.03)
+GAIN_CUT = {"lam": 0.03}
 
+
+def row_keys_ok(r: dict) -> None:
+    """A claim result renders as a row of the benchmark's table (agents/report.py)."""
+    for key in ("claim", "where", "measured", "conditions", "verdict"):
+        assert isinstance(r[key], str) and r[key] and "\n" not in r[key], key
+    assert isinstance(r["holds"], bool)
+    assert r["holds"] == (r["verdict"] == "holds")
+    assert r["measured"].startswith(r["verdict"] + ":")
+    assert isinstance(r["plots"], dict)
+    json.dumps(r, allow_nan=False)
+
+
+# --- claim 1: boundary layer (Sec. 2.3) ----------------------------------------------------
 
 @pytest.fixture(scope="module")
 def layer() -> dict:
-    return boundary_layer()  # the default sweep, T = 5e-5..1e-3 s: about 4 s
-
-
-@pytest.fixture(scope="module")
-def errdyn() -> dict:
-    return error_dynamics()
+    return boundary_layer(T_values=T_TEST)  # the shipped smc, with the relay and smc-paper
 
 
 def slope(result: dict, name: str) -> float:
@@ -36,103 +64,242 @@ def slope(result: dict, name: str) -> float:
     return s
 
 
-# --- claim 1: boundary layer ---------------------------------------------------------------
-
 def test_every_sweep_run_finished(layer):
+    assert set(layer["series"]) == {"checked", "checked-DT", "relay", "smc-paper"}
     for name, s in layer["series"].items():
         assert all(y is not None and y > 0 for y in s["max_abs_sigma"]), (name, s)
         assert not any(s["failure"]), (name, s["failure"])
-        assert len(s["max_abs_sigma"]) == len(layer["T"]) >= 4
+        assert len(s["max_abs_sigma"]) == len(layer["T"]) == 4
 
 
-def test_discrete_smc_with_D_T_fixed_is_steeper_than_the_relay(layer):
-    # the paper's O(T^2) against O(T): at least half an order apart
-    assert slope(layer, "smc-DT") > slope(layer, "relay") + 0.5
+def test_shipped_smc_holds_only_if_D_scales_with_1_over_T(layer):
+    # sigma ~ T w / (lam D): with D fixed the shipped SMC's layer is O(T), with D = 0.3 / T it
+    # is O(T^2); the paper states no such condition, so the row reads "no"
+    assert layer["verdict"] == "holds only if D ∝ 1/T"
+    assert layer["holds"] is False
+    assert 0.8 <= slope(layer, "checked") <= 1.3
+    assert abs(slope(layer, "checked-DT") - 2.0) <= SLOPE_TOL_SMC
+    assert layer["series"]["checked-DT"]["r"] >= BL_R_MIN
+    assert layer["series"]["checked-DT"]["meets_claim"]
+    assert not layer["series"]["checked"]["meets_claim"]
+    assert "holds only if D ∝ 1/T" in layer["measured"]
 
 
-def test_relay_layer_shrinks_linearly(layer):
-    # O(T): sigma moves by T (g U +- h) per sample; the band is SLOPE_TOL_RELAY = 0.2 (its
-    # discrete limit cycle changes pattern with T, see agents/claims.py)
-    assert abs(slope(layer, "relay") - 1.0) <= SLOPE_TOL_RELAY
-    assert layer["series"]["relay"]["r"] > 0.99
+def test_relay_layer_shrinks_linearly_and_is_the_thickest(layer):
+    relay = layer["series"]["relay"]
+    assert abs(slope(layer, "relay") - 1.0) <= SLOPE_TOL_RELAY and relay["r"] > 0.99
+    assert relay["matches_paper"]
+    for name in ("checked", "checked-DT"):
+        assert layer["series"][name]["below_relay"]
+        assert all(r > 5 * s for r, s in zip(relay["max_abs_sigma"],
+                                              layer["series"][name]["max_abs_sigma"]))
 
 
-def test_discrete_smc_layer_is_order_T_squared_when_D_scales_with_1_over_T(layer):
-    assert abs(slope(layer, "smc-DT") - 2.0) <= SLOPE_TOL_SMC
-    assert layer["series"]["smc-DT"]["r"] > 0.99
+def test_paper_constants_do_not_shrink_with_T(layer):
+    # eta and D fixed: sigma = w / (eta g0 D), a continuous PI's layer (reported, not judged)
+    s = layer["series"]["smc-paper"]
+    assert abs(slope(layer, "smc-paper")) <= 0.2 and not s["judged"] and not s["meets_claim"]
 
 
-def test_fixed_gains_do_not_give_order_T_squared(layer):
-    # sigma ~ T w / (lam D): with D fixed the layer is O(T); with eta and D fixed it is the
-    # continuous PI's and does not shrink. The claim needs the gains to scale with 1/T.
-    assert 0.8 <= slope(layer, "smc") <= 1.3
-    assert abs(slope(layer, "smc-paper")) <= 0.2
-    assert not layer["series"]["smc"]["matches_paper"]
-    assert not layer["series"]["smc-paper"]["matches_paper"]
+def test_sigma_is_read_between_the_samples(layer):
+    # the true sigma at 5 points per interval agrees with the controller's own at the samples
+    # (float32 observation) and its extremes fall on the sample instants
+    for s in layer["series"].values():
+        assert max(s["sigma_mismatch"]) < 1e-4
+        assert all(b >= a for b, a in zip(s["max_abs_sigma"], s["max_abs_sigma_samples"]))
+    for name in ("checked", "checked-DT", "smc-paper"):
+        assert 1.0 <= layer["series"][name]["between_over_samples"] <= 1.01
 
 
-def test_relay_chatters_above_the_discrete_smc_at_every_T(layer):
-    relay = layer["series"]["relay"]["max_abs_sigma"]
-    smc = layer["series"]["smc-DT"]["max_abs_sigma"]
-    assert all(r > 5 * s for r, s in zip(relay, smc))
+def test_held_sample_run_is_the_run_at_T():
+    # the env stepping at T / 5 with the output held is the same physics as control_dt = T:
+    # the controller's sigma(k) of a plain run gives the same max at the samples
+    from agents.claims import BL_ENV, BL_SUBSTEPS, _layer_run
+    T = 1e-3
+    tr = run_episode("contact", "smc", "paper", 0,
+                     {**BL_ENV, "control_dt": T, "sim_dt": T / BL_SUBSTEPS,
+                      "time_limit": 751 * T})
+    kT = np.arange(len(tr.signals["sigma"])) * T
+    sel = (kT >= 0.25 - 1e-12) & (kT <= 0.75 + 1e-12)
+    plain = float(np.max(np.abs(tr.signals["sigma"][sel])))
+    _, at_samples, mismatch, failure = _layer_run("smc", (), T, 0.25, 0.75, 0, 5)
+    assert not failure and mismatch < 1e-4
+    assert at_samples == pytest.approx(plain, abs=1e-4)
+
+
+def test_smc_with_D_proportional_to_1_over_T_holds():
+    r = boundary_layer("smc", lambda T: {"D": 0.3 / T}, T_values=T_TEST, contrast=())
+    assert r["verdict"] == "holds" and r["holds"] is True
+    assert abs(slope(r, "checked") - 2.0) <= SLOPE_TOL_SMC
+    assert r["series"]["checked"]["controller_overrides"][0] == {"D": pytest.approx(3000.0)}
+    row_keys_ok(r)
+
+
+@pytest.mark.parametrize(("controller", "overrides", "why"), [
+    ("relay", None, "slope 0.9"),                   # O(T): the relay is what the SMC beats
+    ("smc-paper", None, "slope -0.0"),              # eta fixed: O(1), and O(T) with D ~ 1/T
+    ("smc", GAIN_CUT, "not below the relay's layer"),  # leaves sliding at the longer T
+])
+def test_broken_controllers_do_not_hold_sec23(controller, overrides, why):
+    r = boundary_layer(controller, overrides, T_values=T_TEST, contrast=())
+    assert r["verdict"] == "does not hold" and r["holds"] is False
+    assert why in r["conditions"]
+    row_keys_ok(r)
 
 
 def test_boundary_layer_result_is_a_table_row(layer):
-    assert layer["holds"] is True
-    for key in ("claim", "where", "measured", "conditions"):
-        assert isinstance(layer[key], str) and layer[key] and "\n" not in layer[key]
+    row_keys_ok(layer)
     assert "Sec. 2.3" in layer["where"]
     assert f"{slope(layer, 'relay'):.2f}" in layer["measured"]
-    json.dumps(layer, allow_nan=False)
+    assert f"{slope(layer, 'smc-paper'):.2f}" in layer["measured"]
 
 
-# --- claim 2: error dynamics ---------------------------------------------------------------
+# --- claim 2: error dynamics (Sec. 2.4) ----------------------------------------------------
 
-def test_error_follows_the_second_order_equation(errdyn):
-    run = errdyn["runs"]["eq6-ideal"]
-    # The loop realises sigma(k+1) = (1 - D T) sigma(k) with a one-sample-old F_eq: O(D T)
-    # = 2.5 % effects on the D mode at T = 1e-4 s, measured 0.3 %; 2 % would catch a wrong
-    # mapping of C, D or Q (the first-order prediction below misses by 20 %).
+@pytest.fixture(scope="module")
+def errdyn() -> dict:
+    return error_dynamics()  # the shipped smc
+
+
+def test_shipped_smc_follows_the_second_order_equation(errdyn):
+    assert errdyn["verdict"] == "holds" and errdyn["holds"] is True
+    assert errdyn["controller"] == "smc" and errdyn["psi_is_D_sigma"]
+    assert errdyn["judged_runs"] == ["nominal", "paper-plant"]
+    run = errdyn["runs"]["nominal"]
+    # measured 0.9 %; 2 % would catch a wrong mapping of C, D or Q (the first-order
+    # prediction below misses by 25 %)
     assert run["rel_err"] < 0.02
     assert not run["saturated"] and run["u_peak"] < 0.5 * run["u_max"]
     assert run["rel_err_first_order"] > 0.1
-    assert errdyn["holds"] is True
-    assert errdyn["roots"] == [-100.0, -250.0]
-    assert errdyn["impedance"] == {"mass": 1.0, "damping": 350.0, "spring": 25000.0}
+    assert errdyn["roots"] == [-150.0, -300.0]
+    assert errdyn["impedance"] == {"mass": 1.0, "damping": 450.0, "spring": 45000.0}
+    assert errdyn["runs"]["eq6"]["rel_err"] < 0.01  # eq. 6's own gain, contrast
 
 
 def test_error_dynamics_are_invariant_to_the_paper_disturbances(errdyn):
-    run = errdyn["runs"]["eq6-paper-plant"]
-    assert not run["saturated"]
+    run = errdyn["runs"]["paper-plant"]
+    assert run["judged"] and not run["saturated"]
     assert run["rel_err"] < ED_TOL
 
 
 @pytest.mark.parametrize("D", [150.0, 500.0])
 def test_the_prediction_follows_D(D):
     r = error_dynamics(D=D)
-    assert r["roots"] == [-100.0, -D]
-    assert r["runs"]["eq6-ideal"]["rel_err"] < 0.02
+    assert r["roots"] == [-150.0, -D]
+    assert r["runs"]["nominal"]["rel_err"] < 0.02
 
 
 def test_saturation_voids_the_claim():
-    # e0 = 50 mm asks for m0 C D e0 / kt0 = 195 units > u_max = 100
+    # e0 = 50 mm asks for m0 C D e0 / kt0 = 281 units > u_max = 100
     r = error_dynamics(e0=0.05)
-    assert r["runs"]["eq6-ideal"]["saturated"]
-    assert r["holds"] is False
+    assert r["runs"]["nominal"]["saturated"]
+    assert r["holds"] is False and r["verdict"] == "does not hold"
     assert "saturated" in r["measured"]
 
 
+@pytest.mark.parametrize(("controller", "overrides", "fails"), [
+    ("smc", GAIN_CUT, "nominal"),        # sigma's mode oscillates instead of decaying at D
+    ("smc-paper", None, "paper-plant"),  # eta = 120 (lam = 0.077) does not remove F_dis
+    ("relay", None, "nominal"),          # Psi = U sign(sigma), not D sigma; saturated
+])
+def test_broken_controllers_do_not_hold_sec24(controller, overrides, fails):
+    r = error_dynamics(controller, overrides)
+    assert r["verdict"] == "does not hold" and r["holds"] is False
+    assert not r["runs"][fails]["ok"]
+    row_keys_ok(r)
+
+
+def test_relay_has_no_D():
+    r = error_dynamics("relay")
+    assert r["psi_is_D_sigma"] is False and r["D"] == 250.0
+    assert "relay has no D" in r["measured"]
+
+
 def test_error_dynamics_result_is_a_table_row(errdyn):
-    for key in ("claim", "where", "measured", "conditions"):
-        assert isinstance(errdyn[key], str) and errdyn[key] and "\n" not in errdyn[key]
+    row_keys_ok(errdyn)
     assert "Sec. 2.4" in errdyn["where"]
-    run = errdyn["runs"]["eq6-ideal"]
+    run = errdyn["runs"]["nominal"]
     assert len(run["t"]) == len(run["e_measured"]) == len(run["e_predicted"]) == 1001
     assert run["e_measured"][0] == run["e_predicted"][0] == 0.005
-    json.dumps(errdyn, allow_nan=False)
 
 
-# --- plots ---------------------------------------------------------------------------------
+# --- Fig. 3 (Sec. 3.2) ---------------------------------------------------------------------
+
+def test_fig3_shipped_smc_holds_on_the_benchmark_runs():
+    r = fig3()  # the benchmark's row: the scenarios' 2 s
+    assert r["verdict"] == "holds" and r["holds"] is True, r["failed_checks"]
+    assert r["failed_checks"] == [] and len(r["checks"]) == 18
+    runs = r["runs"]
+    assert max(runs[k]["track_rmse"] for k in ("paper", "paper-limit40", "paper-limit12")) \
+        <= FIG3_TRACK_RMSE
+    for k, f0 in (("paper-limit40", 40.0), ("paper-limit12", 12.0)):
+        assert runs[k]["F0"] == f0
+        assert runs[k]["force_deficit_rms"] is not None and runs[k]["force_rms"] > 0
+    assert runs["paper-alpha0.25"]["f_env_peak"] < runs["paper"]["f_env_peak"]
+    row_keys_ok(r)
+    assert set(r["plots"]) == {f"fig3_{k}.png" for k in runs}
+
+
+@pytest.mark.parametrize(("controller", "overrides", "must_fail"), [
+    ("smc", GAIN_CUT, ["paper: track_rmse", "paper-limit40: track_rmse"]),
+    ("smc", {"eta_F": 0.0}, ["paper-limit40: force_exceed_rms",
+                             "paper-limit12: force_exceed_max"]),
+    ("relay", None, ["paper: u_hf", "paper-limit12: force_exceed_rms",
+                     "paper-alpha0.25: yields (compliance)"]),
+    ("smc-paper", None, ["paper-limit40: force_exceed_rms", "paper-limit12: track_rmse"]),
+    ("smc", {"alpha": 1.0}, ["paper-limit40: force_deficit_rms",
+                             "paper-limit12: force_deficit_rms"]),
+])
+def test_broken_controllers_do_not_hold_fig3(controller, overrides, must_fail):
+    r = fig3(controller, overrides, time_limit=FIG3_SHORT)
+    assert r["verdict"] == "does not hold" and r["holds"] is False
+    for name in must_fail:
+        assert name in r["failed_checks"], (name, r["failed_checks"])
+    row_keys_ok(r)
+
+
+def test_fig3_short_episodes_keep_the_shipped_verdict():
+    r = fig3(time_limit=FIG3_SHORT)
+    assert r["holds"] is True, r["failed_checks"]
+    assert r["env_overrides"] == {"time_limit": FIG3_SHORT}
+
+
+# --- Fig. 7 (Sec. 3.4) ---------------------------------------------------------------------
+
+def test_fig7_shipped_smc_holds():
+    r = fig7()
+    assert r["verdict"] == "holds" and r["holds"] is True, r["failed_checks"]
+    for run in r["runs"].values():
+        assert run["x_hold"] == pytest.approx(0.06) and run["f_nom"] == pytest.approx(10.0)
+        assert run["pos_nrmse"] is not None and run["force_nrmse"] is not None
+    row_keys_ok(r)
+
+
+@pytest.mark.parametrize(("controller", "overrides", "must_fail"), [
+    ("force-reflect", None, ["sponge: pos_rmse", "steel: pos_rmse"]),
+    ("dob", None, ["steel: force_rmse"]),
+    ("smc", {"lam_x": 0.05, "lam_F": 0.05}, ["sponge: pos_rmse", "steel: force_rmse"]),
+    ("smc", {"lam_F": 0.05}, ["steel: force_rmse"]),
+    ("smc-sponge", None, ["steel: force_rmse"]),
+])
+def test_degraded_bilateral_controllers_do_not_hold_fig7(controller, overrides, must_fail):
+    r = fig7(controller, overrides)
+    assert r["verdict"] == "does not hold" and r["holds"] is False
+    assert set(must_fail) <= set(r["failed_checks"]), r["failed_checks"]
+    row_keys_ok(r)
+
+
+# --- the benchmark's view ------------------------------------------------------------------
+
+def test_claim_functions_check_the_shipped_controllers_by_default():
+    import inspect
+
+    assert set(CLAIM_FUNCTIONS) == {"fig3", "fig7", "sec2.3", "sec2.4"} == set(PLOTTERS)
+    for fn in CLAIM_FUNCTIONS.values():
+        params = list(inspect.signature(fn).parameters.values())
+        assert params[0].name == "controller" and params[0].default == "smc"
+        assert params[1].name == "controller_overrides" and params[1].default is None
+
 
 def test_plots_are_valid_pngs(layer, errdyn, tmp_path):
     for plot, result, name in ((plot_boundary_layer, layer, "layer.png"),
@@ -141,7 +308,10 @@ def test_plots_are_valid_pngs(layer, errdyn, tmp_path):
         plot(result, path)
         data = path.read_bytes()
         assert data[:8] == PNG_SIGNATURE and len(data) > 10_000
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["errdyn.png", "layer.png"]
+    r = fig7("smc", {"lam_F": 0.05}, time_limit=1.0)  # a figure of the controller checked
+    PLOTTERS["fig7"](r, tmp_path / "fig7.png", "steel")
+    assert (tmp_path / "fig7.png").read_bytes()[:8] == PNG_SIGNATURE
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["errdyn.png", "fig7.png", "layer.png"]
 
 
 # --- bad input -----------------------------------------------------------------------------
@@ -156,6 +326,14 @@ def test_plots_are_valid_pngs(layer, errdyn, tmp_path):
     ({"T_values": [1e-4, 2e-4, 5e-4, 1e-1]}, "fewer than 10 samples"),
     ({"window": (0.5, 0.25)}, "window"),
     ({"D_T": 0.0}, "D_T"),
+    ({"n_fine": 3}, "n_fine"),
+    ({"contrast": "smc-paper"}, "contrast"),
+    ({"contrast": ("nope",)}, "unknown contact controller"),
+    ({"controller": "nope"}, "unknown contact controller"),
+    ({"controller": "pd"}, "no sliding function"),
+    ({"controller_overrides": {"nope": 1}}, "nope"),
+    ({"controller_overrides": lambda T: 3}, "must return a mapping"),
+    ({"controller_overrides": 3}, "controller_overrides"),
 ])
 def test_boundary_layer_bad_input(kwargs, needle):
     with pytest.raises(ValueError, match=needle) as exc:
@@ -170,9 +348,27 @@ def test_boundary_layer_bad_input(kwargs, needle):
     ({"control_dt": -1e-4}, "control_dt"),
     ({"duration": 1e-4}, "duration"),
     ({"D": float("inf")}, "D"),
+    ({"C": -1.0}, "C"),
     ({"tol": -0.1}, "tol"),
+    ({"controller": "pd"}, "no sliding function"),
+    ({"controller": "relay", "D": 100.0}, "D"),
+    ({"controller_overrides": {"nope": 1}}, "nope"),
 ])
 def test_error_dynamics_bad_input(kwargs, needle):
     with pytest.raises(ValueError, match=needle) as exc:
         error_dynamics(**kwargs)
+    assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("fn", [fig3, fig7])
+@pytest.mark.parametrize(("kwargs", "needle", "exc_type"), [
+    ({"controller": "nope"}, "unknown", ConfigError),
+    ({"controller_overrides": {"nope": 1}}, "nope", ConfigError),
+    ({"controller_overrides": [1]}, "controller_overrides", ValueError),
+    ({"time_limit": 0.0}, "time_limit", ValueError),
+    ({"time_limit": math.inf}, "time_limit", ValueError),
+])
+def test_figures_bad_input(fn, kwargs, needle, exc_type):
+    with pytest.raises(exc_type, match=needle) as exc:
+        fn(**kwargs)
     assert "\n" not in str(exc.value)
