@@ -268,7 +268,7 @@ PAPER_ORDER_RELAY = 1.0
 #: Accepted distance of a fitted slope from the paper's order. The relay's discrete limit
 #: cycle changes pattern with T (it turns every 1-3 samples), which moves max|sigma| by up to
 #: a factor 2 between neighbouring T; over 1.3 decades that tilts the slope by up to ~0.2. The
-#: smc-DT layer is a smooth forced response, T^2 w / (lam' D T) to leading order; the next
+#: D ∝ 1/T layer is a smooth forced response, T^2 w / (lam' D T) to leading order; the next
 #: terms are smaller by about T times the fastest disturbance frequency (128 rad/s: 0.13 at
 #: T = 1 ms) and tilt the slope by less than 0.1: 0.3 leaves room for other sweeps.
 SLOPE_TOL_RELAY = 0.2
@@ -285,7 +285,8 @@ BL_ENV: dict[str, Any] = {"obstacle": False, "friction": False, "noise_x": 0.0, 
 
 # --- claim 2: error dynamics (Sec. 2.4) ----------------------------------------------------
 
-#: Initial error e0 = x0 - x_ref(0) [m]; peak input m0 C D e0 / kt0 = 19.5 units < u_max.
+#: Initial error e0 = x0 - x_ref(0) [m]; peak input m0 C D e0 / kt0 = 28 units < u_max for the
+#: shipped C = 150, D = 300 (19.5 for the paper's C = 100, D = 250).
 ED_E0 = 0.005
 #: Sample time [s] of the paper's example (Sec. 3.2: T = 0.0001 s).
 ED_T = 1e-4
@@ -293,7 +294,7 @@ ED_T = 1e-4
 ED_DURATION = 0.1
 #: Accepted max |e_measured - e_predicted| / |e0| for ``holds``. The discrete loop realises
 #: sigma(k+1) = (1 - D T) sigma(k) instead of exp(-D T) and F_eq is one sample old, which are
-#: O(D T) = 2.5 % effects on the D mode at T = 1e-4 s; we accept 5 %.
+#: O(D T) = 3 % effects on the D mode at T = 1e-4 s (D = 300); we accept 5 %.
 ED_TOL = 0.05
 #: Velocity coefficient of the sliding function: the code's sigma has Q = 1 (Sec. 2.4).
 Q_CODE = 1.0
