@@ -506,6 +506,22 @@ def _compute(entry: Mapping[str, Any]) -> dict[str, Any] | None:
             "cpu_minutes_per_run": total["cpu_seconds"] / 60 / len(rows)}
 
 
+def _in_distribution(entry: Mapping[str, Any], suite: Mapping[str, Any]) -> bool | None:
+    """True iff the training distribution of every stratum of a learned entry covers the suite
+    (``smc_gym.scenarios.covers``); None for a baseline or a stratum with no run config."""
+    from agents.policy import read_run_config
+    from smc_gym.scenarios import covers
+
+    if entry["kind"] == "baseline":
+        return None
+    try:
+        cfgs = [read_run_config(s["ref"]) for s in entry["strata"]]
+    except ConfigError:
+        return None
+    return all(covers(suite["task"], c["scenario"], c.get("env") or {}, suite["scenario"],
+                      suite["env"]) for c in cfgs)
+
+
 def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, Any]:
     """Every (entry, suite) and sweep point scored against the reference."""
     ref_entry = {"label": cfg["reference"], "kind": "baseline", "tasks": list(TASK_SPECS),
@@ -521,7 +537,8 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
                                  suite["env"], suite["episodes"])
             row = {"task": suite["task"], "suite": suite["name"], "scenario": suite["scenario"],
                    "entry": e["label"], "kind": e["kind"], "reference": cfg["reference"],
-                   "training_seeds": [s["seed"] for s in e["strata"]], **block}
+                   "training_seeds": [s["seed"] for s in e["strata"]], **block,
+                   "in_distribution": _in_distribution(e, suite)}
             if compute is not None:
                 row["compute"] = dict(compute)
                 if "score" in block and compute["cpu_seconds"] > 0:

@@ -2,9 +2,9 @@
 
 Read from top to bottom, a run is:
 
-1. seeds: ``train.seed`` (checked against the evaluation seeds) seeds torch, the algorithm and
-   the training envs; validation uses its own fixed seeds (``VALIDATION_SEEDS``), evaluation the
-   reserved evaluation seeds, and neither is ever used for training;
+1. seeds, all from ``agents.seeds``: ``train.seed`` s gives the algorithm seed (torch, NumPy,
+   the action space) and the training env seeds ``s + i``; validation uses the validation seeds
+   and the final evaluation the evaluation seeds, disjoint ranges that no run trains on;
 2. envs: the task's native vector env (or the residual hybrid over it) in same-step autoreset
    mode, through :class:`agents.sb3_vec.SB3VecEnv`, ``VecMonitor`` and ``VecNormalize``;
 3. learning in chunks of one rollout (PPO) or ``OFF_POLICY_CHUNK`` steps per env (SAC, TD3):
@@ -46,22 +46,20 @@ from agents.policy import (
     policy_factory,
 )
 from agents.rollout import atomic_write_bytes, versions
-from agents.seeds import check_training_seed, eval_seeds
+from agents.seeds import (
+    algorithm_seed,
+    check_training_seed,
+    eval_seeds,
+    train_env_seed,
+    validation_seeds,
+)
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
 
-#: validation seeds: fixed, below the evaluation seeds and above every training env seed
-VALIDATION_SEED_BASE = 990_000
-#: env i of a run with training seed s starts from seed s * ENV_SEED_STRIDE + i
-ENV_SEED_STRIDE = 4096
 #: env steps per env between two checks of an off-policy run
 OFF_POLICY_CHUNK = 256
 PROGRESS_FIELDS = ("steps", "seconds", "cpu_seconds", "env_seconds", "train_reward",
                    "train_ep_len", "val_cost_mean", "val_cost_median", "val_failures")
-
-
-def validation_seeds(n: int) -> list[int]:
-    return list(range(VALIDATION_SEED_BASE, VALIDATION_SEED_BASE + n))
 
 
 def run_dir_for(cfg: dict[str, Any], root: str | Path = "runs") -> Path:
@@ -129,7 +127,9 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
                             autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])
     sb3 = SB3VecEnv(venv)
     timer = EnvTimer(sb3)
-    sb3.seed(cfg["train"]["seed"] * ENV_SEED_STRIDE)
+    # env i starts from train_env_seed(s, i) = train_env_seed(s, 0) + i (VecEnv.seed semantics);
+    # SB3's constructor seeds the env again with the algorithm seed, which gives the same seeds
+    sb3.seed(train_env_seed(cfg["train"]["seed"], 0))
     mon = VecMonitor(sb3)
     nm = cfg["normalize"]
     gamma = cfg["algo"].get("gamma", 0.99)
@@ -182,7 +182,7 @@ def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
         from agents.team import PerAgentPolicy
 
         policy = PerAgentPolicy
-    model = cls(policy, env, seed=cfg["train"]["seed"], device="cpu", verbose=0,
+    model = cls(policy, env, seed=algorithm_seed(cfg["train"]["seed"]), device="cpu", verbose=0,
                 tensorboard_log=str(tb_dir) if tb_dir else None, **a)
     if cfg["residual"]["enabled"]:
         zero_final_layer(model)

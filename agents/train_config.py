@@ -4,7 +4,7 @@ A run config has eight sections; every key has a default except ``name`` and ``t
 
     name: contact_ppo            # run folder runs/<name>/<seed>/
     task: contact                # contact | bilateral
-    scenario: nominal            # training scenario (default: the task's default scenario)
+    scenario: nominal            # training scenario, never heldout (default: the task's)
     env: {}                      # env parameter overrides (fields of the task's params class)
     algo:                        # stable-baselines3 algorithm and its keyword arguments
       name: ppo                  # ppo | sac | td3
@@ -33,13 +33,20 @@ from typing import Any
 
 import jsonschema
 
+from agents.seeds import (
+    MAX_EVAL_EPISODES,
+    MAX_NUM_ENVS,
+    MAX_TRAIN_SEED,
+    MAX_VALIDATION_EPISODES,
+)
 from smc_gym.config import ConfigError, parse_assignments, read_yaml
+from smc_gym.scenarios import check_training_env
 from smc_gym.tasks import TASK_SPECS
 
 ALGOS = ("ppo", "sac", "td3")
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
-#: training seeds are below this; env seeds of a run are derived from them (agents.train)
-MAX_TRAIN_SEED = 999
+# MAX_TRAIN_SEED, MAX_NUM_ENVS and the episode counts come from agents.seeds, whose ranges are
+# disjoint for every value the schema accepts (tests/test_seeds.py checks they are the same)
 
 _num = {"type": "number"}
 _int = {"type": "integer"}
@@ -101,7 +108,7 @@ SCHEMA: dict[str, Any] = {
         "algo": {"type": "object"},  # checked against ALGO_KEYS[algo.name]
         "train": {"type": "object", "additionalProperties": False, "properties": {
             "total_timesteps": {"type": "integer", "minimum": 1, "maximum": 10**9},
-            "num_envs": {"type": "integer", "minimum": 1, "maximum": 4096},
+            "num_envs": {"type": "integer", "minimum": 1, "maximum": MAX_NUM_ENVS},
             "seed": {"type": "integer", "minimum": 0, "maximum": MAX_TRAIN_SEED},
             "torch_threads": {"type": "integer", "minimum": 1, "maximum": 64},
             "checkpoint_freq": _nonneg_int,
@@ -122,9 +129,10 @@ SCHEMA: dict[str, Any] = {
             "fixed": {"type": "string", "minLength": 1},
         }},
         "eval": {"type": "object", "additionalProperties": False, "properties": {
-            "validation_episodes": {"type": "integer", "minimum": 1, "maximum": 1000},
+            "validation_episodes": {"type": "integer", "minimum": 1,
+                                    "maximum": MAX_VALIDATION_EPISODES},
             "validation_freq": _pos_int,
-            "final_episodes": {"type": "integer", "minimum": 1, "maximum": 1000},
+            "final_episodes": {"type": "integer", "minimum": 1, "maximum": MAX_EVAL_EPISODES},
             "final_scenarios": {"type": "array", "items": {"type": "string", "minLength": 1}},
         }},
     },
@@ -223,7 +231,8 @@ def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
         if sc not in spec.scenarios.names():
             raise ConfigError(f"unknown {spec.name} scenario {sc!r}; accepted: "
                               f"{', '.join(spec.scenarios.names())}")
-    spec.scenarios.get(cfg["scenario"]).base(cfg["env"])  # env overrides: names and values
+    # env overrides: names and values; never heldout or a value only heldout samples
+    check_training_env(spec.scenarios, cfg["scenario"], cfg["env"])
     res = cfg["residual"]
     if res["enabled"]:
         from agents.residual import check_residual

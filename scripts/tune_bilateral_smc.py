@@ -5,9 +5,10 @@
 The shipped preset ``smc`` was tuned for ``sponge`` and ``steel`` at once. A learned entry
 trained on one scenario only competes with an SMC that also serves the other, so this script
 gives the SMC the same chance: a seeded random search around the shipped preset, scored by the
-mean episode cost on ``--scenario`` with *training* seeds 0-15 (evaluation seeds are never
-used). Any failed episode disqualifies a candidate. Prints the best candidates and writes them
-with every score as JSON.
+mean episode cost on ``--scenario`` with the first 16 *tuning* seeds,
+``agents.seeds.tuning_seeds`` (980 000 - 980 015; evaluation and validation seeds are never used,
+and ``--scenario heldout`` is refused). Any failed episode disqualifies a candidate. Prints the
+best candidates and writes them with every score as JSON.
 """
 
 from __future__ import annotations
@@ -20,10 +21,13 @@ import numpy as np
 from tqdm import tqdm
 
 from agents.evaluate import evaluate_batched
-from agents.seeds import check_training_seed
+from agents.seeds import tuning_seeds
 from baselines.bilateral import TUNED
+from smc_gym.config import ConfigError
+from smc_gym.scenarios import check_training_scenario
+from smc_gym.tasks import TASK_SPECS
 
-TUNE_SEEDS = tuple(check_training_seed(s) for s in range(16))
+TUNE_SEEDS = tuning_seeds(16)
 #: log-uniform factors around the shipped preset, per parameter
 SPAN = {"C_x": 3.0, "D_x": 3.0, "lam_x": 2.0, "Q_m": 3.0, "D_F": 3.0, "lam_F": 2.0}
 LAM_MAX = 1.0  # beyond the one-step gain of eq. 6 the discrete loop overshoots
@@ -57,6 +61,12 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--candidates", type=int, default=300)
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
+    try:
+        check_training_scenario(TASK_SPECS["bilateral"].scenarios, args.scenario)
+    except ConfigError as exc:
+        ap.error(str(exc))
+    if args.candidates < 1:
+        ap.error(f"--candidates must be >= 1, got {args.candidates}")
     results = [score(c, args.scenario) for c in tqdm(candidates(args.candidates),
                                                        desc=f"tune on {args.scenario}")]
     ok = sorted((r for r in results if not r["failed"]), key=lambda r: r["cost"])

@@ -4,8 +4,9 @@
 
 Each candidate runs on the deterministic force-limit scenarios (``paper-limit40``,
 ``paper-limit12``, ``nominal-limit12``) and on the training distribution ``--scenario``
-(``randomized``; ``randomized-delay`` re-tunes for measurement delay) with *training* seeds 0-15
-(evaluation seeds are never used here, ``heldout`` is never looked at). A candidate is admissible
+(``randomized``; ``randomized-delay`` re-tunes for measurement delay) with the first 16 *tuning*
+seeds, ``agents.seeds.tuning_seeds`` (980 000 - 980 015; evaluation and validation seeds are never
+used here, and ``--scenario heldout`` is refused). A candidate is admissible
 if no episode fails, its out-of-contact tracking RMSE is <= 1 mm and its force-limit exceedance
 RMS is <= 1 N on every deterministic scenario (half the README target, as margin). Admissible
 candidates are ranked by their mean episode cost on that distribution (tracking, force error
@@ -24,15 +25,18 @@ from tqdm import tqdm
 
 from agents.evaluate import evaluate_batched
 from agents.rollout import run_episode
-from agents.seeds import check_training_seed
+from agents.seeds import tuning_seeds
+from smc_gym.config import ConfigError
+from smc_gym.scenarios import check_training_scenario
+from smc_gym.tasks import TASK_SPECS
 
-TUNE_SEEDS = tuple(check_training_seed(s) for s in range(16))
+TUNE_SEEDS = tuning_seeds(16)
 DETERMINISTIC = ("paper-limit40", "paper-limit12", "nominal-limit12")
 
 
 def score(job: tuple[dict, str]) -> dict:
     cand, scenario = job
-    det = [run_episode("contact", "smc", sc, 0, controller_overrides=cand).metrics()
+    det = [run_episode("contact", "smc", sc, TUNE_SEEDS[0], controller_overrides=cand).metrics()
            for sc in DETERMINISTIC]
     rnd = evaluate_batched("contact", "smc", scenario, TUNE_SEEDS, controller_overrides=cand)
     return {"cand": cand,
@@ -59,6 +63,10 @@ def main() -> None:
                     help="training distribution to rank on (randomized, randomized-delay)")
     ap.add_argument("--out", default="tune_contact_smc.json")
     args = ap.parse_args()
+    try:
+        check_training_scenario(TASK_SPECS["contact"].scenarios, args.scenario)
+    except ConfigError as exc:
+        ap.error(str(exc))
     grid = {"C": [150.0], "lam": [0.3], "D": [300.0], "eta_F": [0.2, 0.5],
             "D_F": [1000.0], "sigma_cap": [0.0, 0.5]} if args.quick else {
         "C": [50.0, 100.0, 150.0, 250.0], "lam": [0.05, 0.1, 0.2, 0.3], "D": [30.0, 100.0, 300.0],
@@ -75,8 +83,8 @@ def main() -> None:
     for r in ok[:10]:
         print(json.dumps(r))
     with open(args.out, "w") as fh:
-        json.dump({"scenario": args.scenario, "grid": grid, "fixed": fixed,
-                   "results": results}, fh, indent=1)
+        json.dump({"scenario": args.scenario, "seeds": list(TUNE_SEEDS), "grid": grid,
+                   "fixed": fixed, "results": results}, fh, indent=1)
 
 
 if __name__ == "__main__":

@@ -258,3 +258,164 @@ def range_table(scenarios: list[Scenario]) -> str:
                     f"{_fmt_value(getattr(scenarios[0].defaults, name))} | "
                     + " | ".join(cells) + " |")
     return "\n".join(rows)
+
+
+# --- supports: what a scenario can produce, the training support, coverage ------------------------
+
+#: The name of every task's held-out scenario: evaluation only, never trained or tuned on.
+HELDOUT = "heldout"
+
+
+def _plain(value: Any) -> Any:
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class Support:
+    """The values one field can take: closed intervals ``(low, high)`` and single values.
+
+    A ``Uniform`` or ``LogUniform`` range is its closed interval (a draw never reaches ``high``
+    exactly; a set of measure zero is ignored), a ``Choice`` its values, a fixed, default or
+    overridden field its one value. Intervals that overlap or touch are merged, and values
+    inside an interval are dropped, so two supports of the same set compare equal.
+    """
+
+    intervals: tuple[tuple[float, float], ...] = ()
+    values: tuple = ()
+
+    @classmethod
+    def of(cls, intervals=(), values=()) -> Support:
+        merged: list[list[float]] = []
+        for lo, hi in sorted((float(a), float(b)) for a, b in intervals):
+            if lo == hi:
+                values = (*values, lo)
+            elif merged and lo <= merged[-1][1]:
+                merged[-1][1] = max(merged[-1][1], hi)
+            else:
+                merged.append([lo, hi])
+        ivs = tuple((lo, hi) for lo, hi in merged)
+        out: list = []
+        for v in map(_plain, values):
+            inside = _is_number(v) and any(lo <= v <= hi for lo, hi in ivs)
+            if not inside and not any(type(v) is type(w) and v == w for w in out):
+                out.append(v)
+        return cls(ivs, tuple(sorted(out, key=repr) if not all(map(_is_number, out))
+                              else sorted(out)))
+
+    def contains(self, value: Any) -> bool:
+        v = _plain(value)
+        if _is_number(v) and any(lo <= v <= hi for lo, hi in self.intervals):
+            return True
+        # a number equals a number (1 == 1.0), a string a string, a bool a bool
+        return any((_is_number(v) and _is_number(w) and v == w)
+                   or (not _is_number(v) and type(v) is type(w) and v == w)
+                   for w in self.values)
+
+    def includes(self, other: Support) -> bool:
+        """True iff every value ``other`` can take is in this support."""
+        return (all(any(lo <= a and b <= hi for lo, hi in self.intervals)
+                    for a, b in other.intervals)
+                and all(self.contains(v) for v in other.values))
+
+    def union(self, other: Support) -> Support:
+        return Support.of(self.intervals + other.intervals, self.values + other.values)
+
+    def describe(self) -> str:
+        parts = [repr(v) if isinstance(v, str) else _fmt_value(v) for v in self.values]
+        parts += [f"[{lo:g}, {hi:g}]" for lo, hi in self.intervals]
+        return " or ".join(parts) if parts else "nothing"
+
+
+def field_names(scenario: Scenario) -> list[str]:
+    return [f.name for f in dataclasses.fields(scenario.defaults)]
+
+
+def field_support(scenario: Scenario, name: str,
+                  overrides: Mapping[str, Any] | None = None) -> Support:
+    """What field ``name`` can take in ``scenario`` with ``overrides`` (an override pins it)."""
+    overrides = dict(overrides or {})
+    dist = None if name in overrides else scenario.ranges.get(name)
+    if dist is None:
+        return Support.of(values=(getattr(scenario.base(overrides), name),))
+    if isinstance(dist, Choice):
+        return Support.of(values=dist.values)
+    return Support.of(intervals=((dist.low, dist.high),))
+
+
+def training_support(registry: ScenarioRegistry, name: str) -> Support:
+    """The union over the task's scenarios except ``heldout`` of :func:`field_support`."""
+    out = Support()
+    for sc in registry:
+        if sc.name != HELDOUT:
+            out = out.union(field_support(sc, name))
+    return out
+
+
+def heldout_fields(registry: ScenarioRegistry) -> list[str]:
+    """The fields the task's ``heldout`` scenario samples or pins (none without one)."""
+    if HELDOUT not in registry.names():
+        return []
+    held = registry.get(HELDOUT)
+    return list(dict.fromkeys([*held.ranges, *held.fixed]))
+
+
+def check_training_scenario(registry: ScenarioRegistry, scenario: str) -> Scenario:
+    """The scenario to train or tune on; ``heldout`` (evaluation only) is a ``ConfigError``."""
+    others = [n for n in registry.names() if n != HELDOUT]
+    if scenario == HELDOUT:
+        raise ConfigError(f"scenario {HELDOUT!r} is evaluation only: {registry.task} training and "
+                          f"tuning accept {', '.join(others)}")
+    if not isinstance(scenario, str) or scenario not in others:
+        hint = suggest(scenario, others) if isinstance(scenario, str) else ""
+        raise ConfigError(f"unknown {registry.task} scenario {scenario!r}{hint}; training and "
+                          f"tuning accept {', '.join(others)}")
+    return registry.get(scenario)
+
+
+def check_training_env(registry: ScenarioRegistry, scenario: str,
+                       overrides: Mapping[str, Any] | None = None) -> None:
+    """Refuse training or tuning on ``heldout``, and env overrides that put a field the
+    ``heldout`` scenario varies outside its training support (:func:`training_support`).
+
+    Other fields (episode length, reward weights, ...) are not restricted here; their own
+    validation still applies. Raises a one-line ``ConfigError`` naming the override and what
+    training accepts.
+    """
+    sc = check_training_scenario(registry, scenario)
+    overrides = dict(overrides or {})
+    params = sc.base(overrides)  # names, types and values of the overrides
+    held = set(heldout_fields(registry))
+    for name in overrides:
+        if name not in held:
+            continue
+        value = getattr(params, name)
+        train = training_support(registry, name)
+        if train.contains(value):
+            continue
+        if field_support(registry.get(HELDOUT), name).contains(value):
+            raise ConfigError(f"env.{name}={value!r} is a held-out effect: only scenario "
+                              f"{HELDOUT!r} samples it; training accepts {train.describe()}")
+        raise ConfigError(f"env.{name}={value!r} is outside the training support of a field "
+                          f"that scenario {HELDOUT!r} varies; training accepts "
+                          f"{train.describe()}")
+
+
+def covers(task: str, train_scenario: str, train_env: Mapping[str, Any] | None,
+           suite_scenario: str, suite_env: Mapping[str, Any] | None) -> bool:
+    """True iff training on ``train_scenario`` with ``train_env`` can produce every episode of
+    the suite ``suite_scenario`` with ``suite_env``: for every field of the task's parameters,
+    the suite's :func:`field_support` lies inside the training one (a suite "in distribution").
+
+    Scenario fields are sampled independently, so this per-field test is exact for one training
+    scenario. Every field counts, episode length and reward weights included.
+    """
+    from smc_gym.tasks import TASK_SPECS  # smc_gym.tasks imports this module
+
+    registry = TASK_SPECS[task].scenarios
+    tr, su = registry.get(train_scenario), registry.get(suite_scenario)
+    return all(field_support(tr, n, train_env).includes(field_support(su, n, suite_env))
+               for n in field_names(tr))
