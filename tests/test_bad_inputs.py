@@ -15,12 +15,14 @@ import math
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import agents.cli
+from agents import seeds
 from agents.cli import main
 from agents.rollout import strict_json
 from smc_gym.bilateral.params import BilateralParams
@@ -264,6 +266,71 @@ def test_cli_bad_input_is_one_line_exit_2(cli, argv, needle):
     assert code == 2, err
     assert out == ""
     assert_one_line(err, "smc-gym: error:", needle)
+
+
+# --- seeds and the held-out scenario: training and tuning never reach them ----------------------
+
+_TRAIN = str(Path(__file__).resolve().parents[1] / "configs" / "train")
+_CPPO, _BPPO = f"{_TRAIN}/contact_ppo.yaml", f"{_TRAIN}/bilateral_ppo.yaml"
+SEED_HELDOUT_CASES = [
+    (["train", _CPPO, "--set", "scenario=heldout"],
+     "scenario 'heldout' is evaluation only: contact training and tuning accept paper, "),
+    (["train", _BPPO, "--set", "scenario=heldout"],
+     "bilateral training and tuning accept free, sponge, steel, randomized"),
+    (["train", _CPPO, "--set", "env.ref_shape=square"],
+     "env.ref_shape='square' is a held-out effect: only scenario 'heldout' samples it; "
+     "training accepts 'sine'"),
+    (["train", _CPPO, "--set", "scenario=randomized", "--set", "env.mass_scale=1.35"],
+     "env.mass_scale=1.35 is a held-out effect: only scenario 'heldout' samples it; training "
+     "accepts [0.8, 1.2]"),
+    (["train", _CPPO, "--set", "env.force_limit=50"], "training accepts 0 or 12 or 20 or 30 or 40"),
+    (["train", _CPPO, "--set", "env.mass_scale=5"],
+     "env.mass_scale=5.0 is outside the training support of a field that scenario 'heldout' "
+     "varies; training accepts [0.8, 1.2]"),
+    (["train", _BPPO, "--set", "env.delay_steps=2"],
+     "env.delay_steps=2 is a held-out effect: only scenario 'heldout' samples it; training "
+     "accepts 0"),
+    (["train", _BPPO, "--set", "env.op_shape=tap"], "training accepts 'ramp_hold'"),
+    (["train", _BPPO, "--set", "env.beta=3.0"], "training accepts 0.5 or 1 or 2"),
+    (["train", _CPPO, "--seed", "1000"], "train.seed: 1000 is greater than the maximum of 999"),
+    (["train", _CPPO, "--seed", "1000000"], "train.seed: 1000000 is greater than the maximum"),
+    (["train", _CPPO, "--set", "train.num_envs=4097"],
+     "train.num_envs: 4097 is greater than the maximum of 4096"),
+    (["train", _CPPO, "--set", "eval.validation_episodes=1001"],
+     "eval.validation_episodes: 1001 is greater than the maximum of 1000"),
+    (["train", _CPPO, "--set", "eval.final_episodes=1001"],
+     "eval.final_episodes: 1001 is greater than the maximum of 1000"),
+    (["evaluate", "smc", "--task", "contact", "--episodes", "1001"],
+     "number of evaluation episodes must be in 1..1000, got 1001"),
+    (["evaluate", "smc", "--task", "contact", "--episodes", "0"],
+     "number of evaluation episodes must be in 1..1000, got 0"),
+]
+
+
+@pytest.mark.parametrize("argv,needle", SEED_HELDOUT_CASES,
+                         ids=[" ".join(a[2:] if a[0] == "train" else a)[:60]
+                              for a, _ in SEED_HELDOUT_CASES])
+def test_cli_refuses_heldout_training_and_seeds_outside_their_range(cli, argv, needle):
+    code, out, err = cli(*argv)
+    assert code == 2, err
+    assert out == ""
+    assert_one_line(err, "smc-gym: error:", needle)
+
+
+@pytest.mark.parametrize("call,needle", [
+    (lambda: seeds.check_training_seed(10**6),
+     "training seed must be an integer in 0..999"),
+    (lambda: seeds.tuning_seeds(1001),
+     "number of tuning episodes must be in 1..1000, got 1001"),
+    (lambda: seeds.validation_seeds(0),
+     "number of validation episodes must be in 1..1000, got 0"),
+    (lambda: seeds.train_env_seed(1, -1),
+     "training env index must be in 0..4095, got -1"),
+], ids=["training seed", "tuning count", "validation count", "env index"])
+def test_api_refuses_seeds_outside_their_range(call, needle):
+    with pytest.raises(ConfigError) as exc:
+        call()
+    assert_one_line(str(exc.value), needle)
 
 
 def test_cli_out_directory_is_rejected(cli, tmp_path):
