@@ -274,6 +274,13 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+def _same(a: Any, b: Any) -> bool:
+    """A number equals a number (1 == 1.0), a string a string, a bool a bool."""
+    if _is_number(a) and _is_number(b):
+        return a == b
+    return type(a) is type(b) and a == b
+
+
 @dataclass(frozen=True)
 class Support:
     """The values one field can take: closed intervals ``(low, high)`` and single values.
@@ -301,7 +308,7 @@ class Support:
         out: list = []
         for v in map(_plain, values):
             inside = _is_number(v) and any(lo <= v <= hi for lo, hi in ivs)
-            if not inside and not any(type(v) is type(w) and v == w for w in out):
+            if not inside and not any(_same(v, w) for w in out):
                 out.append(v)
         return cls(ivs, tuple(sorted(out, key=repr) if not all(map(_is_number, out))
                               else sorted(out)))
@@ -310,10 +317,7 @@ class Support:
         v = _plain(value)
         if _is_number(v) and any(lo <= v <= hi for lo, hi in self.intervals):
             return True
-        # a number equals a number (1 == 1.0), a string a string, a bool a bool
-        return any((_is_number(v) and _is_number(w) and v == w)
-                   or (not _is_number(v) and type(v) is type(w) and v == w)
-                   for w in self.values)
+        return any(_same(v, w) for w in self.values)
 
     def includes(self, other: Support) -> bool:
         """True iff every value ``other`` can take is in this support."""

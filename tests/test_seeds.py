@@ -199,6 +199,7 @@ def test_support_set_operations():
     assert not Support.of(values=("sine",)).contains("square")
     assert not Support.of(values=(1,)).contains(True)  # a bool is not a number here
     assert Support.of(intervals=[(3.0, 3.0)]) == Support.of(values=(3.0,))
+    assert Support.of(values=(0, 0.0, False)).values == (0, False)
     assert s.describe() == "2 or [0.8, 1.5]"
 
 
