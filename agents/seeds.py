@@ -4,18 +4,18 @@ Four ranges, half-open, for every accepted input (``docs/training.md``, "Seeds")
 
 | range | seeds | derived by | accepted inputs |
 |---|---|---|---|
-| training env | [0, 5 095) | ``train_env_seed(s, i) = s + i`` | s in 0..999, i in 0..4095 |
 | tuning | [980 000, 981 000) | ``tuning_seeds(n)[j] = 980 000 + j`` | n in 1..1000 |
 | validation | [990 000, 991 000) | ``validation_seeds(n)[j] = 990 000 + j`` | n in 1..1000 |
 | evaluation | [1 000 000, 1 001 000) | ``eval_seeds(n)[j] = 1 000 000 + j`` | n in 1..1000 |
+| training env | [2 000 000, 6 096 000) | ``train_env_seed(s, i) = 2 000 000 + 4096 s + i`` | s in 0..999, i in 0..4095 |
 
-* Training env ``i`` of a run with training seed ``s`` starts from episode seed ``s + i``: that
-  is what stable-baselines3 gives (its constructor calls ``VecEnv.seed(model seed)``, which seeds
-  env ``i`` with ``seed + i``), so the shipped runs trained on exactly these seeds.
-  :func:`algorithm_seed` (``s``) seeds Python, NumPy, torch and the action space; those
-  generators never make an episode. Two training seeds ``s < s'`` share the env seeds
-  ``s' .. s + num_envs - 1``: their episode streams overlap (documented in
-  ``docs/training.md``).
+* Training env ``i`` of a run with training seed ``s`` starts from episode seed ``2 000 000 +
+  4096 s + i``: every training seed has a block of its own (``ENV_SEED_STRIDE`` = the largest
+  ``num_envs``), so two training seeds never share an episode stream and a method's training
+  seeds are independent samples. (stable-baselines3's constructor seeds env ``i`` with ``model
+  seed + i``, which made seeds 1, 2 and 3 share 30 of their 32 env streams; ``agents.train``
+  re-seeds the envs after building the model.) :func:`algorithm_seed` (``s``) seeds Python,
+  NumPy, torch and the action space; those generators never make an episode.
 * Tuning seeds serve the SMC tuning scripts and any search of gains or hyperparameters.
 * Validation seeds serve model selection during training (``agents.train``).
 * Evaluation seeds are shared by every controller; nothing trains, tunes or selects on them.
@@ -46,6 +46,9 @@ MAX_VALIDATION_EPISODES = 1000
 MAX_EVAL_EPISODES = 1000
 
 TUNING_SEED_BASE = 980_000
+TRAIN_ENV_SEED_BASE = 2_000_000
+#: training seed s owns the env seeds TRAIN_ENV_SEED_BASE + ENV_SEED_STRIDE s + [0, stride)
+ENV_SEED_STRIDE = MAX_NUM_ENVS
 VALIDATION_SEED_BASE = 990_000
 EVAL_SEED_BASE = 1_000_000
 
@@ -80,7 +83,7 @@ class Span:
 # The derivations, on ints and on Spans alike (check_partition evaluates them on Spans).
 
 def _train_env(train_seed: Any, index: Any) -> Any:
-    return train_seed + index
+    return TRAIN_ENV_SEED_BASE + ENV_SEED_STRIDE * train_seed + index
 
 
 def _tuning(j: Any) -> Any:
@@ -115,6 +118,9 @@ def seed_ranges(max_train_seed: int = MAX_TRAIN_SEED, max_num_envs: int = MAX_NU
 def check_partition(**limits: int) -> dict[str, range]:
     """:func:`seed_ranges` for ``limits`` (the module's by default), after checking that the
     ranges are non-negative and pairwise disjoint; ``ValueError`` names the two that overlap."""
+    if limits.get("max_num_envs", MAX_NUM_ENVS) > ENV_SEED_STRIDE:
+        raise ValueError(f"training env seeds: num_envs up to {limits['max_num_envs']} would "
+                         f"cross into the next training seed's block of {ENV_SEED_STRIDE}")
     ranges = seed_ranges(**limits)
     ordered = sorted(ranges.items(), key=lambda kv: kv[1].start)
     if ordered[0][1].start < 0:

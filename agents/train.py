@@ -128,7 +128,7 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
     sb3 = SB3VecEnv(venv)
     timer = EnvTimer(sb3)
     # env i starts from train_env_seed(s, i) = train_env_seed(s, 0) + i (VecEnv.seed semantics);
-    # SB3's constructor seeds the env again with the algorithm seed, which gives the same seeds
+    # SB3's constructor seeds the env again with the algorithm seed: seed_train_env undoes that
     sb3.seed(train_env_seed(cfg["train"]["seed"], 0))
     mon = VecMonitor(sb3)
     nm = cfg["normalize"]
@@ -165,6 +165,13 @@ def _policy_kwargs(raw: dict[str, Any] | None) -> dict[str, Any]:
             "leaky_relu": torch.nn.LeakyReLU, "gelu": torch.nn.GELU, "silu": torch.nn.SiLU,
         }[kw["activation_fn"]]
     return kw
+
+
+def seed_train_env(cfg: dict[str, Any], model: Any) -> None:
+    """Seed training env i with ``train_env_seed(s, i)`` for its next reset. SB3's constructor
+    (and ``load``) seeds it with ``algorithm seed + i``, which would make the env streams of
+    neighbouring training seeds overlap."""
+    model.get_env().seed(train_env_seed(cfg["train"]["seed"], 0))
 
 
 def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
@@ -338,6 +345,7 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     env, timer = make_train_env(cfg, ckpt / NORM if resume else None)
     model = (_load_model(cfg, ckpt / MODEL, env, tb_dir) if resume
              else make_model(cfg, env, tb_dir))
+    seed_train_env(cfg, model)
     if resume and cfg["algo"]["name"] != "ppo" and (ckpt / "replay_buffer.pkl").exists():
         model.load_replay_buffer(ckpt / "replay_buffer.pkl")
     total, chunk = cfg["train"]["total_timesteps"], _chunk(cfg)

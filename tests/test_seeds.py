@@ -72,7 +72,7 @@ def test_the_schemas_accept_exactly_the_limits_the_partition_is_checked_for():
 
 def test_ranges_are_disjoint_and_in_the_documented_order():
     r = seeds.SEED_RANGES
-    assert r == {"training env": range(0, 5095), "tuning": range(980_000, 981_000),
+    assert r == {"training env": range(2_000_000, 6_096_000), "tuning": range(980_000, 981_000),
                  "validation": range(990_000, 991_000),
                  "evaluation": range(1_000_000, 1_001_000)}
     for (a, ra), (b, rb) in itertools.combinations(r.items(), 2):
@@ -80,12 +80,16 @@ def test_ranges_are_disjoint_and_in_the_documented_order():
     assert tuple(r["evaluation"]) == EVAL_SEEDS
 
 
-def test_span_images_are_exact_for_the_derivations():
-    # the interval image of s + i equals the set of values over a small box, by enumeration
+def test_span_images_hold_every_value_and_are_tight_at_their_ends():
+    # the interval image over a small box holds every value the derivation takes there (so a
+    # disjointness check on images is safe) and both ends are values it takes (so it is tight)
     for (s0, s1), (i0, i1) in itertools.product([(0, 0), (0, 7), (3, 9)], [(0, 0), (0, 5)]):
         got = seeds._train_env(Span(s0, s1), Span(i0, i1)).as_range()
         want = {seeds._train_env(s, i) for s in range(s0, s1 + 1) for i in range(i0, i1 + 1)}
-        assert set(got) == want
+        assert want <= set(got) and {got.start, got.stop - 1} <= want
+    full = seeds._train_env(Span(0, 2), Span(0, seeds.ENV_SEED_STRIDE - 1)).as_range()
+    assert set(full) == {seeds._train_env(s, i) for s in range(3)
+                         for i in range(seeds.ENV_SEED_STRIDE)}  # blocks abut: exact
     assert 3 * Span(-1, 2) == Span(-3, 6) and Span(1, 2) + 5 == Span(6, 7)
     with pytest.raises(ValueError):
         Span(2, 1)
@@ -106,8 +110,8 @@ def test_the_corners_of_the_accepted_space_land_inside_their_ranges():
 
 
 @pytest.mark.parametrize("limits,needle", [
-    ({"max_num_envs": 980_000}, "training env seeds [0, 980 999) overlap tuning"),
-    ({"max_train_seed": 976_000}, "training env seeds [0, 980 096) overlap tuning"),
+    ({"max_num_envs": 4097}, "cross into the next training seed's block of 4096"),
+    ({"max_eval": 1_000_001}, "evaluation seeds [1 000 000, 2 000 001) overlap training env"),
     ({"max_tuning": 10_001}, "tuning seeds [980 000, 990 001) overlap validation"),
     ({"max_validation": 10_001}, "validation seeds [990 000, 1 000 001) overlap evaluation"),
 ])
@@ -116,8 +120,7 @@ def test_raising_a_limit_past_the_next_range_fails_the_check(limits, needle):
         check_partition(**limits)
     assert needle in str(exc.value)
     # the largest limits that still fit pass
-    assert seed_ranges(max_num_envs=980_000 - seeds.MAX_TRAIN_SEED)["training env"].stop == \
-        TUNING_SEEDS.start
+    assert seed_ranges(max_eval=1_000_000)["evaluation"].stop == TRAIN_ENV_SEEDS.start
 
 
 def test_training_seed_is_checked_against_the_accepted_range():
@@ -131,11 +134,13 @@ def test_training_seed_is_checked_against_the_accepted_range():
         train_env_seeds(1, 0)
 
 
-def test_runs_with_seeds_1_2_3_keep_the_env_seeds_they_were_trained_on():
-    # SB3 seeds env i with model.seed + i; the shipped runs (32 envs) trained on these
-    for s in (1, 2, 3):
-        assert algorithm_seed(s) == s
-        assert train_env_seeds(s, 32) == tuple(range(s, s + 32))
+def test_training_seeds_own_disjoint_blocks_of_env_seeds():
+    # SB3 alone would seed env i with model.seed + i, so seeds 1, 2, 3 shared 30 of 32 streams
+    blocks = [set(train_env_seeds(s, seeds.MAX_NUM_ENVS)) for s in (0, 1, 2, 998, 999)]
+    for a, b in itertools.combinations(blocks, 2):
+        assert not a & b
+    assert algorithm_seed(1) == 1
+    assert train_env_seeds(1, 3) == (2_004_096, 2_004_097, 2_004_098)
 
 
 @pytest.mark.filterwarnings("ignore:You have specified a mini-batch size")
@@ -145,12 +150,13 @@ def test_runs_with_seeds_1_2_3_keep_the_env_seeds_they_were_trained_on():
 def test_a_run_trains_on_exactly_its_training_env_seeds(name):
     pytest.importorskip("stable_baselines3")
     from agents import train_config
-    from agents.train import make_model, make_train_env
+    from agents.train import make_model, make_train_env, seed_train_env
 
     cfg = train_config.load(ROOT / "configs" / "train" / f"{name}.yaml",
                             ["train.num_envs=3", "train.seed=7"])
     env, _ = make_train_env(cfg)
     model = make_model(cfg, env, None)
+    seed_train_env(cfg, model)
     assert model.seed == algorithm_seed(7)
     env.reset()
     inner = env.venv.venv.venv  # VecNormalize -> VecMonitor -> SB3VecEnv -> vector env
