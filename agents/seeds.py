@@ -2,12 +2,12 @@
 
 Four ranges, half-open, for every accepted input (``docs/training.md``, "Seeds"):
 
-| range | seeds | derived by | accepted inputs |
+| range | seeds | derived by | inputs |
 |---|---|---|---|
 | tuning | [980 000, 981 000) | ``tuning_seeds(n)[j] = 980 000 + j`` | n in 1..1000 |
 | validation | [990 000, 991 000) | ``validation_seeds(n)[j] = 990 000 + j`` | n in 1..1000 |
 | evaluation | [1 000 000, 1 001 000) | ``eval_seeds(n)[j] = 1 000 000 + j`` | n in 1..1000 |
-| training env | [2 000 000, 6 096 000) | ``train_env_seed(s, i) = 2 000 000 + 4096 s + i`` | s in 0..999, i in 0..4095 |
+| training env | [2 000 000, 6 096 000) | ``2 000 000 + 4096 s + i`` | s <= 999, i <= 4095 |
 
 * Training env ``i`` of a run with training seed ``s`` starts from episode seed ``2 000 000 +
   4096 s + i``: every training seed has a block of its own (``ENV_SEED_STRIDE`` = the largest

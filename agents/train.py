@@ -3,8 +3,9 @@
 Read from top to bottom, a run is:
 
 1. seeds, all from ``agents.seeds``: ``train.seed`` s gives the algorithm seed (torch, NumPy,
-   the action space) and the training env seeds ``s + i``; validation uses the validation seeds
-   and the final evaluation the evaluation seeds, disjoint ranges that no run trains on;
+   the action space) and the training env seeds ``train_env_seed(s, i)``; validation uses the
+   validation seeds and the final evaluation the evaluation seeds, disjoint ranges that no run
+   trains on;
 2. envs: the task's native vector env (or the residual hybrid over it) in same-step autoreset
    mode, through :class:`agents.sb3_vec.SB3VecEnv`, ``VecMonitor`` and ``VecNormalize``;
 3. learning in chunks of one rollout (PPO) or ``OFF_POLICY_CHUNK`` steps per env (SAC, TD3):
