@@ -1,49 +1,94 @@
-"""Benchmark statistics: an entry's score against the SMC, its IQM with a stratified bootstrap
-confidence interval, and the probability that it improves on the SMC.
+"""Benchmark statistics: one entry against the reference controller (the SMC) on shared
+evaluation seeds, and the verdicts of a table of such comparisons.
 
-Everything statistical is done by ``scipy.stats``; this module only arranges the data.
+Data. Costs are per episode, lower is better, finite and > 0 (else ``ValueError``, one line).
+An entry has ``K`` strata, one per training seed (a baseline has one); stratum ``k`` holds
+``n_k`` episodes, and episode ``i`` of stratum ``k`` ran on the same evaluation seed (the same
+start state, parameters and disturbances) for the entry and the reference: ``e_ki`` is the
+entry's cost, ``s_ki`` the reference's. Optional failure flags (the metric ``failed``, 1.0 for a
+failed episode) come in the same shape.
 
-Definitions (costs are per episode, lower is better; the entry and the SMC run on the same
-evaluation seeds, so episode ``i`` of a stratum is the same start state for both):
+Definitions (all in :func:`compare`):
 
-- **Score** of an episode: ``score_i = cost_SMC_i / cost_entry_i`` (:func:`scores`). Above 1 the
-  entry did better than the SMC on that seed. Costs must be finite and > 0 (else ``ValueError``).
-- **IQM** (:func:`iqm`): ``scipy.stats.trim_mean(x, 0.25)``, the mean of what is left after
-  cutting ``floor(0.25 * n)`` values from each end of the sorted sample (for n = 8: the mean of
-  the 3rd to 6th smallest).
-- **Probability of improvement** (:func:`probability_of_improvement`), as in rliable:
-  with X the entry's costs and Y the SMC's, pooled over the strata,
-  ``P(X < Y) + 0.5 P(X = Y)`` over all ``n * m`` pairs ``(x, y)``. That is the Mann-Whitney U of
-  the SMC's sample, ``scipy.stats.mannwhitneyu(Y, X).statistic / (n * m)`` (scipy's statistic
-  counts the pairs where its *first* sample is larger, ties as 0.5). 1 means every entry
-  episode beats every SMC episode, 0.5 that neither tends to cost less than the other.
-- **Confidence intervals** (:func:`iqm_ci`, :func:`probability_of_improvement`): stratified
-  percentile bootstrap, ``scipy.stats.bootstrap(..., method="percentile")`` with
-  ``n_resamples=2000`` and ``rng=numpy.random.default_rng(seed)`` (``seed=0``) by default, so
-  the same input and seed give the same interval bit for bit. Each stratum (e.g. one training
-  seed of a learned entry) is passed to scipy as its own sample, so every resample draws
-  ``n_k`` episodes with replacement *within* stratum ``k`` and then computes the statistic on
-  the pooled resample; every stratum keeps its weight in every resample. For the probability of
-  improvement the resampled unit is the episode, i.e. the pair (entry cost, SMC cost) on one
-  seed (``paired=True``; scipy resamples episode indices, as its own ``paired`` option does); with
-  ``paired=False`` the entry's and the SMC's costs are resampled independently within each
-  stratum (rliable's independent bootstrap). The interval is the ``(1 - confidence) / 2`` and
-  ``(1 + confidence) / 2`` quantiles (linear interpolation) of the 2000 resampled statistics.
-  Since the strata are held fixed, the interval reflects the finite number of evaluation
-  episodes of *these* training seeds, not the spread a fresh training seed would add.
-- :func:`compare` puts it together for one (entry, scenario) and says whether the score's
-  interval excludes 1 (``significant``).
+- **log-ratio** of an episode: ``d_ki = log(s_ki) - log(e_ki)`` (:func:`log_ratios`); above 0
+  the entry cost less than the SMC on that seed. A cost ratio and its inverse are equally far
+  from 0, so better and worse weigh the same.
+- **Score**: the geometric mean of ``s / e``, ``score = exp(mean_k mean_i d_ki)``: the mean
+  over strata of each stratum's mean log-ratio, so each training seed weighs the same (with
+  equal ``n_k`` this is the plain mean over all episodes). Above 1: better than the SMC.
+- **Probability of improvement** ``p_improve``: the share of shared seeds won, with
+  ``w_ki = 1`` if ``e_ki < s_ki``, ``0.5`` if ``e_ki == s_ki``, ``0`` otherwise, averaged as
+  the log-ratio (``mean_k mean_i w_ki``). It is paired: it compares the two controllers on the
+  same seed, never an episode of one with another seed's episode of the other. ``wins`` counts
+  the episodes with ``e < s``, ``ties`` those with ``e == s``.
+- **Tail figures**: ``mean_ratio = mean_k mean_i s_ki / mean_k mean_i e_ki`` (the ratio of
+  mean costs; a few catastrophic episodes dominate it) and the **worst-decile cost** of each
+  side, the mean of the ``ceil(N / 10)`` largest of its ``N`` pooled paired costs
+  (``cost_worst_decile`` and ``cost_worst_decile_reference``).
+- **Failures** (when flags are given): ``failures`` and ``failures_reference`` count the failed
+  episodes of each side over the paired episodes (a reference shared by ``K`` strata is counted
+  ``K`` times); ``failures_entry_only`` counts the episodes where the entry failed and the
+  reference did not, ``failures_reference_only`` the reverse.
+- **One distinct episode** (``deterministic``): when the reference's costs are all identical
+  and every stratum's entry costs are all identical, the suite sampled nothing (every seed is
+  the same episode), so there is one distinct episode per stratum: ``distinct_episodes = K``
+  (else the number of paired episodes), the counts above (``wins``, ``ties``, failures) are
+  taken over those ``K`` episodes, and there is no interval, no p-value and no test
+  (verdict ``"n = 1"``). Repeating one episode 100 times is not 100 samples.
+- **Intervals** (``score_ci``, ``p_improve_ci``; ``confidence = 0.95``) are percentile
+  bootstrap intervals: the ``(1 - confidence) / 2`` and ``(1 + confidence) / 2`` quantiles of
+  ``B = n_resamples`` (9999) resampled statistics, each resample pairing the entry and the SMC
+  on the same seeds (an episode's ``d`` and ``w`` are drawn together).
 
-Why the percentile method and not BCa (scipy's default): it is what rliable reports; on
-degenerate data (e.g. all scores equal) it gives a zero-width interval where scipy's BCa gives
-NaN with a ``DegenerateDataWarning``; its bounds are values the statistic actually took, so a
-probability stays in [0, 1]; and BCa's jackknife adds one evaluation of the statistic per
-episode. The price is somewhat worse coverage than BCa for small, skewed samples.
+  * ``K = 1`` (a baseline, or a single training seed): ``scipy.stats.bootstrap`` of the mean of
+    ``d`` and of the mean of ``w``, ``method="percentile"``, episodes resampled with
+    replacement; both calls get ``numpy.random.default_rng(seed)`` and so draw the same episode
+    indices. The interval covers the evaluation noise only (``interval_covers``): nothing about
+    what another training seed would give.
+  * ``K >= 2``: a **two-level bootstrap** (:func:`two_level_bootstrap`, hand-written since
+    scipy resamples one level only): each resample draws ``K`` training seeds with replacement,
+    then, within each drawn seed, ``n_k`` of its episodes with replacement, and takes the mean
+    over the drawn seeds of their resampled mean. A spread between training seeds widens the
+    interval (three seeds at ratios 0.9, 1.0 and 1.1 give about [0.9, 1.1], not a zero-width
+    interval). The random stream is ``numpy.random.default_rng(seed)``: first
+    ``integers(0, K, (B, K))`` for the seeds, then ``random((B, K, max n_k))`` for the episodes
+    (episode ``floor(u * n_k)`` of the drawn seed; draws past ``n_k`` unused).
+
+  The score's interval is ``exp`` of the interval of the mean log-ratio. The same input and
+  seed give the same numbers, bit for bit.
+- **p-value** (``p_value``, two-sided, null: mean log-ratio 0, i.e. score 1), from the same
+  bootstrap distribution ``T*`` of the mean log-ratio, by inverting the percentile interval:
+  ``p = min(1, 2 min(1 + #{T* <= 0}, 1 + #{T* >= 0}) / (B + 1))``; the score's interval at
+  level ``1 - alpha`` excludes 1 about when ``p < alpha``. The smallest attainable value is
+  ``2 / (B + 1)`` (``p_floor``, 2e-4 for B = 9999), which keeps a table of up to 250
+  comparisons testable at 5 % after Holm. Chosen over ``scipy.stats.wilcoxon`` because it tests
+  the score's own quantity (the mean log-ratio, not a median) and extends to two levels.
+- **Family of a table** (:func:`holm`, :func:`apply_holm`): the comparisons of one table (one
+  task's suites, or one degradation sweep), the reference's own row and the ``n = 1`` cells
+  excluded, are one family of ``m = comparisons`` tests; Holm's step-down adjustment,
+  ``p_holm_(j) = max_{i <= j} min(1, (m - i + 1) p_(i))`` over the sorted p-values, holds the
+  family-wise error at ``alpha = 0.05``. :func:`compare` alone is a family of one.
+- **Verdict** (:func:`decide`), in this order: ``"reference"`` for the reference's own row
+  (score 1, no test); ``"worse"`` if the entry fails on any seed where the reference does not
+  (``failures_entry_only > 0``): a failure outweighs any gain elsewhere, so such an entry
+  never reads as equal or better; ``"n = 1"`` for one distinct episode (not tested);
+  ``"better"`` / ``"worse"`` if ``p_holm < alpha`` and the score is at least
+  ``1 + MIN_EFFECT`` (1.01) / at most ``1 / (1 + MIN_EFFECT)``; else ``"no difference"``
+  (none of at least 1 % shown, which is not a proof of equality).
+- **Training seeds** (``n_strata``): a claim about a learning method (not about these trained
+  agents) needs ``MIN_TRAINING_SEEDS = 5`` or more; ``method_claim`` says whether a cell has
+  them.
+
+Why percentile and not BCa (scipy's default): on degenerate data (every log-ratio equal) it
+gives a zero-width interval where BCa gives NaN; its bounds are values the statistic took, so
+a share stays in [0, 1]; it inverts into the p-value above; BCa's jackknife has no two-level
+analogue. The price is somewhat worse coverage than BCa for small, skewed samples.
 """
 
 from __future__ import annotations
 
 import inspect
+import math
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
@@ -53,15 +98,25 @@ from scipy import stats
 
 #: The design's minimum number of episodes per (method, scenario).
 MIN_EPISODES = 10
+#: Training seeds a claim about a learning method needs.
+MIN_TRAINING_SEEDS = 5
+#: Minimum effect on the geometric-mean ratio before "better" (>= 1.01) or "worse" (<= 1/1.01).
+MIN_EFFECT = 0.01
+#: Family-wise error rate of a table (Holm).
+ALPHA = 0.05
 DEFAULT_CONFIDENCE = 0.95
-DEFAULT_N_RESAMPLES = 2000
+DEFAULT_N_RESAMPLES = 9999
 DEFAULT_SEED = 0
-#: Fraction cut from each end of the sorted sample for the interquartile mean.
-IQM_TRIM = 0.25
 BOOTSTRAP_METHOD = "percentile"
+#: Share of the worst episodes in the worst-decile cost.
+WORST_FRACTION = 0.1
+VERDICTS = ("better", "worse", "no difference", "n = 1", "reference")
+EVALUATION_NOISE_ONLY = "evaluation noise only"
 # scipy >= 1.15 takes the Generator as `rng`; older releases (pyproject allows >= 1.10) take
 # the same Generator as `random_state` and draw from it the same way.
 _RNG_KEYWORD = "rng" if "rng" in inspect.signature(stats.bootstrap).parameters else "random_state"
+#: resampled values held in memory at once by the two-level bootstrap
+_CHUNK_VALUES = 2_000_000
 
 #: One stratum (a 1-D array of per-episode values), a 2-D array (one row per stratum) or a
 #: sequence of 1-D arrays (strata may differ in length).
@@ -76,178 +131,334 @@ class Estimate(NamedTuple):
     high: float
 
 
+class PairedBootstrap(NamedTuple):
+    """The paired bootstrap of one comparison (see the module docstring)."""
+
+    log_ratio: Estimate  #: mean log-ratio and its interval
+    p_improve: Estimate  #: share of seeds won and its interval
+    p_value: float  #: two-sided, from the bootstrap distribution of the mean log-ratio
+    method: str
+
+
+def log_ratios(entry_costs: ArrayLike, smc_costs: ArrayLike) -> np.ndarray:
+    """Per-episode ``log(smc_cost) - log(entry_cost)`` on shared seeds (above 0: entry
+    better)."""
+    entry, smc = _pair_1d(entry_costs, smc_costs)
+    return np.log(smc) - np.log(entry)
+
+
 def scores(entry_costs: ArrayLike, smc_costs: ArrayLike) -> np.ndarray:
-    """Per-episode scores ``smc_costs / entry_costs`` on shared seeds (above 1: entry better)."""
-    entry = _costs_1d(entry_costs, "entry cost")
-    smc = _costs_1d(smc_costs, "SMC cost")
-    if entry.shape != smc.shape:
-        raise ValueError(f"entry and SMC costs must be on the same seeds, got {entry.size} "
-                         f"entry and {smc.size} SMC episodes")
+    """Per-episode ratios ``smc_cost / entry_cost`` on shared seeds (above 1: entry better)."""
+    entry, smc = _pair_1d(entry_costs, smc_costs)
     return smc / entry
 
 
-def iqm(values: ArrayLike) -> float:
-    """Interquartile mean: ``scipy.stats.trim_mean(values, 0.25)``."""
-    sample = _finite_1d(values, "IQM input")
-    return float(stats.trim_mean(sample, IQM_TRIM))
+def win_shares(entry_costs: ArrayLike, smc_costs: ArrayLike) -> np.ndarray:
+    """Per-episode ``1`` (entry cost lower), ``0.5`` (equal) or ``0`` (higher)."""
+    entry, smc = _pair_1d(entry_costs, smc_costs)
+    return (entry < smc) + 0.5 * (entry == smc)
 
 
-def iqm_ci(
-    strata: Strata,
+def holm(p_values: ArrayLike) -> list[float]:
+    """Holm's step-down adjusted p-values, in the order given.
+
+    With the ``m`` p-values sorted, ``p_(1) <= ... <= p_(m)``, the adjusted value of the
+    ``j``-th smallest is ``max_{i <= j} min(1, (m - i + 1) p_(i))``; rejecting where the
+    adjusted value is below ``alpha`` holds the family-wise error at ``alpha``.
+    """
+    p = np.asarray(p_values, dtype=float)
+    if p.ndim != 1:
+        raise ValueError(f"p-values must be a 1-D sequence, got shape {p.shape}")
+    if not np.all((p >= 0.0) & (p <= 1.0)):
+        bad = p[~((p >= 0.0) & (p <= 1.0))][0]
+        raise ValueError(f"p-values must be in [0, 1], got {float(bad)!r}")
+    m = p.size
+    adjusted = np.empty(m)
+    running = 0.0
+    for rank, i in enumerate(np.argsort(p, kind="stable")):
+        running = max(running, min(1.0, (m - rank) * float(p[i])))
+        adjusted[i] = running
+    return adjusted.tolist()
+
+
+def bootstrap_p_value(distribution: ArrayLike, null: float = 0.0) -> float:
+    """Two-sided p-value of ``statistic == null`` by inverting the percentile interval:
+    ``min(1, 2 min(1 + #{T* <= null}, 1 + #{T* >= null}) / (B + 1))``."""
+    t = np.asarray(distribution, dtype=float)
+    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
+        raise ValueError("a bootstrap distribution must be a non-empty finite 1-D sample")
+    below = 1 + int(np.count_nonzero(t <= null))
+    above = 1 + int(np.count_nonzero(t >= null))
+    return min(1.0, 2.0 * min(below, above) / (t.size + 1))
+
+
+def two_level_bootstrap(
+    values_by_stratum: Sequence[ArrayLike],
     *,
-    confidence: float = DEFAULT_CONFIDENCE,
     n_resamples: int = DEFAULT_N_RESAMPLES,
     seed: int = DEFAULT_SEED,
-) -> Estimate:
-    """IQM of the pooled values with a stratified percentile bootstrap interval.
+) -> np.ndarray:
+    """Bootstrap distribution of ``mean_k mean_i x_ki`` resampling strata, then episodes.
 
-    ``strata`` is one 1-D sample or several (see :data:`Strata`); each resample draws every
-    stratum's values with replacement within that stratum, then takes the IQM of the pool.
+    ``values_by_stratum[k]`` has shape ``(q, n_k)``: ``q`` per-episode quantities of stratum
+    ``k`` resampled together (the same episodes for each). Returns shape ``(q, n_resamples)``.
+    Each resample draws ``K`` strata with replacement, then ``n_k`` episodes with replacement
+    within each drawn stratum ``k``; the random stream is the module docstring's.
     """
-    samples = _as_strata(strata, "IQM input")
-    for k, sample in enumerate(samples):
-        if not np.all(np.isfinite(sample)):
-            raise ValueError(f"IQM input must be finite, stratum {k} holds "
-                             f"{float(sample[~np.isfinite(sample)][0])!r}")
-    _check_resamplable(samples, "IQM input")
-
-    def pooled_iqm(*resampled_strata: np.ndarray, axis: int = -1) -> np.ndarray:
-        return stats.trim_mean(np.concatenate(resampled_strata, axis=axis), IQM_TRIM, axis=axis)
-
-    value = float(stats.trim_mean(np.concatenate(samples), IQM_TRIM))
-    low, high = _percentile_bootstrap(samples, pooled_iqm, confidence, n_resamples, seed)
-    return Estimate(value, low, high)
-
-
-def probability_of_improvement(
-    entry_costs: Strata,
-    smc_costs: Strata,
-    *,
-    paired: bool = True,
-    confidence: float = DEFAULT_CONFIDENCE,
-    n_resamples: int = DEFAULT_N_RESAMPLES,
-    seed: int = DEFAULT_SEED,
-) -> Estimate:
-    """``P(entry cost < SMC cost) + 0.5 P(equal)`` over pooled episodes, with a stratified
-    percentile bootstrap interval.
-
-    ``entry_costs`` and ``smc_costs`` hold the same number of strata (a single 1-D sample each
-    is one stratum). ``paired=True`` (same seeds; each stratum's two samples of equal length)
-    resamples episodes, keeping an episode's two costs together; ``paired=False`` resamples the
-    two samples of each stratum independently and allows different lengths.
-    """
-    entry = _cost_strata(entry_costs, "entry cost")
-    smc = _cost_strata(smc_costs, "SMC cost")
-    if len(entry) != len(smc):
-        raise ValueError(f"entry and SMC costs must have the same strata, got {len(entry)} "
-                         f"entry and {len(smc)} SMC strata")
-    if paired:
-        _check_paired(entry, smc)
-    _check_resamplable(entry, "entry cost")
-    _check_resamplable(smc, "SMC cost")
-
-    value = float(_improvement_probability(np.concatenate(entry), np.concatenate(smc)))
-    if paired:
-        # scipy's own paired=True would draw the same indices for every stratum; resampling
-        # one index array per stratum keeps the strata independent and the pairs together.
-        def pooled_probability(*resampled_indices: np.ndarray, axis: int = -1) -> np.ndarray:
-            picks = [np.moveaxis(i, axis, -1).astype(np.intp) for i in resampled_indices]
-            pooled_entry = np.concatenate([e[i] for e, i in zip(entry, picks)], axis=-1)
-            pooled_smc = np.concatenate([s[i] for s, i in zip(smc, picks)], axis=-1)
-            return _improvement_probability(pooled_entry, pooled_smc)
-
-        indices = [np.arange(len(e)) for e in entry]
-        low, high = _percentile_bootstrap(indices, pooled_probability, confidence, n_resamples,
-                                          seed)
-    else:
-        n_strata = len(entry)
-
-        def pooled_probability(*resampled: np.ndarray, axis: int = -1) -> np.ndarray:
-            pooled_entry = np.concatenate(resampled[:n_strata], axis=axis)
-            pooled_smc = np.concatenate(resampled[n_strata:], axis=axis)
-            return _improvement_probability(pooled_entry, pooled_smc, axis=axis)
-
-        low, high = _percentile_bootstrap(entry + smc, pooled_probability, confidence,
-                                          n_resamples, seed)
-    return Estimate(value, low, high)
+    _check_n_resamples(n_resamples)
+    blocks = [np.atleast_2d(np.asarray(v, dtype=float)) for v in values_by_stratum]
+    if not blocks or any(b.ndim != 2 or b.shape[1] == 0 for b in blocks) \
+            or len({b.shape[0] for b in blocks}) != 1:
+        raise ValueError("two_level_bootstrap needs strata of shape (q, n_k), n_k >= 1, "
+                         "with the same q")
+    n_strata, q = len(blocks), blocks[0].shape[0]
+    sizes = np.array([b.shape[1] for b in blocks])
+    n_max = int(sizes.max())
+    padded = np.zeros((q, n_strata, n_max))
+    for k, b in enumerate(blocks):
+        padded[:, k, :b.shape[1]] = b
+    rng = np.random.default_rng(seed)
+    drawn_strata = rng.integers(0, n_strata, (n_resamples, n_strata))
+    out = np.empty((q, n_resamples))
+    chunk = max(1, _CHUNK_VALUES // (n_strata * n_max))
+    slots = np.arange(n_max)
+    for start in range(0, n_resamples, chunk):
+        ks = drawn_strata[start:start + chunk]  # (b, K)
+        n = sizes[ks][..., None]  # (b, K, 1)
+        u = rng.random((len(ks), n_strata, n_max))
+        episodes = np.minimum((u * n).astype(np.intp), n - 1)
+        used = slots < n
+        for j in range(q):
+            picked = padded[j][ks[..., None], episodes]  # (b, K, n_max)
+            means = np.where(used, picked, 0.0).sum(axis=-1) / n[..., 0]
+            out[j, start:start + chunk] = means.mean(axis=-1)
+    return out
 
 
-def compare(
+def paired_bootstrap(
     entry_costs_by_stratum: Strata,
     smc_costs_by_stratum: Strata,
     *,
     confidence: float = DEFAULT_CONFIDENCE,
     n_resamples: int = DEFAULT_N_RESAMPLES,
     seed: int = DEFAULT_SEED,
+) -> PairedBootstrap:
+    """Mean log-ratio and share of seeds won with their paired intervals and the p-value:
+    scipy's bootstrap for one stratum, :func:`two_level_bootstrap` for several."""
+    _check_confidence(confidence)
+    _check_n_resamples(n_resamples)
+    entry, smc = _paired_strata(entry_costs_by_stratum, smc_costs_by_stratum)
+    for k, e in enumerate(entry):
+        if len(e) < 2:
+            raise ValueError(f"every stratum needs at least 2 episodes to resample, stratum {k} "
+                             f"has {len(e)}")
+    d = [np.log(s) - np.log(e) for e, s in zip(entry, smc, strict=True)]
+    w = [(e < s) + 0.5 * (e == s) for e, s in zip(entry, smc, strict=True)]
+    value_d = float(np.mean([x.mean() for x in d]))
+    value_w = float(np.mean([x.mean() for x in w]))
+    quantiles = [(1.0 - confidence) / 2.0, (1.0 + confidence) / 2.0]
+    if len(entry) == 1:
+        method = "paired percentile bootstrap over episodes (scipy.stats.bootstrap)"
+        results = [stats.bootstrap((x[0],), _mean, n_resamples=int(n_resamples),
+                                   vectorized=True, axis=-1, confidence_level=confidence,
+                                   method=BOOTSTRAP_METHOD,
+                                   **{_RNG_KEYWORD: np.random.default_rng(seed)})
+                   for x in (d, w)]
+        bounds = [(float(r.confidence_interval.low), float(r.confidence_interval.high))
+                  for r in results]
+        distribution_d = np.asarray(results[0].bootstrap_distribution, dtype=float)
+    else:
+        method = "two-level paired percentile bootstrap (training seeds, then episodes)"
+        dist = two_level_bootstrap([np.vstack([x, y]) for x, y in zip(d, w, strict=True)],
+                                   n_resamples=n_resamples, seed=seed)
+        bounds = [tuple(float(v) for v in np.quantile(row, quantiles)) for row in dist]
+        distribution_d = dist[0]
+    (d_low, d_high), (w_low, w_high) = bounds
+    return PairedBootstrap(Estimate(value_d, d_low, d_high), Estimate(value_w, w_low, w_high),
+                           bootstrap_p_value(distribution_d), method)
+
+
+def is_deterministic(entry_costs_by_stratum: Strata, smc_costs_by_stratum: Strata) -> bool:
+    """True when the reference's costs are all identical and so is every stratum's entry costs:
+    the suite sampled nothing, one distinct episode per stratum."""
+    entry, smc = _paired_strata(entry_costs_by_stratum, smc_costs_by_stratum)
+    reference = np.concatenate(smc)
+    return bool(np.all(reference == reference[0]) and all(np.all(e == e[0]) for e in entry))
+
+
+def compare(
+    entry_costs_by_stratum: Strata,
+    smc_costs_by_stratum: Strata,
+    *,
+    entry_failed: Strata | None = None,
+    smc_failed: Strata | None = None,
+    reference: bool = False,
+    confidence: float = DEFAULT_CONFIDENCE,
+    n_resamples: int = DEFAULT_N_RESAMPLES,
+    seed: int = DEFAULT_SEED,
+    alpha: float = ALPHA,
+    min_effect: float = MIN_EFFECT,
 ) -> dict[str, Any]:
-    """Summary of one entry against the SMC on shared seeds, as a JSON-able dict.
+    """One entry against the SMC on shared seeds, as a JSON-able dict (a family of one test;
+    :func:`apply_holm` makes a table's verdicts).
 
     Stratum ``k`` of the SMC's costs holds the SMC's costs on the seeds of the entry's stratum
-    ``k`` (same length). Keys: ``n_strata``, ``n_episodes``, ``score_iqm``, ``score_ci``
-    ``[low, high]`` (:func:`iqm_ci` of the per-episode :func:`scores`), ``p_improve``,
-    ``p_improve_ci`` ``[low, high]`` (:func:`probability_of_improvement`, paired), ``wins``
-    (episodes with entry cost < SMC cost), ``significant`` (the score interval excludes 1),
-    and the settings ``confidence``, ``n_resamples``, ``seed``.
+    ``k`` (same length); ``entry_failed`` / ``smc_failed`` are failure flags in the same shape
+    (optional; without them the failure counts are ``None`` and the failure rule is not
+    applied). ``reference=True`` marks the reference's own row: score 1, no test.
+
+    Keys (definitions in the module docstring): ``n_strata``, ``n_episodes``,
+    ``episodes_per_stratum``, ``deterministic``, ``distinct_episodes``, ``score_geomean``,
+    ``log_ratio_mean``, ``score_ci`` ``[low, high]`` or ``None``, ``p_improve``,
+    ``p_improve_ci`` or ``None``, ``wins``, ``ties``, ``mean_ratio``, ``cost_worst_decile``,
+    ``cost_worst_decile_reference``, ``failures``, ``failures_reference``,
+    ``failures_entry_only``, ``failures_reference_only``, ``p_value`` (``None`` if untested),
+    ``p_holm``, ``comparisons``, ``p_floor``, ``verdict``, ``verdict_reason``,
+    ``interval_covers``, ``method``, ``method_claim``, ``reference``, and the settings
+    ``confidence``, ``n_resamples``, ``seed``, ``alpha``, ``min_effect``,
+    ``min_training_seeds``.
     """
-    entry = _cost_strata(entry_costs_by_stratum, "entry cost")
-    smc = _cost_strata(smc_costs_by_stratum, "SMC cost")
-    if len(entry) != len(smc):
-        raise ValueError(f"entry and SMC costs must have the same strata, got {len(entry)} "
-                         f"entry and {len(smc)} SMC strata")
-    _check_paired(entry, smc)
+    _check_confidence(confidence)
+    _check_n_resamples(n_resamples)
+    if not 0.0 < alpha < 1.0:
+        raise ValueError(f"alpha must be in (0, 1), got {alpha!r}")
+    if not (math.isfinite(min_effect) and min_effect >= 0.0):
+        raise ValueError(f"min_effect must be finite and >= 0, got {min_effect!r}")
+    entry, smc = _paired_strata(entry_costs_by_stratum, smc_costs_by_stratum)
     n_episodes = sum(len(e) for e in entry)
     if n_episodes < MIN_EPISODES:
         raise ValueError(f"at least {MIN_EPISODES} episodes are needed, got {n_episodes}")
+    flags = None
+    if (entry_failed is None) != (smc_failed is None):
+        raise ValueError("give both entry_failed and smc_failed, or neither")
+    if entry_failed is not None:
+        flags = (_flag_strata(entry_failed, entry, "entry_failed"),
+                 _flag_strata(smc_failed, smc, "smc_failed"))
 
-    settings = {"confidence": confidence, "n_resamples": n_resamples, "seed": seed}
-    score = iqm_ci([scores(e, s) for e, s in zip(entry, smc)], **settings)
-    improvement = probability_of_improvement(entry, smc, paired=True, **settings)
-    return {
-        "n_strata": len(entry),
+    deterministic = is_deterministic(entry, smc)
+    n_strata = len(entry)
+    # the episodes the counts run over: all of them, or the one distinct episode per stratum
+    pick = (lambda x: x[:1]) if deterministic else (lambda x: x)
+    e_all = np.concatenate([pick(e) for e in entry])
+    s_all = np.concatenate([pick(s) for s in smc])
+    value_d = float(np.mean([np.mean(np.log(s) - np.log(e)) for e, s in zip(entry, smc)]))
+    value_w = float(np.mean([np.mean((e < s) + 0.5 * (e == s)) for e, s in zip(entry, smc)]))
+    worst = max(1, math.ceil(WORST_FRACTION * e_all.size))
+    out: dict[str, Any] = {
+        "n_strata": n_strata,
         "n_episodes": n_episodes,
-        "score_iqm": score.value,
-        "score_ci": [score.low, score.high],
-        "p_improve": improvement.value,
-        "p_improve_ci": [improvement.low, improvement.high],
-        "wins": int(sum(np.count_nonzero(e < s) for e, s in zip(entry, smc))),
-        "significant": bool(score.low > 1.0 or score.high < 1.0),
+        "episodes_per_stratum": [len(e) for e in entry],
+        "deterministic": deterministic,
+        "distinct_episodes": n_strata if deterministic else n_episodes,
+        "score_geomean": math.exp(value_d),
+        "log_ratio_mean": value_d,
+        "score_ci": None,
+        "p_improve": value_w,
+        "p_improve_ci": None,
+        "wins": int(np.count_nonzero(e_all < s_all)),
+        "ties": int(np.count_nonzero(e_all == s_all)),
+        "mean_ratio": float(np.mean([s.mean() for s in smc]) / np.mean([e.mean() for e in entry])),
+        "cost_worst_decile": float(np.sort(e_all)[-worst:].mean()),
+        "cost_worst_decile_reference": float(np.sort(s_all)[-worst:].mean()),
+        "failures": None, "failures_reference": None,
+        "failures_entry_only": None, "failures_reference_only": None,
+        "p_value": None,
+        "p_holm": None,
+        "comparisons": 0,
+        "p_floor": 2.0 / (int(n_resamples) + 1),
+        "verdict": "",
+        "verdict_reason": "",
+        "interval_covers": None,
+        "method": None,
+        "method_claim": n_strata >= MIN_TRAINING_SEEDS,
+        "reference": bool(reference),
         "confidence": float(confidence),
         "n_resamples": int(n_resamples),
         "seed": int(seed),
+        "alpha": float(alpha),
+        "min_effect": float(min_effect),
+        "min_training_seeds": MIN_TRAINING_SEEDS,
     }
+    if flags is not None:
+        fe = np.concatenate([pick(f) for f in flags[0]])
+        fs = np.concatenate([pick(f) for f in flags[1]])
+        out.update(failures=int(fe.sum()), failures_reference=int(fs.sum()),
+                   failures_entry_only=int(np.count_nonzero(fe & ~fs)),
+                   failures_reference_only=int(np.count_nonzero(fs & ~fe)))
+    if reference:
+        out.update(score_geomean=1.0, log_ratio_mean=0.0, score_ci=[1.0, 1.0],
+                   p_improve=0.5, p_improve_ci=[0.5, 0.5], mean_ratio=1.0)
+    elif not deterministic:
+        boot = paired_bootstrap(entry, smc, confidence=confidence, n_resamples=n_resamples,
+                                seed=seed)
+        out.update(score_ci=[math.exp(boot.log_ratio.low), math.exp(boot.log_ratio.high)],
+                   p_improve_ci=[boot.p_improve.low, boot.p_improve.high],
+                   p_value=boot.p_value, p_holm=boot.p_value, comparisons=1,
+                   method=boot.method,
+                   interval_covers=(EVALUATION_NOISE_ONLY if n_strata == 1 else
+                                    "training seeds and evaluation episodes"))
+    out["verdict"], out["verdict_reason"] = decide(out)
+    return out
 
 
-def _improvement_probability(entry: np.ndarray, smc: np.ndarray, axis: int = -1) -> np.ndarray:
-    # U of the SMC's sample counts pairs where the SMC's cost is larger, i.e. the entry wins.
-    # Only the statistic is used; "asymptotic" just avoids scipy's exact p-value computation.
-    u_smc = stats.mannwhitneyu(smc, entry, axis=axis, method="asymptotic").statistic
-    return u_smc / (entry.shape[axis] * smc.shape[axis])
+def decide(result: dict[str, Any], p_adjusted: float | None = None) -> tuple[str, str]:
+    """The verdict of one comparison and why (rules in the module docstring);
+    ``p_adjusted`` defaults to the result's ``p_holm``."""
+    if result["reference"]:
+        return "reference", "the reference itself"
+    only = result.get("failures_entry_only")
+    if only:
+        return "worse", (f"fails on {only} episode{'s' if only > 1 else ''} where the reference "
+                         f"does not")
+    if result["deterministic"]:
+        return "n = 1", "one distinct episode per training seed: not tested"
+    p = result["p_holm"] if p_adjusted is None else p_adjusted
+    alpha, min_effect = result["alpha"], result["min_effect"]
+    m = result["comparisons"]
+    where = f"Holm-adjusted over {m}" if m > 1 else "one comparison"
+    if p < alpha:
+        if abs(result["log_ratio_mean"]) >= math.log1p(min_effect):
+            return ("better" if result["log_ratio_mean"] > 0 else "worse"), \
+                f"p = {p:.2g} < {alpha:g} ({where})"
+        return "no difference", f"p = {p:.2g} < {alpha:g} but the effect is below {min_effect:.0%}"
+    return "no difference", f"p = {p:.2g} >= {alpha:g} ({where})"
 
 
-def _percentile_bootstrap(
-    samples: list[np.ndarray],
-    statistic: Any,
-    confidence: float,
-    n_resamples: int,
-    seed: int,
-) -> tuple[float, float]:
+def apply_holm(results: Sequence[dict[str, Any]], alpha: float = ALPHA) -> dict[str, Any]:
+    """Make ``results`` (one table's comparisons) one Holm family, in place: sets ``p_holm``,
+    ``comparisons``, ``alpha``, ``verdict`` and ``verdict_reason`` of each; the reference and
+    untested (``p_value`` None) results are left out of the family. Returns the family's
+    summary: ``comparisons``, ``alpha``, ``correction``, ``min_effect``, ``p_floor`` and the
+    verdict counts."""
+    if not 0.0 < alpha < 1.0:
+        raise ValueError(f"alpha must be in (0, 1), got {alpha!r}")
+    tested = [r for r in results if not r["reference"] and r["p_value"] is not None]
+    adjusted = holm([r["p_value"] for r in tested])
+    for r, p in zip(tested, adjusted, strict=True):
+        r.update(p_holm=p, comparisons=len(tested), alpha=float(alpha))
+    for r in results:
+        r["alpha"] = float(alpha)
+        r["verdict"], r["verdict_reason"] = decide(r)
+    counts = {v: sum(r["verdict"] == v for r in results) for v in VERDICTS}
+    floors = [r["p_floor"] for r in tested]
+    return {"comparisons": len(tested), "alpha": float(alpha), "correction": "holm",
+            "min_effect": (tested[0]["min_effect"] if tested else MIN_EFFECT),
+            "p_floor": max(floors) if floors else None, "verdicts": counts}
+
+
+def _mean(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    return np.mean(x, axis=axis)
+
+
+def _check_confidence(confidence: float) -> None:
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+
+
+def _check_n_resamples(n_resamples: int) -> None:
     if isinstance(n_resamples, bool) or not isinstance(n_resamples, int | np.integer) \
             or n_resamples < 1:
         raise ValueError(f"n_resamples must be an int >= 1, got {n_resamples!r}")
-    result = stats.bootstrap(
-        samples,
-        statistic,
-        n_resamples=int(n_resamples),
-        vectorized=True,
-        axis=-1,
-        confidence_level=confidence,
-        method=BOOTSTRAP_METHOD,
-        **{_RNG_KEYWORD: np.random.default_rng(seed)},
-    )
-    interval = result.confidence_interval
-    return float(interval.low), float(interval.high)
 
 
 def _as_strata(data: Strata, what: str) -> list[np.ndarray]:
@@ -283,33 +494,39 @@ def _cost_strata(data: Strata, what: str) -> list[np.ndarray]:
     return strata
 
 
-def _costs_1d(data: ArrayLike, what: str) -> np.ndarray:
-    array = np.asarray(data, dtype=float)
-    if array.ndim != 1:
-        raise ValueError(f"{what}s must be a 1-D sample, got shape {array.shape}")
-    return _cost_strata(array, what)[0]
-
-
-def _finite_1d(data: ArrayLike, what: str) -> np.ndarray:
-    array = np.asarray(data, dtype=float)
-    if array.ndim != 1 or array.size == 0:
-        raise ValueError(f"{what} must be a non-empty 1-D sample, got shape {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{what} must be finite, got {float(array[~np.isfinite(array)][0])!r}")
-    return array
-
-
-def _check_paired(entry: list[np.ndarray], smc: list[np.ndarray]) -> None:
-    for k, (e, s) in enumerate(zip(entry, smc)):
+def _paired_strata(entry_costs: Strata, smc_costs: Strata
+                   ) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    entry = _cost_strata(entry_costs, "entry cost")
+    smc = _cost_strata(smc_costs, "SMC cost")
+    if len(entry) != len(smc):
+        raise ValueError(f"entry and SMC costs must have the same strata, got {len(entry)} "
+                         f"entry and {len(smc)} SMC strata")
+    for k, (e, s) in enumerate(zip(entry, smc, strict=True)):
         if len(e) != len(s):
             raise ValueError(f"stratum {k} has {len(e)} entry episodes but {len(s)} SMC "
                              f"episodes; paired strata must be on the same seeds")
+    return entry, smc
 
 
-def _check_resamplable(strata: list[np.ndarray], what: str) -> None:
-    # scipy.stats.bootstrap needs 2 values per sample; a 1-value stratum would also be a
-    # constant in every resample and make the interval look narrower than the data allow.
-    for k, stratum in enumerate(strata):
-        if len(stratum) < 2:
-            raise ValueError(f"every {what} stratum needs at least 2 episodes to resample, "
-                             f"stratum {k} has {len(stratum)}")
+def _pair_1d(entry_costs: ArrayLike, smc_costs: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    for data, what in ((entry_costs, "entry cost"), (smc_costs, "SMC cost")):
+        if np.ndim(data) != 1:
+            raise ValueError(f"{what}s must be a 1-D sample, got shape {np.shape(data)}")
+    entry = _cost_strata(np.asarray(entry_costs, dtype=float), "entry cost")[0]
+    smc = _cost_strata(np.asarray(smc_costs, dtype=float), "SMC cost")[0]
+    if entry.shape != smc.shape:
+        raise ValueError(f"entry and SMC costs must be on the same seeds, got {entry.size} "
+                         f"entry and {smc.size} SMC episodes")
+    return entry, smc
+
+
+def _flag_strata(data: Strata, like: list[np.ndarray], what: str) -> list[np.ndarray]:
+    strata = _as_strata(data, what)
+    if [len(f) for f in strata] != [len(c) for c in like]:
+        raise ValueError(f"{what} must have the costs' shape, got strata of "
+                         f"{[len(f) for f in strata]} for {[len(c) for c in like]} episodes")
+    for k, f in enumerate(strata):
+        if not np.all((f == 0.0) | (f == 1.0)):
+            raise ValueError(f"{what} must hold 0 or 1 (or booleans), stratum {k} holds "
+                             f"{float(f[(f != 0.0) & (f != 1.0)][0])!r}")
+    return [f == 1.0 for f in strata]

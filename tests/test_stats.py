@@ -1,6 +1,9 @@
-"""agents.stats: hand-computed values, bootstrap properties, and bad input."""
+"""agents.stats: hand-computed values, the cases the statistics must not flatter (catastrophes,
+one distinct episode, pairing, training-seed spread, many comparisons), bootstrap properties
+and bad input."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -8,7 +11,7 @@ from scipy import stats as scipy_stats
 
 from agents import stats
 
-FEW = 200  # resamples where the property does not depend on many
+FEW = 400  # resamples where the property does not depend on many
 
 
 def lognormal_costs(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
@@ -23,200 +26,353 @@ def raises_one_line(match: str, func, *args, **kwargs) -> str:
     return message
 
 
+def catastrophe(rng: np.random.Generator, n: int = 100, share: float = 0.21,
+                smc_scale: float = 1.0):
+    """An entry equal to the SMC except that it fails on ``share`` of the seeds, costing
+    1000-2000 there (a failed episode's cost), where the SMC survives (below 1000)."""
+    smc = np.minimum(lognormal_costs(rng, n, smc_scale), 999.0)
+    failed = np.zeros(n)
+    failed[rng.choice(n, int(round(share * n)), replace=False)] = 1.0
+    entry = np.where(failed == 1.0, rng.uniform(1000.0, 2000.0, n), smc)
+    return entry, smc, failed
+
+
 # --- hand-computed values -------------------------------------------------------------------
 
 
-def test_iqm_by_hand():
-    # 8 values: cut int(0.25 * 8) = 2 from each end -> mean of [3, 4, 5, 6]
-    assert stats.iqm([1, 2, 3, 4, 5, 6, 7, 8]) == 4.5
-    assert stats.iqm([8, 1, 7, 2, 6, 3, 5, 4]) == 4.5
-    # the cut ends do not matter, however extreme
-    assert stats.iqm([-1000, 2, 3, 4, 5, 6, 7, 1e9]) == 4.5
-    # 10 values: cut int(2.5) = 2 from each end -> mean of 3..8
-    assert stats.iqm(np.arange(1, 11)) == 5.5
-
-
-def test_scores_are_smc_over_entry():
+def test_log_ratios_scores_and_win_shares_by_hand():
     np.testing.assert_array_equal(stats.scores([1.0, 4.0, 2.0], [2.0, 2.0, 2.0]),
                                   [2.0, 0.5, 1.0])
-
-
-def test_probability_of_improvement_by_hand_unpaired():
-    # entry X = [1, 2, 3], SMC Y = [2, 4, 5, 6]; pairs with x < y:
-    # x=1: 2,4,5,6 (4); x=2: 4,5,6 (3) and a tie with 2 (0.5); x=3: 4,5,6 (3) -> 10.5 of 12
-    result = stats.probability_of_improvement([1.0, 2.0, 3.0], [2.0, 4.0, 5.0, 6.0],
-                                              paired=False, n_resamples=FEW)
-    assert result.value == pytest.approx(10.5 / 12, abs=1e-15)
-    # ties count one half: X = [1, 1], Y = [1, 2] -> (tie, win, tie, win) = 3 of 4
-    result = stats.probability_of_improvement([1.0, 1.0], [1.0, 2.0], paired=False,
-                                              n_resamples=FEW)
-    assert result.value == 0.75
-
-
-def test_probability_of_improvement_by_hand_paired_strata():
-    # pooled over strata: X = [1, 3, 5, 7], Y = [2, 2, 6, 7]
-    # x=1: 2,2,6,7 (4); x=3: 6,7 (2); x=5: 6,7 (2); x=7: tie with 7 (0.5) -> 8.5 of 16
-    result = stats.probability_of_improvement([[1.0, 3.0], [5.0, 7.0]],
-                                              [[2.0, 2.0], [6.0, 7.0]], n_resamples=FEW)
-    assert result.value == 8.5 / 16
-
-
-def test_probability_of_improvement_direction():
-    smc = np.arange(1.0, 11.0)
-    better = stats.probability_of_improvement(smc / 100.0, smc, n_resamples=FEW)
-    worse = stats.probability_of_improvement(smc * 100.0, smc, n_resamples=FEW)
-    assert (better.value, better.low, better.high) == (1.0, 1.0, 1.0)
-    assert (worse.value, worse.low, worse.high) == (0.0, 0.0, 0.0)
+    np.testing.assert_allclose(stats.log_ratios([1.0, 4.0, 2.0], [2.0, 2.0, 2.0]),
+                               [math.log(2), -math.log(2), 0.0], atol=1e-15)
+    np.testing.assert_array_equal(stats.win_shares([1.0, 4.0, 2.0], [2.0, 2.0, 2.0]),
+                                  [1.0, 0.0, 0.5])
 
 
 def test_compare_by_hand():
-    # SMC costs 2 everywhere; the entry costs 1 on 6 seeds (score 2) and 4 on 4 (score 0.5).
+    # SMC costs 2 everywhere; the entry costs 1 on 6 seeds (ratio 2) and 4 on 4 (ratio 1/2).
     entry = [1.0] * 6 + [4.0] * 4
     smc = [2.0] * 10
     result = stats.compare([entry], [smc], n_resamples=FEW)
-    # sorted scores [0.5 x4, 2 x6], cut 2 each end -> [0.5, 0.5, 2, 2, 2, 2] -> 9 / 6
-    assert result["score_iqm"] == 1.5
-    assert result["wins"] == 6
-    # 6 entry episodes beat all 10 SMC episodes, 4 beat none -> 60 of 100 pairs
-    assert result["p_improve"] == 0.6
-    assert (result["n_strata"], result["n_episodes"]) == (1, 10)
+    # mean log-ratio (6 log 2 - 4 log 2) / 10 = 0.2 log 2 -> geometric mean 2 ** 0.2
+    assert result["score_geomean"] == pytest.approx(2 ** 0.2, rel=1e-14)
+    assert result["log_ratio_mean"] == pytest.approx(0.2 * math.log(2), rel=1e-14)
+    assert (result["wins"], result["ties"], result["p_improve"]) == (6, 0, 0.6)
+    # the tail: mean SMC cost 2 over mean entry cost (6 + 16) / 10 = 2.2 -> 0.909, below 1
+    # where the geometric mean is above: the entry's bad seeds are expensive
+    assert result["mean_ratio"] == pytest.approx(2 / 2.2, rel=1e-14)
+    # worst decile of 10 episodes: the single largest cost
+    assert (result["cost_worst_decile"], result["cost_worst_decile_reference"]) == (4.0, 2.0)
+    assert (result["n_strata"], result["n_episodes"], result["distinct_episodes"]) == (1, 10, 10)
+    assert result["deterministic"] is False and result["failures"] is None
+    assert result["interval_covers"] == "evaluation noise only"
+    assert result["method_claim"] is False and result["comparisons"] == 1
     assert json.loads(json.dumps(result, allow_nan=False)) == result
-    assert isinstance(result["significant"], bool)
 
 
-def test_significant_when_score_interval_excludes_one(rng):
-    smc = lognormal_costs(rng, 20)
-    better = stats.compare([smc / 2.0], [smc], n_resamples=FEW)
-    worse = stats.compare([smc * 2.0], [smc], n_resamples=FEW)
-    assert better["score_ci"][0] > 1 and better["significant"] is True
-    assert worse["score_ci"][1] < 1 and worse["significant"] is True
-    # the entry is 10 % better on half the seeds and 10 % worse on the other half
-    mixed = stats.compare([smc * np.tile([0.9, 1.1], 10)], [smc], n_resamples=FEW)
-    assert mixed["score_ci"][0] < 1 < mixed["score_ci"][1] and mixed["significant"] is False
+def test_ties_count_one_half():
+    # entry equal on 4 seeds, better on 3, worse on 3: (3 + 0.5 * 4) / 10
+    smc = np.arange(1.0, 11.0)
+    entry = smc * np.array([1, 1, 1, 1, 0.5, 0.5, 0.5, 2, 2, 2])
+    result = stats.compare([entry], [smc], n_resamples=FEW)
+    assert (result["wins"], result["ties"], result["p_improve"]) == (3, 4, 0.5)
+
+
+def test_strata_weigh_the_same_and_pool_paired_counts():
+    # stratum 0 ratio 2 on its 4 seeds, stratum 1 ratio 1/2 on its 8: each seed weighs the
+    # same, so the mean log-ratio is (log 2 - log 2) / 2 = 0 and the share won (1 + 0) / 2
+    smc = [np.arange(2.0, 6.0), np.arange(2.0, 10.0)]
+    entry = [smc[0] / 2.0, smc[1] * 2.0]
+    result = stats.compare(entry, smc, n_resamples=FEW)
+    assert result["score_geomean"] == pytest.approx(1.0, abs=1e-15)
+    assert result["p_improve"] == 0.5 and result["wins"] == 4
+    # pooled, the 8-seed stratum would weigh twice: exp((4 log 2 - 8 log 2) / 12) = 2 ** -1/3
+    assert result["episodes_per_stratum"] == [4, 8] and result["distinct_episodes"] == 12
+    # the tail figure: (mean 3.5 + mean 5.5) / 2 over (1.75 + 11) / 2
+    assert result["mean_ratio"] == pytest.approx(9.0 / 12.75, rel=1e-14)
+    # the same data with every cost pinned per stratum is one distinct episode per stratum,
+    # counted once each: the entry wins stratum 0's episode only
+    pinned = stats.compare([[1.0] * 4, [4.0] * 8], [[2.0] * 4, [2.0] * 8])
+    assert pinned["deterministic"] and (pinned["wins"], pinned["distinct_episodes"]) == (1, 2)
+
+
+def test_holm_against_a_hand_example():
+    # m = 4, sorted 0.005, 0.01, 0.03, 0.04 -> 4 * 0.005 = 0.02, 3 * 0.01 = 0.03,
+    # 2 * 0.03 = 0.06, max(0.06, 1 * 0.04) = 0.06 (the adjusted values never decrease)
+    adjusted = stats.holm([0.01, 0.04, 0.03, 0.005])
+    np.testing.assert_allclose(adjusted, [0.03, 0.06, 0.06, 0.02], rtol=1e-12)
+    # at 5 %: only the two smallest are rejected, though 0.03 and 0.04 are each below 0.05
+    assert [p < 0.05 for p in adjusted] == [True, False, False, True]
+    assert stats.holm([0.5, 0.9]) == [1.0, 1.0]  # capped at 1
+    assert stats.holm([]) == []
+    assert stats.holm([0.2]) == [0.2]
+
+
+def test_bootstrap_p_value_by_hand():
+    # 3 of 9 resampled values <= 0, 6 >= 0: 2 * (1 + 3) / (9 + 1)
+    assert stats.bootstrap_p_value([-2, -1, 0, 1, 2, 3, 4, 5, 6]) == pytest.approx(0.8)
+    assert stats.bootstrap_p_value([1.0] * 9) == pytest.approx(0.2)  # the floor 2 / (B + 1)
+    assert stats.bootstrap_p_value([0.0] * 9) == 1.0
+
+
+# --- what the reviewer found ------------------------------------------------------------------
+
+
+def test_pairing_an_entry_that_wins_98_of_100_seeds_by_a_hair(rng):
+    # wide spread between seeds, a hair between the controllers: unpaired (Mann-Whitney over
+    # all seed pairs) this read 0.5; paired it is the 98 % of seeds won
+    smc = rng.lognormal(0.0, 1.0, 100)
+    entry = smc * (1.0 - 1e-4)
+    entry[[3, 57]] = smc[[3, 57]] * 1.5
+    result = stats.compare([entry], [smc])
+    assert result["wins"] == 98 and result["p_improve"] == 0.98
+    assert 0.94 <= result["p_improve_ci"][0] < 0.98 < result["p_improve_ci"][1] <= 1.0
+    unpaired = np.mean(entry[:, None] < smc[None, :])
+    assert abs(unpaired - 0.5) < 0.05  # what the old statistic said
+    # and the mirror image: losing 98 of 100 seeds reads 0.02, never 0.42
+    assert stats.compare([smc], [entry])["p_improve"] == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize("smc_scale", [1.0, 900.0])
+@pytest.mark.parametrize("with_flags", [True, False])
+def test_an_entry_that_fails_on_21_percent_of_seeds_is_worse(rng, smc_scale, with_flags):
+    # the IQM cut the failures off and read 1.000; the geometric mean (and, with the flags,
+    # the failure rule) must not; smc_scale 900 puts the SMC's costs just below a failure's
+    entry, smc, failed = catastrophe(rng, smc_scale=smc_scale)
+    flags = {"entry_failed": [failed], "smc_failed": [np.zeros(100)]} if with_flags else {}
+    result = stats.compare([entry], [smc], **flags)
+    assert result["verdict"] == "worse"
+    assert result["score_geomean"] < 1 / (1 + stats.MIN_EFFECT)
+    assert result["score_ci"][1] < 1 and result["p_value"] < 0.001
+    assert result["mean_ratio"] < 1
+    assert result["wins"] == 0 and result["ties"] == 79
+    assert scipy_stats.trim_mean(smc / entry, 0.25) == 1.0  # what the IQM said
+    if with_flags:
+        assert (result["failures"], result["failures_reference"]) == (21, 0)
+        assert result["failures_entry_only"] == 21
+    # and it stays worse in a family of many comparisons
+    others = [stats.compare([lognormal_costs(rng, 100)], [lognormal_costs(rng, 100)],
+                            n_resamples=FEW) for _ in range(47)]
+    stats.apply_holm([result, *others])
+    assert result["comparisons"] == 48 and result["verdict"] == "worse"
+
+
+def test_an_entry_that_fails_where_the_smc_does_not_is_never_better(rng):
+    # half the SMC's cost on 99 seeds, but it fails on one where the SMC survives: the score
+    # test alone would say better
+    smc = lognormal_costs(rng, 100)
+    entry = smc / 2.0
+    entry[10] = 1500.0
+    failed, smc_failed = np.zeros(100), np.zeros(100)
+    failed[10] = 1.0
+    without_flags = stats.compare([entry], [smc])
+    assert without_flags["verdict"] == "better"  # the score alone
+    result = stats.compare([entry], [smc], entry_failed=[failed], smc_failed=[smc_failed])
+    assert result["verdict"] == "worse" and "fails on 1 episode" in result["verdict_reason"]
+    stats.apply_holm([result])
+    assert result["verdict"] == "worse"
+    # the same on a suite with one distinct episode
+    one = stats.compare([[1500.0] * 10], [[3.0] * 10], entry_failed=[[1.0] * 10],
+                        smc_failed=[[0.0] * 10])
+    assert one["verdict"] == "worse" and one["failures"] == 1
+    # the SMC failing where the entry does not is no such rule: the score decides
+    smc[20], smc_failed[20] = 1500.0, 1.0
+    spared = stats.compare([smc / 2.0], [smc], entry_failed=[np.zeros(100)],
+                           smc_failed=[smc_failed])
+    assert spared["failures_reference_only"] == 1 and spared["verdict"] == "better"
+
+
+def test_one_distinct_episode_is_n_1_without_interval_or_test():
+    # a suite that samples nothing: 100 seeds, one episode; a 0.2 % difference
+    result = stats.compare([[0.998] * 100], [[1.0] * 100])
+    assert result["deterministic"] is True and result["distinct_episodes"] == 1
+    assert result["score_geomean"] == pytest.approx(1 / 0.998, rel=1e-14)
+    assert result["score_ci"] is None and result["p_improve_ci"] is None
+    assert result["p_value"] is None and result["p_holm"] is None
+    assert result["verdict"] == "n = 1" and result["comparisons"] == 0
+    assert (result["wins"], result["p_improve"]) == (1, 1.0)  # 1 of 1, not 100 of 100
+    # three training seeds, each deterministic: one distinct episode per seed
+    three = stats.compare([[1.0] * 10, [2.0] * 10, [0.5] * 10], [[1.0] * 10] * 3,
+                          entry_failed=[[0.0] * 10] * 3, smc_failed=[[0.0] * 10] * 3)
+    assert three["deterministic"] is True and three["distinct_episodes"] == 3
+    assert (three["wins"], three["ties"], three["failures"]) == (1, 1, 0)
+    assert three["verdict"] == "n = 1"
+    # untested cells stay out of a family
+    family = stats.apply_holm([result, three])
+    assert family["comparisons"] == 0 and result["verdict"] == three["verdict"] == "n = 1"
+    # one seed that differs is a sample again
+    varied = [1.0] * 100
+    varied[7] = 1.1
+    assert stats.compare([[0.998] * 100], [varied], n_resamples=FEW)["deterministic"] is False
+
+
+def test_training_seed_spread_widens_the_two_level_interval(rng):
+    # three training seeds at ratios 0.9, 1.0 and 1.1 on every episode: resampling only the
+    # episodes within each seed gives a zero-width interval; the two-level bootstrap does not
+    smc = lognormal_costs(rng, 100)
+    strata = [smc / r for r in (0.9, 1.0, 1.1)]
+    result = stats.compare(strata, [smc] * 3)
+    low, high = result["score_ci"]
+    assert low < 0.95 and high > 1.05
+    # the extremes are "all three draws the same seed" (1/27 > 2.5 % each)
+    assert low == pytest.approx(0.9, rel=1e-12) and high == pytest.approx(1.1, rel=1e-12)
+    assert result["verdict"] == "no difference" and result["p_value"] > 0.5
+    assert result["interval_covers"] == "training seeds and evaluation episodes"
+    # three seeds agreeing on 1.0 give a narrow interval
+    same = stats.compare([smc, smc.copy(), smc.copy()], [smc] * 3)
+    assert same["score_ci"] == [1.0, 1.0]
+
+
+def test_two_level_widens_with_the_training_seed_spread(rng):
+    smc = lognormal_costs(rng, 50)
+
+    def width(spread: float) -> float:
+        ratios = 1.0 + spread * np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+        noisy = [smc / r * rng.lognormal(0.0, 0.05, 50) for r in ratios]
+        low, high = stats.compare(noisy, [smc] * 5, n_resamples=2000)["score_ci"]
+        return high - low
+
+    assert width(0.0) < width(0.05) < width(0.2)
+
+
+def test_method_claim_needs_five_training_seeds(rng):
+    smc = lognormal_costs(rng, 10)
+    assert stats.MIN_TRAINING_SEEDS == 5
+    assert stats.compare([smc * 0.9] * 4, [smc] * 4, n_resamples=FEW)["method_claim"] is False
+    assert stats.compare([smc * 0.9] * 5, [smc] * 5, n_resamples=FEW)["method_claim"] is True
+
+
+def test_many_comparisons_need_holm_and_the_minimum_effect(rng):
+    smc = lognormal_costs(rng, 100)
+    # a 0.5 % gain on every seed is significant but below the 1 % minimum effect
+    tiny = stats.compare([smc / 1.005], [smc])
+    assert tiny["p_value"] < 0.05 and tiny["verdict"] == "no difference"
+    assert "below 1%" in tiny["verdict_reason"]
+    # a clear 20 % gain passes Holm over 48 comparisons; a borderline one does not
+    clear = stats.compare([smc / 1.2], [smc])
+    noise = rng.lognormal(0.0, 0.25, 100)
+    borderline = stats.compare([smc * noise / noise.mean() / 1.05], [smc])
+    assert borderline["p_value"] < 0.05 and borderline["verdict"] == "better"  # alone
+    nulls = [stats.compare([lognormal_costs(rng, 100)], [lognormal_costs(rng, 100)],
+                           n_resamples=FEW) for _ in range(46)]
+    family = stats.apply_holm([clear, borderline, *nulls])
+    assert family["comparisons"] == 48 and family["correction"] == "holm"
+    assert clear["verdict"] == "better" and clear["comparisons"] == 48
+    assert borderline["p_holm"] == pytest.approx(
+        stats.holm([r["p_value"] for r in (clear, borderline, *nulls)])[1])
+    assert borderline["p_holm"] >= 0.05 and borderline["verdict"] == "no difference"
+    assert family["verdicts"]["better"] == 1
+
+
+def test_the_reference_against_itself():
+    costs = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]
+    result = stats.compare([costs], [costs], entry_failed=[[0.0] * 10], smc_failed=[[0.0] * 10],
+                           reference=True)
+    assert (result["score_geomean"], result["score_ci"]) == (1.0, [1.0, 1.0])
+    assert (result["p_improve"], result["p_value"], result["verdict"]) == (0.5, None,
+                                                                           "reference")
+    family = stats.apply_holm([result])
+    assert family["comparisons"] == 0 and result["verdict"] == "reference"
 
 
 # --- bootstrap properties -------------------------------------------------------------------
 
 
-def test_interval_contains_point_estimate(rng):
-    entry = [lognormal_costs(rng, 30) for _ in range(3)]
-    smc = [lognormal_costs(rng, 30, scale=1.2) for _ in range(3)]
-    score = stats.iqm_ci([stats.scores(e, s) for e, s in zip(entry, smc)], n_resamples=FEW)
-    assert score.low < score.value < score.high
-    improvement = stats.probability_of_improvement(entry, smc, n_resamples=FEW)
-    assert 0.0 <= improvement.low < improvement.value < improvement.high <= 1.0
+def test_one_stratum_interval_is_scipys_paired_percentile_bootstrap(rng):
+    entry, smc = lognormal_costs(rng, 30), lognormal_costs(rng, 30, scale=1.2)
+    result = stats.compare([entry], [smc], n_resamples=FEW, seed=5)
+    d = np.log(smc) - np.log(entry)
+    expected = scipy_stats.bootstrap((d,), np.mean, n_resamples=FEW, method="percentile",
+                                     rng=np.random.default_rng(5))
+    ci = expected.confidence_interval
+    assert result["score_ci"] == [math.exp(ci.low), math.exp(ci.high)]
+    assert result["p_value"] == stats.bootstrap_p_value(expected.bootstrap_distribution)
+    # pairing: the share won is resampled on the same episode indices (same seed, same n)
+    picks = np.random.default_rng(5).integers(0, 30, (FEW, 30))
+    shares = ((entry < smc)[picks]).mean(axis=1)
+    np.testing.assert_allclose(result["p_improve_ci"], np.quantile(shares, [0.025, 0.975]),
+                               rtol=1e-12)
 
 
-def test_interval_narrows_with_more_episodes(rng):
-    def widths(n: int) -> tuple[float, float]:
-        entry, smc = lognormal_costs(rng, n), lognormal_costs(rng, n, scale=1.2)
-        result = stats.compare([entry], [smc], n_resamples=500)
-        (score_low, score_high), (p_low, p_high) = result["score_ci"], result["p_improve_ci"]
-        return score_high - score_low, p_high - p_low
-
-    few_score, few_p = widths(20)
-    many_score, many_p = widths(500)
-    # the width goes roughly as 1 / sqrt(n): 25 times the episodes -> about a fifth
-    assert many_score < few_score / 2.5
-    assert many_p < few_p / 2.5
-
-
-def test_same_seed_same_result_bit_for_bit(rng):
-    entry = [lognormal_costs(rng, 15) for _ in range(2)]
-    smc = [lognormal_costs(rng, 15) for _ in range(2)]
-    first = stats.compare(entry, smc, n_resamples=FEW, seed=7)
-    assert stats.compare(entry, smc, n_resamples=FEW, seed=7) == first
-    other = stats.compare(entry, smc, n_resamples=FEW, seed=8)
-    assert other["score_ci"] != first["score_ci"]
-    assert other["score_iqm"] == first["score_iqm"]
-
-
-def test_all_equal_data_gives_zero_width_interval():
-    score = stats.iqm_ci([[0.1] * 5, [0.1] * 7], n_resamples=FEW)
-    assert not np.isnan(score).any()
-    assert score.low == score.value == score.high
-    result = stats.compare([[3.0] * 6, [3.0] * 6], [[3.0] * 6, [3.0] * 6], n_resamples=FEW)
-    assert result["score_iqm"] == 1.0 and result["score_ci"] == [1.0, 1.0]
-    assert result["p_improve"] == 0.5 and result["p_improve_ci"] == [0.5, 0.5]
-    assert result["wins"] == 0 and result["significant"] is False
-
-
-def test_strata_are_resampled_apart():
-    # stratum A in [1, 1.1], stratum B in [100, 101], 8 values each. Every stratified resample
-    # holds 8 of each, so its pooled IQM (the 8 middle of 16) is the mean of A's 4 largest and
-    # B's 4 smallest. An unstratified bootstrap mixes e.g. 10 A + 6 B and lands far outside.
-    low_stratum = np.linspace(1.0, 1.1, 8)
-    high_stratum = np.linspace(100.0, 101.0, 8)
-    lowest, highest = (4 * 1.0 + 4 * 100.0) / 8, (4 * 1.1 + 4 * 101.0) / 8
-    stratified = stats.iqm_ci([low_stratum, high_stratum], n_resamples=FEW)
-    assert lowest <= stratified.low < stratified.high <= highest
-    pooled = stats.iqm_ci(np.concatenate([low_stratum, high_stratum]), n_resamples=FEW)
-    assert pooled.low < lowest - 10 and pooled.high > highest + 10
-
-    # probability of improvement: the entry wins everywhere in A and loses everywhere in B,
-    # so any resample with equal counts per stratum gives exactly 1/2 (pairs: 2 n^2 of 4 n^2)
-    entry = [[1.0] * 8, [10.0] * 8]
-    smc = [[2.0] * 8, [5.0] * 8]
-    improvement = stats.probability_of_improvement(entry, smc, n_resamples=FEW)
-    assert improvement == (0.5, 0.5, 0.5)
-    unstratified = stats.probability_of_improvement(np.concatenate(entry), np.concatenate(smc),
-                                                    n_resamples=FEW)
-    assert unstratified.high - unstratified.low > 0.2
-
-
-def test_paired_resampling_keeps_episode_costs_together(rng):
-    # an entry equal to the SMC on every seed: every paired resample has X = Y as multisets
-    costs = lognormal_costs(rng, 12)
-    paired = stats.probability_of_improvement(costs, costs.copy(), n_resamples=FEW)
-    assert paired == (0.5, 0.5, 0.5)
-    unpaired = stats.probability_of_improvement(costs, costs.copy(), paired=False,
-                                                n_resamples=FEW)
-    assert unpaired.value == 0.5 and unpaired.high - unpaired.low > 0.1
-
-
-def test_matches_brute_force_stratified_bootstrap(rng):
-    """Our arrangement of the data for scipy.stats.bootstrap against the stratified bootstrap
-    written out in numpy with the same random stream. This mirrors scipy's resampling order
-    (as of scipy 1.17: per sample, in order, ``rng.integers(0, n_k, (n_resamples, n_k))``);
-    if a scipy upgrade changes that order, this test fails while the module may be fine."""
+def test_two_level_bootstrap_matches_a_brute_force_loop(rng):
+    """The two-level bootstrap against the same resampling written as a loop over resamples
+    with the documented random stream (strata first, then uniforms per resample)."""
     n_resamples, seed = 300, 3
-    entry = [lognormal_costs(rng, 5), lognormal_costs(rng, 7, scale=2.0)]
-    smc = [lognormal_costs(rng, 5, scale=1.1), lognormal_costs(rng, 7, scale=1.5)]
-    strata_scores = [s / e for e, s in zip(entry, smc)]
+    entry = [lognormal_costs(rng, 5), lognormal_costs(rng, 7, 2.0), lognormal_costs(rng, 6)]
+    smc = [lognormal_costs(rng, 5, 1.1), lognormal_costs(rng, 7, 1.5), lognormal_costs(rng, 6)]
+    d = [np.log(s) - np.log(e) for e, s in zip(entry, smc)]
+    w = [(e < s) + 0.5 * (e == s) for e, s in zip(entry, smc)]
 
-    def brute_force(statistic) -> np.ndarray:
-        draw = np.random.default_rng(seed)
-        picks = [draw.integers(0, len(e), (n_resamples, len(e))) for e in entry]
-        return np.array([statistic([i[b] for i in picks]) for b in range(n_resamples)])
+    draw = np.random.default_rng(seed)
+    strata = draw.integers(0, 3, (n_resamples, 3))
+    expected = np.empty((2, n_resamples))
+    for b in range(n_resamples):
+        u = draw.random((3, 7))
+        means_d, means_w = [], []
+        for j, k in enumerate(strata[b]):
+            n = len(d[k])
+            picks = np.floor(u[j, :n] * n).astype(int)
+            means_d.append(d[k][picks].mean())
+            means_w.append(w[k][picks].mean())
+        expected[:, b] = np.mean(means_d), np.mean(means_w)
+    ours = stats.two_level_bootstrap([np.vstack([x, y]) for x, y in zip(d, w)],
+                                     n_resamples=n_resamples, seed=seed)
+    np.testing.assert_allclose(ours, expected, rtol=1e-12, atol=1e-15)
 
-    def iqm_by_sorting(picks) -> float:
-        pool = np.sort(np.concatenate([s[i] for s, i in zip(strata_scores, picks)]))
-        cut = len(pool) // 4
-        return pool[cut:len(pool) - cut].mean()
-
-    def improvement_by_counting(picks) -> float:
-        x = np.concatenate([e[i] for e, i in zip(entry, picks)])
-        y = np.concatenate([s[i] for s, i in zip(smc, picks)])
-        return np.mean((x[:, None] < y[None, :]) + 0.5 * (x[:, None] == y[None, :]))
-
-    for ours, statistic in [
-        (stats.iqm_ci(strata_scores, n_resamples=n_resamples, seed=seed), iqm_by_sorting),
-        (stats.probability_of_improvement(entry, smc, n_resamples=n_resamples, seed=seed),
-         improvement_by_counting),
-    ]:
-        expected = np.quantile(brute_force(statistic), [0.025, 0.975])
-        np.testing.assert_allclose([ours.low, ours.high], expected, rtol=1e-12)
+    result = stats.compare(entry, smc, n_resamples=n_resamples, seed=seed)
+    low, high = np.quantile(expected[0], [0.025, 0.975])
+    np.testing.assert_allclose(result["score_ci"], [math.exp(low), math.exp(high)], rtol=1e-12)
+    np.testing.assert_allclose(result["p_improve_ci"],
+                               np.quantile(expected[1], [0.025, 0.975]), rtol=1e-12)
+    assert result["p_value"] == stats.bootstrap_p_value(expected[0])
 
 
-def test_percentile_interval_is_what_scipy_gives(rng):
-    # one stratum: the interval is scipy's percentile bootstrap of trim_mean, nothing else
-    sample = lognormal_costs(rng, 20)
-    expected = scipy_stats.bootstrap(
-        (sample,), lambda x, axis: scipy_stats.trim_mean(x, 0.25, axis=axis),
-        n_resamples=FEW, method="percentile", rng=np.random.default_rng(5),
-    ).confidence_interval
-    ours = stats.iqm_ci(sample, n_resamples=FEW, seed=5)
-    assert (ours.low, ours.high) == (expected.low, expected.high)
+def test_same_input_same_result_bit_for_bit(rng):
+    for n_strata in (1, 3):
+        entry = [lognormal_costs(rng, 15) for _ in range(n_strata)]
+        smc = [lognormal_costs(rng, 15) for _ in range(n_strata)]
+        first = stats.compare(entry, smc, n_resamples=FEW, seed=7)
+        again = stats.compare([e.copy() for e in entry], [s.copy() for s in smc],
+                              n_resamples=FEW, seed=7)
+        assert json.dumps(again) == json.dumps(first)
+        other = stats.compare(entry, smc, n_resamples=FEW, seed=8)
+        assert other["score_ci"] != first["score_ci"]
+        assert other["score_geomean"] == first["score_geomean"]
+
+
+def test_the_two_level_stream_does_not_depend_on_the_chunk_size(rng, monkeypatch):
+    values = [np.vstack([lognormal_costs(rng, 40), lognormal_costs(rng, 40)])
+              for _ in range(3)]
+    whole = stats.two_level_bootstrap(values, n_resamples=500, seed=1)
+    monkeypatch.setattr(stats, "_CHUNK_VALUES", 7 * 3 * 40)  # 7 resamples per chunk
+    np.testing.assert_array_equal(stats.two_level_bootstrap(values, n_resamples=500, seed=1),
+                                  whole)
+
+
+def test_interval_contains_point_estimate_and_narrows_with_episodes(rng):
+    def result(n: int) -> dict:
+        return stats.compare([lognormal_costs(rng, n)], [lognormal_costs(rng, n, 1.2)],
+                             n_resamples=1000)
+
+    few, many = result(20), result(500)
+    for r in (few, many):
+        assert r["score_ci"][0] < r["score_geomean"] < r["score_ci"][1]
+        assert 0.0 <= r["p_improve_ci"][0] < r["p_improve"] < r["p_improve_ci"][1] <= 1.0
+
+    def width(r: dict, key: str) -> float:
+        return r[key][1] - r[key][0]
+
+    # the width goes roughly as 1 / sqrt(n): 25 times the episodes -> about a fifth
+    assert width(many, "score_ci") < width(few, "score_ci") / 2.5
+    assert width(many, "p_improve_ci") < width(few, "p_improve_ci") / 2.5
+
+
+def test_symmetric_in_better_and_worse(rng):
+    entry, smc = lognormal_costs(rng, 40), lognormal_costs(rng, 40, scale=1.3)
+    forward = stats.compare([entry], [smc], n_resamples=FEW)
+    backward = stats.compare([smc], [entry], n_resamples=FEW)
+    assert forward["score_geomean"] * backward["score_geomean"] == pytest.approx(1.0)
+    assert forward["p_improve"] + backward["p_improve"] == pytest.approx(1.0)
 
 
 # --- bad input ------------------------------------------------------------------------------
@@ -232,9 +388,11 @@ def test_mismatched_strata_rejected():
     raises_one_line("stratum 1 has 6 entry episodes but 5 SMC", stats.compare,
                     [[1.0] * 6, [1.0] * 6], [[2.0] * 6, [2.0] * 5])
     raises_one_line("same strata", stats.compare, [[1.0] * 6, [1.0] * 6], [[2.0] * 12])
-    raises_one_line("same strata", stats.probability_of_improvement, [[1.0] * 6, [1.0] * 6],
+    raises_one_line("same strata", stats.paired_bootstrap, [[1.0] * 6, [1.0] * 6],
                     [[2.0] * 12])
     raises_one_line("same seeds", stats.scores, [1.0, 2.0], [1.0, 2.0, 3.0])
+    raises_one_line("at least 2 episodes", stats.paired_bootstrap, [[1.0, 2.0], [3.0]],
+                    [[1.0, 2.0], [1.0]])
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, np.inf])
@@ -246,13 +404,30 @@ def test_non_positive_or_non_finite_costs_rejected(bad):
     assert "stratum 1 episode 4" in message
     raises_one_line("SMC cost must be finite and > 0", stats.compare, smc, entry)
     raises_one_line("finite and > 0", stats.scores, entry[1], smc[1])
-    raises_one_line("finite and > 0", stats.probability_of_improvement, entry[1], smc[1])
+    raises_one_line("finite and > 0", stats.log_ratios, entry[1], smc[1])
+    raises_one_line("finite and > 0", stats.paired_bootstrap, entry[1], smc[1])
+
+
+def test_bad_failure_flags_rejected():
+    costs = [[1.0] * 10]
+    raises_one_line("both entry_failed and smc_failed", stats.compare, costs, costs,
+                    entry_failed=[[0.0] * 10])
+    raises_one_line("entry_failed must have the costs' shape", stats.compare, costs, costs,
+                    entry_failed=[[0.0] * 9], smc_failed=[[0.0] * 10])
+    raises_one_line("smc_failed must hold 0 or 1", stats.compare, costs, costs,
+                    entry_failed=[[0.0] * 10], smc_failed=[[0.5] * 10])
 
 
 def test_other_bad_input_rejected():
-    raises_one_line("finite", stats.iqm, [1.0, np.nan])
-    raises_one_line("non-empty", stats.iqm, [])
-    raises_one_line("finite", stats.iqm_ci, [[1.0, 2.0], [np.inf, 1.0]])
-    raises_one_line("at least 2 episodes", stats.iqm_ci, [[1.0, 2.0], [3.0]])
-    raises_one_line("confidence", stats.iqm_ci, [1.0, 2.0], confidence=95)
-    raises_one_line("n_resamples", stats.iqm_ci, [1.0, 2.0], n_resamples=0)
+    costs = [[1.0] * 5 + [2.0] * 5]
+    raises_one_line("confidence", stats.compare, costs, costs, confidence=95)
+    raises_one_line("n_resamples", stats.compare, costs, costs, n_resamples=0)
+    raises_one_line("n_resamples", stats.two_level_bootstrap, [[1.0, 2.0]], n_resamples=1.5)
+    raises_one_line("alpha", stats.compare, costs, costs, alpha=5)
+    raises_one_line("min_effect", stats.compare, costs, costs, min_effect=-0.1)
+    raises_one_line(r"p-values must be in \[0, 1\]", stats.holm, [0.1, 1.5])
+    raises_one_line(r"p-values must be in \[0, 1\]", stats.holm, [np.nan])
+    raises_one_line("1-D", stats.holm, [[0.1, 0.2]])
+    raises_one_line("alpha", stats.apply_holm, [], alpha=0.0)
+    raises_one_line("non-empty finite", stats.bootstrap_p_value, [])
+    raises_one_line("shape", stats.two_level_bootstrap, [np.ones((2, 3)), np.ones((1, 3))])
