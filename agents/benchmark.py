@@ -17,8 +17,10 @@ order of a run:
    ``results/<name>/cells/`` and a rerun resumes from it; a cell that fails is reported with its
    error and the others finish;
 3. :func:`aggregate` scores every (entry, suite) against the reference (the SMC) on the same
-   seeds with :mod:`agents.stats` (IQM of ``cost_SMC / cost_entry`` with a 95 % stratified
-   bootstrap interval, probability of improvement);
+   seeds with :mod:`agents.stats` (geometric mean of ``cost_SMC / cost_entry`` with a 95 %
+   paired bootstrap interval, two-level over training seeds; share of seeds won; failures and
+   the ratio of mean costs), and makes each table (a task's suites, a sweep) one Holm family
+   for the verdicts better / worse / no difference / n = 1;
 4. :mod:`agents.report` writes ``results.json``, ``results.csv``, ``results.md`` and the plots.
 """
 
@@ -454,7 +456,8 @@ def _eval_key(task: str, ref: str, scenario: str, env: Mapping[str, Any],
 def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapping[str, Any],
                  task: str, scenario: str, env: Mapping[str, Any], n: int) -> dict[str, Any]:
     """One entry on one suite (or sweep point): pooled metrics and the score against the
-    reference on the same seeds, across the entry's strata."""
+    reference on the same seeds, across the entry's strata (a family of one test until
+    :func:`aggregate` makes the table's family)."""
     from agents.evaluate import describe
     from agents.seeds import eval_seeds
     from agents.stats import compare
@@ -480,12 +483,23 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
     block["metrics"] = {k: describe([m[k] for m in pooled]) for k in keys}
     block["failures"] = int(sum(m["failed"] for m in pooled))
     ref_cost = [m["cost"] for m in ref_rows]
+    ref_failed = [float(m["failed"]) for m in ref_rows]
+    is_reference = entry["kind"] == "baseline" and entry["strata"][0]["ref"] == cfg["reference"]
     block["score"] = compare([[m["cost"] for m in rows] for rows in strata],
-                             [ref_cost] * len(strata))
+                             [ref_cost] * len(strata),
+                             entry_failed=[[float(m["failed"]) for m in rows] for rows in strata],
+                             smc_failed=[ref_failed] * len(strata), reference=is_reference)
     block["episode_costs"] = [m["cost"] for m in pooled]
     block["episode_scores"] = [r / max(m["cost"], 1e-12) for rows in strata
                                for m, r in zip(rows, ref_cost, strict=True)]
     return block
+
+
+#: the score keys a sweep point carries
+SWEEP_SCORE_KEYS = ("score_geomean", "score_ci", "p_improve", "p_improve_ci", "wins",
+                    "mean_ratio", "deterministic", "distinct_episodes", "n_strata",
+                    "failures_entry_only", "p_value", "p_holm", "comparisons", "verdict",
+                    "verdict_reason")
 
 
 def _compute(entry: Mapping[str, Any]) -> dict[str, Any] | None:
@@ -507,7 +521,11 @@ def _compute(entry: Mapping[str, Any]) -> dict[str, Any] | None:
 
 
 def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, Any]:
-    """Every (entry, suite) and sweep point scored against the reference."""
+    """Every (entry, suite) and sweep point scored against the reference; each task's rows and
+    each sweep are one Holm family (:func:`agents.stats.apply_holm`), summarised in
+    ``tables[task]`` and ``sweeps[i]["family"]``."""
+    from agents.stats import apply_holm
+
     ref_entry = {"label": cfg["reference"], "kind": "baseline", "tasks": list(TASK_SPECS),
                  "strata": [{"ref": cfg["reference"], "seed": None}]}
     entries = [ref_entry] + [e for e in cfg["entries"] if e["label"] != cfg["reference"]]
@@ -526,11 +544,15 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
                 row["compute"] = dict(compute)
                 if "score" in block and compute["cpu_seconds"] > 0:
                     row["compute"]["score_per_cpu_minute"] = (
-                        block["score"]["score_iqm"] / (compute["cpu_minutes_per_run"]))
+                        block["score"]["score_geomean"] / (compute["cpu_minutes_per_run"]))
             rows.append(row)
+    tables = {}
+    for task in dict.fromkeys(r["task"] for r in rows):
+        tables[task] = apply_holm([r["score"] for r in rows
+                                   if r["task"] == task and "score" in r])
     sweeps = []
     for sw in cfg["sweeps"]:
-        curves = []
+        curves, scored = [], []
         for e in entries:
             if sw["task"] not in e["tasks"]:
                 continue
@@ -538,15 +560,21 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
             for v in sw["values"]:
                 b = _score_block(cfg, outputs, e, sw["task"], sw["scenario"],
                                  {**sw["env"], sw["field"]: v}, sw["episodes"])
+                if "score" in b:
+                    scored.append(b["score"])
                 points.append({"value": v, "n_episodes": b["n_episodes"],
                                "cost_mean": b.get("metrics", {}).get("cost", {}).get("mean"),
                                "failures": b.get("failures"), "errors": b["errors"],
-                               **({k: b["score"][k] for k in ("score_iqm", "score_ci",
-                                                              "p_improve")}
-                                  if "score" in b else {})})
+                               "_score": b.get("score")})
             curves.append({"entry": e["label"], "points": points})
-        sweeps.append({**sw, "curves": curves})
-    return {"rows": rows, "sweeps": sweeps}
+        family = apply_holm(scored)
+        for c in curves:  # the family's verdicts are in place; keep the keys a point shows
+            for p in c["points"]:
+                sc = p.pop("_score")
+                if sc is not None:
+                    p.update({k: sc[k] for k in SWEEP_SCORE_KEYS})
+        sweeps.append({**sw, "curves": curves, "family": family})
+    return {"rows": rows, "tables": tables, "sweeps": sweeps}
 
 
 # --- the run -------------------------------------------------------------------------------------
@@ -586,7 +614,7 @@ def _timeseries(cfg: Mapping[str, Any], agg: Mapping[str, Any], plots: Path) -> 
                 and r["suite"] == suite["name"] and r["entry"] in learned and "score" in r]
         if not rows:
             continue
-        best = max(rows, key=lambda r: r["score"]["score_iqm"])
+        best = max(rows, key=lambda r: r["score"]["score_geomean"])
         entry = learned[best["entry"]]
         seed = [EVAL_SEEDS[0]]
         _, factory, _ = controller_factory(entry["strata"][0]["ref"], task=suite["task"])

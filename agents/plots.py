@@ -100,13 +100,19 @@ def _save(fig: plt.Figure, path: Path) -> None:
         plt.close(fig)
 
 
+#: colour of a verdict in the score plots
+VERDICT_COLORS = {"better": "tab:blue", "worse": "tab:red", "no difference": "0.45",
+                  "n = 1": "tab:orange", "reference": "k"}
+
+
 def plot_scores(rows: list[dict], task: str, path: Path) -> None:
-    """Score IQM with its 95 % interval per entry, one panel per suite (log axis; 1 = SMC)."""
+    """Geometric-mean score with its 95 % interval per entry, one panel per suite (log axis;
+    1 = SMC), coloured by verdict; an n = 1 cell is a hollow marker without interval."""
     rows = [r for r in rows if r["task"] == task and "score" in r]
     suites = list(dict.fromkeys(r["suite"] for r in rows))
     entries = list(dict.fromkeys(r["entry"] for r in rows))
     fig, axes = plt.subplots(1, len(suites), figsize=(3.2 * len(suites) + 1.5,
-                                                       0.45 * len(entries) + 1.8),
+                                                       0.45 * len(entries) + 2.1),
                              sharey=True, squeeze=False, constrained_layout=True)
     for ax, suite in zip(axes[0], suites, strict=True):
         for y, e in enumerate(entries):
@@ -114,18 +120,23 @@ def plot_scores(rows: list[dict], task: str, path: Path) -> None:
             if r is None:
                 continue
             sc = r["score"]
+            value, color = sc["score_geomean"], VERDICT_COLORS.get(sc["verdict"], "0.45")
+            if sc.get("score_ci") is None or sc["verdict"] == "n = 1":
+                ax.plot([value], [y], "o", mfc="none", color=color)
+                continue
             lo, hi = sc["score_ci"]
-            ax.errorbar([sc["score_iqm"]], [y], xerr=[[sc["score_iqm"] - lo], [hi - sc[
-                "score_iqm"]]], fmt="o", color="tab:blue" if sc["score_iqm"] >= 1 else
-                "tab:red", capsize=3)
+            ax.errorbar([value], [y], xerr=[[value - lo], [hi - value]], fmt="o", color=color,
+                        capsize=3)
         ax.axvline(1.0, color="k", lw=0.8, ls="--")
         ax.set_xscale("log")
         ax.set_title(suite, fontsize=10)
-        ax.set_xlabel("score IQM (cost_SMC / cost)")
+        ax.set_xlabel("geometric mean of cost_SMC / cost")
         ax.grid(alpha=0.3, which="both")
     axes[0][0].set_yticks(range(len(entries)), entries, fontsize=8)
     axes[0][0].invert_yaxis()
-    fig.suptitle(f"{task}: score against the SMC (95 % stratified bootstrap CI)", fontsize=11)
+    fig.suptitle(f"{task}: score against the SMC, 95 % paired bootstrap CI\n(blue better, red "
+                 f"worse, grey no difference, Holm over the table; hollow: n = 1, not tested)",
+                 fontsize=10)
     _save(fig, path)
 
 
@@ -149,25 +160,32 @@ def plot_profiles(rows: list[dict], task: str, path: Path) -> None:
 
 
 def plot_degradation(sweep: dict, path: Path) -> None:
-    """Score IQM (95 % CI) against one parameter, per entry; the training range shaded."""
+    """Geometric-mean score with its 95 % interval as a band against one parameter, per entry;
+    filled markers where the verdict is better or worse (Holm over the sweep), the training
+    range shaded."""
     fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
     for c in sweep["curves"]:
-        pts = [p for p in c["points"] if p.get("score_iqm") is not None]
+        pts = [p for p in c["points"] if p.get("score_geomean") is not None]
         if not pts:
             continue
         x = np.array([float(p["value"]) for p in pts])
-        y = np.array([p["score_iqm"] for p in pts])
-        lo = np.array([p["score_ci"][0] for p in pts])
-        hi = np.array([p["score_ci"][1] for p in pts])
-        line, = ax.plot(x, y, "o-", label=c["entry"])
+        y = np.array([p["score_geomean"] for p in pts])
+        ci = [p.get("score_ci") or [np.nan, np.nan] for p in pts]
+        lo, hi = np.array([b[0] for b in ci]), np.array([b[1] for b in ci])
+        line, = ax.plot(x, y, "-", label=c["entry"])
+        tested = np.array([p.get("verdict") in ("better", "worse") for p in pts])
+        ax.plot(x[tested], y[tested], "o", color=line.get_color())
+        ax.plot(x[~tested], y[~tested], "o", mfc="white", color=line.get_color())
         ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.15)
     if sweep.get("train_range"):
         ax.axvspan(*sweep["train_range"], color="0.85", alpha=0.5, label="training range")
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.set_yscale("log")
     ax.set_xlabel(sweep["field"])
-    ax.set_ylabel("score IQM (cost_SMC / cost)")
-    ax.set_title(f"{sweep['task']} {sweep['scenario']}: degradation in {sweep['field']}")
+    ax.set_ylabel("geometric mean of cost_SMC / cost")
+    ax.set_title(f"{sweep['task']} {sweep['scenario']}: degradation in {sweep['field']} "
+                 f"({sweep.get('episodes', '?')} episodes per point; 95 % CI band;\nfilled: "
+                 f"better or worse, Holm over the sweep)", fontsize=9)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     _save(fig, path)

@@ -1,11 +1,25 @@
 """The benchmark's outputs: ``results.json``, ``results.csv``, ``results.md`` and the plots.
 
-``results.md`` has one table per task: rows are entries, columns suites, each cell the score
-IQM (``cost_SMC / cost_entry``, above 1 is better than the SMC) with its 95 % stratified
-bootstrap interval and the probability of improvement over the SMC; the best entry per column
-is in bold, and a line names the differences that are not significant (the interval contains 1).
-Then the key raw metrics, the compute of the learned entries, the degradation sweeps and the
-paper's claims, each claim one row: claim, where in the paper, measured, holds or not.
+``results.md`` has one table per task: rows are entries, columns suites, each cell (the
+definitions are :mod:`agents.stats`'s)::
+
+    1.069 [1.004, 1.135] · won 59/100 · fail 0 · mean-ratio 1.19 · better ·
+    baseline: evaluation noise only
+
+(one line in the table),
+
+the geometric-mean score ``cost_SMC / cost_entry`` with its 95 % paired bootstrap interval, the
+seeds won out of those shared with the SMC (ties count neither way here, a half in
+``p_improve``), the entry's failed episodes, the ratio of mean costs (the tail figure), the
+verdict (``better`` / ``worse`` / ``no difference`` / ``n = 1``) and what the interval covers
+(the training seeds behind the cell; one stratum: evaluation noise only; fewer than
+``MIN_TRAINING_SEEDS`` marked). A suite with one distinct episode shows ``n = 1`` with no
+interval. A ``†`` marks a suite the entry's training distribution covers (row key
+``in_distribution``). The best ``better`` cell per column is in bold. Under each table: how many
+comparisons it makes, the Holm statement, and the cells per verdict. Then the key raw metrics,
+the compute of the learned entries, the degradation sweeps (geometric-mean score with its
+interval and verdict per value, one Holm family per sweep) and the paper's claims, each claim
+one row: claim, where in the paper, measured, holds or not.
 """
 
 from __future__ import annotations
@@ -18,11 +32,18 @@ from typing import Any
 
 from agents.rollout import atomic_write_bytes, strict_json
 
-CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "n_strata", "n_episodes",
-              "failures", "score_iqm", "score_ci_lo", "score_ci_hi", "p_improve",
-              "p_improve_ci_lo", "p_improve_ci_hi", "wins", "significant", "cost_mean",
-              "cost_iqm", "metric_1", "metric_1_mean", "metric_2", "metric_2_mean",
-              "env_steps", "cpu_seconds", "seconds", "score_per_cpu_minute", "errors")
+CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "n_strata",
+              "n_episodes", "distinct_episodes", "deterministic", "failures",
+              "failures_reference", "failures_entry_only", "score_geomean", "score_ci_lo",
+              "score_ci_hi", "p_improve", "p_improve_ci_lo", "p_improve_ci_hi", "wins", "ties",
+              "mean_ratio", "cost_worst_decile", "cost_worst_decile_reference", "p_value",
+              "p_holm", "comparisons", "verdict", "method_claim", "cost_mean", "cost_iqm",
+              "metric_1", "metric_1_mean", "metric_2", "metric_2_mean", "env_steps",
+              "cpu_seconds", "seconds", "score_per_cpu_minute", "errors")
+#: marks of the verdicts in the sweep tables
+SWEEP_MARKS = {"better": " ▲", "worse": " ▼", "no difference": "", "n = 1": " (n = 1)",
+               "reference": ""}
+IN_DISTRIBUTION = "†"
 
 
 def _write(path: Path, text: str) -> None:
@@ -56,12 +77,20 @@ def csv_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         ci, pci = sc.get("score_ci") or [None, None], sc.get("p_improve_ci") or [None, None]
         out.append({
             "task": r["task"], "suite": r["suite"], "scenario": r["scenario"],
-            "entry": r["entry"], "kind": r["kind"], "n_strata": r["n_strata"],
-            "n_episodes": r["n_episodes"], "failures": r.get("failures"),
-            "score_iqm": sc.get("score_iqm"), "score_ci_lo": ci[0], "score_ci_hi": ci[1],
+            "entry": r["entry"], "kind": r["kind"], "in_distribution": r.get("in_distribution"),
+            "n_strata": r["n_strata"], "n_episodes": r["n_episodes"],
+            "distinct_episodes": sc.get("distinct_episodes"),
+            "deterministic": sc.get("deterministic"), "failures": r.get("failures"),
+            "failures_reference": sc.get("failures_reference"),
+            "failures_entry_only": sc.get("failures_entry_only"),
+            "score_geomean": sc.get("score_geomean"), "score_ci_lo": ci[0], "score_ci_hi": ci[1],
             "p_improve": sc.get("p_improve"), "p_improve_ci_lo": pci[0],
-            "p_improve_ci_hi": pci[1], "wins": sc.get("wins"),
-            "significant": sc.get("significant"), "cost_mean": _metric_mean(r, "cost"),
+            "p_improve_ci_hi": pci[1], "wins": sc.get("wins"), "ties": sc.get("ties"),
+            "mean_ratio": sc.get("mean_ratio"), "cost_worst_decile": sc.get("cost_worst_decile"),
+            "cost_worst_decile_reference": sc.get("cost_worst_decile_reference"),
+            "p_value": sc.get("p_value"), "p_holm": sc.get("p_holm"),
+            "comparisons": sc.get("comparisons"), "verdict": sc.get("verdict"),
+            "method_claim": sc.get("method_claim"), "cost_mean": _metric_mean(r, "cost"),
             "cost_iqm": r.get("metrics", {}).get("cost", {}).get("iqm"),
             "metric_1": m1, "metric_1_mean": _metric_mean(r, m1), "metric_2": m2,
             "metric_2_mean": _metric_mean(r, m2), "env_steps": comp.get("env_steps"),
@@ -94,11 +123,77 @@ def _order(seq: Sequence[str]) -> list[str]:
 def _strata_text(r: Mapping[str, Any]) -> str:
     n = r["n_strata"]
     per = r["n_episodes"] // max(n, 1)
+    if r.get("score", {}).get("deterministic"):
+        one = f"1 distinct ep. ({per} identical)"
+        return one if n <= 1 else f"{n} seeds x {one}"
     return f"{per} ep." if n <= 1 else f"{n} seeds x {per} ep."
+
+
+def _won(sc: Mapping[str, Any]) -> str:
+    return f"{sc['wins']}/{sc['distinct_episodes']}"
+
+
+def seeds_text(r: Mapping[str, Any]) -> str:
+    """What stands behind a cell's interval: its training seeds, or evaluation noise only."""
+    from agents.stats import EVALUATION_NOISE_ONLY, MIN_TRAINING_SEEDS
+
+    n = r["n_strata"]
+    if n <= 1:
+        return f"{'baseline' if r['kind'] == 'baseline' else '1 training seed'}: " \
+               f"{EVALUATION_NOISE_ONLY}"
+    return f"{n} training seeds" + (f" (< {MIN_TRAINING_SEEDS}: not a method claim)"
+                                    if n < MIN_TRAINING_SEEDS else "")
+
+
+def headline(r: Mapping[str, Any]) -> str:
+    """One headline cell (the format in the module docstring); no bold, no marker."""
+    sc = r["score"]
+    fail = "–" if sc.get("failures") is None else sc["failures"]
+    if sc["verdict"] == "reference":
+        return f"{sc['score_geomean']:.3f} · reference · fail {fail}"
+    if sc["deterministic"]:
+        per = "" if r["n_strata"] <= 1 else f" per training seed ({r['n_strata']})"
+        head = f"{sc['score_geomean']:.3f} · n = 1{per}, no interval"
+    else:
+        lo, hi = sc["score_ci"]
+        head = f"{sc['score_geomean']:.3f} [{lo:.3f}, {hi:.3f}]"
+    verdict = sc["verdict"]
+    if verdict == "n = 1":
+        verdict = "not tested"
+    elif verdict == "worse" and sc.get("failures_entry_only"):
+        verdict = f"worse: fails where `{r['reference']}` does not"
+    return (f"{head} · won {_won(sc)} · fail {fail} · mean-ratio {sc['mean_ratio']:.3g} · "
+            f"{verdict} · {seeds_text(r)}")
+
+
+def _family_lines(family: Mapping[str, Any], ref: str) -> list[str]:
+    m = family["comparisons"]
+    alpha, effect = family["alpha"], family["min_effect"]
+    text = (f"{m} comparison{'s' if m != 1 else ''} against `{ref}` in this table (the "
+            f"reference's own row and the n = 1 cells are not tested). Holm's step-down "
+            f"correction holds the family-wise error of the {m} at {alpha:.0%}: `better` and "
+            f"`worse` need a Holm-adjusted p < {alpha:g} and a geometric-mean ratio of at least "
+            f"{1 + effect:g} or at most 1/{1 + effect:g} (the minimum effect, {effect:.0%}); an "
+            f"entry that fails on a seed where `{ref}` does not is `worse` whatever its score.")
+    if m and family.get("p_floor") is not None and m * family["p_floor"] >= alpha:
+        text += (f" With {m} comparisons no cell can pass: the bootstrap's smallest p-value is "
+                 f"{family['p_floor']:.2g}; raise n_resamples.")
+    return [text]
+
+
+def _verdict_lines(rows: Sequence[Mapping[str, Any]], ref: str, where) -> list[str]:
+    out = []
+    for verdict, title in (("better", "Better than"), ("worse", "Worse than"),
+                           ("no difference", "No difference of at least 1 % shown from"),
+                           ("n = 1", "One distinct episode (n = 1, not tested) against")):
+        cells = [where(r) for r in rows if r.get("score", {}).get("verdict") == verdict]
+        out.append(f"{title} `{ref}`: " + (", ".join(cells) if cells else "none") + ".")
+    return out
 
 
 def markdown(result: Mapping[str, Any]) -> str:
     from agents.benchmark import KEY_METRICS
+    from agents.stats import MIN_TRAINING_SEEDS
 
     cfg = result["config"]
     ref = cfg["reference"]
@@ -107,24 +202,29 @@ def markdown(result: Mapping[str, Any]) -> str:
         lines += [cfg["description"].strip(), ""]
     lines += [f"`{result['command']}`, {result['created']}, {result['machine']}; "
               f"{result['seconds']:.0f} s.", "",
-              f"Score = cost_{ref} / cost_entry per evaluation seed (above 1: better than "
-              f"`{ref}`); IQM with its 95 % stratified bootstrap interval; P = probability of "
-              f"improvement over `{ref}` (Mann-Whitney, on costs). Every entry is scored on the "
-              f"same evaluation seeds (1 000 000 on); learned entries pool their training seeds "
-              f"(strata).", ""]
+              f"Score = geometric mean over the evaluation seeds of cost_{ref} / cost_entry "
+              f"(above 1: better than `{ref}`) with its 95 % paired bootstrap interval "
+              f"(training seeds, then episodes, when there are several); won = seeds where the "
+              f"entry cost less than `{ref}` on the same seed; fail = failed episodes; "
+              f"mean-ratio = mean cost_{ref} / mean cost_entry (the tail figure). Every entry is "
+              f"scored on the same evaluation seeds (1 000 000 on). A cell's interval covers "
+              f"evaluation noise only when it has one training seed (or is a baseline); a claim "
+              f"about a learning method needs at least {MIN_TRAINING_SEEDS} training seeds. A "
+              f"suite that samples nothing is one episode (n = 1): no interval, no test.", ""]
+    tables = result.get("tables", {})
     for task, rows in _by_task(result["rows"]).items():
         suites = _order([r["suite"] for r in rows])
         entries = _order([r["entry"] for r in rows])
         cell = {(r["entry"], r["suite"]): r for r in rows}
         best = {}
         for s in suites:
-            scored = [(r["score"]["score_iqm"], r["entry"]) for r in rows
-                      if r["suite"] == s and "score" in r]
+            scored = [(r["score"]["score_geomean"], r["entry"]) for r in rows
+                      if r["suite"] == s and r.get("score", {}).get("verdict") == "better"]
             if scored:
                 best[s] = max(scored)[1]
         lines += [f"## {task}", "", "| entry | " + " | ".join(f"`{s}`" for s in suites)
                   + " |", "|---" * (len(suites) + 1) + "|"]
-        not_sig = []
+        marked = False
         for e in entries:
             out = [f"`{e}`"]
             for s in suites:
@@ -133,33 +233,40 @@ def markdown(result: Mapping[str, Any]) -> str:
                     out.append("")
                     continue
                 if "score" not in r:
-                    out.append("failed: " + "; ".join(r.get("errors", []))[:80])
+                    out.append(_cell("failed: " + "; ".join(r.get("errors", []))[:80]))
                     continue
-                sc = r["score"]
-                txt = (f"{sc['score_iqm']:.3f} [{sc['score_ci'][0]:.3f}, {sc['score_ci'][1]:.3f}]"
-                       f" · P {sc['p_improve']:.2f}")
-                out.append(f"**{txt}**" if best.get(s) == e else txt)
-                if e != ref and not sc["significant"]:
-                    not_sig.append(f"`{e}` on `{s}`")
+                txt = headline(r)
+                txt = f"**{txt}**" if best.get(s) == e else txt
+                if r.get("in_distribution"):
+                    txt = f"{IN_DISTRIBUTION} {txt}"
+                    marked = True
+                out.append(_cell(txt))
             lines.append("| " + " | ".join(out) + " |")
         lines.append("")
-        lines.append("Not significantly different from the reference (interval contains 1): "
-                     + (", ".join(not_sig) if not_sig else "none") + ".")
+        if marked:
+            lines += [f"{IN_DISTRIBUTION} in distribution: the entry's training distribution "
+                      f"covers this suite.", ""]
+        family = tables.get(task)
+        if family is not None:
+            lines += _family_lines(family, ref) + [""]
+        lines += _verdict_lines(rows, ref, lambda r: f"`{r['entry']}` on `{r['suite']}`")
         m1, m2 = KEY_METRICS[task]
-        lines += ["", f"| entry | suite | episodes | cost mean | cost IQM | {m1} | {m2} | "
-                  f"failures | better than `{ref}` |", "|---" * 9 + "|"]
+        lines += ["", f"| entry | suite | episodes | cost mean | cost IQM | worst-decile cost | "
+                  f"{m1} | {m2} | failures | won against `{ref}` | p (Holm) | verdict |",
+                  "|---" * 12 + "|"]
         for r in rows:
             if "metrics" not in r:
                 continue
-            c = r["metrics"]["cost"]
+            c, sc = r["metrics"]["cost"], r["score"]
             lines.append(f"| `{r['entry']}` | `{r['suite']}` | {_strata_text(r)} | "
-                         f"{_fmt(c['mean'])} | {_fmt(c['iqm'])} | {_fmt(_metric_mean(r, m1))} | "
-                         f"{_fmt(_metric_mean(r, m2))} | {r['failures']} | "
-                         f"{r['score']['wins']}/{r['n_episodes']} |")
+                         f"{_fmt(c['mean'])} | {_fmt(c['iqm'])} | "
+                         f"{_fmt(sc['cost_worst_decile'])} | {_fmt(_metric_mean(r, m1))} | "
+                         f"{_fmt(_metric_mean(r, m2))} | {r['failures']} | {_won(sc)} | "
+                         f"{_fmt(sc['p_holm'], 2)} | {sc['verdict']} |")
         comp = [r for r in rows if r.get("compute")]
         if comp:
             lines += ["", "| learned entry | training runs | env steps per run | wall-clock s "
-                      "per run | CPU s per run | score IQM per CPU-minute, per suite |",
+                      "per run | CPU s per run | score per CPU-minute, per suite |",
                       "|---|---|---|---|---|---|"]
             for e in _order([r["entry"] for r in comp]):
                 rs = [r for r in comp if r["entry"] == e]
@@ -177,11 +284,16 @@ def markdown(result: Mapping[str, Any]) -> str:
                   "| entry | " + " | ".join(f"{v}" for v in sw["values"]) + " |",
                   "|---" * (len(sw["values"]) + 1) + "|"]
         for c in sw["curves"]:
-            cells = [_fmt(p.get("score_iqm")) for p in c["points"]]
+            cells = [_cell(sweep_cell(p)) for p in c["points"]]
             lines.append(f"| `{c['entry']}` | " + " | ".join(cells) + " |")
         tr = sw.get("train_range")
-        lines += ["", f"Score IQM per value ({sw['episodes']} episodes each)"
-                  + (f"; training range {tr[0]} to {tr[1]}." if tr else "."), ""]
+        lines += ["", f"Geometric-mean score per value with its 95 % interval ({sw['episodes']} "
+                  f"episodes each, the same seeds for every entry)"
+                  + (f"; training range {tr[0]} to {tr[1]}." if tr else ".")
+                  + " ▲ better, ▼ worse, no mark: no difference of at least 1 % shown."]
+        if sw.get("family") is not None:
+            lines += [""] + _family_lines(sw["family"], ref)
+        lines.append("")
     if result.get("claims"):
         lines += ["## The paper's claims", "", "| claim | where | measured | holds | under |",
                   "|---|---|---|---|---|"]
@@ -200,6 +312,22 @@ def markdown(result: Mapping[str, Any]) -> str:
     if result.get("plots"):
         lines += ["## Plots", ""] + [f"- [{p}](plots/{p})" for p in result["plots"]] + [""]
     return "\n".join(lines)
+
+
+def sweep_cell(p: Mapping[str, Any]) -> str:
+    """One sweep point: ``score [low, high]`` and the verdict's mark (and failures, if any)."""
+    if p.get("score_geomean") is None:
+        return "–"
+    if p["verdict"] == "reference":
+        txt = f"{p['score_geomean']:.3f}"
+    elif p.get("score_ci") is None:
+        txt = f"{p['score_geomean']:.3f}"
+    else:
+        txt = f"{p['score_geomean']:.3f} [{p['score_ci'][0]:.3f}, {p['score_ci'][1]:.3f}]"
+    txt += SWEEP_MARKS.get(p["verdict"], "")
+    if p.get("failures"):
+        txt += f" · fail {p['failures']}"
+    return txt
 
 
 def write_all(out_dir: Path, result: Mapping[str, Any]) -> None:

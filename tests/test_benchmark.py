@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from scipy import stats
 
 from agents import benchmark
 from agents.benchmark import SHIPPED_DIR, cell_key, eval_cells, load_config, resolve, run_benchmark
@@ -216,42 +215,56 @@ def test_tiny_benchmark_scores_match_the_stored_cells(tmp_path, capsys):
                                                                ("pd", "randomized")]
 
     ref = _row(res, "smc", "randomized")
-    assert ref["score"]["score_iqm"] == 1.0 and ref["score"]["p_improve"] == 0.5
+    assert ref["score"]["score_geomean"] == 1.0 and ref["score"]["p_improve"] == 0.5
     assert ref["score"]["score_ci"] == [1.0, 1.0] and ref["errors"] == []
+    assert ref["score"]["verdict"] == "reference" and ref["score"]["p_value"] is None
 
     cells = _cells(out, "tiny")
     assert len(cells) == 2 and all(k == cell_key(c["cell"]) for k, c in cells.items())
     smc = np.array(_costs(cells, "smc", "randomized", SHORT))
     pd = np.array(_costs(cells, "pd", "randomized", SHORT))
-    assert len(set(smc / pd)) > 1  # a randomized suite: the trimming matters
+    assert len(set(smc / pd)) > 1  # a randomized suite: the seeds differ
     row = _row(res, "pd", "randomized")
     assert row["n_episodes"] == 10 and row["n_strata"] == 1 and row["errors"] == []
-    assert row["score"]["score_iqm"] == stats.trim_mean(smc / pd, 0.25)
-    assert row["score"]["wins"] == int(np.sum(pd < smc))
-    pairs = np.mean([(p < s) + 0.5 * (p == s) for p in pd for s in smc])
-    assert row["score"]["p_improve"] == pytest.approx(pairs, abs=1e-12)
+    sc = row["score"]
+    assert sc["score_geomean"] == pytest.approx(np.exp(np.mean(np.log(smc / pd))), rel=1e-12)
+    assert sc["wins"] == int(np.sum(pd < smc))
+    # paired: the share of the shared seeds won, ties halved
+    assert sc["p_improve"] == pytest.approx(np.mean((pd < smc) + 0.5 * (pd == smc)), abs=1e-15)
+    assert sc["mean_ratio"] == pytest.approx(smc.mean() / pd.mean(), rel=1e-12)
+    assert sc["failures"] == row["failures"] == 0 and sc["failures_entry_only"] == 0
+    assert sc["deterministic"] is False and sc["distinct_episodes"] == 10
+    assert sc["interval_covers"] == "evaluation noise only"
+    # one comparison in the table (the reference's own row is not one)
+    assert res["tables"]["contact"]["comparisons"] == sc["comparisons"] == 1
+    assert sc["p_holm"] == sc["p_value"] and sc["verdict"] in ("better", "worse",
+                                                                "no difference")
     assert row["metrics"]["cost"]["mean"] == pytest.approx(pd.mean(), rel=1e-12)
     assert row["episode_costs"] == list(pd)
-    lo, hi = row["score"]["score_ci"]
-    assert lo < hi  # the seeds differ, so the bootstrap interval has a width
+    lo, hi = sc["score_ci"]
+    assert lo < sc["score_geomean"] < hi  # the seeds differ, so the interval has a width
 
     with (out / "tiny" / "results.csv").open() as f:
         table = list(csv.DictReader(f))
     assert [(t["entry"], t["suite"]) for t in table] == [("smc", "randomized"),
                                                          ("pd", "randomized")]
     for t, r in zip(table, res["rows"], strict=True):
-        assert float(t["score_iqm"]) == r["score"]["score_iqm"]
+        assert float(t["score_geomean"]) == r["score"]["score_geomean"]
         assert float(t["p_improve"]) == r["score"]["p_improve"]
+        assert t["verdict"] == r["score"]["verdict"]
+        assert float(t["mean_ratio"]) == r["score"]["mean_ratio"]
         assert int(t["n_episodes"]) == r["n_episodes"] == 10
+        assert int(t["distinct_episodes"]) == r["score"]["distinct_episodes"]
         assert float(t["cost_mean"]) == r["metrics"]["cost"]["mean"]
         assert t["errors"] == ""
 
     md = (out / "tiny" / "results.md").read_text()
     assert md.startswith("# Benchmark `tiny`")
-    for r in res["rows"]:
-        sc = r["score"]
-        assert f"| `{r['entry']}` | " in md
-        assert f"{sc['score_iqm']:.3f} [{sc['score_ci'][0]:.3f}, {sc['score_ci'][1]:.3f}]" in md
+    assert (f"{sc['score_geomean']:.3f} [{lo:.3f}, {hi:.3f}] · won {sc['wins']}/10 · fail 0 · "
+            f"mean-ratio {sc['mean_ratio']:.3g} · {sc['verdict']} · baseline: evaluation noise "
+            f"only") in md
+    assert "| `smc` | 1.000 · reference · fail 0 |" in md
+    assert "1 comparison against `smc` in this table" in md and "Holm" in md
     assert "## Failed cells" not in md
 
 
@@ -345,8 +358,8 @@ def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, capsys):
     broken = _row(res, "broken", "randomized")
     assert "score" not in broken and broken["n_episodes"] == 0
     assert len(broken["errors"]) == 1 and "best_model.zip" in broken["errors"][0]
-    assert _row(res, "pd", "randomized")["score"]["score_iqm"] > 0
-    assert _row(res, "smc", "randomized")["score"]["score_iqm"] == 1.0
+    assert _row(res, "pd", "randomized")["score"]["score_geomean"] > 0
+    assert _row(res, "smc", "randomized")["score"]["score_geomean"] == 1.0
     (failed,) = res["failed_cells"]
     assert failed["cell"]["ref"] == str(run_dir) and failed["error"] == broken["errors"][0]
     md = (out / "tiny" / "results.md").read_text()
@@ -362,8 +375,16 @@ def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, capsys):
     assert _cli(config, out, "--no-plots") == 0
     res2 = _results(out, "tiny")
     assert res2["failed_cells"] == [] and _row(res2, "broken", "randomized")["n_episodes"] == 10
-    assert _row(res2, "broken", "randomized")["score"]["score_iqm"] > 0
-    assert _row(res2, "pd", "randomized") == _row(res, "pd", "randomized")
+    assert _row(res2, "broken", "randomized")["score"]["score_geomean"] > 0
+    # pd's own numbers are unchanged; its Holm family grew from 1 comparison to 2
+    family_keys = ("p_holm", "comparisons", "verdict", "verdict_reason")
+    before, after = _row(res, "pd", "randomized"), _row(res2, "pd", "randomized")
+    assert {k: v for k, v in after.items() if k != "score"} == {
+        k: v for k, v in before.items() if k != "score"}
+    assert {k: v for k, v in after["score"].items() if k not in family_keys} == {
+        k: v for k, v in before["score"].items() if k not in family_keys}
+    assert (before["score"]["comparisons"], after["score"]["comparisons"]) == (1, 2)
+    assert after["score"]["p_holm"] >= before["score"]["p_holm"]
     assert failed["key"] in _cells(out, "tiny")
 
 
@@ -409,15 +430,54 @@ def test_degradation_sweep_has_one_curve_per_entry_and_one_point_per_value(two_s
         # the pinned value reaches the plant: a heavier mass costs something else
         assert curve["points"][0]["cost_mean"] != curve["points"][1]["cost_mean"]
     ref = sw["curves"][0]
-    assert all(p["score_iqm"] == 1.0 and p["p_improve"] == 0.5 for p in ref["points"])
+    assert all(p["score_geomean"] == 1.0 and p["p_improve"] == 0.5
+               and p["verdict"] == "reference" for p in ref["points"])
     smc = {v: np.array(_costs(cells, "smc", "randomized", {**SHORT, "mass_scale": v}))
            for v in sw["values"]}
     for p in sw["curves"][1]["points"]:
         pd = np.array(_costs(cells, "pd", "randomized", {**SHORT, "mass_scale": p["value"]}))
-        assert p["score_iqm"] == stats.trim_mean(smc[p["value"]] / pd, 0.25)
+        assert p["score_geomean"] == pytest.approx(np.exp(np.mean(np.log(smc[p["value"]] / pd))),
+                                                   rel=1e-12)
+        lo, hi = p["score_ci"]  # every point has its interval
+        assert lo < p["score_geomean"] < hi
+        assert p["comparisons"] == 2  # the sweep's two pd points are one Holm family
+    assert sw["family"]["comparisons"] == 2 and sw["family"]["correction"] == "holm"
     md = (out / "two" / "results.md").read_text()
     assert "## Degradation: contact `randomized`, `mass_scale`" in md
-    assert "| entry | 0.8 | 1.6 |" in md and "| `smc` | 1 | 1 |" in md
+    assert "| entry | 0.8 | 1.6 |" in md and "| `smc` | 1.000 | 1.000 |" in md
+    assert "2 comparisons against `smc` in this table" in md
+
+
+def test_a_suite_that_samples_nothing_is_one_episode(two_suites):
+    _, out, res = two_suites
+    cells = _cells(out, "two")
+    smc = _costs(cells, "smc", "nominal", SHORT)
+    pd = _costs(cells, "pd", "nominal", SHORT)
+    assert len(set(smc)) == len(set(pd)) == 1  # contact `nominal` samples nothing
+    sc = _row(res, "pd", "nominal")["score"]
+    assert sc["deterministic"] is True and sc["distinct_episodes"] == 1
+    assert sc["score_ci"] is None and sc["p_value"] is None and sc["verdict"] == "n = 1"
+    assert sc["wins"] in (0, 1)
+    # the table's family holds the randomized suite only
+    assert res["tables"]["contact"]["comparisons"] == 1
+    md = (out / "two" / "results.md").read_text()
+    assert f"{sc['score_geomean']:.3f} · n = 1, no interval · won {sc['wins']}/1 · " in md
+    assert "One distinct episode (n = 1, not tested) against `smc`: `pd` on `nominal`." in md
+    assert "1 distinct ep. (10 identical)" in md
+
+
+def test_in_distribution_rows_are_marked(two_suites):
+    from agents import report
+
+    _, _, res = two_suites
+    marked = copy.deepcopy(res)
+    _row(marked, "pd", "randomized")["in_distribution"] = True
+    md = report.markdown(marked)
+    assert "| `pd` | " in md and "† " in md
+    assert "† in distribution: the entry's training distribution covers this suite." in md
+    assert "† in distribution" not in report.markdown(res)
+    rows = {(r["entry"], r["suite"]): r for r in report.csv_rows(marked["rows"])}
+    assert rows[("pd", "randomized")]["in_distribution"] is True
 
 
 def test_plots_are_png_files(two_suites, tmp_path):
