@@ -256,7 +256,7 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
                        "task": s["task"], "scenario": s["scenario"], "field": s["field"],
                        "values": list(s["values"]), "env": dict(s.get("env", {})),
                        "train_range": s.get("train_range"),
-                       "episodes": s.get("episodes", max(MIN_EPISODES, cfg["episodes"] // 5))})
+                       "episodes": s.get("episodes", cfg["episodes"])})
     entries = [_entry(e, i, base, Path(runs_dir)) for i, e in enumerate(cfg["entries"])]
     for i, e in enumerate(entries):
         if e["label"] == cfg["reference"] and not (

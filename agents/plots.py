@@ -9,6 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 from agents.rollout import Trajectory, atomic_write_bytes  # noqa: E402
 
@@ -129,6 +130,7 @@ def plot_scores(rows: list[dict], task: str, path: Path) -> None:
                         capsize=3)
         ax.axvline(1.0, color="k", lw=0.8, ls="--")
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_title(suite, fontsize=10)
         ax.set_xlabel("geometric mean of cost_SMC / cost")
         ax.grid(alpha=0.3, which="both")

@@ -138,9 +138,11 @@ def seeds_text(r: Mapping[str, Any]) -> str:
     from agents.stats import EVALUATION_NOISE_ONLY, MIN_TRAINING_SEEDS
 
     n = r["n_strata"]
+    who = "baseline" if r["kind"] == "baseline" else "1 training seed"
+    if r.get("score", {}).get("deterministic"):  # no interval: nothing for noise to cover
+        return who if n <= 1 else f"{n} training seeds"
     if n <= 1:
-        return f"{'baseline' if r['kind'] == 'baseline' else '1 training seed'}: " \
-               f"{EVALUATION_NOISE_ONLY}"
+        return f"{who}: {EVALUATION_NOISE_ONLY}"
     return f"{n} training seeds" + (f" (< {MIN_TRAINING_SEEDS}: not a method claim)"
                                     if n < MIN_TRAINING_SEEDS else "")
 
@@ -171,10 +173,11 @@ def _family_lines(family: Mapping[str, Any], ref: str) -> list[str]:
     alpha, effect = family["alpha"], family["min_effect"]
     text = (f"{m} comparison{'s' if m != 1 else ''} against `{ref}` in this table (the "
             f"reference's own row and the n = 1 cells are not tested). Holm's step-down "
-            f"correction holds the family-wise error of the {m} at {alpha:.0%}: `better` and "
-            f"`worse` need a Holm-adjusted p < {alpha:g} and a geometric-mean ratio of at least "
-            f"{1 + effect:g} or at most 1/{1 + effect:g} (the minimum effect, {effect:.0%}); an "
-            f"entry that fails on a seed where `{ref}` does not is `worse` whatever its score.")
+            f"correction holds the family-wise error of the {m} at {alpha * 100:g} %: `better` "
+            f"and `worse` need a Holm-adjusted p < {alpha:g} and a geometric-mean ratio of at "
+            f"least {1 + effect:g} or at most 1/{1 + effect:g} (the minimum effect, "
+            f"{effect * 100:g} %); an entry that fails on a seed where `{ref}` does not is "
+            f"`worse` whatever its score.")
     if m and family.get("p_floor") is not None and m * family["p_floor"] >= alpha:
         text += (f" With {m} comparisons no cell can pass: the bootstrap's smallest p-value is "
                  f"{family['p_floor']:.2g}; raise n_resamples.")

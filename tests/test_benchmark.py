@@ -480,6 +480,15 @@ def test_in_distribution_rows_are_marked(two_suites):
     assert rows[("pd", "randomized")]["in_distribution"] is True
 
 
+def test_a_sweep_takes_the_configs_episodes_by_default():
+    sweep = {k: v for k, v in SWEEP.items() if k != "episodes"}
+    for episodes in (10, 40):
+        cfg = resolve({**copy.deepcopy(TINY), "episodes": episodes, "sweeps": [sweep]})
+        assert cfg["sweeps"][0]["episodes"] == episodes
+    assert {sw["episodes"] for sw in load_config(REPO / "configs/benchmark/quick.yaml")[
+        "sweeps"]} == {100}
+
+
 def test_plots_are_png_files(two_suites, tmp_path):
     config, cached, res = two_suites
     shutil.copytree(cached / "two" / "cells", tmp_path / "two" / "cells")  # plots only

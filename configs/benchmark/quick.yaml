@@ -29,13 +29,15 @@ suites:
   - {task: bilateral, scenario: steel}
   - {task: bilateral, scenario: randomized}
   - {task: bilateral, scenario: heldout}
+# sweeps take the suites' 100 episodes per point: at 20 the intervals were about twice as
+# wide and 18 of 132 verdicts differed from those at 100 (docs/benchmark.md)
 sweeps:
   - {task: contact, scenario: randomized, field: mass_scale, values: [0.6, 0.8, 1.0, 1.2, 1.6, 2.0],
-     train_range: [0.8, 1.2], episodes: 20}
+     train_range: [0.8, 1.2]}
   - {task: contact, scenario: randomized, field: delay_steps, values: [0, 1, 2, 3, 4],
-     train_range: [0, 0], episodes: 20}
+     train_range: [0, 0]}
   - {task: bilateral, scenario: randomized, field: k_e, values: [200.0, 1000.0, 10000.0, 1.0e+5,
-     1.0e+6, 3.0e+6], train_range: [500.0, 1.0e+6], episodes: 20}
+     1.0e+6, 3.0e+6], train_range: [500.0, 1.0e+6]}
   - {task: bilateral, scenario: randomized, field: delay_steps, values: [0, 1, 2, 4, 8],
-     train_range: [0, 0], episodes: 20}
+     train_range: [0, 0]}
 timeseries: true
