@@ -183,6 +183,9 @@ def plot_degradation(sweep: dict, path: Path) -> None:
         ax.axvspan(*sweep["train_range"], color="0.85", alpha=0.5, label="training range")
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.set_yscale("log")
+    values = [float(v) for v in sweep["values"]]
+    if min(values) > 0 and max(values) >= 100 * min(values):  # e.g. stiffness over decades
+        ax.set_xscale("log")
     ax.set_xlabel(sweep["field"])
     ax.set_ylabel("geometric mean of cost_SMC / cost")
     ax.set_title(f"{sweep['task']} {sweep['scenario']}: degradation in {sweep['field']} "
