@@ -60,7 +60,7 @@ Definitions (all in :func:`compare`):
   bootstrap distribution ``T*`` of the mean log-ratio, by inverting the percentile interval:
   ``p = min(1, 2 min(1 + #{T* <= 0}, 1 + #{T* >= 0}) / (B + 1))``; the score's interval at
   level ``1 - alpha`` excludes 1 about when ``p < alpha``. The smallest attainable value is
-  ``2 / (B + 1)`` (``p_floor``, 2e-4 for B = 9999), which keeps a table of up to 250
+  ``2 / (B + 1)`` (``p_floor``, 2e-4 for B = 9999), which keeps a table of fewer than 250
   comparisons testable at 5 % after Holm. Chosen over ``scipy.stats.wilcoxon`` because it tests
   the score's own quantity (the mean log-ratio, not a median) and extends to two levels.
 - **Family of a table** (:func:`holm`, :func:`apply_holm`): the comparisons of one table (one
