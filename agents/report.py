@@ -11,8 +11,8 @@ bootstrap interval, the seeds won out of those shared with the SMC (ties count n
 a half in ``p_improve``), the entry's failed episodes, the ratio of mean costs (the tail
 figure), the verdict (``better`` / ``worse`` / ``no difference``; ``not tested`` for n = 1) and
 what the interval covers (the training seeds behind the cell; one stratum: evaluation noise
-only; fewer than ``MIN_TRAINING_SEEDS`` marked). A suite with one distinct episode shows ``n =
-1`` with no interval. A ``†`` marks a suite the entry's training distribution covers (row key
+only; fewer than ``MIN_TRAINING_SEEDS`` marked). A suite with one distinct episode shows n = 1
+with no interval. A ``†`` marks a suite the entry's training distribution covers (row key
 ``in_distribution``). The best ``better`` cell per column is in bold. Under each table: how many
 comparisons it makes, the Holm statement, and the cells per verdict. Then the key raw metrics,
 the compute of the learned entries, the degradation sweeps (geometric-mean score with its
