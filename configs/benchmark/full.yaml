@@ -1,10 +1,10 @@
-# Every learned entry trained on demand from the shipped configs with three training seeds
+# Every learned entry trained on demand from the shipped configs with five training seeds
 # (reused where a finished run with the same resolved config exists in --runs-dir), the
 # baselines, the four suites per task and one degradation sweep per parameter.
 #   smc-gym benchmark configs/benchmark/full.yaml --jobs 2
 name: full
 description: >
-  The learned entries trained from configs/train with training seeds 1, 2 and 3 (pooled as
+  The learned entries trained from configs/train with training seeds 1 to 5 (pooled as
   strata), the analytic baselines, four suites per task with 100 evaluation seeds each, and
   degradation curves in mass and gain scale, obstacle or wall stiffness, sensor noise and delay.
 reference: smc
@@ -14,12 +14,12 @@ entries:
   - baseline: pd
   - baseline: dob
   - baseline: force-reflect
-  - {train: ../train/contact_ppo.yaml, seeds: [1, 2, 3]}
-  - {train: ../train/contact_residual_ppo.yaml, seeds: [1, 2, 3]}
-  - {train: ../train/contact_residual_ppo_delay.yaml, seeds: [1, 2, 3]}
-  - {train: ../train/bilateral_ppo.yaml, seeds: [1, 2, 3]}
-  - {train: ../train/bilateral_residual_ppo.yaml, seeds: [1, 2, 3]}
-  - {train: ../train/bilateral_two_agent_shared_ppo.yaml, seeds: [1, 2, 3]}
+  - {train: ../train/contact_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
+  - {train: ../train/contact_residual_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
+  - {train: ../train/contact_residual_ppo_delay.yaml, seeds: [1, 2, 3, 4, 5]}
+  - {train: ../train/bilateral_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
+  - {train: ../train/bilateral_residual_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
+  - {train: ../train/bilateral_two_agent_shared_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
 suites:
   - {task: contact, scenario: nominal}
   - {task: contact, scenario: randomized}
