@@ -182,7 +182,10 @@ def describe(values: Sequence[float | None]) -> dict[str, float | int | None]:
 def summarize(metrics: Sequence[dict[str, Any]],
               reference: Sequence[dict[str, Any]] | None = None) -> dict[str, Any]:
     """Per-metric :func:`describe` of per-episode metrics, the failure count and, against a
-    ``reference`` on the same seeds (the SMC), the number of episodes with a lower cost."""
+    ``reference`` on the same seeds (the SMC), the number of episodes with a lower cost and
+    ``score``: the benchmark's paired comparison (:func:`agents.stats.compare`: geometric mean
+    of cost_SMC / cost with its interval, share of seeds won, failures, tail, verdict as one
+    test), with at least ``agents.stats.MIN_EPISODES`` episodes."""
     keys = [k for k in metrics[0] if k not in ("seed", "failed")]
     out: dict[str, Any] = {"episodes": len(metrics),
                            "failures": int(sum(m["failed"] for m in metrics)),
@@ -194,5 +197,10 @@ def summarize(metrics: Sequence[dict[str, Any]],
         ref = np.array([m["cost"] for m in reference])
         out["reference_cost"] = describe(list(ref))
         out["better_than_reference"] = int(np.sum(cost < ref))
-        out["score"] = describe(list(ref / np.maximum(cost, 1e-12)))
+        from agents.stats import MIN_EPISODES, compare
+
+        if len(metrics) >= MIN_EPISODES:
+            out["score"] = compare(cost, ref,
+                                   entry_failed=[bool(m["failed"]) for m in metrics],
+                                   smc_failed=[bool(m["failed"]) for m in reference])
     return out

@@ -91,9 +91,20 @@ def run(args: argparse.Namespace) -> int:
     if ref is not None:
         r = summary["reference_cost"]
         print(f"SMC on the same seeds: cost mean {r['mean']:.4g}, IQM {r['iqm']:.4g}; "
-              f"better than the SMC on {summary['better_than_reference']}/{len(seeds)} seeds; "
-              f"score cost_SMC/cost IQM {summary['score']['iqm']:.4g}")
+              f"better than the SMC on {summary['better_than_reference']}/{len(seeds)} seeds")
+        if "score" in summary:
+            print(f"score cost_SMC/cost: {score_line(summary['score'])}")
     return 0
+
+
+def score_line(sc: dict) -> str:
+    """The benchmark's headline figures of one comparison, as one line."""
+    ci = sc["score_ci"]
+    interval = f" [{ci[0]:.4g}, {ci[1]:.4g}]" if ci else " (n = 1, no interval)"
+    return (f"geometric mean {sc['score_geomean']:.4g}{interval}, won {sc['p_improve']:.2f} of "
+            f"{sc['distinct_episodes']} distinct episodes, {sc['failures']} failures "
+            f"({sc['failures_reference']} for the SMC), mean-ratio {sc['mean_ratio']:.4g}: "
+            f"{sc['verdict']}" + (f" ({sc['interval_covers']})" if sc["interval_covers"] else ""))
 
 
 def _write_all(trajs, tmp: str) -> None:

@@ -63,8 +63,11 @@ def run(args: argparse.Namespace) -> int:
         ev = final_evaluation(cfg, run_dir, progress=not args.quiet)
         for sc, s in ev["scenarios"].items():
             c, r = s["metrics"]["cost"], s["reference_cost"]
-            print(f"  {sc:16s} cost mean {c['mean']:.4g} (SMC {r['mean']:.4g}), IQM "
-                  f"{c['iqm']:.4g} (SMC {r['iqm']:.4g}), better than the SMC on "
-                  f"{s['better_than_reference']}/{s['episodes']} seeds, "
+            print(f"  {sc:16s} cost mean {c['mean']:.4g} (SMC {r['mean']:.4g}), better than "
+                  f"the SMC on {s['better_than_reference']}/{s['episodes']} seeds, "
                   f"{s['failures']} failures")
+            if "score" in s:
+                from agents.cli.evaluate import score_line
+
+                print(f"  {'':16s} score: {score_line(s['score'])}")
     return 0
