@@ -31,6 +31,9 @@ residual:
   authority: 0.2
   integrate: own
   side: both
+team:
+  mode: none
+  fixed: smc
 eval:
   validation_episodes: 16
   validation_freq: 250000
