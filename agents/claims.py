@@ -990,10 +990,12 @@ def fig3(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
 
 
 def _fig7_scales(params: Mapping[str, Any]) -> tuple[float, float]:
-    """The fixed scales of a bilateral scenario: the operator's commanded travel x_hold =
-    alpha x_w + op_depth [m] and the nominal operator force k_h |op_depth| [N]."""
-    x_hold = float(params["alpha"]) * float(params["x_w"]) + float(params["op_depth"])
-    return abs(x_hold), float(params["k_h"]) * abs(float(params["op_depth"]))
+    """The fixed scales of a bilateral scenario, those the metrics divide by
+    (:func:`smc_gym.bilateral.params.normalisers`): the operator's commanded travel |alpha x_w
+    + op_depth| [m] and the nominal operator force k_h |op_depth| [N]."""
+    from smc_gym.bilateral.params import normalisers
+
+    return normalisers(params["alpha"], params["x_w"], params["op_depth"], params["k_h"])
 
 
 def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None = None, *,
