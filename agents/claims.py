@@ -984,9 +984,15 @@ def fig3(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
             "conditions": f"{label}, seed {seed}, T = 1e-4 s, "
                           f"{'2 s' if not env else format(env['time_limit'], 'g') + ' s'};"
                           f" targets from Sec. 3.2 and eq. 8 (agents/claims.py, Fig. 3)",
-            "controller": controller, "controller_overrides": ov, "seed": int(seed),
-            "env_overrides": env, "checks": checks, "failed_checks": failed, "runs": runs,
+            **_record(controller, ov, seed, env, checks, failed, runs),
             "plots": {f"fig3_{k}.png": f"fig3:{k}" for k in runs if runs[k]["ran"]}}
+
+
+def _record(controller, ov, seed, env, checks, failed, runs) -> dict[str, Any]:
+    """What a figure claim ran and judged: the controller, its overrides, the seed, the env
+    overrides, every check with the ones that failed, and the runs."""
+    return {"controller": controller, "controller_overrides": ov, "seed": int(seed),
+            "env_overrides": env, "checks": checks, "failed_checks": failed, "runs": runs}
 
 
 def _fig7_scales(params: Mapping[str, Any]) -> tuple[float, float]:
@@ -1051,8 +1057,7 @@ def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
             "conditions": f"{label}, seed {seed}, control_dt = 1 ms; pos_rmse over the "
                           f"commanded travel alpha x_w + op_depth, force_rmse over k_h "
                           f"|op_depth| (agents/claims.py, Fig. 7)",
-            "controller": controller, "controller_overrides": ov, "seed": int(seed),
-            "env_overrides": env, "checks": checks, "failed_checks": failed, "runs": runs,
+            **_record(controller, ov, seed, env, checks, failed, runs),
             "plots": {f"fig7_{k}.png": f"fig7:{k}" for k in runs}}
 
 
