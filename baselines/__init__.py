@@ -1,4 +1,4 @@
-"""Analytic controllers behind one protocol (:class:`baselines.protocol.Controller`).
+"""Analytic controllers behind one protocol (:class:`smc_gym.baselines.protocol.Controller`).
 
 ``make_controller(task, name, nominal, num_envs, **overrides)`` builds one; ``CONTROLLERS``
 lists them with a one-line description. Overrides are validated like every other config key.
@@ -9,9 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from baselines import bilateral as _bilateral
-from baselines import contact as _contact
-from baselines.protocol import Controller
+from smc_gym.baselines import bilateral as _bilateral
+from smc_gym.baselines import contact as _contact
+from smc_gym.baselines.protocol import Controller
+
 from smc_gym.config import ConfigError, replace_fields
 
 

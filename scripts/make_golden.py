@@ -36,10 +36,10 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from smc_gym.agents.core.io import versions
+from smc_gym.baselines import make_controller
 
 import smc_gym
-from agents.rollout import versions
-from baselines import make_controller
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs
@@ -84,7 +84,8 @@ class Record:
 
 
 def record(case: Case) -> Record:
-    """Run ``case`` through ``gym.make`` as ``agents.rollout.run_episode`` does, recording also
+    """Run ``case`` through ``gym.make`` as ``smc_gym.agents.core.rollout.run_episode`` does,
+    recording also
     the observations, rewards and the controller's own (unclipped) actions.
 
     Row k: the signals at the end of step k, the observation and reward that step returned,

@@ -21,11 +21,13 @@ import re
 import shutil
 from pathlib import Path
 
-from agents.benchmark import SHIPPED_DIR
-from agents.evaluate import evaluate_batched, summarize
-from agents.policy import BEST_MODEL, BEST_NORM, read_run_config, run_factory
-from agents.rollout import strict_json
-from agents.seeds import eval_seeds
+from smc_gym.agents.benchmark.suite import SHIPPED_DIR
+from smc_gym.agents.core.io import strict_json
+from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.core.seeds import eval_seeds
+from smc_gym.agents.core.stats import summarize
+from smc_gym.agents.learning.policy import BEST_MODEL, BEST_NORM, read_run_config
+from smc_gym.agents.learning.refs import run_factory
 
 FILES = ("config.yaml", "command.txt", "versions.json", "compute.json", "eval.json",
          BEST_MODEL, BEST_NORM)
@@ -66,7 +68,7 @@ def write_score(agent_dir: Path) -> None:
 
 
 def _forget_tensorboard_dir(cfg: dict, model_path: Path) -> None:
-    from agents.policy import algo_class
+    from smc_gym.agents.learning.policy import algo_class
 
     model = algo_class(cfg["algo"]["name"]).load(model_path, device="cpu")
     if model.tensorboard_log is not None:
@@ -81,7 +83,7 @@ def main(argv: list[str] | None = None) -> None:
                     help="re-measure score.json of every shipped agent")
     args = ap.parse_args(argv)
     if args.rescore:
-        from agents.benchmark import shipped_agents
+        from smc_gym.agents.benchmark.suite import shipped_agents
 
         for name in shipped_agents():
             write_score(SHIPPED_DIR / name)

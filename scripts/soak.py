@@ -9,7 +9,7 @@ autoreset_mode="SameStep")`` runs until ``--episodes`` episodes have ended (the 
 running then are not counted). Policies:
 
 * ``random``: actions uniform in [-1, 1];
-* ``smc-perturbed``: the task's tuned SMC (``baselines.make_controller(task, "smc", nominal,
+* ``smc-perturbed``: the task's tuned SMC (``smc_gym.baselines.make_controller(task, "smc", nominal,
   N)``, reset for each sub-env whose episode ended) plus N(0, 0.3) noise on every action, and
   with probability 0.05 per step a uniform random action instead. Noisy actions leave
   [-1, 1], so the env's clipping is exercised too.
@@ -43,9 +43,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from smc_gym.baselines import make_controller
 
 import smc_gym
-from baselines import make_controller
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs

@@ -16,10 +16,12 @@ ratios taken in the same run mean anything):
    vector env at N = 1024, ns per env-step, best of the repeats), which isolates the physics
    from the Python around it and from most of a shared machine's noise;
 3. evaluating the ``smc`` baseline on ``--episodes`` full episodes: batched
-   (``agents.evaluate.evaluate_batched``) against one at a time (``agents.rollout.run_episode``,
+   (``smc_gym.agents.core.rollout.evaluate_batched``) against one at a time
+   (``smc_gym.agents.core.rollout.run_episode``,
    timed on ``--serial-episodes`` of them and extrapolated, which the output says);
 4. PPO training steps per second (SB3, CPU, one torch thread) with the native vector env through
-   ``agents.sb3_vec.SB3VecEnv`` against SB3's ``DummyVecEnv`` of single envs, same N and
+   ``smc_gym.agents.learning.sb3_vec.SB3VecEnv`` against SB3's ``DummyVecEnv`` of single envs, same
+   N and
    hyperparameters.
 
 5. two-agent training throughput: simulated steps per second of PPO on the bilateral task with
@@ -46,10 +48,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from smc_gym.agents.core.io import atomic_write_bytes, versions
+from smc_gym.agents.core.rollout import run_episode
 from tqdm import tqdm
 
 import smc_gym
-from agents.rollout import atomic_write_bytes, run_episode, versions
 
 CONTACT = "smc_gym/Contact1D-v0"
 BILATERAL = "smc_gym/Bilateral1D-v0"
@@ -149,7 +152,7 @@ def kernel_ns_per_env_step(env_id: str, steps: int, repeats: int, num_envs: int 
 # -- 3. SMC evaluation ------------------------------------------------------------------------
 
 def smc_evaluation(episodes: int, serial_episodes: int, repeats: int) -> dict[str, Any]:
-    from agents.evaluate import evaluate_batched
+    from smc_gym.agents.core.rollout import evaluate_batched
 
     seeds = list(range(1000, 1000 + episodes))
     t_batched, _ = _median_time(
@@ -172,10 +175,9 @@ def smc_evaluation(episodes: int, serial_episodes: int, repeats: int) -> dict[st
 
 def ppo_steps_per_s(num_envs: int, timesteps: int, repeats: int) -> dict[str, float]:
     import torch
+    from smc_gym.agents.learning.sb3_vec import SB3VecEnv
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
-
-    from agents.sb3_vec import SB3VecEnv
 
     torch.set_num_threads(1)
     n_steps = 128
@@ -206,12 +208,11 @@ def ppo_steps_per_s(num_envs: int, timesteps: int, repeats: int) -> dict[str, fl
 
 def ppo_env_share(num_envs: int, n_steps: int, timesteps: int) -> float:
     """Share of PPO's wall-clock spent in the native vector env and the SB3 adapter (their
-    ``step_wait``, timed by ``agents.train.EnvTimer`` as in every training run)."""
+    ``step_wait``, timed by ``smc_gym.agents.learning.train.EnvTimer`` as in every training run)."""
+    from smc_gym.agents.learning.sb3_vec import SB3VecEnv
+    from smc_gym.agents.learning.train import EnvTimer
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor
-
-    from agents.sb3_vec import SB3VecEnv
-    from agents.train import EnvTimer
 
     sb3 = SB3VecEnv.make(CONTACT, num_envs, scenario=VEC_SCENARIO)
     timer = EnvTimer(sb3)
@@ -232,11 +233,11 @@ TEAM_CONFIGS = {"single": "bilateral_ppo", "shared": "bilateral_two_agent_shared
 
 def team_sim_steps_per_s(num_envs: int, sim_steps: int, repeats: int) -> dict[str, Any]:
     """Simulated steps per second of the shipped bilateral PPO configs (single agent, shared
-    pair, independent pair) at ``num_envs`` simulated envs, through ``agents.train``."""
+    pair, independent pair) at ``num_envs`` simulated envs, through
+    ``smc_gym.agents.learning.train``."""
     import torch
-
-    from agents import train_config
-    from agents.train import make_model, make_train_env, rows_per_sim_step
+    from smc_gym.agents.learning import config as train_config
+    from smc_gym.agents.learning.train import make_model, make_train_env, rows_per_sim_step
 
     torch.set_num_threads(1)
     root = Path(__file__).resolve().parents[1] / "configs" / "train"

@@ -6,7 +6,8 @@ The shipped preset ``smc`` was tuned for ``sponge`` and ``steel`` at once. A lea
 trained on one scenario only competes with an SMC that also serves the other, so this script
 gives the SMC the same chance: a seeded random search around the shipped preset, scored by the
 mean episode cost on ``--scenario`` with the first 16 *tuning* seeds,
-``agents.seeds.tuning_seeds`` (980 000 - 980 015; evaluation and validation seeds are never used,
+``smc_gym.agents.core.seeds.tuning_seeds`` (980 000 - 980 015; evaluation and validation seeds are
+never used,
 and ``--scenario heldout`` is refused). Any failed episode disqualifies a candidate. Prints the
 best candidates and writes them with every score as JSON.
 """
@@ -18,11 +19,11 @@ import dataclasses
 import json
 
 import numpy as np
+from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.core.seeds import tuning_seeds
+from smc_gym.baselines.bilateral import TUNED
 from tqdm import tqdm
 
-from agents.evaluate import evaluate_batched
-from agents.seeds import tuning_seeds
-from baselines.bilateral import TUNED
 from smc_gym.config import ConfigError
 from smc_gym.scenarios import check_training_scenario
 from smc_gym.tasks import TASK_SPECS

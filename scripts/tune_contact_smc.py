@@ -5,7 +5,8 @@
 Each candidate runs on the deterministic force-limit scenarios (``paper-limit40``,
 ``paper-limit12``, ``nominal-limit12``) and on the training distribution ``--scenario``
 (``randomized``; ``randomized-delay`` re-tunes for measurement delay) with the first 16 *tuning*
-seeds, ``agents.seeds.tuning_seeds`` (980 000 - 980 015; evaluation and validation seeds are never
+seeds, ``smc_gym.agents.core.seeds.tuning_seeds`` (980 000 - 980 015; evaluation and validation
+seeds are never
 used here, and ``--scenario heldout`` is refused). A candidate is admissible
 if no episode fails, its out-of-contact tracking RMSE is <= 1 mm and its force-limit exceedance
 RMS is <= 1 N on every deterministic scenario (half the README target, as margin). Admissible
@@ -21,11 +22,10 @@ import json
 from multiprocessing import Pool
 
 import numpy as np
+from smc_gym.agents.core.rollout import evaluate_batched, run_episode
+from smc_gym.agents.core.seeds import tuning_seeds
 from tqdm import tqdm
 
-from agents.evaluate import evaluate_batched
-from agents.rollout import run_episode
-from agents.seeds import tuning_seeds
 from smc_gym.config import ConfigError
 from smc_gym.scenarios import check_training_scenario
 from smc_gym.tasks import TASK_SPECS

@@ -32,5 +32,5 @@ if "smc_gym/Bilateral1D-v0" not in registry:
 for _task, _name in (("contact", "Contact1D"), ("bilateral", "Bilateral1D")):
     if f"smc_gym/{_name}Residual-v0" not in registry:
         register(id=f"smc_gym/{_name}Residual-v0",
-                 entry_point=f"agents.residual:{_task}_residual_env",
-                 vector_entry_point=f"agents.residual:{_task}_residual_vector_env")
+                 entry_point=f"smc_gym.agents.learning.residual:{_task}_residual_env",
+                 vector_entry_point=f"smc_gym.agents.learning.residual:{_task}_residual_vector_env")

@@ -408,18 +408,16 @@ def check_training_env(registry: ScenarioRegistry, scenario: str,
                           f"{train.describe()}")
 
 
-def covers(task: str, train_scenario: str, train_env: Mapping[str, Any] | None,
+def covers(registry: ScenarioRegistry, train_scenario: str, train_env: Mapping[str, Any] | None,
            suite_scenario: str, suite_env: Mapping[str, Any] | None) -> bool:
-    """True iff training on ``train_scenario`` with ``train_env`` can produce every episode of
-    the suite ``suite_scenario`` with ``suite_env``: for every field of the task's parameters,
-    the suite's :func:`field_support` lies inside the training one (a suite "in distribution").
+    """True iff training on ``train_scenario`` (of a task's scenario ``registry``) with
+    ``train_env`` can produce every episode of the suite ``suite_scenario`` with ``suite_env``:
+    for every field of the task's parameters, the suite's :func:`field_support` lies inside the
+    training one (a suite "in distribution").
 
     Scenario fields are sampled independently, so this per-field test is exact for one training
     scenario. Every field counts, episode length and reward weights included.
     """
-    from smc_gym.tasks import TASK_SPECS  # smc_gym.tasks imports this module
-
-    registry = TASK_SPECS[task].scenarios
     tr, su = registry.get(train_scenario), registry.get(suite_scenario)
     return all(field_support(tr, n, train_env).includes(field_support(su, n, suite_env))
                for n in field_names(tr))

@@ -1,7 +1,9 @@
 """The tasks of smc-gym and what tools need to know about each: env id, signals, scenarios,
-the metrics function, the demo runs and their targets (so the CLI, the benchmark and plots are
-written once for all tasks). A new task is one package under ``smc_gym`` and one entry here
-(plus its controllers in ``baselines.CONTROLLERS`` and its plot in ``agents.plots``)."""
+the parameter classes, the metrics function and its key metrics, the plot of an episode, the
+reference controller, the agents of a multi-agent view, the demo runs and their targets. The
+CLI, the benchmark, the hybrids and the plots read these facts here and branch on no task name,
+so a new task is one package under ``smc_gym`` and one entry here (plus its controllers in
+``smc_gym.baselines.CONTROLLERS``)."""
 
 from __future__ import annotations
 
@@ -13,11 +15,24 @@ import numpy as np
 
 from smc_gym import metrics
 from smc_gym.bilateral import physics as bilateral_physics
+from smc_gym.bilateral.params import BilateralNominal, BilateralParams
 from smc_gym.bilateral.params import normalisers as bilateral_normalisers
+from smc_gym.bilateral.plot import overlay_bilateral, plot_bilateral
 from smc_gym.bilateral.scenarios import SCENARIOS as BILATERAL_SCENARIOS
 from smc_gym.contact import physics as contact_physics
+from smc_gym.contact.params import ContactNominal, ContactParams
+from smc_gym.contact.plot import overlay_contact, plot_contact
 from smc_gym.contact.scenarios import SCENARIOS as CONTACT_SCENARIOS
 from smc_gym.scenarios import ScenarioRegistry
+
+
+@dataclass(frozen=True)
+class AgentView:
+    """One agent of a task's multi-agent view: its slice of the single-agent observation and
+    the columns of the single-agent action it drives."""
+
+    obs: slice
+    action: tuple[int, ...]
 
 
 @dataclass(frozen=True)
@@ -31,6 +46,20 @@ class TaskSpec:
     score: Callable[[Mapping[str, np.ndarray], Mapping[str, Any], bool], dict]
     #: the env's default scenario
     default_scenario: str
+    #: the parameter dataclass (true values) and the nominal model controllers see
+    params_cls: type
+    nominal_cls: type
+    #: the two metrics the benchmark's tables show beside the cost
+    key_metrics: tuple[str, str]
+    #: ``plot(trajectory) -> matplotlib Figure`` of one recorded episode
+    plot: Callable[[Any], Any]
+    #: ``overlay(trajectories) -> Figure``: several controllers on one seed
+    overlay: Callable[[list[Any]], Any]
+    #: the controller every entry is scored against (a name of ``baselines.CONTROLLERS``)
+    reference: str = "smc"
+    #: agents of the multi-agent view (PettingZoo, two-agent teams, one-sided hybrids); empty
+    #: for a single-agent task
+    agents: Mapping[str, AgentView] = field(default_factory=dict)
     #: ``smc-gym demo``: (scenario, controller overrides, label, scored against the targets)
     demo_runs: tuple[tuple[str, dict, str, bool], ...] = ()
     #: the README's targets of the SMC: metric -> (upper bound, unit)
@@ -38,6 +67,11 @@ class TaskSpec:
     #: metric columns of the demo table and its title
     demo_columns: tuple[str, ...] = ()
     demo_title: str = ""
+
+    @property
+    def hybrid_sides(self) -> tuple[str, ...]:
+        """What a hybrid's learned part may drive: ``"both"`` or one agent."""
+        return ("both", *self.agents)
 
     def metrics(self, traj: Any) -> dict[str, float | None]:
         return self.score(traj.signals, traj.meta["params"], bool(traj.meta.get("failure")))
@@ -66,7 +100,9 @@ def _bilateral_score(signals, params, failed):
 TASK_SPECS: dict[str, TaskSpec] = {
     "contact": TaskSpec(
         "contact", "smc_gym/Contact1D-v0", contact_physics.SIGNALS, CONTACT_SCENARIOS,
-        _contact_score, "nominal",
+        _contact_score, "nominal", ContactParams, ContactNominal,
+        key_metrics=("track_rmse", "force_rms"), plot=plot_contact,
+        overlay=overlay_contact,
         demo_runs=(("paper", {}, "smc", True), ("paper", {"alpha": 0.25}, "smc alpha=0.25", False),
                    ("paper-limit40", {}, "smc", True), ("paper-limit12", {}, "smc", True)),
         targets={"track_rmse": (2e-3, "m"), "force_exceed_rms": (2.0, "N")},
@@ -76,7 +112,12 @@ TASK_SPECS: dict[str, TaskSpec] = {
                    "T = 1e-4 s)"),
     "bilateral": TaskSpec(
         "bilateral", "smc_gym/Bilateral1D-v0", bilateral_physics.SIGNALS, BILATERAL_SCENARIOS,
-        _bilateral_score, "sponge",
+        _bilateral_score, "sponge", BilateralParams, BilateralNominal,
+        key_metrics=("pos_nrmse", "force_nrmse"), plot=plot_bilateral,
+        overlay=overlay_bilateral,
+        agents={"master": AgentView(slice(0, bilateral_physics.SIDE_OBS_DIM), (0,)),
+                "slave": AgentView(slice(bilateral_physics.SIDE_OBS_DIM,
+                                         2 * bilateral_physics.SIDE_OBS_DIM), (1,))},
         demo_runs=(("sponge", {}, "smc", True), ("steel", {}, "smc", True)),
         targets={"pos_nrmse": (0.05, ""), "force_nrmse": (0.05, "")},
         demo_columns=("pos_nrmse", "force_nrmse", "impact_force_err", "passivity_min",

@@ -20,11 +20,11 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import smc_gym.agents.cli
+from smc_gym.agents.cli import main
+from smc_gym.agents.core import seeds
+from smc_gym.agents.core.io import strict_json
 
-import agents.cli
-from agents import seeds
-from agents.cli import main
-from agents.rollout import strict_json
 from smc_gym.bilateral.params import BilateralParams
 from smc_gym.config import ConfigError, UnknownKeyError
 from smc_gym.contact.params import ContactParams
@@ -342,24 +342,24 @@ def test_cli_out_directory_is_rejected(cli, tmp_path):
 
 
 def test_failed_plot_leaves_out_untouched_and_names_the_users_path(cli, monkeypatch):
-    import agents.plots
+    import smc_gym.agents.core.plots
 
     def disk_full(traj, dest, fmt="png"):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dest))
 
-    monkeypatch.setattr(agents.plots, "write_plot", disk_full)
+    monkeypatch.setattr(smc_gym.agents.core.plots, "write_plot", disk_full)
     code, out, err = cli("simulate", "--set", "env.time_limit=0.01", "--plot", "new.png")
     assert code == 2 and out == ""
     assert_one_line(err, "cannot write --plot 'new.png'", "No space left on device")
 
 
 def test_internal_error_exits_1_and_says_it_is_a_bug(cli, monkeypatch):
-    import agents.rollout
+    import smc_gym.agents.core.rollout
 
     def broken(*a, **k):
         raise KeyError("f_star")
 
-    monkeypatch.setattr(agents.rollout, "run_episode", broken)
+    monkeypatch.setattr(smc_gym.agents.core.rollout, "run_episode", broken)
     code, out, err = cli("simulate")
     assert code == 1 and out == ""
     assert "Traceback" in err and "This is a bug in smc-gym" in err
@@ -650,7 +650,7 @@ def test_cli_list_shows_the_accepted_ranges(capsys):
 # --- real processes: exit codes, --version, no torch -----------------------------------------
 
 def _smc_gym(*argv: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "agents.cli", *argv], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "smc_gym.agents.cli", *argv], capture_output=True,
                           text=True, timeout=120)
 
 
@@ -673,11 +673,12 @@ def test_console_exit_codes(argv, code, needle):
 def test_list_simulate_and_demo_import_no_torch(tmp_path):
     code = (
         "import sys\n"
-        "from agents.cli import main\n"
+        "from smc_gym.agents.cli import main\n"
         "assert main(['list', '--fields', '--ranges']) == 0\n"
         "assert main(['simulate', '--set', 'env.time_limit=0.01', '--json', '--plot', "
         f"{str(tmp_path / 'p.png')!r}]) == 0\n"
-        "import agents.cli.demo, agents.plots, agents.rollout, tqdm\n"
+        "import smc_gym.agents.cli.demo, smc_gym.agents.core.plots\n"
+        "import smc_gym.agents.core.rollout, tqdm\n"
         "bad = [m for m in ('torch', 'stable_baselines3') if m in sys.modules]\n"
         "assert not bad, bad\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -688,12 +689,12 @@ def test_adding_a_verb_is_a_module_and_a_registry_line(monkeypatch, capsys):
     """A verb module needs ``HELP``, ``add_arguments`` and ``run``; ``VERBS`` names it."""
     import types
 
-    mod = types.ModuleType("agents.cli.hello")
+    mod = types.ModuleType("smc_gym.agents.cli.hello")
     mod.HELP = "say hello"
     mod.add_arguments = lambda p: p.add_argument("--name", default="world")
     mod.run = lambda args: print(f"hello {args.name}")
-    monkeypatch.setitem(sys.modules, "agents.cli.hello", mod)
-    monkeypatch.setattr(agents.cli, "VERBS", (*agents.cli.VERBS, "hello"))
+    monkeypatch.setitem(sys.modules, "smc_gym.agents.cli.hello", mod)
+    monkeypatch.setattr(smc_gym.agents.cli, "VERBS", (*smc_gym.agents.cli.VERBS, "hello"))
     assert main(["hello", "--name", "smc"]) == 0
     assert capsys.readouterr().out == "hello smc\n"
 

@@ -14,11 +14,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from smc_gym.agents.benchmark import suite as benchmark
+from smc_gym.agents.benchmark.executors import LocalExecutor
+from smc_gym.agents.benchmark.suite import (
+    SHIPPED_DIR,
+    cell_key,
+    eval_cells,
+    load_config,
+    resolve,
+    run_benchmark,
+)
+from smc_gym.agents.cli import main
 
-from agents import benchmark
-from agents.benchmark import SHIPPED_DIR, cell_key, eval_cells, load_config, resolve, run_benchmark
-from agents.cli import main
-from agents.executors import LocalExecutor
 from smc_gym.config import ConfigError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -467,7 +474,7 @@ def test_a_suite_that_samples_nothing_is_one_episode(two_suites):
 
 
 def test_in_distribution_rows_are_marked(two_suites):
-    from agents import report
+    from smc_gym.agents.benchmark import report
 
     _, _, res = two_suites
     marked = copy.deepcopy(res)
@@ -556,7 +563,12 @@ def test_quick_config_loads_and_its_shipped_agents_exist():
 
 
 def test_shipped_benchmark_configs_load_by_name_from_anywhere(tmp_path, monkeypatch):
-    from agents.benchmark import BENCHMARKS_DIR, config_path, load_config, shipped_benchmarks
+    from smc_gym.agents.benchmark.suite import (
+        BENCHMARKS_DIR,
+        config_path,
+        load_config,
+        shipped_benchmarks,
+    )
 
     assert {"quick", "paper", "two_agent", "full"} <= set(shipped_benchmarks())
     monkeypatch.chdir(tmp_path)  # no configs/ here: the names resolve inside the package

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import json
 
-from agents.cli import main
-from agents.rollout import load_npz
+from smc_gym.agents.cli import main
+from smc_gym.agents.core.rollout import load_npz
 
 
 def test_simulate_bilateral_writes_npz_and_plot(tmp_path, capsys):

@@ -203,7 +203,7 @@ def _costs(sig: np.ndarray, p: BilateralParams, da_m: float, da_s: float) -> np.
 @pytest.mark.parametrize("scenario,kw", [("sponge", {}), ("steel", {}),
                                          ("randomized", {"pos_tol": 1e-4})])
 def test_step_rewards_are_the_bounded_costs(scenario, kw):
-    from baselines import make_controller
+    from smc_gym.baselines import make_controller
 
     p = SCENARIOS.get(scenario).base(kw)
     sim = BilateralSim(1, p.control_dt, p.n_substeps, p.delay_steps)

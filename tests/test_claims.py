@@ -12,8 +12,7 @@ import math
 
 import numpy as np
 import pytest
-
-from agents.claims import (
+from smc_gym.agents.claims.paper import (
     BL_R_MIN,
     CLAIM_FUNCTIONS,
     ED_TOL,
@@ -28,7 +27,8 @@ from agents.claims import (
     plot_boundary_layer,
     plot_error_dynamics,
 )
-from agents.rollout import run_episode
+from smc_gym.agents.core.rollout import run_episode
+
 from smc_gym.config import ConfigError
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -114,7 +114,7 @@ def test_sigma_is_read_between_the_samples(layer):
 def test_held_sample_run_is_the_run_at_T():
     # the env stepping at T / 5 with the output held is the same physics as control_dt = T:
     # the controller's sigma(k) of a plain run gives the same max at the samples
-    from agents.claims import BL_ENV, BL_SUBSTEPS, _layer_run
+    from smc_gym.agents.claims.paper import BL_ENV, BL_SUBSTEPS, _layer_run
     T = 1e-3
     tr = run_episode("contact", "smc", "paper", 0,
                      {**BL_ENV, "control_dt": T, "sim_dt": T / BL_SUBSTEPS,

@@ -6,9 +6,8 @@ import sys
 
 import numpy as np
 import pytest
-
-from agents.cli import main
-from agents.rollout import load_npz
+from smc_gym.agents.cli import main
+from smc_gym.agents.core.rollout import load_npz
 
 
 def run(capsys, *argv):
@@ -109,7 +108,7 @@ def test_existing_output_survives_a_failed_run(capsys, tmp_path):
 def test_console_script_argparse_errors_are_one_line():
     for argv in (["simulate", "--seed", "x"], ["simulate", "--seed", "-1"],
                  ["simulate", "--task", "nope"], ["fly"]):
-        p = subprocess.run([sys.executable, "-m", "agents.cli", *argv], capture_output=True,
+        p = subprocess.run([sys.executable, "-m", "smc_gym.agents.cli", *argv], capture_output=True,
                            text=True)
         assert p.returncode == 2
         assert len(p.stderr.strip().splitlines()) == 1, p.stderr

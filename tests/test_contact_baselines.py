@@ -1,11 +1,12 @@
-"""Contact baselines: the measured SMC figures, the sign derivation, batching, relay chatter."""
+"""Contact smc_gym.baselines: the measured SMC figures, the sign derivation, batching, relay
+chatter."""
 
 import numpy as np
 import pytest
+from smc_gym.agents.core.rollout import run_episode
+from smc_gym.baselines import CONTROLLERS, make_controller
+from smc_gym.baselines.contact import PAPER, TUNED, ContactSMC
 
-from agents.rollout import run_episode
-from baselines import CONTROLLERS, make_controller
-from baselines.contact import PAPER, TUNED, ContactSMC
 from smc_gym.config import ConfigError
 from smc_gym.contact import ContactNominal
 from smc_gym.contact.physics import OBS_DIM

@@ -189,7 +189,7 @@ def test_measurement_delay_and_noise():
 
 
 def test_reward_penalises_tracking_error_and_action_rate():
-    from baselines import make_controller
+    from smc_gym.baselines import make_controller
 
     env = gym.make(ENV_ID, scenario="nominal", obstacle=False)
     obs, _ = env.reset(seed=0)

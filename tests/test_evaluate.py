@@ -1,12 +1,10 @@
-"""Batched evaluation against one-at-a-time episodes (agents.rollout.run_episode)."""
+"""Batched evaluation against one-at-a-time episodes (smc_gym.agents.core.rollout.run_episode)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from agents.evaluate import evaluate_batched, rollout_batched
-from agents.rollout import run_episode
+from smc_gym.agents.core.rollout import evaluate_batched, rollout_batched, run_episode
 
 
 @pytest.mark.parametrize("controller,scenario,env_overrides", [

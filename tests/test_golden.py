@@ -12,8 +12,8 @@ import warnings
 
 import numpy as np
 import pytest
+from smc_gym.agents.core.rollout import run_episode
 
-from agents.rollout import run_episode
 from scripts.make_golden import (
     CASES,
     REGENERATE,
@@ -50,7 +50,8 @@ def test_fresh_run_matches_the_golden_trajectory(case_and_fresh):
 
 
 def test_the_golden_recorder_is_the_simulate_path(case_and_fresh):
-    # What the golden file pins is what `smc-gym simulate` records (agents.rollout.run_episode).
+    # What the golden file pins is what `smc-gym simulate` records
+    # (smc_gym.agents.core.rollout.run_episode).
     case, fresh = case_and_fresh
     traj = run_episode(case.task, case.controller, case.scenario, case.seed)
     assert set(traj.signals) <= set(fresh.arrays)

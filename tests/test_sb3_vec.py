@@ -6,13 +6,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.core.seeds import eval_seeds
+from smc_gym.agents.learning.policy import PolicyController
+from smc_gym.agents.learning.sb3_vec import SB3VecEnv
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
-
-from agents.evaluate import evaluate_batched
-from agents.policy import PolicyController
-from agents.sb3_vec import SB3VecEnv
-from agents.seeds import eval_seeds
 
 ENV_ID = "smc_gym/Contact1D-v0"
 SHORT = dict(scenario="randomized", time_limit=0.03, x_limit=0.05)
@@ -157,7 +156,8 @@ def test_ppo_learns_through_the_adapter(one_thread):
 
 @pytest.mark.slow
 def test_ppo_lowers_the_task_cost_on_full_episodes(one_thread):
-    # The benchmark's own score (agents.evaluate, the task's cost metric) on 2 s episodes.
+    # The benchmark's own score (smc_gym.agents.core.rollout, the task's cost metric) on 2 s
+    # episodes.
     scenario, steps, seeds = "randomized", 200_000, eval_seeds(16)
 
     def cost(model: PPO) -> float:

@@ -1,4 +1,5 @@
-"""Seeds disjoint by construction, held-out kept out of training: ``agents.seeds`` and the
+"""Seeds disjoint by construction, held-out kept out of training: ``smc_gym.agents.core.seeds`` and
+the
 supports of ``smc_gym.scenarios`` (training support, ``covers``)."""
 
 from __future__ import annotations
@@ -9,9 +10,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from agents import seeds
-from agents.seeds import (
+from smc_gym.agents.core import seeds
+from smc_gym.agents.core.seeds import (
     EVAL_SEEDS,
     TRAIN_ENV_SEEDS,
     TUNING_SEEDS,
@@ -27,6 +27,7 @@ from agents.seeds import (
     tuning_seeds,
     validation_seeds,
 )
+
 from smc_gym.config import ConfigError
 from smc_gym.scenarios import (
     HELDOUT,
@@ -44,7 +45,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _schema_limits() -> dict[str, int]:
     """The limits the config schemas accept, read from the schemas themselves."""
-    from agents import benchmark, train_config
+    from smc_gym.agents.benchmark import suite as benchmark
+    from smc_gym.agents.learning import config as train_config
 
     train = train_config.SCHEMA["properties"]["train"]["properties"]
     ev = train_config.SCHEMA["properties"]["eval"]["properties"]
@@ -149,8 +151,8 @@ def test_training_seeds_own_disjoint_blocks_of_env_seeds():
                                   "bilateral_learned_master_smc_slave"])
 def test_a_run_trains_on_exactly_its_training_env_seeds(name):
     pytest.importorskip("stable_baselines3")
-    from agents import train_config
-    from agents.train import make_model, make_train_env, seed_train_env
+    from smc_gym.agents.learning import config as train_config
+    from smc_gym.agents.learning.train import make_model, make_train_env, seed_train_env
 
     cfg = train_config.load(ROOT / "configs" / "train" / f"{name}.yaml",
                             ["train.num_envs=3", "train.seed=7"])
@@ -168,9 +170,9 @@ def test_a_run_trains_on_exactly_its_training_env_seeds(name):
 
 def test_validation_uses_the_validation_seeds():
     pytest.importorskip("stable_baselines3")
-    import agents.train
+    import smc_gym.agents.learning.train
 
-    assert agents.train.validation_seeds is validation_seeds
+    assert smc_gym.agents.learning.train.validation_seeds is validation_seeds
 
 
 # --- the tuning scripts -------------------------------------------------------------------------
@@ -298,11 +300,11 @@ def test_training_accepts_values_inside_the_training_support(task, scenario, env
     ("bilateral", "randomized", {}, "heldout", {}, False),
 ])
 def test_covers(task, train, train_env, suite, suite_env, want):
-    assert covers(task, train, train_env, suite, suite_env) is want
+    assert covers(TASK_SPECS[task].scenarios, train, train_env, suite, suite_env) is want
 
 
 def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
-    from agents.benchmark import _in_distribution
+    from smc_gym.agents.benchmark.suite import _in_distribution
 
     def run(name, scenario, env):
         d = tmp_path / name
@@ -326,7 +328,7 @@ def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
 
 
 def test_shipped_agents_are_marked_on_their_training_scenario():
-    from agents.benchmark import SHIPPED_DIR, _in_distribution, shipped_agents
+    from smc_gym.agents.benchmark.suite import SHIPPED_DIR, _in_distribution, shipped_agents
 
     for name in shipped_agents():
         cfg = yaml.safe_load((SHIPPED_DIR / name / "config.yaml").read_text())

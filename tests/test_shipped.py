@@ -5,10 +5,9 @@ from __future__ import annotations
 import json
 
 import pytest
-
-from agents.benchmark import SHIPPED_DIR, shipped_agents
-from agents.evaluate import evaluate_batched
-from agents.policy import run_factory
+from smc_gym.agents.benchmark.suite import SHIPPED_DIR, shipped_agents
+from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.learning.refs import run_factory
 
 AGENTS = shipped_agents()
 

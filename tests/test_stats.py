@@ -1,4 +1,5 @@
-"""agents.stats: hand-computed values, the cases the statistics must not flatter (catastrophes,
+"""smc_gym.agents.core.stats: hand-computed values, the cases the statistics must not flatter
+(catastrophes,
 one distinct episode, pairing, training-seed spread, many comparisons), bootstrap properties
 and bad input."""
 
@@ -8,8 +9,7 @@ import math
 import numpy as np
 import pytest
 from scipy import stats as scipy_stats
-
-from agents import stats
+from smc_gym.agents.core import stats
 
 FEW = 400  # resamples where the property does not depend on many
 

@@ -8,21 +8,21 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
-
-from agents import train_config
-from agents.evaluate import evaluate_batched, rollout_batched
-from agents.policy import run_factory
-from agents.rollout import jsonable
-from agents.sb3_vec import SB3VecEnv
-from agents.team import (
+from smc_gym.agents.core.io import jsonable
+from smc_gym.agents.core.rollout import evaluate_batched, rollout_batched
+from smc_gym.agents.learning import config as train_config
+from smc_gym.agents.learning.refs import run_factory
+from smc_gym.agents.learning.sb3_vec import SB3VecEnv
+from smc_gym.agents.learning.team import (
     AGENTS,
     TEAM_OBS_DIM,
     PerAgentPolicy,
     TeamVectorEnv,
     team_agents,
 )
-from agents.train import run_dir_for, train
-from baselines.bilateral import BilateralSMC, SMCSide
+from smc_gym.agents.learning.train import run_dir_for, train
+from smc_gym.baselines.bilateral import BilateralSMC, SMCSide
+
 from smc_gym.config import ConfigError
 from smc_gym.pz import bilateral_v0
 from smc_gym.tasks import TASK_SPECS

@@ -14,11 +14,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from smc_gym.agents.core.rollout import rollout_batched
+from smc_gym.agents.learning import config as train_config
+from smc_gym.agents.learning.refs import controller_factory
+from smc_gym.agents.learning.train import (
+    final_evaluation,
+    make_model,
+    make_train_env,
+    run_dir_for,
+    train,
+)
 
-from agents import train_config
-from agents.evaluate import rollout_batched
-from agents.policy import controller_factory
-from agents.train import final_evaluation, make_model, make_train_env, run_dir_for, train
 from smc_gym.config import ConfigError
 
 CONFIGS = sorted(Path(__file__).resolve().parents[1].glob("configs/train/*.yaml"))
@@ -129,7 +135,7 @@ def test_bad_configs_are_one_line_errors(tmp_path):
 
 def _cli(args, cwd, **kw):
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    return subprocess.Popen([sys.executable, "-m", "agents.cli", *args], cwd=cwd, env=env,
+    return subprocess.Popen([sys.executable, "-m", "smc_gym.agents.cli", *args], cwd=cwd, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 

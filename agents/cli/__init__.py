@@ -29,10 +29,9 @@ import sys
 import traceback
 
 import numpy as np
+from smc_gym.agents.cli._common import EXIT_FAILURE, EXIT_USAGE, ConfigError, Parser, UsageError
 
-from agents.cli._common import EXIT_FAILURE, EXIT_USAGE, ConfigError, Parser, UsageError
-
-#: The verbs, in the order ``--help`` lists them; each is the module ``agents.cli.<verb>``.
+#: The verbs, in the order ``--help`` lists them; each is the module ``smc_gym.agents.cli.<verb>``.
 VERBS = ("list", "simulate", "demo", "train", "evaluate", "benchmark")
 
 
@@ -43,7 +42,7 @@ def build_parser() -> Parser:
     ap.add_argument("--version", action="version", version=f"smc-gym {smc_gym.__version__}")
     sub = ap.add_subparsers(dest="verb", metavar="VERB", required=True, parser_class=Parser)
     for verb in VERBS:
-        module = importlib.import_module(f"agents.cli.{verb}")
+        module = importlib.import_module(f"smc_gym.agents.cli.{verb}")
         p = sub.add_parser(verb, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         p.set_defaults(run=module.run)

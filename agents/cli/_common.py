@@ -126,7 +126,7 @@ class StagedOutputs:
         self._staged: list[tuple[Path, Path]] = []
 
     def write(self, path: Path, what: str, writer: Callable[[str], Any]) -> None:
-        from agents.rollout import temp_beside
+        from smc_gym.agents.core.io import temp_beside
 
         try:
             tmp = temp_beside(path)
@@ -141,7 +141,7 @@ class StagedOutputs:
                               f"{exc.strerror or exc}") from None
 
     def commit(self) -> None:
-        from agents.rollout import move_into_place
+        from smc_gym.agents.core.io import move_into_place
 
         try:
             for tmp, path in self._staged:

@@ -7,7 +7,7 @@
 
 Writes ``<--out-dir>/<name>/`` (``results.json``, ``results.csv``, ``results.md``, ``plots/``,
 ``cells/``) and prints ``results.md``. A rerun resumes from the finished cells; a failed cell is
-reported and the others finish (exit code 1 if any failed). See ``agents.benchmark``.
+reported and the others finish (exit code 1 if any failed). See ``smc_gym.agents.benchmark.suite``.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from agents.cli._common import UsageError
+from smc_gym.agents.cli._common import UsageError
 
 HELP = "benchmark learned controllers against the SMC (configs/benchmark/*.yaml)"
 
@@ -52,8 +52,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import shutil
 
-    from agents.benchmark import load_config, run_benchmark
-    from agents.executors import make_executor
+    from smc_gym.agents.benchmark.executors import make_executor
+    from smc_gym.agents.benchmark.suite import load_config, run_benchmark
 
     if args.address and args.executor != "ray":
         raise UsageError("--address applies to --executor ray only")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from agents.cli._common import EXIT_FAILURE, StagedOutputs, format_table, output_dir
+from smc_gym.agents.cli._common import EXIT_FAILURE, StagedOutputs, format_table, output_dir
 
 HELP = "SMC on the paper's scenarios of both tasks: metrics, targets, plots"
 
@@ -20,10 +20,10 @@ def meets(metrics: dict[str, Any], targets: dict[str, tuple[float, str]]) -> boo
 
 
 def run(args: argparse.Namespace) -> int:
+    from smc_gym.agents.core.plots import write_plot
+    from smc_gym.agents.core.rollout import run_episode
     from tqdm import tqdm
 
-    from agents.plots import write_plot
-    from agents.rollout import run_episode
     from smc_gym.tasks import TASK_SPECS
 
     out_dir = output_dir(args.out_dir, "--out-dir")

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from agents.cli._common import (
+from smc_gym.agents.cli._common import (
     StagedOutputs,
     UsageError,
     check_env_keys,
@@ -43,10 +43,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.evaluate import rollout_batched, summarize
-    from agents.policy import controller_factory, read_run_config
-    from agents.rollout import strict_json
-    from agents.seeds import eval_seeds
+    from smc_gym.agents.core.io import strict_json
+    from smc_gym.agents.core.rollout import rollout_batched
+    from smc_gym.agents.core.seeds import eval_seeds
+    from smc_gym.agents.core.stats import summarize
+    from smc_gym.agents.learning.policy import read_run_config
+    from smc_gym.agents.learning.refs import controller_factory
+
     from smc_gym.tasks import TASK_SPECS
 
     if not 1 <= args.torch_threads <= 64:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from agents.cli._common import (
+from smc_gym.agents.cli._common import (
     StagedOutputs,
     check_env_keys,
     format_table,
@@ -36,7 +36,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> None:
-    from agents.rollout import run_episode, strict_json, write_npz
+    from smc_gym.agents.core.io import strict_json
+    from smc_gym.agents.core.rollout import run_episode, write_npz
+
     from smc_gym.tasks import TASK_SPECS
 
     out = output_path(args.out, (".npz",), "--out")
@@ -55,7 +57,7 @@ def run(args: argparse.Namespace) -> None:
         if out:
             staged.write(out, "--out", lambda tmp: write_npz(traj, tmp))
         if plot:
-            from agents.plots import write_plot
+            from smc_gym.agents.core.plots import write_plot
 
             fmt = plot.suffix.lower().lstrip(".")
             staged.write(plot, "--plot", lambda tmp: write_plot(traj, tmp, fmt))

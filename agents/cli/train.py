@@ -3,7 +3,8 @@
     smc-gym train configs/train/contact_ppo.yaml [--seed 1] [--set algo.learning_rate=3e-4]
     smc-gym train --resume runs/contact_ppo/1
 
-The run folder is ``<--runs-dir>/<name>/<seed>/`` (see ``agents.train``). Ctrl-C finishes the
+The run folder is ``<--runs-dir>/<name>/<seed>/`` (see ``smc_gym.agents.learning.train``). Ctrl-C
+finishes the
 current chunk, writes a checkpoint and exits with code 130; ``--resume`` continues it to the
 configured total.
 """
@@ -13,7 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from agents.cli._common import UsageError, seed_arg
+from smc_gym.agents.cli._common import UsageError, seed_arg
 
 HELP = "train an agent from a YAML config (or --resume a run folder)"
 
@@ -32,9 +33,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents import train_config
-    from agents.policy import read_run_config
-    from agents.train import final_evaluation, run_dir_for, train
+    from smc_gym.agents.learning import config as train_config
+    from smc_gym.agents.learning.policy import read_run_config
+    from smc_gym.agents.learning.train import final_evaluation, run_dir_for, train
 
     if (args.config is None) == (args.resume is None):
         raise UsageError("give a config file or --resume RUN_DIR (one of them)")
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
                   f"the SMC on {s['better_than_reference']}/{s['episodes']} seeds, "
                   f"{s['failures']} failures")
             if "score" in s:
-                from agents.cli.evaluate import score_line
+                from smc_gym.agents.cli.evaluate import score_line
 
                 print(f"  {'':16s} score: {score_line(s['score'])}")
     return 0

@@ -13,15 +13,17 @@ Four ranges, half-open, for every accepted input (``docs/training.md``, "Seeds")
   4096 s + i``: every training seed has a block of its own (``ENV_SEED_STRIDE`` = the largest
   ``num_envs``), so two training seeds never share an episode stream and a method's training
   seeds are independent samples. (stable-baselines3's constructor seeds env ``i`` with ``model
-  seed + i``, which made seeds 1, 2 and 3 share 30 of their 32 env streams; ``agents.train``
+  seed + i``, which made seeds 1, 2 and 3 share 30 of their 32 env streams;
+  ``smc_gym.agents.learning.train``
   re-seeds the envs after building the model.) :func:`algorithm_seed` (``s``) seeds Python,
   NumPy, torch and the action space; those generators never make an episode.
 * Tuning seeds serve the SMC tuning scripts and any search of gains or hyperparameters.
-* Validation seeds serve model selection during training (``agents.train``).
+* Validation seeds serve model selection during training (``smc_gym.agents.learning.train``).
 * Evaluation seeds are shared by every controller; nothing trains, tunes or selects on them.
 
 The limits (``MAX_TRAIN_SEED``, ``MAX_NUM_ENVS``, ``MAX_*_EPISODES``) are the ones the run
-config's schema accepts (``agents.train_config`` imports them). :func:`check_partition` computes
+config's schema accepts (``smc_gym.agents.learning.config`` imports them). :func:`check_partition`
+computes
 the image of every derivation over its whole accepted input box by interval arithmetic (the
 derivations are written once and evaluated on :class:`Span` as on ints) and raises if two images
 overlap; it runs at import, so a limit raised past the next range stops everything at once.

@@ -1,33 +1,54 @@
-"""Batched evaluation: one vectorised rollout of a controller over many seeds.
+"""The one rollout loop: a controller on a task's native vector env, one episode per seed,
+recorded as :class:`Trajectory` objects (the ``info`` signals as arrays).
 
-A controller is given by name (a baseline of ``baselines.CONTROLLERS``) or by a factory
-``factory(nominal, num_envs) -> Controller``: a learned policy, a hybrid and a baseline go
-through the same path. :func:`rollout_batched` runs ``len(seeds)`` episodes at once in the
-task's native vector env (``gym.make_vec``), with one batched controller acting on all of them,
-and returns one
-:class:`~agents.rollout.Trajectory` per seed, equal bit for bit to what
-:func:`agents.rollout.run_episode` records for that seed (``tests/test_evaluate.py``).
-:func:`evaluate_batched` scores them with the task's metrics function (``smc_gym.metrics``
-through ``smc_gym.tasks.TASK_SPECS``); nothing here computes a metric itself.
+A controller is a baseline name (``smc_gym.baselines.CONTROLLERS``) or a factory
+``factory(nominal, num_envs) -> Controller`` (a learned policy, a hybrid, an outside policy):
+all go through :func:`rollout_batched`. :func:`run_episode` is one seed of it, and
+:func:`evaluate_batched` scores the episodes with the task's metrics function
+(``smc_gym.tasks.TASK_SPECS``); nothing here computes a metric itself.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
+import shlex
+import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from smc_gym.agents.core.io import atomic_write_bytes, jsonable, strict_json, versions
+from smc_gym.baselines import Controller, make_controller
 
 import smc_gym
-from agents.rollout import Trajectory, jsonable, versions
-from baselines import Controller, make_controller
+from smc_gym.config import ConfigError, check_choice
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs
 
-#: ``factory(nominal, num_envs)`` -> a batched controller (``baselines.Controller``).
+
+@dataclasses.dataclass
+class Trajectory:
+    """One episode: ``signals`` name -> array (one row per step) and its metadata.
+
+    Row k holds the true signals at the end of step k (``t`` = (k + 1) control_dt), ``u`` is the
+    input held over that step, and controller diagnostics (``sigma``, ...) are the values the
+    controller computed that input from, at the start of the step.
+    """
+
+    signals: dict[str, np.ndarray]
+    meta: dict[str, Any]
+
+    def metrics(self) -> dict[str, float | None]:
+        return TASK_SPECS[self.meta["task"]].metrics(self)
+
+
+
+
+#: ``factory(nominal, num_envs)`` -> a batched controller (``smc_gym.baselines.Controller``).
 ControllerFactory = Callable[[Any, int], Controller]
 ControllerRef = str | ControllerFactory
 
@@ -85,8 +106,8 @@ def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: 
     Sub-env ``i`` of a batch is reset with ``seeds[i]``; an episode's record stops at its own
     end (``terminated`` or ``truncated``), while the batch runs until every episode has ended.
     """
-    if task not in TASK_SPECS:
-        raise ValueError(f"unknown task {task!r}; accepted: {', '.join(TASK_SPECS)}")
+    spec = TASK_SPECS[check_choice("task", task, TASK_SPECS)]
+    spec.scenarios.get(scenario).base(env_overrides or {})
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise ValueError(f"batch_size must be an int >= 1, got {batch_size!r}")
     seeds = _check_seeds(seeds)
@@ -124,6 +145,12 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
     step = 0
     while not ended.all():
         action = ctrl.act(obs)
+        if controller_overrides and not np.isfinite(action).all():
+            # the tuned presets are tested; a user's gains that overflow are a usage error
+            raise ConfigError(
+                f"controller {controller_label(controller)!r} with controller overrides "
+                f"{_brief(controller_overrides)} gave a non-finite action at t = "
+                f"{step * nominal.control_dt:g} s; choose other controller.<field> values")
         for k, v in ctrl.diagnostics().items():
             diag_rows.setdefault(k, []).append(np.array(v, copy=True))
         obs, _, terminated, truncated, info = venv.step(
@@ -168,39 +195,37 @@ def evaluate_batched(task: str, controller: ControllerRef, scenario: str, seeds:
     return [{"seed": t.meta["seed"], **t.metrics()} for t in trajs]
 
 
-def describe(values: Sequence[float | None]) -> dict[str, float | int | None]:
-    """mean, IQM (scipy's 25 % trimmed mean), min, max and count of the non-``None`` values."""
-    from scipy.stats import trim_mean
+def run_episode(task: str, controller: ControllerRef, scenario: str, seed: int,
+                env_overrides: dict[str, Any] | None = None,
+                controller_overrides: dict[str, Any] | None = None) -> Trajectory:
+    """One episode of ``controller`` on ``scenario`` with ``seed`` (:func:`rollout_batched`
+    with one seed).
 
-    v = np.array([x for x in values if x is not None], dtype=np.float64)
-    if v.size == 0:
-        return {"n": 0, "mean": None, "iqm": None, "min": None, "max": None}
-    return {"n": int(v.size), "mean": float(v.mean()), "iqm": float(trim_mean(v, 0.25)),
-            "min": float(v.min()), "max": float(v.max())}
+    ``env_overrides`` are parameter fields of the task (not other ``gym.make`` arguments);
+    a bad task, scenario, key or value is a one-line ``ConfigError`` raised before any work.
+    """
+    return rollout_batched(task, controller, scenario, [seed], env_overrides,
+                           controller_overrides)[0]
 
 
-def summarize(metrics: Sequence[dict[str, Any]],
-              reference: Sequence[dict[str, Any]] | None = None) -> dict[str, Any]:
-    """Per-metric :func:`describe` of per-episode metrics, the failure count and, against a
-    ``reference`` on the same seeds (the SMC), the number of episodes with a lower cost and
-    ``score``: the benchmark's paired comparison (:func:`agents.stats.compare`: geometric mean
-    of cost_SMC / cost with its interval, share of seeds won, failures, tail, verdict as one
-    test), with at least ``agents.stats.MIN_EPISODES`` episodes."""
-    keys = [k for k in metrics[0] if k not in ("seed", "failed")]
-    out: dict[str, Any] = {"episodes": len(metrics),
-                           "failures": int(sum(m["failed"] for m in metrics)),
-                           "metrics": {k: describe([m[k] for m in metrics]) for k in keys}}
-    if reference is not None:
-        if [m["seed"] for m in reference] != [m["seed"] for m in metrics]:
-            raise ValueError("reference metrics must be on the same seeds, in the same order")
-        cost = np.array([m["cost"] for m in metrics])
-        ref = np.array([m["cost"] for m in reference])
-        out["reference_cost"] = describe(list(ref))
-        out["better_than_reference"] = int(np.sum(cost < ref))
-        from agents.stats import MIN_EPISODES, compare
+def _brief(d: dict[str, Any]) -> str:
+    return ", ".join(f"{k}={v!r}" for k, v in d.items())
 
-        if len(metrics) >= MIN_EPISODES:
-            out["score"] = compare(cost, ref,
-                                   entry_failed=[bool(m["failed"]) for m in metrics],
-                                   smc_failed=[bool(m["failed"]) for m in reference])
-    return out
+
+def write_npz(traj: Trajectory, dest: str | Path) -> None:
+    """The trajectory arrays plus ``meta`` (a strict JSON string) in one ``.npz`` at ``dest``."""
+    meta = strict_json({"command": shlex.join(sys.argv)} | traj.meta)
+    with open(dest, "wb") as fh:
+        np.savez(fh, **traj.signals, meta=np.array(meta))
+
+
+def save_npz(traj: Trajectory, path: Path) -> None:
+    """:func:`write_npz` to ``path``, atomically."""
+    atomic_write_bytes(path, lambda tmp: write_npz(traj, tmp))
+
+
+def load_npz(path: Path) -> Trajectory:
+    with np.load(path, allow_pickle=False) as data:
+        meta = json.loads(str(data["meta"]))
+        signals = {k: data[k] for k in data.files if k != "meta"}
+    return Trajectory(signals, meta)

@@ -9,7 +9,8 @@ column), ``plots`` and the raw data. ``smc-gym benchmark configs/benchmark/paper
 each one in a row of its table.
 
 Every claim function takes the controller it checks as its first argument (a name of
-``baselines.CONTROLLERS``, default the shipped ``smc``) and its field overrides as the second
+``smc_gym.baselines.CONTROLLERS``, default the shipped ``smc``) and its field overrides as the
+second
 (what ``--set controller.X=`` sets), so a deliberately broken controller runs through the same
 check; ``tests/test_claims.py`` runs the shipped SMC and broken ones through each. A claim
 ``holds`` only if every part of it holds; ``checks`` (Fig. 3, Fig. 7) lists each judged
@@ -236,10 +237,11 @@ import gymnasium as gym
 import numpy as np
 import scipy.linalg
 import scipy.stats
+from smc_gym.agents.core.io import atomic_write_bytes
+from smc_gym.agents.core.rollout import Trajectory, run_episode
+from smc_gym.baselines import CONTROLLERS, make_controller
+from smc_gym.baselines.contact import PAPER
 
-from agents.rollout import Trajectory, atomic_write_bytes, run_episode
-from baselines import CONTROLLERS, make_controller
-from baselines.contact import PAPER
 from smc_gym.config import ConfigError, replace_fields
 from smc_gym.tasks import TASK_SPECS
 
@@ -896,7 +898,7 @@ def fig3(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
     """Fig. 3 (Sec. 3.2): the controller tracks, yields under compliance, holds the force at
     the limit and passes between the tasks smoothly; ``holds`` only if every check passes.
 
-    ``controller``: a contact controller of ``baselines.CONTROLLERS`` (default the shipped
+    ``controller``: a contact controller of ``smc_gym.baselines.CONTROLLERS`` (default the shipped
     ``smc``); ``controller_overrides``: its fields (``--set controller.X=``); each run adds its
     own (``alpha = 0.25`` for the compliant one; a controller without ``alpha`` cannot yield,
     and that check fails). ``time_limit`` [s]: episode length (default the scenarios' 2 s).
@@ -1009,7 +1011,7 @@ def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
     """Fig. 7 (Sec. 3.4): positions and forces of master and slave equal on the soft and on the
     hard environment; ``holds`` only if both runs finish and both transparency targets pass.
 
-    ``controller``: a bilateral controller of ``baselines.CONTROLLERS`` (default the shipped
+    ``controller``: a bilateral controller of ``smc_gym.baselines.CONTROLLERS`` (default the shipped
     ``smc``); ``controller_overrides``: its fields; ``time_limit`` [s]: episode length (default
     the scenarios' 3.6 s). Targets and their source in the module docstring ("Fig. 7").
     """
@@ -1062,7 +1064,7 @@ def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
 
 
 def _plot_fig3(result: dict[str, Any], path: str | Path, key: str) -> None:
-    from agents.plots import save_plot
+    from smc_gym.agents.core.plots import save_plot
 
     r = result["runs"][key]
     save_plot(_fig3_run(result.get("controller", "smc"), r["scenario"],
@@ -1071,7 +1073,7 @@ def _plot_fig3(result: dict[str, Any], path: str | Path, key: str) -> None:
 
 
 def _plot_fig7(result: dict[str, Any], path: str | Path, key: str) -> None:
-    from agents.plots import save_plot
+    from smc_gym.agents.core.plots import save_plot
 
     save_plot(run_episode("bilateral", result.get("controller", "smc"), key,
                           result.get("seed", FIG_SEED), result.get("env_overrides") or None,

@@ -1,7 +1,7 @@
 """The benchmark's outputs: ``results.json``, ``results.csv``, ``results.md`` and the plots.
 
 ``results.md`` has one table per task: rows are entries, columns suites, each cell (the
-definitions are :mod:`agents.stats`'s)::
+definitions are :mod:`smc_gym.agents.core.stats`'s)::
 
     1.069 [1.004, 1.135] · won 59/100 · fail 0 · mean-ratio 1.19 · better ·
     baseline: evaluation noise only
@@ -28,7 +28,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from agents.rollout import atomic_write_bytes, strict_json
+from smc_gym.agents.core.io import atomic_write_bytes, strict_json
 
 CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "n_strata",
               "n_episodes", "distinct_episodes", "deterministic", "failures",
@@ -66,12 +66,12 @@ def _metric_mean(row: Mapping[str, Any], name: str) -> float | None:
 
 
 def csv_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    from agents.benchmark import KEY_METRICS
+    from smc_gym.tasks import TASK_SPECS
 
     out = []
     for r in rows:
         sc, comp = r.get("score", {}), r.get("compute") or {}
-        m1, m2 = KEY_METRICS[r["task"]]
+        m1, m2 = TASK_SPECS[r["task"]].key_metrics
         ci, pci = sc.get("score_ci") or [None, None], sc.get("p_improve_ci") or [None, None]
         out.append({
             "task": r["task"], "suite": r["suite"], "scenario": r["scenario"],
@@ -133,7 +133,7 @@ def _won(sc: Mapping[str, Any]) -> str:
 
 def seeds_text(r: Mapping[str, Any]) -> str:
     """What stands behind a cell's interval: its training seeds, or evaluation noise only."""
-    from agents.stats import EVALUATION_NOISE_ONLY, MIN_TRAINING_SEEDS
+    from smc_gym.agents.core.stats import EVALUATION_NOISE_ONLY, MIN_TRAINING_SEEDS
 
     n = r["n_strata"]
     who = "baseline" if r["kind"] == "baseline" else "1 training seed"
@@ -193,8 +193,9 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]], ref: str, where) -> list[s
 
 
 def markdown(result: Mapping[str, Any]) -> str:
-    from agents.benchmark import KEY_METRICS
-    from agents.stats import MIN_TRAINING_SEEDS
+    from smc_gym.agents.core.stats import MIN_TRAINING_SEEDS
+
+    from smc_gym.tasks import TASK_SPECS
 
     cfg = result["config"]
     ref = cfg["reference"]
@@ -251,7 +252,7 @@ def markdown(result: Mapping[str, Any]) -> str:
         if family is not None:
             lines += _family_lines(family, ref) + [""]
         lines += _verdict_lines(rows, ref, lambda r: f"`{r['entry']}` on `{r['suite']}`")
-        m1, m2 = KEY_METRICS[task]
+        m1, m2 = TASK_SPECS[task].key_metrics
         lines += ["", f"| entry | suite | episodes | cost mean | cost IQM | worst-decile cost | "
                   f"{m1} | {m2} | failures | won against `{ref}` | p (Holm) | verdict |",
                   "|---" * 12 + "|"]

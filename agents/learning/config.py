@@ -14,7 +14,8 @@ A run config has eight sections; every key has a default except ``name`` and ``t
             checkpoint_freq: 200000}
     normalize: {obs: true, reward: true, clip_obs: 10.0}
     residual: {enabled: false, base: smc, authority: 0.2, integrate: own, side: both}
-    team: {mode: none, fixed: smc}   # bilateral: master and slave as two agents (agents.team)
+    team: {mode: none, fixed: smc}   # bilateral: master and slave as two agents
+    (smc_gym.agents.learning.team)
     eval: {validation_episodes: 32, validation_freq: 100000, final_episodes: 100,
            final_scenarios: [heldout]}
 
@@ -32,20 +33,21 @@ from pathlib import Path
 from typing import Any
 
 import jsonschema
-
-from agents.seeds import (
+from smc_gym.agents.core.seeds import (
     MAX_EVAL_EPISODES,
     MAX_NUM_ENVS,
     MAX_TRAIN_SEED,
     MAX_VALIDATION_EPISODES,
 )
+
 from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.scenarios import check_training_env
 from smc_gym.tasks import TASK_SPECS
 
 ALGOS = ("ppo", "sac", "td3")
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
-# MAX_TRAIN_SEED, MAX_NUM_ENVS and the episode counts come from agents.seeds, whose ranges are
+# MAX_TRAIN_SEED, MAX_NUM_ENVS and the episode counts come from smc_gym.agents.core.seeds, whose
+# ranges are
 # disjoint for every value the schema accepts (tests/test_seeds.py checks they are the same)
 
 _num = {"type": "number"}
@@ -235,8 +237,8 @@ def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
     check_training_env(spec.scenarios, cfg["scenario"], cfg["env"])
     res = cfg["residual"]
     if res["enabled"]:
-        from agents.residual import check_residual
-        from baselines import CONTROLLERS
+        from smc_gym.agents.learning.residual import check_residual
+        from smc_gym.baselines import CONTROLLERS
 
         check_residual(cfg["task"], res["authority"], res["integrate"], res["side"])
         if res["base"] not in CONTROLLERS[cfg["task"]]:
@@ -244,7 +246,8 @@ def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
                               f"{res['base']!r}; accepted: {', '.join(CONTROLLERS[cfg['task']])}")
     team = cfg["team"]
     if team["mode"] != "none":
-        from agents.team import check_team, fixed_factory, fixed_side
+        from smc_gym.agents.learning.refs import fixed_factory
+        from smc_gym.agents.learning.team import check_team, fixed_side
 
         check_team(team["mode"], cfg["task"], name, res["enabled"], bool(algo.get("use_sde")))
         if fixed_side(team["mode"]):

@@ -530,3 +530,40 @@ def _flag_strata(data: Strata, like: list[np.ndarray], what: str) -> list[np.nda
             raise ValueError(f"{what} must hold 0 or 1 (or booleans), stratum {k} holds "
                              f"{float(f[(f != 0.0) & (f != 1.0)][0])!r}")
     return [f == 1.0 for f in strata]
+
+
+def describe(values: Sequence[float | None]) -> dict[str, float | int | None]:
+    """mean, IQM (scipy's 25 % trimmed mean), min, max and count of the non-``None`` values."""
+    from scipy.stats import trim_mean
+
+    v = np.array([x for x in values if x is not None], dtype=np.float64)
+    if v.size == 0:
+        return {"n": 0, "mean": None, "iqm": None, "min": None, "max": None}
+    return {"n": int(v.size), "mean": float(v.mean()), "iqm": float(trim_mean(v, 0.25)),
+            "min": float(v.min()), "max": float(v.max())}
+
+
+def summarize(metrics: Sequence[dict[str, Any]],
+              reference: Sequence[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """Per-metric :func:`describe` of per-episode metrics, the failure count and, against a
+    ``reference`` on the same seeds (the SMC), the number of episodes with a lower cost and
+    ``score``: the benchmark's paired comparison (:func:`smc_gym.agents.core.stats.compare`:
+    geometric mean
+    of cost_SMC / cost with its interval, share of seeds won, failures, tail, verdict as one
+    test), with at least ``smc_gym.agents.core.stats.MIN_EPISODES`` episodes."""
+    keys = [k for k in metrics[0] if k not in ("seed", "failed")]
+    out: dict[str, Any] = {"episodes": len(metrics),
+                           "failures": int(sum(m["failed"] for m in metrics)),
+                           "metrics": {k: describe([m[k] for m in metrics]) for k in keys}}
+    if reference is not None:
+        if [m["seed"] for m in reference] != [m["seed"] for m in metrics]:
+            raise ValueError("reference metrics must be on the same seeds, in the same order")
+        cost = np.array([m["cost"] for m in metrics])
+        ref = np.array([m["cost"] for m in reference])
+        out["reference_cost"] = describe(list(ref))
+        out["better_than_reference"] = int(np.sum(cost < ref))
+        if len(metrics) >= MIN_EPISODES:
+            out["score"] = compare(cost, ref,
+                                   entry_failed=[bool(m["failed"]) for m in metrics],
+                                   smc_failed=[bool(m["failed"]) for m in reference])
+    return out

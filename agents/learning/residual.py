@@ -37,14 +37,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
+from smc_gym.baselines import Controller, make_controller
 
-from baselines import Controller, make_controller
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
 
 INTEGRATE = ("own", "applied")
-SIDES = {"contact": ("both",), "bilateral": ("both", "master", "slave")}
-_SIDE_COLUMNS = {"both": None, "master": [0], "slave": [1]}
 
 
 def check_residual(task: str, authority: float, integrate: str, side: str) -> None:
@@ -57,9 +55,9 @@ def check_residual(task: str, authority: float, integrate: str, side: str) -> No
     if integrate not in INTEGRATE:
         raise ConfigError(f"residual integrate must be one of {', '.join(INTEGRATE)}, "
                           f"got {integrate!r}")
-    if side not in SIDES[task]:
+    if side not in TASK_SPECS[task].hybrid_sides:
         raise ConfigError(f"residual side for task {task} must be one of "
-                          f"{', '.join(SIDES[task])}, got {side!r}")
+                          f"{', '.join(TASK_SPECS[task].hybrid_sides)}, got {side!r}")
 
 
 def base_controller(task: str, nominal: Any, num_envs: int, base: str = "smc",
@@ -71,11 +69,17 @@ def base_controller(task: str, nominal: Any, num_envs: int, base: str = "smc",
     return make_controller(task, base, nominal, num_envs, **kw)
 
 
+def side_columns(task: str, side: str) -> list[int] | None:
+    """The action columns a hybrid's learned part drives: all (``None``) for ``"both"``, else
+    the agent's columns from the task's multi-agent view."""
+    return None if side == "both" else list(TASK_SPECS[task].agents[side].action)
+
+
 def hybrid_action(a_base: np.ndarray, a_res: np.ndarray, authority: float,
-                  side: str = "both") -> np.ndarray:
-    """``clip(a_base + authority * a_res, -1, 1)`` on the corrected columns (float64)."""
+                  cols: list[int] | None = None) -> np.ndarray:
+    """``clip(a_base + authority * a_res, -1, 1)`` on the corrected columns ``cols`` (all when
+    ``None``; :func:`side_columns`), in float64."""
     a = np.array(a_base, dtype=np.float64, copy=True)
-    cols = _SIDE_COLUMNS[side]
     res = np.clip(np.asarray(a_res, dtype=np.float64), -1.0, 1.0).reshape(a.shape[0], -1)
     if cols is None:
         a = a + authority * res
@@ -84,8 +88,8 @@ def hybrid_action(a_base: np.ndarray, a_res: np.ndarray, authority: float,
     return np.clip(a, -1.0, 1.0)
 
 
-def _residual_dim(act_dim: int, side: str) -> int:
-    return act_dim if side == "both" else 1
+def _residual_dim(act_dim: int, cols: list[int] | None) -> int:
+    return act_dim if cols is None else len(cols)
 
 
 def _augmented_space(obs_space: spaces.Box, act_dim: int) -> spaces.Box:
@@ -117,10 +121,11 @@ class ResidualEnv(gym.Wrapper):
                        disable_env_checker=True, **env_overrides).unwrapped
         super().__init__(env)
         self.task, self.authority, self.side = task, float(authority), side
+        self.cols = side_columns(task, side)
         self.ctrl = base_controller(task, env.nominal, 1, base, integrate)
         act_dim = env.action_space.shape[0]
         self.observation_space = _augmented_space(env.observation_space, act_dim)
-        self.action_space = spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, side),), np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, self.cols),), np.float32)
         self._a_base = np.zeros((1, act_dim))
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -135,7 +140,7 @@ class ResidualEnv(gym.Wrapper):
         if res.size != self.action_space.shape[0] or not np.all(np.isfinite(res)):
             raise ValueError(f"residual action must be {self.action_space.shape[0]} finite "
                              f"numbers, got {np.asarray(action).tolist()}")
-        applied = hybrid_action(self._a_base, res.reshape(1, -1), self.authority, self.side)
+        applied = hybrid_action(self._a_base, res.reshape(1, -1), self.authority, self.cols)
         obs, reward, terminated, truncated, info = self.env.step(
             applied[0].astype(np.float32))
         self._a_base = self.ctrl.act(obs[None, :])
@@ -162,13 +167,14 @@ class ResidualVectorEnv(VectorEnv):
                                  autoreset_mode=AutoresetMode.SAME_STEP, **env_overrides)
         base_env = self.venv.unwrapped
         self.task, self.authority, self.side = task, float(authority), side
+        self.cols = side_columns(task, side)
         self.num_envs = num_envs
         self.nominal = base_env.nominal
         self.ctrl = base_controller(task, self.nominal, num_envs, base, integrate)
         act_dim = self.venv.single_action_space.shape[0]
         self.single_observation_space = _augmented_space(self.venv.single_observation_space,
                                                          act_dim)
-        self.single_action_space = spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, side),),
+        self.single_action_space = spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, self.cols),),
                                               np.float32)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space,
                                                               num_envs)
@@ -190,7 +196,7 @@ class ResidualVectorEnv(VectorEnv):
         res = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
         if not np.all(np.isfinite(res)):
             raise ValueError("residual actions must be finite")
-        applied = hybrid_action(self._a_base, res, self.authority, self.side)
+        applied = hybrid_action(self._a_base, res, self.authority, self.cols)
         obs, reward, terminated, truncated, info = self.venv.step(
             applied.astype(np.float32).reshape(self.venv.action_space.shape))
         done = np.asarray(terminated) | np.asarray(truncated)
@@ -224,6 +230,7 @@ class HybridController:
         self.base, self.policy = base, policy
         self.authority, self.side = float(authority), side
         self.task, self.num_envs = base.task, base.num_envs
+        self.cols = side_columns(self.task, side)
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         self.base.reset(mask)
@@ -233,7 +240,7 @@ class HybridController:
     def act(self, obs: np.ndarray) -> np.ndarray:
         a_base = self.base.act(obs)
         res = self.policy.act(augment(obs, a_base))
-        return hybrid_action(a_base, res, self.authority, self.side)
+        return hybrid_action(a_base, res, self.authority, self.cols)
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         return self.base.diagnostics()

@@ -5,7 +5,7 @@ The PettingZoo env ``smc_gym.pz.bilateral_v0`` gives each side its own observati
 bilateral vector env instead of one Python PettingZoo env per sub-env: :class:`TeamVectorEnv`
 turns its ``N`` sub-envs into ``N`` rows per learning agent, each row one agent's observation,
 action and reward, so any stable-baselines3 algorithm trains on it through
-:class:`agents.sb3_vec.SB3VecEnv` like on a single-agent env.
+:class:`smc_gym.agents.learning.sb3_vec.SB3VecEnv` like on a single-agent env.
 
 Modes (run config section ``team``):
 
@@ -30,7 +30,8 @@ observation in ``info["final_obs"]``, which SB3 bootstraps from (SuperSuit's con
 PettingZoo env drops that distinction).
 
 A trained team is a controller like any other (:class:`TeamController`): it goes through
-``agents.evaluate.evaluate_batched`` and ``smc-gym evaluate``. :func:`team_agents` gives one
+``smc_gym.agents.core.rollout.evaluate_batched`` and ``smc-gym evaluate``. :func:`team_agents`
+gives one
 callable per PettingZoo agent, so a trained pair drives ``bilateral_v0.parallel_env()`` with one
 call per agent, with the same metrics on the same seed (``tests/test_team.py``).
 """
@@ -44,11 +45,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
+from smc_gym.baselines import Controller
 
-from baselines import Controller
 from smc_gym.bilateral import SIDE_OBS_DIM
 from smc_gym.bilateral.physics import SIDE_OBS_HIGH, SIDE_OBS_LOW
 from smc_gym.config import ConfigError
+from smc_gym.tasks import TASK_SPECS
 
 AGENTS = ("master", "slave")
 MODES = ("none", "shared", "independent", "master", "slave")
@@ -60,7 +62,9 @@ TEAM_OBS_DIM = SIDE_OBS_DIM + len(AGENTS)
 TEAM_OBS_SPACE = spaces.Box(np.concatenate([SIDE_OBS_LOW, np.zeros(2, np.float32)]),
                             np.concatenate([SIDE_OBS_HIGH, np.ones(2, np.float32)]),
                             dtype=np.float32)
-ENV_ID = "smc_gym/Bilateral1D-v0"
+#: the task whose multi-agent view the teams drive (the one with two agents)
+TEAM_TASK = next(n for n, s in TASK_SPECS.items() if tuple(s.agents) == AGENTS)
+ENV_ID = TASK_SPECS[TEAM_TASK].env_id
 
 
 def check_team(mode: str, task: str, algo: str, residual: bool, use_sde: bool = False) -> None:
@@ -69,8 +73,8 @@ def check_team(mode: str, task: str, algo: str, residual: bool, use_sde: bool = 
         raise ConfigError(f"team.mode must be one of {', '.join(MODES)}, got {mode!r}")
     if mode == "none":
         return
-    if task != "bilateral":
-        raise ConfigError(f"team.mode {mode!r} needs task bilateral (two agents), got {task!r}")
+    if task != TEAM_TASK:
+        raise ConfigError(f"team.mode {mode!r} needs task {TEAM_TASK} (two agents), got {task!r}")
     if residual:
         raise ConfigError("team.mode and residual.enabled cannot be combined; a mixed team "
                           "with the SMC is team.mode slave or master")
@@ -103,15 +107,10 @@ def fixed_side(mode: str) -> str | None:
     return None if len(learners) == 2 else next(a for a in AGENTS if a not in learners)
 
 
-def fixed_factory(ref: str):
-    """``factory(nominal, num_envs)`` of a mixed team's fixed side: a bilateral baseline name
-    or a run folder of a trained bilateral controller."""
-    from agents.policy import controller_factory
-
-    if Path(ref).is_dir():
-        _, factory, _ = controller_factory(ref, task="bilateral")
-        return factory
-    from baselines import CONTROLLERS, make_controller
+def baseline_factory(ref: str):
+    """``factory(nominal, num_envs)`` of a bilateral baseline by name (a mixed team's fixed
+    side; ``smc_gym.agents.learning.refs.fixed_factory`` also takes run folders)."""
+    from smc_gym.baselines import CONTROLLERS, make_controller
 
     if ref not in CONTROLLERS["bilateral"]:
         raise ConfigError(f"team.fixed: unknown bilateral controller or run folder {ref!r}; "
@@ -179,7 +178,7 @@ class TeamVectorEnv(VectorEnv):
         self.fixed_side = fixed_side(mode)
         self.fixed: Controller | None = None
         if self.fixed_side is not None:
-            factory = fixed_factory(fixed) if isinstance(fixed, str) else fixed
+            factory = baseline_factory(fixed) if isinstance(fixed, str) else fixed
             self.fixed = factory(self.nominal, num_envs)
         self.single_observation_space = TEAM_OBS_SPACE
         self.single_action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
@@ -363,23 +362,6 @@ class TeamController:
         return {}
 
 
-def team_factory(cfg: dict[str, Any], model: Any, normalizer: Any | None, label: str):
-    """``factory(nominal, num_envs)`` of a team run (used by ``agents.policy``)."""
-    from agents.policy import PolicyController
-
-    mode = cfg["team"]["mode"]
-    learners = LEARNERS[mode]
-    fixed = fixed_factory(cfg["team"]["fixed"]) if fixed_side(mode) else None
-
-    def factory(nominal: Any, num_envs: int) -> TeamController:
-        policy = PolicyController(model, normalizer, "bilateral", num_envs)
-        return TeamController(policy, learners, fixed(nominal, num_envs) if fixed else None,
-                              num_envs)
-
-    factory.label = label  # type: ignore[attr-defined]
-    return factory
-
-
 # --- one callable per PettingZoo agent -----------------------------------------------------------
 
 class AgentPolicy:
@@ -401,7 +383,7 @@ class AgentPolicy:
 
 
 def _learned_agent(agent: str, model: Any, normalizer: Any | None) -> AgentPolicy:
-    from agents.policy import PolicyController
+    from smc_gym.agents.learning.policy import PolicyController
 
     j = AGENTS.index(agent)
 
@@ -416,6 +398,14 @@ def _learned_agent(agent: str, model: Any, normalizer: Any | None) -> AgentPolic
 
 def _half_agent(agent: str, half: Any) -> AgentPolicy:
     return AgentPolicy(agent, half.act, half.reset)
+
+
+def custom_objects(cfg: dict[str, Any]) -> dict[str, Any] | None:
+    """What SB3's ``load`` needs to rebuild a run's policy: an independent pair's
+    :class:`PerAgentPolicy` by this module's class, not by the pickled module path."""
+    if cfg.get("team", {}).get("mode", "none") == "independent":
+        return {"policy_class": PerAgentPolicy}
+    return None
 
 
 def team_agents(run_dir: str | Path, nominal: Any, which: str = "best") -> dict[str, AgentPolicy]:
@@ -433,14 +423,14 @@ def team_agents(run_dir: str | Path, nominal: Any, which: str = "best") -> dict[
     A mixed team's fixed side must act on its own side's observation (a baseline with master
     and slave halves, such as ``smc``, or another team run).
     """
-    from agents.policy import load_model, read_run_config
+    from smc_gym.agents.learning.policy import load_model, read_run_config
 
     cfg = read_run_config(run_dir)
     mode = cfg.get("team", {}).get("mode", "none")
     if mode == "none":
         raise ConfigError(f"{str(run_dir)!r} is a single-agent run (team.mode none); it acts "
                           f"on both sides' observations and cannot be split into agents")
-    model, norm = load_model(run_dir, which)
+    model, norm = load_model(run_dir, which, custom_objects(cfg))
     out = {a: _learned_agent(a, model, norm) for a in LEARNERS[mode]}
     side = fixed_side(mode)
     if side is not None:
@@ -448,7 +438,7 @@ def team_agents(run_dir: str | Path, nominal: Any, which: str = "best") -> dict[
         if Path(ref).is_dir():
             out[side] = team_agents(ref, nominal, which)[side]
         else:
-            from baselines import make_controller
+            from smc_gym.baselines import make_controller
 
             ctrl = make_controller("bilateral", ref, nominal, 1)
             if not hasattr(ctrl, "split"):

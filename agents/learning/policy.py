@@ -1,11 +1,6 @@
-"""A trained policy as a controller: loaded from a run folder, batched like the baselines.
-
-:func:`controller_factory` turns a reference into ``(task, factory, label)``: a baseline name
-(``"smc"``) or a run folder (``runs/contact_ppo/1``), so a learned policy, a residual hybrid
-and a baseline all go through ``agents.evaluate.rollout_batched`` the same way::
-
-    task, factory, label = controller_factory("runs/contact_ppo/1")
-    metrics = evaluate_batched(task, factory, "heldout", eval_seeds(100))
+"""A trained policy as a controller: a run folder's model and normaliser, batched like the
+baselines (:class:`PolicyController`). ``smc_gym.agents.learning.refs`` turns any reference
+(baseline name, run folder, outside policy) into a controller factory.
 
 Observations are normalised with the statistics saved at training time (``vecnormalize.pkl``)
 and actions are the policy's deterministic output, clipped to [-1, 1].
@@ -22,7 +17,7 @@ import yaml
 
 from smc_gym.config import ConfigError
 
-#: what a run folder holds (agents.train writes them)
+#: what a run folder holds (smc_gym.agents.learning.train writes them)
 MODEL = "model.zip"
 BEST_MODEL = "best_model.zip"
 NORM = "vecnormalize.pkl"
@@ -91,31 +86,11 @@ def algo_class(name: str) -> type:
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
 
 
-def policy_factory(cfg: dict[str, Any], model: Any, normalizer: Any | None, label: str):
-    """``factory(nominal, num_envs)`` of a policy: the policy alone, or the hybrid on its base
-    controller when the run config's ``residual`` is enabled."""
-    from agents.residual import HybridController, base_controller
-
-    task, res = cfg["task"], cfg.get("residual", {})
-    if cfg.get("team", {}).get("mode", "none") != "none":
-        from agents.team import team_factory
-
-        return team_factory(cfg, model, normalizer, label)
-
-    def factory(nominal: Any, num_envs: int):
-        policy = PolicyController(model, normalizer, task, num_envs)
-        if not res.get("enabled"):
-            return policy
-        base = base_controller(task, nominal, num_envs, res["base"], res["integrate"])
-        return HybridController(base, policy, res["authority"], res["side"])
-
-    factory.label = label  # type: ignore[attr-defined]
-    return factory
-
-
-def load_model(run_dir: str | Path, which: str = "best") -> tuple[Any, Any | None]:
+def load_model(run_dir: str | Path, which: str = "best",
+               custom_objects: dict[str, Any] | None = None) -> tuple[Any, Any | None]:
     """The model and normalizer of a run: ``which`` = ``"best"`` (by validation cost; the
-    final model if no validation ran) or ``"final"``."""
+    final model if no validation ran) or ``"final"``. ``custom_objects`` go to SB3's ``load``
+    (a team's own policy class, whose pickled module path may predate a move)."""
     p = Path(run_dir)
     cfg = read_run_config(p)
     algo = algo_class(cfg["algo"]["name"])
@@ -126,32 +101,9 @@ def load_model(run_dir: str | Path, which: str = "best") -> tuple[Any, Any | Non
         raise ConfigError(f"run folder {str(p)!r} has no trained model ({MODEL}); finish or "
                           f"resume its training first")
     try:
-        model = algo.load(model_path, device="cpu")
+        model = algo.load(model_path, device="cpu", custom_objects=custom_objects)
     except Exception as exc:
         raise ConfigError(f"cannot load model {str(model_path)!r}: {exc}") from None
     return model, load_normalizer(norm_path)
 
 
-def run_factory(run_dir: str | Path, which: str = "best"):
-    """``(task, factory(nominal, num_envs), label)`` of a trained run (hybrids included)."""
-    cfg = read_run_config(run_dir)
-    model, norm = load_model(run_dir, which)
-    label = f"{cfg['name']}/{cfg['train']['seed']}"
-    return cfg["task"], policy_factory(cfg, model, norm, label), label
-
-
-def controller_factory(ref: str, task: str | None = None):
-    """``(task, controller, label)`` of a baseline name (with ``task``) or a run folder."""
-    from baselines import CONTROLLERS
-
-    if Path(ref).is_dir():
-        run_task, factory, label = run_factory(ref)
-        if task is not None and task != run_task:
-            raise ConfigError(f"run {ref!r} was trained on task {run_task}, not {task}")
-        return run_task, factory, label
-    if task is None:
-        raise ConfigError(f"{ref!r} is not a run folder; a baseline name needs --task")
-    if ref not in CONTROLLERS[task]:
-        raise ConfigError(f"unknown {task} controller or run folder {ref!r}; accepted: "
-                          f"{', '.join(CONTROLLERS[task])} or a run folder runs/<name>/<seed>")
-    return task, ref, ref

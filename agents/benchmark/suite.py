@@ -11,17 +11,20 @@ order of a run:
    every entry to its strata: one per training seed of a learned entry (a baseline has one);
 2. the work is a list of independent **cells** (:func:`run_cell`): train one config with one
    seed, evaluate one stratum on one suite (or one sweep point) on the fixed evaluation seeds,
-   or measure one claim. Cells run on an executor (:mod:`agents.executors`: a local process
+   or measure one claim. Cells run on an executor (:mod:`smc_gym.agents.benchmark.executors`: a
+   local process
    pool, or Ray), each in a fresh process state with one torch thread, so the same config gives
    the same numbers, bit for bit, on either. A finished cell is stored in
    ``results/<name>/cells/`` and a rerun resumes from it; a cell that fails is reported with its
    error and the others finish;
 3. :func:`aggregate` scores every (entry, suite) against the reference (the SMC) on the same
-   seeds with :mod:`agents.stats` (geometric mean of ``cost_SMC / cost_entry`` with a 95 %
+   seeds with :mod:`smc_gym.agents.core.stats` (geometric mean of ``cost_SMC / cost_entry`` with a
+   95 %
    paired bootstrap interval, two-level over training seeds; share of seeds won; failures and
    the ratio of mean costs), and makes each table (a task's suites, a sweep) one Holm family
    for the verdicts better / worse / no difference / n = 1;
-4. :mod:`agents.report` writes ``results.json``, ``results.csv``, ``results.md`` and the plots.
+4. :mod:`smc_gym.agents.benchmark.report` writes ``results.json``, ``results.csv``, ``results.md``
+and the plots.
 """
 
 from __future__ import annotations
@@ -42,10 +45,10 @@ from smc_gym.tasks import TASK_SPECS
 
 SCHEMA_VERSION = 1
 #: where the shipped agents live (run folders inside the installed package)
-SHIPPED_DIR = Path(__file__).resolve().parent / "shipped"
+SHIPPED_DIR = Path(__file__).resolve().parent.parent / "shipped"
 #: the shipped benchmark configs (``configs/benchmark/*.yaml``, also inside the installed
 #: package), so ``smc-gym benchmark quick`` works without a clone
-BENCHMARKS_DIR = Path(__file__).resolve().parent / "benchmarks"
+BENCHMARKS_DIR = Path(__file__).resolve().parent / "configs"
 CLAIMS = ("fig3", "fig7", "sec2.3", "sec2.4")
 MIN_EPISODES = 10
 
@@ -101,7 +104,7 @@ DEFAULTS = {"description": "", "reference": "smc", "episodes": 100, "suites": []
 # --- config --------------------------------------------------------------------------------------
 
 def _validate(raw: Any) -> None:
-    from agents.train_config import _one_line
+    from smc_gym.agents.learning.config import _one_line
 
     validator = jsonschema.Draft202012Validator(SCHEMA)
     errors = sorted(validator.iter_errors(raw), key=lambda e: (len(e.absolute_path), e.path))
@@ -127,8 +130,8 @@ def _resolve_path(ref: str, base: Path) -> Path:
 def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[str, Any]:
     """One entry resolved to ``{label, kind, task(s), strata}``; a stratum is
     ``{"ref": baseline name or run folder, "seed": training seed or None, "train": ...}``."""
-    from agents.policy import read_run_config
-    from baselines import CONTROLLERS
+    from smc_gym.agents.learning.policy import read_run_config
+    from smc_gym.baselines import CONTROLLERS
 
     kinds = [k for k in ("baseline", "agent", "run", "train") if k in raw]
     where = f"entries[{i}]"
@@ -168,8 +171,8 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
             raise ConfigError(f"{where}: the run folders of one entry must share a task")
         return {"label": raw.get("label", "/".join(sorted(names))), "kind": kind,
                 "tasks": sorted(tasks), "strata": strata}
-    from agents import train_config
-    from agents.train import run_dir_for
+    from smc_gym.agents.learning import config as train_config
+    from smc_gym.agents.learning.train import run_dir_for
 
     path = _resolve_path(raw["train"], base)
     sets = list(raw.get("set", []))
@@ -218,7 +221,7 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
     _validate(dict(raw))
     cfg = {**copy.deepcopy(DEFAULTS), **copy.deepcopy(dict(raw))}
     base = Path(base)
-    from baselines import CONTROLLERS
+    from smc_gym.baselines import CONTROLLERS
 
     for t in TASK_SPECS:
         if cfg["reference"] not in CONTROLLERS[t]:
@@ -290,7 +293,7 @@ def train_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
 
 def eval_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
     """Every (stratum, suite) and (stratum, sweep point), the reference's included."""
-    from agents.seeds import eval_seeds
+    from smc_gym.agents.core.seeds import eval_seeds
 
     ref = {"label": cfg["reference"], "kind": "baseline", "tasks": list(TASK_SPECS),
            "strata": [{"ref": cfg["reference"], "seed": None}]}
@@ -340,8 +343,8 @@ def _torch_one_thread() -> None:
 
 
 def _eval_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
-    from agents.evaluate import evaluate_batched
-    from agents.policy import controller_factory
+    from smc_gym.agents.core.rollout import evaluate_batched
+    from smc_gym.agents.learning.refs import controller_factory
 
     _torch_one_thread()
     task, controller, _ = controller_factory(cell["ref"], task=cell["task"])
@@ -351,9 +354,9 @@ def _eval_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
-    from agents import train_config
-    from agents.policy import read_run_config
-    from agents.train import final_evaluation, train
+    from smc_gym.agents.learning import config as train_config
+    from smc_gym.agents.learning.policy import read_run_config
+    from smc_gym.agents.learning.train import final_evaluation, train
 
     _torch_one_thread()
     cfg = train_config.load(cell["config"], cell["set"])
@@ -374,7 +377,7 @@ def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _claim_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
-    from agents import claims
+    from smc_gym.agents.claims import paper as claims
 
     return claims.CLAIM_FUNCTIONS[cell["claim"]]()
 
@@ -402,7 +405,7 @@ class CellStore:
         return data if data.get("cell") == json.loads(json.dumps(cell, default=str)) else None
 
     def put(self, cell: Mapping[str, Any], out: Mapping[str, Any]) -> None:
-        from agents.rollout import atomic_write_bytes, strict_json
+        from smc_gym.agents.core.io import atomic_write_bytes, strict_json
 
         self.root.mkdir(parents=True, exist_ok=True)
         text = strict_json({"cell": cell, **out})
@@ -444,7 +447,6 @@ def run_cells(cells: list[dict[str, Any]], store: CellStore, executor: Any,
 # --- scoring -------------------------------------------------------------------------------------
 
 #: the raw metrics the tables show per task (besides the cost)
-KEY_METRICS = {"contact": ("track_rmse", "force_rms"), "bilateral": ("pos_nrmse", "force_nrmse")}
 
 
 def _eval_key(task: str, ref: str, scenario: str, env: Mapping[str, Any],
@@ -458,9 +460,8 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
     """One entry on one suite (or sweep point): pooled metrics and the score against the
     reference on the same seeds, across the entry's strata (a family of one test until
     :func:`aggregate` makes the table's family)."""
-    from agents.evaluate import describe
-    from agents.seeds import eval_seeds
-    from agents.stats import compare
+    from smc_gym.agents.core.seeds import eval_seeds
+    from smc_gym.agents.core.stats import compare, describe
 
     seeds = list(eval_seeds(n))
     ref_out = outputs.get(_eval_key(task, cfg["reference"], scenario, env, seeds))
@@ -523,7 +524,8 @@ def _compute(entry: Mapping[str, Any]) -> dict[str, Any] | None:
 def _in_distribution(entry: Mapping[str, Any], suite: Mapping[str, Any]) -> bool | None:
     """True iff the training distribution of every stratum of a learned entry covers the suite
     (``smc_gym.scenarios.covers``); None for a baseline or a stratum with no run config."""
-    from agents.policy import read_run_config
+    from smc_gym.agents.learning.policy import read_run_config
+
     from smc_gym.scenarios import covers
 
     if entry["kind"] == "baseline":
@@ -532,15 +534,16 @@ def _in_distribution(entry: Mapping[str, Any], suite: Mapping[str, Any]) -> bool
         cfgs = [read_run_config(s["ref"]) for s in entry["strata"]]
     except ConfigError:
         return None
-    return all(covers(suite["task"], c["scenario"], c.get("env") or {}, suite["scenario"],
+    registry = TASK_SPECS[suite["task"]].scenarios
+    return all(covers(registry, c["scenario"], c.get("env") or {}, suite["scenario"],
                       suite["env"]) for c in cfgs)
 
 
 def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, Any]:
     """Every (entry, suite) and sweep point scored against the reference; each task's rows and
-    each sweep are one Holm family (:func:`agents.stats.apply_holm`), summarised in
+    each sweep are one Holm family (:func:`smc_gym.agents.core.stats.apply_holm`), summarised in
     ``tables[task]`` and ``sweeps[i]["family"]``."""
-    from agents.stats import apply_holm
+    from smc_gym.agents.core.stats import apply_holm
 
     ref_entry = {"label": cfg["reference"], "kind": "baseline", "tasks": list(TASK_SPECS),
                  "strata": [{"ref": cfg["reference"], "seed": None}]}
@@ -605,7 +608,7 @@ def _machine() -> str:
 
 
 def _versions() -> dict[str, str]:
-    from agents.rollout import versions
+    from smc_gym.agents.core.io import versions
 
     out = versions()
     for mod in ("torch", "stable_baselines3", "pettingzoo", "ray"):
@@ -619,10 +622,10 @@ def _versions() -> dict[str, str]:
 def _timeseries(cfg: Mapping[str, Any], agg: Mapping[str, Any], plots: Path) -> list[str]:
     """The reference against the best learned entry, on the first evaluation seed of each suite
     where a learned entry was scored (paper Fig. 3 / Fig. 7 style)."""
-    from agents.evaluate import rollout_batched
-    from agents.plots import plot_overlay
-    from agents.policy import controller_factory
-    from agents.seeds import EVAL_SEEDS
+    from smc_gym.agents.benchmark.plots import plot_overlay
+    from smc_gym.agents.core.rollout import rollout_batched
+    from smc_gym.agents.core.seeds import EVAL_SEEDS
+    from smc_gym.agents.learning.refs import controller_factory
 
     learned = {e["label"]: e for e in cfg["entries"] if e["kind"] != "baseline"}
     names = []
@@ -647,7 +650,7 @@ def _timeseries(cfg: Mapping[str, Any], agg: Mapping[str, Any], plots: Path) -> 
 
 
 def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path) -> list[str]:
-    from agents import plots as pl
+    from smc_gym.agents.benchmark import plots as pl
 
     d = out_dir / "plots"
     d.mkdir(parents=True, exist_ok=True)
@@ -663,7 +666,7 @@ def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path
         names.append(name)
     for c in result.get("claims", []):
         for name, spec in c.get("plots", {}).items():
-            from agents import claims
+            from smc_gym.agents.claims import paper as claims
 
             fn, _, arg = spec.partition(":")
             claims.PLOTTERS[fn](c, d / name, arg)
@@ -704,7 +707,7 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
         "created": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "machine": _machine(), "versions": _versions(), "config": cfg, **agg,
         "claims": claims, "failed_cells": failed}
-    from agents import report
+    from smc_gym.agents.benchmark import report
 
     if plots:
         if (out_dir / "plots").is_dir():

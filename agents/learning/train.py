@@ -1,13 +1,15 @@
-"""Train a stable-baselines3 agent from a resolved run config (``agents.train_config``).
+"""Train a stable-baselines3 agent from a resolved run config (``smc_gym.agents.learning.config``).
 
 Read from top to bottom, a run is:
 
-1. seeds, all from ``agents.seeds``: ``train.seed`` s gives the algorithm seed (torch, NumPy,
+1. seeds, all from ``smc_gym.agents.core.seeds``: ``train.seed`` s gives the algorithm seed (torch,
+NumPy,
    the action space) and the training env seeds ``train_env_seed(s, i)``; validation uses the
    validation seeds and the final evaluation the evaluation seeds, disjoint ranges that no run
    trains on;
 2. envs: the task's native vector env (or the residual hybrid over it) in same-step autoreset
-   mode, through :class:`agents.sb3_vec.SB3VecEnv`, ``VecMonitor`` and ``VecNormalize``;
+   mode, through :class:`smc_gym.agents.learning.sb3_vec.SB3VecEnv`, ``VecMonitor`` and
+   ``VecNormalize``;
 3. learning in chunks of one rollout (PPO) or ``OFF_POLICY_CHUNK`` steps per env (SAC, TD3):
    between chunks the runner validates, checkpoints and checks for Ctrl-C, so an interrupted run
    stops on a chunk boundary and ``--resume`` continues with no lost or repeated env step;
@@ -35,25 +37,19 @@ from typing import Any
 
 import numpy as np
 import yaml
-
-from agents.evaluate import evaluate_batched, summarize
-from agents.policy import (
-    BEST_MODEL,
-    BEST_NORM,
-    CONFIG,
-    MODEL,
-    NORM,
-    algo_class,
-    policy_factory,
-)
-from agents.rollout import atomic_write_bytes, versions
-from agents.seeds import (
+from smc_gym.agents.core.io import atomic_write_bytes, versions
+from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.core.seeds import (
     algorithm_seed,
     check_training_seed,
     eval_seeds,
     train_env_seed,
     validation_seeds,
 )
+from smc_gym.agents.core.stats import summarize
+from smc_gym.agents.learning.policy import BEST_MODEL, BEST_NORM, CONFIG, MODEL, NORM, algo_class
+from smc_gym.agents.learning.refs import fixed_factory, policy_factory
+
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
 
@@ -109,17 +105,17 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
     """``(VecNormalize env, EnvTimer)`` for a run (statistics loaded from ``norm_path``)."""
     import gymnasium as gym
     from gymnasium.vector import AutoresetMode
+    from smc_gym.agents.learning.residual import ResidualVectorEnv
+    from smc_gym.agents.learning.sb3_vec import SB3VecEnv
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
-
-    from agents.residual import ResidualVectorEnv
-    from agents.sb3_vec import SB3VecEnv
 
     spec = TASK_SPECS[cfg["task"]]
     n, res, team = cfg["train"]["num_envs"], cfg["residual"], _team(cfg)
     if team["mode"] != "none":
-        from agents.team import TeamVectorEnv
+        from smc_gym.agents.learning.team import TeamVectorEnv
 
-        venv = TeamVectorEnv(n, cfg["scenario"], team["mode"], team["fixed"], **cfg["env"])
+        venv = TeamVectorEnv(n, cfg["scenario"], team["mode"], fixed_factory(team["fixed"]),
+                             **cfg["env"])
     elif res["enabled"]:
         venv = ResidualVectorEnv(cfg["task"], n, cfg["scenario"], res["authority"],
                                  res["integrate"], res["side"], res["base"], **cfg["env"])
@@ -149,7 +145,7 @@ def _team(cfg: dict[str, Any]) -> dict[str, Any]:
 
 def rows_per_sim_step(cfg: dict[str, Any]) -> int:
     """SB3 env steps (agent rows) per simulated step: 2 for a shared or independent pair."""
-    from agents.team import LEARNERS
+    from smc_gym.agents.learning.team import LEARNERS
 
     mode = _team(cfg)["mode"]
     return 1 if mode == "none" else len(LEARNERS[mode])
@@ -187,7 +183,7 @@ def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
         a["action_noise"] = NormalActionNoise(np.zeros(dim), np.full(dim, float(std)))
     policy: Any = "MlpPolicy"
     if _team(cfg)["mode"] == "independent":
-        from agents.team import PerAgentPolicy
+        from smc_gym.agents.learning.team import PerAgentPolicy
 
         policy = PerAgentPolicy
     model = cls(policy, env, seed=algorithm_seed(cfg["train"]["seed"]), device="cpu", verbose=0,
@@ -425,7 +421,7 @@ def final_evaluation(cfg: dict[str, Any], run_dir: Path, progress: bool = True
                      ) -> dict[str, Any]:
     """The run's best policy and the SMC on the same evaluation seeds of the training scenario
     and of ``eval.final_scenarios``; written to ``eval.json``."""
-    from agents.policy import run_factory
+    from smc_gym.agents.learning.refs import run_factory
 
     task, factory, label = run_factory(run_dir)
     seeds = list(eval_seeds(cfg["eval"]["final_episodes"]))

@@ -1,0 +1,1 @@
+../../../configs/benchmark/paper.yaml

@@ -1,0 +1,1 @@
+../../../configs/benchmark/quick.yaml

@@ -1,0 +1,1 @@
+../../../configs/benchmark/two_agent.yaml

@@ -1,0 +1,115 @@
+"""The benchmark's plots: scores per suite, performance profiles, sweeps, overlaid episodes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
+from smc_gym.agents.core.plots import save_figure  # noqa: E402
+from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
+
+from smc_gym.tasks import TASK_SPECS  # noqa: E402
+
+#: colour of a verdict in the score plots
+VERDICT_COLORS = {"better": "tab:blue", "worse": "tab:red", "no difference": "0.45",
+                  "n = 1": "tab:orange", "reference": "k"}
+
+
+def plot_scores(rows: list[dict], task: str, path: Path) -> None:
+    """Geometric-mean score with its 95 % interval per entry, one panel per suite (log axis;
+    1 = SMC), coloured by verdict; an n = 1 cell is a hollow marker without interval."""
+    rows = [r for r in rows if r["task"] == task and "score" in r]
+    suites = list(dict.fromkeys(r["suite"] for r in rows))
+    entries = list(dict.fromkeys(r["entry"] for r in rows))
+    fig, axes = plt.subplots(1, len(suites), figsize=(3.2 * len(suites) + 1.5,
+                                                       0.45 * len(entries) + 2.1),
+                             sharey=True, squeeze=False, constrained_layout=True)
+    for ax, suite in zip(axes[0], suites, strict=True):
+        for y, e in enumerate(entries):
+            r = next((r for r in rows if r["suite"] == suite and r["entry"] == e), None)
+            if r is None:
+                continue
+            sc = r["score"]
+            value, color = sc["score_geomean"], VERDICT_COLORS.get(sc["verdict"], "0.45")
+            if sc.get("score_ci") is None or sc["verdict"] == "n = 1":
+                ax.plot([value], [y], "o", mfc="none", color=color)
+                continue
+            lo, hi = sc["score_ci"]
+            ax.errorbar([value], [y], xerr=[[value - lo], [hi - value]], fmt="o", color=color,
+                        capsize=3)
+        ax.axvline(1.0, color="k", lw=0.8, ls="--")
+        ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_title(suite, fontsize=10)
+        ax.set_xlabel("geometric mean of cost_SMC / cost")
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].set_yticks(range(len(entries)), entries, fontsize=8)
+    axes[0][0].invert_yaxis()
+    fig.suptitle(f"{task}: score against the SMC, 95 % paired bootstrap CI\n(blue better, red "
+                 f"worse, grey no difference, Holm over the table; hollow: n = 1, not tested)",
+                 fontsize=10)
+    save_figure(fig, path)
+
+
+def plot_profiles(rows: list[dict], task: str, path: Path) -> None:
+    """Performance profiles: fraction of episodes (all suites of the task) with score > tau."""
+    rows = [r for r in rows if r["task"] == task and r.get("episode_scores")]
+    entries = list(dict.fromkeys(r["entry"] for r in rows))
+    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    taus = np.logspace(-3, 1, 200)
+    for e in entries:
+        s = np.concatenate([r["episode_scores"] for r in rows if r["entry"] == e])
+        ax.plot(taus, [(s > t).mean() for t in taus], label=f"{e} ({s.size} ep.)")
+    ax.axvline(1.0, color="k", lw=0.8, ls="--")
+    ax.set_xscale("log")
+    ax.set_xlabel("tau (score = cost_SMC / cost)")
+    ax.set_ylabel("fraction of episodes with score > tau")
+    ax.set_title(f"{task}: performance profiles over all suites")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    save_figure(fig, path)
+
+
+def plot_degradation(sweep: dict, path: Path) -> None:
+    """Geometric-mean score with its 95 % interval as a band against one parameter, per entry;
+    filled markers where the verdict is better or worse (Holm over the sweep), the training
+    range shaded."""
+    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    for c in sweep["curves"]:
+        pts = [p for p in c["points"] if p.get("score_geomean") is not None]
+        if not pts:
+            continue
+        x = np.array([float(p["value"]) for p in pts])
+        y = np.array([p["score_geomean"] for p in pts])
+        ci = [p.get("score_ci") or [np.nan, np.nan] for p in pts]
+        lo, hi = np.array([b[0] for b in ci]), np.array([b[1] for b in ci])
+        line, = ax.plot(x, y, "-", label=c["entry"])
+        tested = np.array([p.get("verdict") in ("better", "worse") for p in pts])
+        ax.plot(x[tested], y[tested], "o", color=line.get_color())
+        ax.plot(x[~tested], y[~tested], "o", mfc="white", color=line.get_color())
+        ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.15)
+    if sweep.get("train_range"):
+        ax.axvspan(*sweep["train_range"], color="0.85", alpha=0.5, label="training range")
+    ax.axhline(1.0, color="k", lw=0.8, ls="--")
+    ax.set_yscale("log")
+    values = [float(v) for v in sweep["values"]]
+    if min(values) > 0 and max(values) >= 100 * min(values):  # e.g. stiffness over decades
+        ax.set_xscale("log")
+    ax.set_xlabel(sweep["field"])
+    ax.set_ylabel("geometric mean of cost_SMC / cost")
+    ax.set_title(f"{sweep['task']} {sweep['scenario']}: degradation in {sweep['field']} "
+                 f"({sweep.get('episodes', '?')} episodes per point; 95 % CI band;\nfilled: "
+                 f"better or worse, Holm over the sweep)", fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    save_figure(fig, path)
+
+
+def plot_overlay(trajs: list[Trajectory], path: Path) -> None:
+    """Two or more controllers on the same seed, as the task draws them (``TaskSpec.overlay``)."""
+    save_figure(TASK_SPECS[trajs[0].meta["task"]].overlay(trajs), path)

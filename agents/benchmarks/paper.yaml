@@ -1,1 +1,0 @@
-../../configs/benchmark/paper.yaml

@@ -1,1 +1,0 @@
-../../configs/benchmark/quick.yaml

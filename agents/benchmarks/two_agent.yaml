@@ -1,1 +1,0 @@
-../../configs/benchmark/two_agent.yaml

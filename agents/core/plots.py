@@ -1,0 +1,39 @@
+"""Plots of recorded episodes: the task's own plot (``TaskSpec.plot``) written atomically
+(matplotlib, no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from smc_gym.agents.core.io import atomic_write_bytes  # noqa: E402
+from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
+
+from smc_gym.tasks import TASK_SPECS  # noqa: E402
+
+
+def write_plot(traj: Trajectory, dest: str | Path, fmt: str = "png") -> None:
+    """The task's plot of ``traj`` in format ``fmt`` (``png``, ``pdf``, ``svg``) at ``dest``."""
+    fig = TASK_SPECS[traj.meta["task"]].plot(traj)
+    try:
+        fig.savefig(dest, dpi=110, format=fmt)
+    finally:
+        plt.close(fig)
+
+
+def save_plot(traj: Trajectory, path: Path) -> None:
+    """:func:`write_plot` to ``path``, atomically, in the format its suffix names."""
+    fmt = Path(path).suffix.lower().lstrip(".") or "png"
+    atomic_write_bytes(Path(path), lambda tmp: write_plot(traj, tmp, fmt))
+
+
+def save_figure(fig: Any, path: Path) -> None:
+    """``fig`` as PNG at ``path``, atomically; the figure is closed."""
+    try:
+        atomic_write_bytes(Path(path), lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    finally:
+        plt.close(fig)
