@@ -12,7 +12,6 @@ from typing import Any
 from smc_gym.baselines import bilateral as _bilateral
 from smc_gym.baselines import contact as _contact
 from smc_gym.baselines.protocol import Controller
-
 from smc_gym.config import ConfigError, replace_fields
 
 

@@ -67,8 +67,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from smc_gym.baselines.protocol import as_mask
 
+from smc_gym.baselines.protocol import as_mask
 from smc_gym.bilateral import SIDE_OBS_DIM, BilateralNominal, decode_side
 from smc_gym.params_base import require
 

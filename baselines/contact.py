@@ -53,8 +53,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from smc_gym.baselines.protocol import as_mask
 
+from smc_gym.baselines.protocol import as_mask
 from smc_gym.contact import ContactNominal, decode_observation
 from smc_gym.params_base import require
 

@@ -36,10 +36,10 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from smc_gym.agents.core.io import versions
-from smc_gym.baselines import make_controller
 
 import smc_gym
+from smc_gym.agents.core.io import atomic_write_bytes, versions
+from smc_gym.baselines import make_controller
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs
@@ -175,9 +175,12 @@ def write_npz(rec: Record, path: Path) -> None:
     """The decimated arrays plus ``meta`` (a JSON string), byte-for-byte reproducible."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
     meta = rec.meta | {"command": REGENERATE}
     items = decimate(rec) | {"meta": np.array(json.dumps(meta, sort_keys=True))}
+    atomic_write_bytes(path, lambda tmp: _write_zip(tmp, items))
+
+
+def _write_zip(tmp: str, items: dict[str, Any]) -> None:
     with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
         for name, arr in items.items():
             buf = io.BytesIO()
@@ -185,7 +188,6 @@ def write_npz(rec: Record, path: Path) -> None:
             info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
             info.compress_type = zipfile.ZIP_DEFLATED
             zf.writestr(info, buf.getvalue())
-    tmp.replace(path)
 
 
 def load_npz(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:

@@ -43,9 +43,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from smc_gym.baselines import make_controller
 
 import smc_gym
+from smc_gym.baselines import make_controller
 from smc_gym.tasks import TASK_SPECS
 
 _ = smc_gym  # registers the envs

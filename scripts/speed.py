@@ -48,11 +48,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from smc_gym.agents.core.io import atomic_write_bytes, versions
-from smc_gym.agents.core.rollout import run_episode
 from tqdm import tqdm
 
 import smc_gym
+from smc_gym.agents.core.io import atomic_write_bytes, versions
+from smc_gym.agents.core.rollout import run_episode
 
 CONTACT = "smc_gym/Contact1D-v0"
 BILATERAL = "smc_gym/Bilateral1D-v0"
@@ -175,9 +175,10 @@ def smc_evaluation(episodes: int, serial_episodes: int, repeats: int) -> dict[st
 
 def ppo_steps_per_s(num_envs: int, timesteps: int, repeats: int) -> dict[str, float]:
     import torch
-    from smc_gym.agents.learning.sb3_vec import SB3VecEnv
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+    from smc_gym.agents.learning.sb3_vec import SB3VecEnv
 
     torch.set_num_threads(1)
     n_steps = 128
@@ -209,10 +210,11 @@ def ppo_steps_per_s(num_envs: int, timesteps: int, repeats: int) -> dict[str, fl
 def ppo_env_share(num_envs: int, n_steps: int, timesteps: int) -> float:
     """Share of PPO's wall-clock spent in the native vector env and the SB3 adapter (their
     ``step_wait``, timed by ``smc_gym.agents.learning.train.EnvTimer`` as in every training run)."""
-    from smc_gym.agents.learning.sb3_vec import SB3VecEnv
-    from smc_gym.agents.learning.train import EnvTimer
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor
+
+    from smc_gym.agents.learning.sb3_vec import SB3VecEnv
+    from smc_gym.agents.learning.train import EnvTimer
 
     sb3 = SB3VecEnv.make(CONTACT, num_envs, scenario=VEC_SCENARIO)
     timer = EnvTimer(sb3)
@@ -236,6 +238,7 @@ def team_sim_steps_per_s(num_envs: int, sim_steps: int, repeats: int) -> dict[st
     pair, independent pair) at ``num_envs`` simulated envs, through
     ``smc_gym.agents.learning.train``."""
     import torch
+
     from smc_gym.agents.learning import config as train_config
     from smc_gym.agents.learning.train import make_model, make_train_env, rows_per_sim_step
 

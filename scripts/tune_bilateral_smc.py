@@ -19,11 +19,11 @@ import dataclasses
 import json
 
 import numpy as np
+from tqdm import tqdm
+
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.core.seeds import tuning_seeds
 from smc_gym.baselines.bilateral import TUNED
-from tqdm import tqdm
-
 from smc_gym.config import ConfigError
 from smc_gym.scenarios import check_training_scenario
 from smc_gym.tasks import TASK_SPECS

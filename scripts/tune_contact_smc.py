@@ -22,10 +22,10 @@ import json
 from multiprocessing import Pool
 
 import numpy as np
-from smc_gym.agents.core.rollout import evaluate_batched, run_episode
-from smc_gym.agents.core.seeds import tuning_seeds
 from tqdm import tqdm
 
+from smc_gym.agents.core.rollout import evaluate_batched, run_episode
+from smc_gym.agents.core.seeds import tuning_seeds
 from smc_gym.config import ConfigError
 from smc_gym.scenarios import check_training_scenario
 from smc_gym.tasks import TASK_SPECS

@@ -179,7 +179,7 @@ def saturation_fraction(u: np.ndarray, u_max: float) -> float:
 def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
                     failed: bool = False, obstacle: bool = True,
                     max_steps: int | None = None) -> dict[str, float | None]:
-    """Metrics of one contact-task episode (design.md, "Metrics").
+    """Metrics of one contact-task episode (the module docstring says what each measures).
 
     Per sample, :func:`contact_sample_errors` gives the scored position error ``e_pos``, the
     force-limit exceedance and the force deficit. From them:
@@ -283,7 +283,8 @@ def bilateral_metrics(traj: Mapping[str, np.ndarray], dt: float, alpha: float, b
                       f_max_m: float, f_max_s: float, pos_norm: float, force_norm: float,
                       failed: bool = False, max_steps: int | None = None
                       ) -> dict[str, float | None]:
-    """Metrics of one bilateral-task episode (design.md, "Metrics"); ``contact`` = f_e > 0.
+    """Metrics of one bilateral-task episode (the module docstring says what each measures);
+    ``contact`` = f_e > 0.
 
     Every mean is over all the episode's samples and every normaliser is a fixed scale of the
     scenario (``pos_norm``, ``force_norm``: :func:`smc_gym.bilateral.params.normalisers`, the

@@ -7,9 +7,9 @@ import dataclasses
 
 import gymnasium as gym
 import numpy as np
-from smc_gym.baselines import make_controller
 
 import smc_gym  # noqa: F401  (registers the envs)
+from smc_gym.baselines import make_controller
 from smc_gym.tasks import TASK_SPECS
 
 

@@ -5,8 +5,8 @@ Each is ``policy(obs, info, smc, rng, params) -> actions`` as in :mod:`gaming`."
 from __future__ import annotations
 
 import numpy as np
-from smc_gym.baselines import CONTROLLERS, make_controller
 
+from smc_gym.baselines import CONTROLLERS, make_controller
 from smc_gym.bilateral.params import BilateralNominal
 from smc_gym.contact.params import ContactNominal
 

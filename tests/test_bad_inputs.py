@@ -20,11 +20,11 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+
 import smc_gym.agents.cli
 from smc_gym.agents.cli import main
 from smc_gym.agents.core import seeds
 from smc_gym.agents.core.io import strict_json
-
 from smc_gym.bilateral.params import BilateralParams
 from smc_gym.config import ConfigError, UnknownKeyError
 from smc_gym.contact.params import ContactParams

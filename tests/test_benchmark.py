@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
 from smc_gym.agents.benchmark import suite as benchmark
 from smc_gym.agents.benchmark.executors import LocalExecutor
 from smc_gym.agents.benchmark.suite import (
@@ -25,7 +26,6 @@ from smc_gym.agents.benchmark.suite import (
     run_benchmark,
 )
 from smc_gym.agents.cli import main
-
 from smc_gym.config import ConfigError
 
 REPO = Path(__file__).resolve().parents[1]

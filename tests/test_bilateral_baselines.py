@@ -5,6 +5,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import smc_gym  # noqa: F401
 from smc_gym.agents.core.rollout import run_episode
 from smc_gym.baselines import CONTROLLERS, make_controller
 from smc_gym.baselines.bilateral import (
@@ -13,8 +15,6 @@ from smc_gym.baselines.bilateral import (
     SMCSide,
     make_side_controller,
 )
-
-import smc_gym  # noqa: F401
 from smc_gym.bilateral import SIDE_OBS_DIM, SIDE_OBS_FIELDS, SIDE_OBS_SCALE, BilateralNominal
 from smc_gym.config import ConfigError
 

@@ -7,11 +7,11 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from stable_baselines3.common.vec_env import DummyVecEnv
+
 from smc_gym.agents.core.rollout import evaluate_batched, rollout_batched, run_episode
 from smc_gym.agents.learning.sb3_vec import SB3VecEnv
 from smc_gym.baselines import CONTROLLERS
-from stable_baselines3.common.vec_env import DummyVecEnv
-
 from smc_gym.bilateral.vector_env import Bilateral1DVectorEnv
 
 ENV_ID = "smc_gym/Bilateral1D-v0"

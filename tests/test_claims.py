@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+
 from smc_gym.agents.claims.paper import (
     BL_R_MIN,
     CLAIM_FUNCTIONS,
@@ -28,7 +29,6 @@ from smc_gym.agents.claims.paper import (
     plot_error_dynamics,
 )
 from smc_gym.agents.core.rollout import run_episode
-
 from smc_gym.config import ConfigError
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

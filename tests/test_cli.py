@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+
 from smc_gym.agents.cli import main
 from smc_gym.agents.core.rollout import load_npz
 

@@ -3,10 +3,10 @@ chatter."""
 
 import numpy as np
 import pytest
+
 from smc_gym.agents.core.rollout import run_episode
 from smc_gym.baselines import CONTROLLERS, make_controller
 from smc_gym.baselines.contact import PAPER, TUNED, ContactSMC
-
 from smc_gym.config import ConfigError
 from smc_gym.contact import ContactNominal
 from smc_gym.contact.physics import OBS_DIM

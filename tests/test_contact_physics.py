@@ -3,10 +3,10 @@
 import gymnasium as gym
 import numpy as np
 import pytest
-from smc_gym.agents.core.rollout import run_episode
-from smc_gym.baselines import make_controller
 
 from smc_gym import kernel
+from smc_gym.agents.core.rollout import run_episode
+from smc_gym.baselines import make_controller
 from smc_gym.contact import physics as ph
 from smc_gym.contact.params import ContactNominal, ContactParams
 from smc_gym.contact.sim import ContactSim

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from smc_gym.agents.core.rollout import evaluate_batched, rollout_batched, run_episode
 
 

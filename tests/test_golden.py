@@ -12,7 +12,6 @@ import warnings
 
 import numpy as np
 import pytest
-from smc_gym.agents.core.rollout import run_episode
 
 from scripts.make_golden import (
     CASES,
@@ -24,6 +23,7 @@ from scripts.make_golden import (
     load_npz,
     record,
 )
+from smc_gym.agents.core.rollout import run_episode
 
 
 @pytest.fixture(scope="module", params=sorted(CASES))

@@ -11,9 +11,9 @@ pytest.importorskip("pettingzoo")
 
 import gymnasium as gym  # noqa: E402
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
-from smc_gym.baselines.bilateral import make_side_controller  # noqa: E402
 
 import smc_gym  # noqa: E402, F401
+from smc_gym.baselines.bilateral import make_side_controller  # noqa: E402
 from smc_gym.bilateral.physics import SIDE_OBS_DIM  # noqa: E402
 from smc_gym.pz import bilateral_v0  # noqa: E402
 

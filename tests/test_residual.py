@@ -3,9 +3,9 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+
 from smc_gym.agents.core.rollout import evaluate_batched, rollout_batched
 from smc_gym.agents.learning.residual import HybridController, ResidualVectorEnv, base_controller
-
 from smc_gym.tasks import TASK_SPECS
 
 CASES = [("contact", "nominal-limit12", "both", {"time_limit": 0.6}),

@@ -6,12 +6,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
+
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.core.seeds import eval_seeds
 from smc_gym.agents.learning.policy import PolicyController
 from smc_gym.agents.learning.sb3_vec import SB3VecEnv
-from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
 
 ENV_ID = "smc_gym/Contact1D-v0"
 SHORT = dict(scenario="randomized", time_limit=0.03, x_limit=0.05)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+
 from smc_gym.agents.core import seeds
 from smc_gym.agents.core.seeds import (
     EVAL_SEEDS,
@@ -27,7 +28,6 @@ from smc_gym.agents.core.seeds import (
     tuning_seeds,
     validation_seeds,
 )
-
 from smc_gym.config import ConfigError
 from smc_gym.scenarios import (
     HELDOUT,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+
 from smc_gym.agents.benchmark.suite import SHIPPED_DIR, shipped_agents
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.learning.refs import run_factory

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 from scipy import stats as scipy_stats
+
 from smc_gym.agents.core import stats
 
 FEW = 400  # resamples where the property does not depend on many

@@ -8,6 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
+
 from smc_gym.agents.core.io import jsonable
 from smc_gym.agents.core.rollout import evaluate_batched, rollout_batched
 from smc_gym.agents.learning import config as train_config
@@ -22,7 +23,6 @@ from smc_gym.agents.learning.team import (
 )
 from smc_gym.agents.learning.train import run_dir_for, train
 from smc_gym.baselines.bilateral import BilateralSMC, SMCSide
-
 from smc_gym.config import ConfigError
 from smc_gym.pz import bilateral_v0
 from smc_gym.tasks import TASK_SPECS

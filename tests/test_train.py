@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
 from smc_gym.agents.core.rollout import rollout_batched
 from smc_gym.agents.learning import config as train_config
 from smc_gym.agents.learning.refs import controller_factory
@@ -24,7 +25,6 @@ from smc_gym.agents.learning.train import (
     run_dir_for,
     train,
 )
-
 from smc_gym.config import ConfigError
 
 CONFIGS = sorted(Path(__file__).resolve().parents[1].glob("configs/train/*.yaml"))

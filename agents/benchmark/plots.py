@@ -10,9 +10,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
+
 from smc_gym.agents.core.plots import save_figure  # noqa: E402
 from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
-
 from smc_gym.tasks import TASK_SPECS  # noqa: E402
 
 #: colour of a verdict in the score plots

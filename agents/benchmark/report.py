@@ -28,7 +28,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from smc_gym.agents.core.io import atomic_write_bytes, strict_json
+from smc_gym.agents.core.io import atomic_write_text, strict_json
 
 CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "n_strata",
               "n_episodes", "distinct_episodes", "deterministic", "failures",
@@ -42,10 +42,6 @@ CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "
 SWEEP_MARKS = {"better": " ▲", "worse": " ▼", "no difference": "", "n = 1": " (n = 1)",
                "reference": ""}
 IN_DISTRIBUTION = "†"
-
-
-def _write(path: Path, text: str) -> None:
-    atomic_write_bytes(path, lambda tmp: Path(tmp).write_text(text))
 
 
 def _fmt(x: float | None, digits: int = 3) -> str:
@@ -194,7 +190,6 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]], ref: str, where) -> list[s
 
 def markdown(result: Mapping[str, Any]) -> str:
     from smc_gym.agents.core.stats import MIN_TRAINING_SEEDS
-
     from smc_gym.tasks import TASK_SPECS
 
     cfg = result["config"]
@@ -335,6 +330,6 @@ def sweep_cell(p: Mapping[str, Any]) -> str:
 def write_all(out_dir: Path, result: Mapping[str, Any]) -> None:
     """``results.json``, ``results.csv`` and ``results.md`` in ``out_dir`` (each atomically)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    _write(out_dir / "results.json", strict_json(result, indent=1) + "\n")
-    _write(out_dir / "results.csv", to_csv(result["rows"]))
-    _write(out_dir / "results.md", markdown(result))
+    atomic_write_text(out_dir / "results.json", strict_json(result, indent=1) + "\n")
+    atomic_write_text(out_dir / "results.csv", to_csv(result["rows"]))
+    atomic_write_text(out_dir / "results.md", markdown(result))

@@ -525,7 +525,6 @@ def _in_distribution(entry: Mapping[str, Any], suite: Mapping[str, Any]) -> bool
     """True iff the training distribution of every stratum of a learned entry covers the suite
     (``smc_gym.scenarios.covers``); None for a baseline or a stratum with no run config."""
     from smc_gym.agents.learning.policy import read_run_config
-
     from smc_gym.scenarios import covers
 
     if entry["kind"] == "baseline":

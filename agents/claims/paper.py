@@ -237,11 +237,11 @@ import gymnasium as gym
 import numpy as np
 import scipy.linalg
 import scipy.stats
+
 from smc_gym.agents.core.io import atomic_write_bytes
 from smc_gym.agents.core.rollout import Trajectory, run_episode
 from smc_gym.baselines import CONTROLLERS, make_controller
 from smc_gym.baselines.contact import PAPER
-
 from smc_gym.config import ConfigError, replace_fields
 from smc_gym.tasks import TASK_SPECS
 

@@ -29,6 +29,7 @@ import sys
 import traceback
 
 import numpy as np
+
 from smc_gym.agents.cli._common import EXIT_FAILURE, EXIT_USAGE, ConfigError, Parser, UsageError
 
 #: The verbs, in the order ``--help`` lists them; each is the module ``smc_gym.agents.cli.<verb>``.

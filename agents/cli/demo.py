@@ -20,10 +20,10 @@ def meets(metrics: dict[str, Any], targets: dict[str, tuple[float, str]]) -> boo
 
 
 def run(args: argparse.Namespace) -> int:
-    from smc_gym.agents.core.plots import write_plot
-    from smc_gym.agents.core.rollout import run_episode
     from tqdm import tqdm
 
+    from smc_gym.agents.core.plots import write_plot
+    from smc_gym.agents.core.rollout import run_episode
     from smc_gym.tasks import TASK_SPECS
 
     out_dir = output_dir(args.out_dir, "--out-dir")

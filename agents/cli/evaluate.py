@@ -49,7 +49,6 @@ def run(args: argparse.Namespace) -> int:
     from smc_gym.agents.core.stats import summarize
     from smc_gym.agents.learning.policy import read_run_config
     from smc_gym.agents.learning.refs import controller_factory
-
     from smc_gym.tasks import TASK_SPECS
 
     if not 1 <= args.torch_threads <= 64:

@@ -37,7 +37,6 @@ def field_rows(params_cls: type) -> list[dict[str, str]]:
 def run(args: argparse.Namespace) -> None:
     from smc_gym.agents.cli._common import format_table
     from smc_gym.baselines import CONTROLLERS
-
     from smc_gym.scenarios import range_table
     from smc_gym.tasks import TASK_SPECS
 

@@ -38,7 +38,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> None:
     from smc_gym.agents.core.io import strict_json
     from smc_gym.agents.core.rollout import run_episode, write_npz
-
     from smc_gym.tasks import TASK_SPECS
 
     out = output_path(args.out, (".npz",), "--out")

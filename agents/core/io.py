@@ -25,6 +25,8 @@ def versions() -> dict[str, str]:
     return {"smc_gym": smc_gym.__version__, "python": platform.python_version(),
             "numpy": np.__version__, "gymnasium": gymnasium.__version__,
             "scipy": scipy.__version__, "numba": numba.__version__}
+
+
 def jsonable(obj: Any) -> Any:
     """``obj`` with NumPy values as Python ones and every non-finite float as ``None``.
 
@@ -45,9 +47,13 @@ def jsonable(obj: Any) -> Any:
     if obj is None or isinstance(obj, bool | int | float | str):
         return obj
     return str(obj)
+
+
 def strict_json(obj: Any, **kwargs: Any) -> str:
     """``obj`` as strict JSON (see :func:`jsonable`)."""
     return json.dumps(jsonable(obj), allow_nan=False, **kwargs)
+
+
 def temp_beside(path: Path) -> Path:
     """Create an empty temporary file in ``path``'s directory and return its name.
 
@@ -63,6 +69,8 @@ def temp_beside(path: Path) -> Path:
             return tmp
         except FileExistsError:
             continue
+
+
 def move_into_place(tmp: Path, path: Path) -> None:
     """Rename ``tmp`` to ``path``; an existing ``path`` keeps its permissions, as it would
     after being overwritten in place."""
@@ -71,6 +79,8 @@ def move_into_place(tmp: Path, path: Path) -> None:
     except FileNotFoundError:
         pass
     os.replace(tmp, path)
+
+
 def atomic_write_bytes(path: Path, write: Callable[[str], Any]) -> None:
     """Write through ``write(tmp_path)`` to a temporary file beside ``path``, then rename."""
     path = Path(path)
@@ -81,3 +91,8 @@ def atomic_write_bytes(path: Path, write: Callable[[str], Any]) -> None:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """``text`` to ``path`` through :func:`atomic_write_bytes`."""
+    atomic_write_bytes(Path(path), lambda tmp: Path(tmp).write_text(text))

@@ -10,9 +10,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
 from smc_gym.agents.core.io import atomic_write_bytes  # noqa: E402
 from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
-
 from smc_gym.tasks import TASK_SPECS  # noqa: E402
 
 

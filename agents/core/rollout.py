@@ -20,10 +20,10 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from smc_gym.agents.core.io import atomic_write_bytes, jsonable, strict_json, versions
-from smc_gym.baselines import Controller, make_controller
 
 import smc_gym
+from smc_gym.agents.core.io import atomic_write_bytes, jsonable, strict_json, versions
+from smc_gym.baselines import Controller, make_controller
 from smc_gym.config import ConfigError, check_choice
 from smc_gym.tasks import TASK_SPECS
 

@@ -33,13 +33,13 @@ from pathlib import Path
 from typing import Any
 
 import jsonschema
+
 from smc_gym.agents.core.seeds import (
     MAX_EVAL_EPISODES,
     MAX_NUM_ENVS,
     MAX_TRAIN_SEED,
     MAX_VALIDATION_EPISODES,
 )
-
 from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.scenarios import check_training_env
 from smc_gym.tasks import TASK_SPECS

@@ -15,7 +15,6 @@ from smc_gym.agents.learning import team
 from smc_gym.agents.learning.policy import PolicyController, load_model, read_run_config
 from smc_gym.agents.learning.residual import HybridController, base_controller
 from smc_gym.agents.learning.team import LEARNERS, TeamController, fixed_side
-
 from smc_gym.config import ConfigError
 
 

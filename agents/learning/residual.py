@@ -37,8 +37,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
-from smc_gym.baselines import Controller, make_controller
 
+from smc_gym.baselines import Controller, make_controller
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
 

@@ -45,8 +45,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
-from smc_gym.baselines import Controller
 
+from smc_gym.baselines import Controller
 from smc_gym.bilateral import SIDE_OBS_DIM
 from smc_gym.bilateral.physics import SIDE_OBS_HIGH, SIDE_OBS_LOW
 from smc_gym.config import ConfigError

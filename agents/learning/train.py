@@ -37,7 +37,8 @@ from typing import Any
 
 import numpy as np
 import yaml
-from smc_gym.agents.core.io import atomic_write_bytes, versions
+
+from smc_gym.agents.core.io import atomic_write_bytes, atomic_write_text, versions
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.core.seeds import (
     algorithm_seed,
@@ -49,7 +50,6 @@ from smc_gym.agents.core.seeds import (
 from smc_gym.agents.core.stats import summarize
 from smc_gym.agents.learning.policy import BEST_MODEL, BEST_NORM, CONFIG, MODEL, NORM, algo_class
 from smc_gym.agents.learning.refs import fixed_factory, policy_factory
-
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
 
@@ -65,12 +65,8 @@ def run_dir_for(cfg: dict[str, Any], root: str | Path = "runs") -> Path:
 
 # --- files ---------------------------------------------------------------------------------------
 
-def write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, lambda tmp: Path(tmp).write_text(text))
-
-
 def write_json(path: Path, data: Any) -> None:
-    write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
+    atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
 def _save_model(model: Any, path: Path) -> None:
@@ -105,9 +101,10 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
     """``(VecNormalize env, EnvTimer)`` for a run (statistics loaded from ``norm_path``)."""
     import gymnasium as gym
     from gymnasium.vector import AutoresetMode
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
     from smc_gym.agents.learning.residual import ResidualVectorEnv
     from smc_gym.agents.learning.sb3_vec import SB3VecEnv
-    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     spec = TASK_SPECS[cfg["task"]]
     n, res, team = cfg["train"]["num_envs"], cfg["residual"], _team(cfg)
@@ -280,7 +277,7 @@ def _append_progress(path: Path, row: dict[str, Any]) -> None:
     if not old:
         w.writeheader()
     w.writerow({k: row.get(k, "") for k in PROGRESS_FIELDS})
-    write_text(path, old + buf.getvalue())
+    atomic_write_text(path, old + buf.getvalue())
 
 
 def _train_reward(model: Any) -> tuple[float | str, float | str]:
@@ -297,8 +294,8 @@ def prepare_run_dir(cfg: dict[str, Any], run_dir: Path, command: str, force: boo
                               f"continue it or --force to start over")
         shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    write_text(run_dir / CONFIG, yaml.safe_dump(cfg, sort_keys=False))
-    write_text(run_dir / "command.txt", command + "\n")
+    atomic_write_text(run_dir / CONFIG, yaml.safe_dump(cfg, sort_keys=False))
+    atomic_write_text(run_dir / "command.txt", command + "\n")
     write_json(run_dir / "versions.json", training_versions())
 
 
@@ -328,7 +325,7 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
                               f"(checkpoint/state.json)")
         state = json.loads(state_path.read_text())
         old = (run_dir / "command.txt").read_text() if (run_dir / "command.txt").exists() else ""
-        write_text(run_dir / "command.txt", old + command + "\n")  # every command of the run
+        atomic_write_text(run_dir / "command.txt", old + command + "\n")  # every command of the run
     else:
         prepare_run_dir(cfg, run_dir, command, force)
         state = {"steps": 0, "seconds": 0.0, "cpu_seconds": 0.0, "env_seconds": 0.0,
