@@ -20,6 +20,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import run_cli
 
 import smc_gym.agents.cli
 from smc_gym.agents.cli import main
@@ -79,6 +80,24 @@ RANGE_CASES = list(_range_cases())
 WRONG_TYPE_CASES = list(_wrong_type_cases())
 
 
+def _cli_range_cases():
+    """One case per (task, field type, bound side) of :data:`RANGE_CASES`: the CLI hands
+    ``env.<field>`` to the same validation as ``gym.make`` (swept in full above), so what the
+    CLI can add is its own parsing of each kind of value, not every field again."""
+    seen = set()
+    for case in RANGE_CASES:
+        task, name, value = case.values
+        r = field_range(PARAMS[task], name)
+        side = "low" if r.lo is not None and value <= r.lo else "high"
+        key = (task, type(value), side)
+        if key not in seen:
+            seen.add(key)
+            yield case
+
+
+CLI_RANGE_CASES = list(_cli_range_cases())
+
+
 @pytest.mark.parametrize("task,name,value", RANGE_CASES)
 def test_gym_make_rejects_every_field_outside_its_range(task, name, value):
     with pytest.raises(ConfigError) as exc:
@@ -93,8 +112,8 @@ def test_gym_make_rejects_every_field_of_the_wrong_type(task, name, value):
     assert_one_line(str(exc.value), repr(name), "expected", repr(value))
 
 
-@pytest.mark.parametrize("task,name,value", RANGE_CASES)
-def test_cli_rejects_every_field_outside_its_range(task, name, value, cli):
+@pytest.mark.parametrize("task,name,value", CLI_RANGE_CASES)
+def test_cli_rejects_each_kind_of_field_outside_its_range(task, name, value, cli):
     code, out, err = cli("simulate", "--task", task, "--set", f"env.{name}={value!r}")
     assert code == 2 and out == ""
     assert_one_line(err, "smc-gym: error:", name, "must be")
@@ -650,8 +669,7 @@ def test_cli_list_shows_the_accepted_ranges(capsys):
 # --- real processes: exit codes, --version, no torch -----------------------------------------
 
 def _smc_gym(*argv: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "smc_gym.agents.cli", *argv], capture_output=True,
-                          text=True, timeout=120)
+    return run_cli(*argv, timeout=120)
 
 
 @pytest.mark.parametrize("argv,code,needle", [

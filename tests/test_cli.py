@@ -1,11 +1,10 @@
 """The smc-gym CLI: each verb, and each kind of bad input (one line, exit code 2)."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import run_cli
 
 from smc_gym.agents.cli import main
 from smc_gym.agents.core.rollout import load_npz
@@ -109,8 +108,7 @@ def test_existing_output_survives_a_failed_run(capsys, tmp_path):
 def test_console_script_argparse_errors_are_one_line():
     for argv in (["simulate", "--seed", "x"], ["simulate", "--seed", "-1"],
                  ["simulate", "--task", "nope"], ["fly"]):
-        p = subprocess.run([sys.executable, "-m", "smc_gym.agents.cli", *argv], capture_output=True,
-                           text=True)
+        p = run_cli(*argv)
         assert p.returncode == 2
         assert len(p.stderr.strip().splitlines()) == 1, p.stderr
         assert "invalid" in p.stderr or "choose from" in p.stderr

@@ -5,7 +5,6 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
-import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
 
@@ -126,15 +125,6 @@ def _mean_return(model: PPO, env_kwargs: dict, n: int = 16) -> float:
         ended |= terminated | truncated
     venv.close()
     return float(ret.mean())
-
-
-@pytest.fixture
-def one_thread():
-    """Torch on one thread (faster for these small nets on a shared machine), then restored."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
 
 
 #: 0.35 s episodes: 100 scored steps after the start-up transient (T_SETTLE = 0.25 s).
