@@ -28,11 +28,13 @@ from smc_gym.scenarios import ScenarioRegistry
 
 @dataclass(frozen=True)
 class AgentView:
-    """One agent of a task's multi-agent view: its slice of the single-agent observation and
-    the columns of the single-agent action it drives."""
+    """One agent of a task's multi-agent view: its slice of the single-agent observation, the
+    bounds of that slice and the columns of the single-agent action it drives."""
 
     obs: slice
     action: tuple[int, ...]
+    obs_low: np.ndarray
+    obs_high: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,14 @@ def _bilateral_score(signals, params, failed):
                                      max_steps=_max_steps(params))
 
 
+def _bilateral_agents() -> dict[str, AgentView]:
+    # both sides observe the same fields (SIDE_OBS_FIELDS): master first, then slave
+    n = bilateral_physics.SIDE_OBS_DIM
+    low, high = bilateral_physics.SIDE_OBS_LOW, bilateral_physics.SIDE_OBS_HIGH
+    return {"master": AgentView(slice(0, n), (0,), low, high),
+            "slave": AgentView(slice(n, 2 * n), (1,), low, high)}
+
+
 TASK_SPECS: dict[str, TaskSpec] = {
     "contact": TaskSpec(
         "contact", "smc_gym/Contact1D-v0", contact_physics.SIGNALS, CONTACT_SCENARIOS,
@@ -115,9 +125,7 @@ TASK_SPECS: dict[str, TaskSpec] = {
         _bilateral_score, "sponge", BilateralParams, BilateralNominal,
         key_metrics=("pos_nrmse", "force_nrmse"), plot=plot_bilateral,
         overlay=overlay_bilateral,
-        agents={"master": AgentView(slice(0, bilateral_physics.SIDE_OBS_DIM), (0,)),
-                "slave": AgentView(slice(bilateral_physics.SIDE_OBS_DIM,
-                                         2 * bilateral_physics.SIDE_OBS_DIM), (1,))},
+        agents=_bilateral_agents(),
         demo_runs=(("sponge", {}, "smc", True), ("steel", {}, "smc", True)),
         targets={"pos_nrmse": (0.05, ""), "force_nrmse": (0.05, "")},
         demo_columns=("pos_nrmse", "force_nrmse", "impact_force_err", "passivity_min",

@@ -65,7 +65,7 @@ def fixed_factory(ref: str):
     """``factory(nominal, num_envs)`` of a mixed team's fixed side: a bilateral baseline name
     or a run folder of a trained bilateral controller."""
     if Path(ref).is_dir():
-        _, factory, _ = controller_factory(ref, task="bilateral")
+        _, factory, _ = controller_factory(ref, task=team.TEAM_TASK)
         return factory
     return team.baseline_factory(ref)
 
@@ -77,7 +77,7 @@ def team_factory(cfg: dict[str, Any], model: Any, normalizer: Any | None, label:
     fixed = fixed_factory(cfg["team"]["fixed"]) if fixed_side(mode) else None
 
     def factory(nominal: Any, num_envs: int) -> TeamController:
-        policy = PolicyController(model, normalizer, "bilateral", num_envs)
+        policy = PolicyController(model, normalizer, team.TEAM_TASK, num_envs)
         return TeamController(policy, learners, fixed(nominal, num_envs) if fixed else None,
                               num_envs)
 

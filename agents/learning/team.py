@@ -47,24 +47,26 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from smc_gym.baselines import Controller
-from smc_gym.bilateral import SIDE_OBS_DIM
-from smc_gym.bilateral.physics import SIDE_OBS_HIGH, SIDE_OBS_LOW
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
 
-AGENTS = ("master", "slave")
-MODES = ("none", "shared", "independent", "master", "slave")
+#: the task whose two-agent view (``TaskSpec.agents``) the teams drive: one shared policy
+#: needs both agents to observe the same layout, which that view states
+TEAM_TASK = next(n for n, s in TASK_SPECS.items() if len(s.agents) == 2)
+_VIEWS = TASK_SPECS[TEAM_TASK].agents
+ENV_ID = TASK_SPECS[TEAM_TASK].env_id
+AGENTS = tuple(_VIEWS)
+MODES = ("none", "shared", "independent", *AGENTS)
 #: the learning agents of each mode, in row order
 LEARNERS: dict[str, tuple[str, ...]] = {"shared": AGENTS, "independent": AGENTS,
-                                        "master": ("master",), "slave": ("slave",)}
-#: a team row: one side's observation, then the one-hot agent indicator (master, slave)
+                                        **{a: (a,) for a in AGENTS}}
+SIDE_OBS_DIM = len(_VIEWS[AGENTS[0]].obs_low)
+#: a team row: one side's observation, then the one-hot agent indicator (in AGENTS order)
 TEAM_OBS_DIM = SIDE_OBS_DIM + len(AGENTS)
-TEAM_OBS_SPACE = spaces.Box(np.concatenate([SIDE_OBS_LOW, np.zeros(2, np.float32)]),
-                            np.concatenate([SIDE_OBS_HIGH, np.ones(2, np.float32)]),
-                            dtype=np.float32)
-#: the task whose multi-agent view the teams drive (the one with two agents)
-TEAM_TASK = next(n for n, s in TASK_SPECS.items() if tuple(s.agents) == AGENTS)
-ENV_ID = TASK_SPECS[TEAM_TASK].env_id
+TEAM_OBS_SPACE = spaces.Box(
+    np.concatenate([_VIEWS[AGENTS[0]].obs_low, np.zeros(len(AGENTS), np.float32)]),
+    np.concatenate([_VIEWS[AGENTS[0]].obs_high, np.ones(len(AGENTS), np.float32)]),
+    dtype=np.float32)
 
 
 def check_team(mode: str, task: str, algo: str, residual: bool, use_sde: bool = False) -> None:
@@ -90,7 +92,7 @@ def side_rows(obs: np.ndarray, agent: str) -> np.ndarray:
     """One agent's rows ``(N, TEAM_OBS_DIM)`` from full bilateral observations ``(N, 22)``."""
     obs = np.asarray(obs, dtype=np.float32)
     j = AGENTS.index(agent)
-    half = obs[:, j * SIDE_OBS_DIM:(j + 1) * SIDE_OBS_DIM]
+    half = obs[:, _VIEWS[agent].obs]
     onehot = np.zeros((obs.shape[0], len(AGENTS)), dtype=np.float32)
     onehot[:, j] = 1.0
     return np.concatenate([half, onehot], axis=1)
@@ -112,12 +114,12 @@ def baseline_factory(ref: str):
     side; ``smc_gym.agents.learning.refs.fixed_factory`` also takes run folders)."""
     from smc_gym.baselines import CONTROLLERS, make_controller
 
-    if ref not in CONTROLLERS["bilateral"]:
+    if ref not in CONTROLLERS[TEAM_TASK]:
         raise ConfigError(f"team.fixed: unknown bilateral controller or run folder {ref!r}; "
-                          f"accepted: {', '.join(CONTROLLERS['bilateral'])} or a run folder")
+                          f"accepted: {', '.join(CONTROLLERS[TEAM_TASK])} or a run folder")
 
     def factory(nominal: Any, num_envs: int) -> Controller:
-        return make_controller("bilateral", ref, nominal, num_envs)
+        return make_controller(TEAM_TASK, ref, nominal, num_envs)
 
     return factory
 
@@ -209,7 +211,7 @@ class TeamVectorEnv(VectorEnv):
                              f"row), got shape {np.shape(actions)}")
         joint = np.array(self._a_fixed, dtype=np.float64, copy=True)
         for j, agent in enumerate(self.learners):
-            joint[:, AGENTS.index(agent)] = a[j * n:(j + 1) * n]
+            joint[:, _VIEWS[agent].action[0]] = a[j * n:(j + 1) * n]
         obs, _, terminated, truncated, info = self.venv.step(joint.astype(np.float32))
         rewards = np.concatenate([agent_rewards(info, ag) for ag in self.learners])
         done = np.asarray(terminated) | np.asarray(truncated)
@@ -333,7 +335,7 @@ class TeamController:
     """Batched controller of a trained team on the full bilateral observation ``(N, 22)``:
     the learners' policy acts on their rows, the fixed side (mixed teams) on the observation."""
 
-    task = "bilateral"
+    task = TEAM_TASK
 
     def __init__(self, policy: Any, learners: tuple[str, ...], fixed: Controller | None,
                  num_envs: int) -> None:
@@ -350,12 +352,12 @@ class TeamController:
         n = obs.shape[0]
         out = np.zeros((n, len(AGENTS)))
         if self.fixed is not None:
-            j = AGENTS.index(self.fixed_side)
+            j = _VIEWS[self.fixed_side].action[0]
             out[:, j] = self.fixed.act(obs)[:, j]
         # one policy call per agent, as a PettingZoo loop makes them, so a single episode gives
         # the same actions bit for bit (a batch of both agents' rows may round differently)
         for agent in self.learners:
-            out[:, AGENTS.index(agent)] = self.policy.act(side_rows(obs, agent))[:, 0]
+            out[:, _VIEWS[agent].action[0]] = self.policy.act(side_rows(obs, agent))[:, 0]
         return out
 
     def diagnostics(self) -> dict[str, np.ndarray]:
@@ -390,7 +392,7 @@ def _learned_agent(agent: str, model: Any, normalizer: Any | None) -> AgentPolic
     def act(side_obs: np.ndarray) -> np.ndarray:
         onehot = np.zeros((side_obs.shape[0], len(AGENTS)), np.float32)
         onehot[:, j] = 1.0
-        pc = PolicyController(model, normalizer, "bilateral", side_obs.shape[0])
+        pc = PolicyController(model, normalizer, TEAM_TASK, side_obs.shape[0])
         return pc.act(np.concatenate([side_obs, onehot], axis=1))
 
     return AgentPolicy(agent, act, lambda: None)
@@ -440,7 +442,7 @@ def team_agents(run_dir: str | Path, nominal: Any, which: str = "best") -> dict[
         else:
             from smc_gym.baselines import make_controller
 
-            ctrl = make_controller("bilateral", ref, nominal, 1)
+            ctrl = make_controller(TEAM_TASK, ref, nominal, 1)
             if not hasattr(ctrl, "split"):
                 raise ConfigError(f"team.fixed {ref!r} has no master and slave halves; it "
                                   f"cannot act as one PettingZoo agent")
