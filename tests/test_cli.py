@@ -1,6 +1,9 @@
 """The smc-gym CLI: each verb, and each kind of bad input (one line, exit code 2)."""
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -121,3 +124,42 @@ def test_demo_meets_targets(capsys, tmp_path):
     assert len(list(tmp_path.glob("contact_*.png"))) == 4
     assert len(list(tmp_path.glob("bilateral_*.png"))) == 2
     assert np.isfinite(float(out.split("paper-limit12")[1].split()[1]))
+
+
+# --- optional dependencies ---------------------------------------------------------------------
+
+_BLOCK = (
+    "import importlib.abc, sys\n"
+    "class Block(importlib.abc.MetaPathFinder):\n"
+    "    def find_spec(self, name, path=None, target=None):\n"
+    "        if name.partition('.')[0] in {blocked!r}:\n"
+    "            raise ModuleNotFoundError(f'No module named {{name!r}}', name=name)\n"
+    "sys.meta_path.insert(0, Block())\n"
+    "from smc_gym.agents.cli import main\n"
+    "sys.exit(main({argv!r}))\n")
+
+
+def test_a_verb_without_its_optional_dependency_names_the_extra(tmp_path):
+    # what a user without torch sees: the extra to install, exit 2, nothing written
+    code = _BLOCK.format(blocked={"torch", "stable_baselines3"},
+                         argv=["train", "configs/train/contact_ppo.yaml", "--runs-dir",
+                               str(tmp_path / "runs"), "--set", "train.total_timesteps=64"])
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120, cwd=Path(__file__).resolve().parents[1])
+    assert p.returncode == 2, p.stderr
+    assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr, p.stderr
+    assert 'pip install "smc-gym[rl]"' in p.stderr and "internal error" not in p.stderr
+    assert not any((tmp_path / "runs").rglob("model.zip"))
+
+
+def test_every_extra_named_in_messages_exists_and_all_installs_every_extra():
+    import tomllib
+
+    from smc_gym.agents.cli._common import EXTRAS
+
+    extras = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml")
+                           .read_text())["project"]["optional-dependencies"]
+    assert set(EXTRAS.values()) <= set(extras)
+    (all_req,) = extras["all"]
+    named = set(all_req.partition("[")[2].rstrip("]").split(","))
+    assert named == set(extras) - {"all", "dev"}

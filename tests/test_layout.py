@@ -152,3 +152,24 @@ def test_no_code_outside_a_task_branches_on_its_name(folder):
     allowed = {"baselines/__init__.py", "smc_gym/tasks.py"}  # the registries themselves
     hits = [h for h in hits if h.split(":")[0] not in allowed]
     assert not hits, hits
+
+
+def test_registered_ids_work_beside_a_users_own_agents_and_baselines(tmp_path):
+    # a research folder with packages of these common names must not shadow the installed ones
+    import subprocess
+    import sys
+
+    for name in ("agents", "baselines"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "__init__.py").write_text("MINE = True\n")
+    code = ("import agents, baselines, gymnasium as gym, smc_gym\n"
+            "assert agents.MINE and baselines.MINE\n"
+            "for i in ('smc_gym/Contact1DResidual-v0', 'smc_gym/Bilateral1DResidual-v0'):\n"
+            "    gym.make(i).reset(seed=0)\n"
+            "    gym.make_vec(i, num_envs=2).reset(seed=0)\n"
+            "from smc_gym.agents.core.rollout import run_episode\n"
+            "t = run_episode('contact', 'smc', 'nominal', 0, {'time_limit': 0.01})\n"
+            "print(t.meta['task'])\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0 and p.stdout.strip() == "contact", p.stderr

@@ -14,8 +14,9 @@ A verb is a module of this package named in :data:`VERBS` that defines ``HELP`` 
 inside ``run``, so building the parser stays cheap and ``list``, ``simulate`` and ``demo``
 never import torch.
 
-Exit codes: 0 success; 2 a usage error (bad argument, key, value or path), reported as one
-line ``smc-gym: error: ...`` on stderr; 1 anything else: a failed run (``demo`` missing its
+Exit codes: 0 success; 2 a usage error (bad argument, key, value or path, or a verb whose
+optional dependency is not installed: the message names the extra), reported as one line
+``smc-gym: error: ...`` on stderr; 1 anything else: a failed run (``demo`` missing its
 targets), a file system failure, or an unexpected exception, which is a bug and is reported
 with its traceback. Output files are written all-or-nothing after the work succeeded, so a
 failed command leaves existing files untouched.
@@ -30,7 +31,14 @@ import traceback
 
 import numpy as np
 
-from smc_gym.agents.cli._common import EXIT_FAILURE, EXIT_USAGE, ConfigError, Parser, UsageError
+from smc_gym.agents.cli._common import (
+    EXIT_FAILURE,
+    EXIT_USAGE,
+    ConfigError,
+    Parser,
+    UsageError,
+    missing_extra,
+)
 
 #: The verbs, in the order ``--help`` lists them; each is the module ``smc_gym.agents.cli.<verb>``.
 VERBS = ("list", "simulate", "demo", "train", "evaluate", "benchmark")
@@ -75,6 +83,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"smc-gym: error: {where}{exc.strerror or one_line(exc)}", file=sys.stderr)
         return EXIT_FAILURE
     except Exception as exc:
+        message = missing_extra(exc) if isinstance(exc, ModuleNotFoundError) else None
+        if message is not None:  # an optional dependency, not a bug
+            print(f"smc-gym: error: {args.verb} {message}", file=sys.stderr)
+            return EXIT_USAGE
         traceback.print_exc()
         print(f"smc-gym: internal error: {type(exc).__name__}: {one_line(exc)}\n"
               f"This is a bug in smc-gym; please report it with the command "

@@ -15,6 +15,23 @@ from smc_gym.config import ConfigError, parse_assignments, split_sections
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 
 
+#: optional modules -> the extra of ``pyproject.toml`` that installs them
+EXTRAS = {"torch": "rl", "stable_baselines3": "rl", "sb3_contrib": "rl", "pettingzoo": "marl",
+          "rl_zoo3": "zoo", "ray": "ray", "tensorboard": "tb"}
+
+
+def missing_extra(exc: ModuleNotFoundError) -> str | None:
+    """The one-line message for an optional dependency that is not installed, or ``None`` if
+    ``exc`` is about another module (which would be a bug)."""
+    root = (exc.name or "").partition(".")[0]
+    extra = EXTRAS.get(root)
+    if extra is None:
+        return None
+    hint = ' (install the CPU build first: pip install "torch==2.13.0")' if extra == "rl" else ""
+    return (f"this needs {root}, which is not installed; install the {extra!r} extra: "
+            f'pip install "smc-gym[{extra}]"{hint}')
+
+
 class UsageError(Exception):
     """Bad user input (exit code 2); the message is one line."""
 
