@@ -1,16 +1,56 @@
 """Run a scripted policy that may read ``info`` and the true parameters (a red-team attack on
-a task's scoring rule) through the native vector env, scored with the task's own metrics."""
+a task's scoring rule) through the project's one rollout loop
+(``smc_gym.agents.core.rollout.rollout_batched``, whose ``observer`` hands it what the env
+reports), scored with the task's own metrics."""
 
 from __future__ import annotations
 
-import dataclasses
+from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
 import smc_gym  # noqa: F401  (registers the envs)
+from smc_gym.agents.core.rollout import rollout_batched
 from smc_gym.baselines import make_controller
-from smc_gym.tasks import TASK_SPECS
+
+
+class _Attack:
+    """A controller and observer at once: ``policy(obs, info, smc, rng, params)`` acts on the
+    last ``info`` and the episodes' true parameters, which no benchmarked controller may read."""
+
+    def __init__(self, task: str, policy: Any) -> None:
+        self.task, self.policy = task, policy
+        self.rng = np.random.default_rng(0)
+        self.info: dict[str, Any] = {}
+        self.params: list[Any] = []
+
+    # the controller factory and protocol
+    def __call__(self, nominal: Any, num_envs: int) -> _Attack:
+        self.smc = make_controller(self.task, "smc", nominal, num_envs)
+        return self
+
+    def reset(self, mask: Any = None) -> None:
+        pass
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return self.policy(obs.copy(), self.info, self.smc, self.rng, self.params)
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return {}
+
+
+
+def _observer(attack: _Attack) -> Any:
+    class Observer:
+        @staticmethod
+        def reset(venv: Any, info: dict[str, Any]) -> None:
+            attack.info, attack.params = info, list(venv.unwrapped.params)
+
+        @staticmethod
+        def step(info: dict[str, Any]) -> None:
+            attack.info = info
+
+    return Observer()
 
 
 def run_policy(task, scenario, policy, seeds):
@@ -25,37 +65,10 @@ def run_policy(task, scenario, policy, seeds):
 def run_policy_returns(task, scenario, policy, seeds):
     """(metrics, returns) of :func:`run_policy`: the returns are each episode's sum of the
     env's (single-agent) rewards."""
-    spec = TASK_SPECS[task]
-    n = len(seeds)
-    venv = gym.make_vec(spec.env_id, num_envs=n, scenario=scenario)
-    base = venv.unwrapped
-    smc = make_controller(task, "smc", base.nominal, n)
-    obs, info = venv.reset(seed=list(seeds))
-    params = list(base.params)
-    rng = np.random.default_rng(0)
-    shape = venv.action_space.shape
-    rows = {k: [] for k in spec.signals}
-    ended = np.zeros(n, dtype=bool)
-    length = np.zeros(n, dtype=int)
-    failed = np.zeros(n, dtype=bool)
-    returns = np.zeros(n)
-    step = 0
-    while not ended.all():
-        action = policy(obs.copy(), info, smc, rng, params)
-        obs, reward, term, trunc, info = venv.step(np.asarray(action, np.float32).reshape(shape))
-        returns += np.where(ended, 0.0, reward)
-        step += 1
-        for k in spec.signals:
-            rows[k].append(np.array(info[k], dtype=np.float64))
-        new = (term | trunc) & ~ended
-        length[new] = step
-        failed |= new & term
-        ended |= new
-    venv.close()
-    sig = {k: np.stack(v) for k, v in rows.items()}
-    metrics = [spec.score({k: sig[k][:length[i], i] for k in spec.signals},
-                          dataclasses.asdict(params[i]), bool(failed[i])) for i in range(n)]
-    return metrics, returns
+    attack = _Attack(task, policy)
+    trajs = rollout_batched(task, attack, scenario, list(seeds), batch_size=len(seeds),
+                            observer=_observer(attack))
+    return [t.metrics() for t in trajs], np.array([t.meta["return"] for t in trajs])
 
 
 def costs(metrics):

@@ -50,3 +50,21 @@ def test_bad_input_raises_value_error():
         evaluate_batched("contact", "smc", "nominal", [1], batch_size=0)
     with pytest.raises(ValueError, match="unknown task"):
         evaluate_batched("nope", "smc", "nominal", [1])
+
+
+def test_the_recorded_return_is_the_single_envs_sum_of_rewards():
+    import gymnasium as gym
+
+    from smc_gym.baselines import make_controller
+
+    seed, over = 7, {"time_limit": 0.3}
+    traj = run_episode("bilateral", "smc", "randomized", seed, env_overrides=over)
+    env = gym.make("smc_gym/Bilateral1D-v0", scenario="randomized", **over)
+    obs, _ = env.reset(seed=seed)
+    ctrl = make_controller("bilateral", "smc", env.unwrapped.nominal)
+    total, done = 0.0, False
+    while not done:
+        obs, r, term, trunc, _ = env.step(ctrl.act(obs[None])[0].astype(np.float32))
+        total += r
+        done = term or trunc
+    assert traj.meta["return"] == pytest.approx(total, rel=1e-12)

@@ -100,11 +100,18 @@ def _nominal(venv: gym.vector.VectorEnv) -> Any:
 def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: Sequence[int],
                     env_overrides: dict[str, Any] | None = None,
                     controller_overrides: dict[str, Any] | None = None,
-                    batch_size: int = 512, progress: bool = False) -> list[Trajectory]:
+                    batch_size: int = 512, progress: bool = False,
+                    observer: Any = None) -> list[Trajectory]:
     """One episode per seed, ``batch_size`` episodes per vectorised rollout.
 
     Sub-env ``i`` of a batch is reset with ``seeds[i]``; an episode's record stops at its own
     end (``terminated`` or ``truncated``), while the batch runs until every episode has ended.
+    ``meta["return"]`` is the episode's sum of the env's rewards.
+
+    ``observer``, if given, sees what the env reports and no controller does:
+    ``observer.reset(venv, info)`` after each batch's reset and ``observer.step(info)`` after
+    every step (the test suite's red-team attacks read the true state through it; the
+    benchmark never passes one).
     """
     spec = TASK_SPECS[check_choice("task", task, TASK_SPECS)]
     spec.scenarios.get(scenario).base(env_overrides or {})
@@ -121,24 +128,28 @@ def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: 
     out: list[Trajectory] = []
     for chunk in chunks:
         out.extend(_rollout_chunk(task, controller, scenario, chunk, dict(env_overrides or {}),
-                                  dict(controller_overrides or {})))
+                                  dict(controller_overrides or {}), observer))
     return out
 
 
 def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: list[int],
                    env_overrides: dict[str, Any],
-                   controller_overrides: dict[str, Any]) -> list[Trajectory]:
+                   controller_overrides: dict[str, Any], observer: Any = None
+                   ) -> list[Trajectory]:
     spec = TASK_SPECS[task]
     n = len(seeds)
     venv = gym.make_vec(spec.env_id, num_envs=n, scenario=scenario, **env_overrides)
     nominal = _nominal(venv)
     ctrl = build_controller(task, controller, nominal, n, controller_overrides)
-    obs, _ = venv.reset(seed=seeds)
+    obs, info = venv.reset(seed=seeds)
     params = _per_env(venv, "params")  # frozen dataclasses: safe to keep across autoresets
+    if observer is not None:
+        observer.reset(venv, info)
     ctrl.reset()
     act_shape = venv.action_space.shape
     ended = np.zeros(n, dtype=bool)
     length = np.zeros(n, dtype=np.int64)
+    returns = np.zeros(n)
     failure = [""] * n
     rows: dict[str, list[np.ndarray]] = {k: [] for k in spec.signals}
     diag_rows: dict[str, list[np.ndarray]] = {}
@@ -153,8 +164,11 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
                 f"{step * nominal.control_dt:g} s; choose other controller.<field> values")
         for k, v in ctrl.diagnostics().items():
             diag_rows.setdefault(k, []).append(np.array(v, copy=True))
-        obs, _, terminated, truncated, info = venv.step(
+        obs, reward, terminated, truncated, info = venv.step(
             np.asarray(action, dtype=np.float32).reshape(act_shape))
+        if observer is not None:
+            observer.step(info)
+        returns += np.where(ended, 0.0, reward)
         step += 1
         for k in spec.signals:
             rows[k].append(np.array(info[k], dtype=np.float64))
@@ -176,7 +190,7 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
         L = int(length[i])
         sig = {k: signals[k][:L, i].copy() for k in spec.signals}
         sig.update({k: diag[k][:L, i].copy() for k in diag})
-        meta = {**meta_common, "seed": seed, "failure": failure[i],
+        meta = {**meta_common, "seed": seed, "failure": failure[i], "return": float(returns[i]),
                 "params": jsonable(dataclasses.asdict(params[i]))}
         trajs.append(Trajectory(sig, meta))
     return trajs
