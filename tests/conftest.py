@@ -29,7 +29,7 @@ KINDS = {
              "test_vector_env.py", "test_train_configs.py"],
     "training": ["test_residual.py", "test_sb3_vec.py", "test_team.py", "test_train.py"],
     "integration": ["test_bad_inputs.py", "test_benchmark.py", "test_bilateral_cli.py",
-                    "test_claims.py", "test_cli.py", "test_outside_policies.py",
+                    "test_claims.py", "test_cli.py", "test_outside_policies.py", "test_tune.py",
                     "test_shipped.py"],
 }
 _KIND_OF = {name: kind for kind, names in KINDS.items() for name in names}

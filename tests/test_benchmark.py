@@ -16,7 +16,6 @@ import pytest
 import yaml
 
 from smc_gym.agents.benchmark import suite as benchmark
-from smc_gym.agents.benchmark.executors import LocalExecutor
 from smc_gym.agents.benchmark.suite import (
     SHIPPED_DIR,
     cell_key,
@@ -26,6 +25,7 @@ from smc_gym.agents.benchmark.suite import (
     run_benchmark,
 )
 from smc_gym.agents.cli import main
+from smc_gym.agents.core.executors import LocalExecutor
 from smc_gym.config import ConfigError
 
 REPO = Path(__file__).resolve().parents[1]

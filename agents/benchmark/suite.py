@@ -11,7 +11,7 @@ order of a run:
    every entry to its strata: one per training seed of a learned entry (a baseline has one);
 2. the work is a list of independent **cells** (:func:`run_cell`): train one config with one
    seed, evaluate one stratum on one suite (or one sweep point) on the fixed evaluation seeds,
-   or measure one claim. Cells run on an executor (:mod:`smc_gym.agents.benchmark.executors`: a
+   or measure one claim. Cells run on an executor (:mod:`smc_gym.agents.core.executors`: a
    local process
    pool, or Ray), each in a fresh process state with one torch thread, so the same config gives
    the same numbers, bit for bit, on either. A finished cell is stored in

@@ -6,6 +6,7 @@
     smc-gym demo [--out-dir demo]
     smc-gym train configs/train/contact_ppo.yaml [--seed 1] [--set algo.learning_rate=3e-4]
     smc-gym train --resume runs/contact_ppo/1
+    smc-gym tune configs/tune/contact_smc_delay.yaml [--jobs 2] [--set budget.cpu_seconds=600]
     smc-gym evaluate runs/contact_ppo/1 --scenario heldout --episodes 100 [--json]
     smc-gym benchmark configs/benchmark/quick.yaml [--jobs 2] [--executor ray]
 
@@ -41,7 +42,7 @@ from smc_gym.agents.cli._common import (
 )
 
 #: The verbs, in the order ``--help`` lists them; each is the module ``smc_gym.agents.cli.<verb>``.
-VERBS = ("list", "simulate", "demo", "train", "evaluate", "benchmark")
+VERBS = ("list", "simulate", "demo", "train", "tune", "evaluate", "benchmark")
 
 
 def build_parser() -> Parser:

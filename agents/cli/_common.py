@@ -17,7 +17,8 @@ EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 
 #: optional modules -> the extra of ``pyproject.toml`` that installs them
 EXTRAS = {"torch": "rl", "stable_baselines3": "rl", "sb3_contrib": "rl", "pettingzoo": "marl",
-          "rl_zoo3": "zoo", "ray": "ray", "tensorboard": "tb"}
+          "rl_zoo3": "zoo", "ray": "ray", "tensorboard": "tb",
+          "optuna": "tune"}
 
 
 def missing_extra(exc: ModuleNotFoundError) -> str | None:

@@ -32,6 +32,7 @@ import pickle
 import shutil
 import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -245,7 +246,7 @@ def validate(cfg: dict[str, Any], model: Any, env: Any) -> dict[str, float]:
                           cfg["scenario"], seeds, env_overrides=cfg["env"])
     c = np.array([m["cost"] for m in ms])
     return {"val_cost_mean": float(c.mean()), "val_cost_median": float(np.median(c)),
-            "val_failures": int(sum(m["failed"] for m in ms))}
+            "val_failures": int(sum(m["failed"] for m in ms)), "val_costs": c.tolist()}
 
 
 # --- the run -------------------------------------------------------------------------------------
@@ -308,9 +309,15 @@ def training_versions() -> dict[str, str]:
 
 
 def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = False,
-          force: bool = False, progress: bool = True) -> dict[str, Any]:
+          force: bool = False, progress: bool = True,
+          on_validation: Callable[[int, list[float]], bool] | None = None) -> dict[str, Any]:
     """Train (or resume) the run of ``cfg`` in ``run_dir``; returns the compute record.
 
+    The untrained model is the first validation point (step 0) and the first candidate for
+    the best model, so a run whose training never improved on its start keeps (and reports,
+    ``best_steps`` = 0 in ``compute.json``) its starting point: for a hybrid, the SMC itself.
+    ``on_validation(steps, costs)``, if given, sees every validation's episode costs; when it
+    returns True the run stops there (``compute["stopped"]``), as a pruned tuning trial does.
     Raises :class:`KeyboardInterrupt` after writing a checkpoint if interrupted.
     """
     import torch
@@ -329,7 +336,8 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     else:
         prepare_run_dir(cfg, run_dir, command, force)
         state = {"steps": 0, "seconds": 0.0, "cpu_seconds": 0.0, "env_seconds": 0.0,
-                 "best_val_cost": None, "last_validation": 0, "last_checkpoint": 0}
+                 "best_val_cost": None, "best_steps": None, "last_validation": None,
+                 "last_checkpoint": 0}
     try:
         import tensorboard  # noqa: F401
 
@@ -367,9 +375,29 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
 
         bar = tqdm(total=total, initial=int(model.num_timesteps), unit="step",
                    desc=f"train {cfg['name']}/{cfg['train']['seed']}", dynamic_ncols=True)
-    interrupted = False
+    def validation(row: dict[str, Any]) -> bool:
+        """Validate into ``row``; keep the model if best; True if ``on_validation`` stops."""
+        val = validate(cfg, model, env)
+        costs = val.pop("val_costs")
+        row.update(val)
+        state["last_validation"] = int(model.num_timesteps)
+        best = state["best_val_cost"]
+        if best is None or row["val_cost_mean"] < best:
+            state["best_val_cost"] = row["val_cost_mean"]
+            state["best_steps"] = int(model.num_timesteps)
+            _save_model(model, run_dir / BEST_MODEL)
+            _save_norm(env, run_dir / BEST_NORM)
+        if bar is not None:
+            bar.set_postfix(val_cost=f"{row['val_cost_mean']:.3g}")
+        return bool(on_validation is not None and on_validation(int(model.num_timesteps), costs))
+
+    interrupted = stopped = False
+    if state.get("last_validation") is None:  # a fresh run: the untrained model first
+        row = {"steps": 0, **elapsed()}
+        stopped = validation(row)
+        _append_progress(run_dir / "progress.csv", row)
     with _Interrupt() as stop:
-        while model.num_timesteps < total:
+        while model.num_timesteps < total and not stopped:
             before = model.num_timesteps
             model.learn(total_timesteps=min(chunk, total - before), reset_num_timesteps=False,
                         progress_bar=False)
@@ -380,15 +408,7 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
             row["train_reward"], row["train_ep_len"] = _train_reward(model)
             done = model.num_timesteps >= total
             if model.num_timesteps - state["last_validation"] >= val_freq or done:
-                row.update(validate(cfg, model, env))
-                state["last_validation"] = int(model.num_timesteps)
-                best = state["best_val_cost"]
-                if best is None or row["val_cost_mean"] < best:
-                    state["best_val_cost"] = row["val_cost_mean"]
-                    _save_model(model, run_dir / BEST_MODEL)
-                    _save_norm(env, run_dir / BEST_NORM)
-                if bar is not None:
-                    bar.set_postfix(val_cost=f"{row['val_cost_mean']:.3g}")
+                stopped = validation(row)
             _append_progress(run_dir / "progress.csv", row)
             if ckpt_freq and model.num_timesteps - state["last_checkpoint"] >= ckpt_freq:
                 state["last_checkpoint"] = int(model.num_timesteps)
@@ -409,7 +429,9 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     compute = {"env_steps": int(model.num_timesteps),
                "sim_steps": int(model.num_timesteps) // rows_per_sim_step(cfg), **elapsed(),
                "env_share": elapsed()["env_seconds"] / max(elapsed()["seconds"], 1e-9),
-               "torch_threads": cfg["train"]["torch_threads"], "cpu_count": os.cpu_count()}
+               "torch_threads": cfg["train"]["torch_threads"], "cpu_count": os.cpu_count(),
+               "best_val_cost": state["best_val_cost"], "best_steps": state["best_steps"],
+               "stopped": stopped}
     write_json(run_dir / "compute.json", compute)
     return compute
 

@@ -1,4 +1,5 @@
-"""Where benchmark cells run: a local process pool (default) or a Ray cluster.
+"""Where independent jobs (benchmark cells, tuning workers) run: a local process pool (default)
+or a Ray cluster.
 
 Both take a function and a list of cells and yield ``(cell, result)`` as cells finish. A cell is
 a deterministic function of its inputs (fixed seeds, one torch thread per worker), so the same

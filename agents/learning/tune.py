@@ -1,0 +1,440 @@
+"""Hyperparameter search for both sides of the comparison, under one recorded budget.
+
+``smc-gym tune CONFIG`` searches, with Optuna's TPE sampler and median pruning,
+
+* an analytic controller's fields (``controller: smc``, e.g. C, D, lam of the contact SMC), or
+* a train config's settings (``train: configs/train/contact_residual_ppo.yaml``, any dotted key
+  such as ``algo.learning_rate`` or ``residual.authority``),
+
+on a training distribution (``scenario``, never ``heldout``), scored on the *validation* seeds
+(``smc_gym.agents.core.seeds``: never a training or an evaluation seed). A tune config::
+
+    name: contact_smc_delay        # the study folder: <out-dir>/<name>/
+    task: contact
+    scenario: randomized-delay
+    env: {}                        # env overrides of the training distribution
+    controller: smc                # or train: <train config> (exactly one of the two)
+    set: []                        # fixed assignments: controller fields, or train-config keys
+    space:                         # key -> {low, high[, log]} | {choices: [...]}
+      C: {low: 50, high: 600, log: true}
+      lam: {low: 0.05, high: 1.0}
+    budget: {cpu_seconds: 600, trials: 500}   # stop at whichever comes first
+    validation: {episodes: 32, rungs: 4}      # controllers: rungs of episodes for pruning
+    seed: 0                        # the sampler's seed
+
+The objective is the mean log episode cost on the validation seeds: the benchmark ranks by the
+geometric mean of cost ratios, and minimising the mean log cost maximises exactly that against
+any fixed reference. A learner's trial trains its config (its own training seeds), and its
+validations are the pruning rungs; its value is its best validation (the model the run keeps).
+
+The budget is CPU-seconds of the trials themselves (``time.process_time`` of the process that
+ran each), summed over finished and pruned trials, so a tuned SMC and a tuned learner can be
+given the same budget and say so; ``result.json`` records it with every trial. The study lives
+in a journal file (``study.log``): re-running the command resumes it until the budget is spent,
+and each trial's sample depends only on the trials before it and its number (the sampler is
+re-seeded per trial), so a resumed study equals an uninterrupted one. ``--jobs N`` runs N
+workers on the local pool or Ray sharing that journal; then trials overlap and the order of the
+history, hence the samples, depends on timing.
+
+The best point is written as something the other verbs take: ``best.yaml`` is a train config
+(learners; ``smc-gym train <dir>/best.yaml``) or a benchmark entry (controllers;
+``{baseline: smc, set: [controller.C=...], label: ...}``).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import time
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from smc_gym.agents.core.io import atomic_write_text, strict_json, versions
+from smc_gym.agents.core.seeds import MAX_VALIDATION_EPISODES, validation_seeds
+from smc_gym.config import ConfigError, parse_assignments, read_yaml
+from smc_gym.scenarios import check_training_scenario
+from smc_gym.tasks import TASK_SPECS
+
+_range = {"type": "object", "additionalProperties": False, "required": ["low", "high"],
+          "properties": {"low": {"type": "number"}, "high": {"type": "number"},
+                         "log": {"type": "boolean"}, "int": {"type": "boolean"}}}
+_choices = {"type": "object", "additionalProperties": False, "required": ["choices"],
+            "properties": {"choices": {"type": "array", "minItems": 1, "maxItems": 64}}}
+SCHEMA: dict[str, Any] = {
+    "type": "object", "additionalProperties": False,
+    "required": ["name", "task", "space", "budget"],
+    "properties": {
+        "name": {"type": "string", "pattern": r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"},
+        "task": {"enum": list(TASK_SPECS)},
+        "scenario": {"type": "string", "minLength": 1},
+        "env": {"type": "object"},
+        "controller": {"type": "string", "minLength": 1},
+        "train": {"type": "string", "minLength": 1},
+        "set": {"type": "array", "items": {"type": "string"}},
+        "space": {"type": "object", "minProperties": 1, "maxProperties": 32,
+                  "additionalProperties": {"oneOf": [_range, _choices]}},
+        "budget": {"type": "object", "additionalProperties": False, "required": ["cpu_seconds"],
+                   "properties": {"cpu_seconds": {"type": "number", "exclusiveMinimum": 0},
+                                  "trials": {"type": "integer", "minimum": 1}}},
+        "validation": {"type": "object", "additionalProperties": False, "properties": {
+            "episodes": {"type": "integer", "minimum": 4, "maximum": MAX_VALIDATION_EPISODES},
+            "rungs": {"type": "integer", "minimum": 1, "maximum": 16}}},
+        "seed": {"type": "integer", "minimum": 0, "maximum": 2**31 - 1},
+    },
+}
+DEFAULTS = {"env": {}, "set": [], "validation": {"episodes": 32, "rungs": 4}, "seed": 0}
+#: the worst a trial can score: every validation episode a failure at step 1 (cost 2000)
+WORST = math.log(2000.0)
+
+
+# --- config --------------------------------------------------------------------------------------
+
+def resolve(raw: Any, base: Path = Path(".")) -> dict[str, Any]:
+    """A complete, checked tune config from ``raw`` (one-line ``ConfigError`` otherwise);
+    ``base`` is where a relative ``train`` path is looked up if not in the working directory."""
+    from smc_gym.agents.learning.config import _validate
+
+    _validate(raw, SCHEMA)
+    cfg = copy.deepcopy(DEFAULTS) | copy.deepcopy(dict(raw))
+    cfg["validation"] = DEFAULTS["validation"] | cfg["validation"]
+    spec = TASK_SPECS[cfg["task"]]
+    cfg.setdefault("scenario", spec.default_scenario)
+    if ("controller" in cfg) == ("train" in cfg):
+        raise ConfigError("a tune config names exactly one of controller (an analytic "
+                          "controller's fields) or train (a train config's settings)")
+    check_training_scenario(spec.scenarios, cfg["scenario"])
+    spec.scenarios.get(cfg["scenario"]).base(cfg["env"])
+    for key, dist in cfg["space"].items():
+        if "low" in dist and not dist["low"] < dist["high"]:
+            raise ConfigError(f"space.{key}: low must be < high, got {dist['low']} and "
+                              f"{dist['high']}")
+        if dist.get("log") and dist["low"] <= 0:
+            raise ConfigError(f"space.{key}: a log range needs low > 0, got {dist['low']}")
+    if "train" in cfg:
+        # relative to the working directory, else to the tune config's folder
+        path = Path(cfg["train"])
+        if not path.is_absolute() and not path.is_file():
+            path = base / path
+        cfg["train"] = str(path)
+        _train_config(cfg, _midpoint(cfg["space"]))  # every key exists and takes these values
+    else:
+        _controller_overrides(cfg, _midpoint(cfg["space"]))
+    return cfg
+
+
+def load(path: str | Path, sets: Iterable[str] = ()) -> dict[str, Any]:
+    """The tune config at ``path`` with ``--set key=value`` overrides (top-level keys,
+    dotted into ``budget``/``validation``)."""
+    raw = read_yaml(path, "tune config")
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: a tune config is a mapping, got {type(raw).__name__}")
+    for key, value in parse_assignments(list(sets)).items():
+        head, _, tail = key.partition(".")
+        if tail:
+            raw.setdefault(head, {})
+            if not isinstance(raw[head], dict):
+                raise ConfigError(f"--set {key}: {head} is not a mapping")
+            raw[head][tail] = value
+        else:
+            raw[head] = value
+    return resolve(raw, Path(path).resolve().parent)
+
+
+def _midpoint(space: Mapping[str, Any]) -> dict[str, Any]:
+    out = {}
+    for key, d in space.items():
+        if "choices" in d:
+            out[key] = d["choices"][0]
+        elif d.get("log"):
+            out[key] = math.sqrt(d["low"] * d["high"])
+        else:
+            out[key] = (d["low"] + d["high"]) / 2
+        if d.get("int"):
+            out[key] = int(round(out[key]))
+    return out
+
+
+def _controller_overrides(cfg: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str, Any]:
+    """The controller field overrides of ``point`` plus the fixed ``set`` (checked by
+    building the controller once)."""
+    from smc_gym.baselines import make_controller
+
+    fixed = {}
+    for k, v in parse_assignments(cfg["set"]).items():
+        fixed[k.removeprefix("controller.")] = v
+    over = fixed | dict(point)
+    make_controller(cfg["task"], cfg["controller"], _nominal(cfg), 1, **over)
+    return over
+
+
+def _nominal(cfg: Mapping[str, Any]) -> Any:
+    import gymnasium as gym
+
+    env = gym.make(TASK_SPECS[cfg["task"]].env_id, scenario=cfg["scenario"], **cfg["env"])
+    try:
+        return env.unwrapped.nominal
+    finally:
+        env.close()
+
+
+def _train_config(cfg: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str, Any]:
+    from smc_gym.agents.learning import config as train_config
+
+    sets = [*cfg["set"], f"scenario={cfg['scenario']}",
+            *(f"env.{k}={json.dumps(v)}" for k, v in cfg["env"].items()),
+            *(f"{k}={json.dumps(v)}" for k, v in point.items())]
+    run = train_config.load(cfg["train"], sets)
+    if run["task"] != cfg["task"]:
+        raise ConfigError(f"train config {cfg['train']!r} is for task {run['task']}, the tune "
+                          f"config for {cfg['task']}")
+    return run
+
+
+# --- one trial ---------------------------------------------------------------------------------
+
+def _suggest(trial: Any, space: Mapping[str, Any]) -> dict[str, Any]:
+    out = {}
+    for key, d in space.items():
+        if "choices" in d:
+            out[key] = trial.suggest_categorical(key, d["choices"])
+        elif d.get("int"):
+            out[key] = trial.suggest_int(key, int(d["low"]), int(d["high"]), log=bool(d.get("log")))
+        else:
+            out[key] = trial.suggest_float(key, d["low"], d["high"], log=bool(d.get("log")))
+    return out
+
+
+def mean_log_cost(costs: Iterable[float]) -> float:
+    c = np.asarray(list(costs), dtype=np.float64)
+    if c.size == 0 or not np.isfinite(c).all() or (c <= 0).any():
+        raise ValueError(f"episode costs must be finite and > 0, got {c.tolist()}")
+    return float(np.mean(np.log(c)))
+
+
+def _controller_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any]) -> float:
+    import optuna
+
+    from smc_gym.agents.core.rollout import evaluate_batched
+
+    over = _controller_overrides(cfg, point)
+    seeds = list(validation_seeds(cfg["validation"]["episodes"]))
+    rungs = np.array_split(np.array(seeds), cfg["validation"]["rungs"])
+    costs: list[float] = []
+    failures = 0
+    for r, chunk in enumerate(rungs):
+        try:
+            ms = evaluate_batched(cfg["task"], cfg["controller"], cfg["scenario"],
+                                  [int(s) for s in chunk], env_overrides=cfg["env"],
+                                  controller_overrides=over)
+        except ConfigError as exc:  # gains that overflow: the worst score, not a crash
+            trial.set_user_attr("error", str(exc))
+            return WORST
+        costs += [m["cost"] for m in ms]
+        failures += sum(bool(m["failed"]) for m in ms)
+        trial.report(mean_log_cost(costs), r)
+        if r + 1 < len(rungs) and trial.should_prune():
+            trial.set_user_attr("failures", failures)
+            raise optuna.TrialPruned()
+    trial.set_user_attr("failures", failures)
+    trial.set_user_attr("cost_mean", float(np.mean(costs)))
+    return mean_log_cost(costs)
+
+
+def _train_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any],
+                 out_dir: Path) -> float:
+    import optuna
+
+    from smc_gym.agents.learning.train import train
+
+    run = _train_config(cfg, point)
+    run_dir = out_dir / "trials" / f"{trial.number:04d}"
+    best = [math.inf]
+
+    def on_validation(steps: int, costs: list[float]) -> bool:
+        value = mean_log_cost(costs)
+        best[0] = min(best[0], value)
+        trial.report(best[0], steps)
+        return trial.should_prune()
+
+    compute = train(run, run_dir, command=f"smc-gym tune (trial {trial.number})",
+                    force=True, progress=False, on_validation=on_validation)
+    trial.set_user_attr("run_dir", str(run_dir))
+    trial.set_user_attr("env_steps", int(compute["env_steps"]))
+    if compute.get("stopped"):
+        raise optuna.TrialPruned()
+    return best[0]
+
+
+# --- the study ---------------------------------------------------------------------------------
+
+def _sampler(seed: int) -> Any:
+    import optuna
+    from optuna.samplers import RandomSampler, TPESampler
+
+    class Sampler(TPESampler):
+        # re-seeded per trial: a trial's sample depends on the history and its number only, so
+        # a resumed study draws what an uninterrupted one would
+        def before_trial(self, study: Any, trial: Any) -> None:
+            s = (seed * 1_000_003 + trial.number) % 2**32
+            self._rng = optuna.samplers._lazy_random_state.LazyRandomState(s)
+            self._random_sampler = RandomSampler(seed=s)
+            super().before_trial(study, trial)
+
+    import warnings
+
+    with warnings.catch_warnings():  # multivariate TPE is marked experimental; it is pinned <5
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        return Sampler(seed=seed, n_startup_trials=8, multivariate=True)
+
+
+def _storage(out_dir: Path) -> Any:
+    import optuna
+    from optuna.storages.journal import JournalFileBackend
+
+    return optuna.storages.JournalStorage(JournalFileBackend(str(out_dir / "study.log")))
+
+
+def open_study(cfg: Mapping[str, Any], out_dir: Path) -> Any:
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    config_path = out_dir / "config.yaml"
+    new = json.loads(strict_json(cfg))
+    if config_path.is_file():
+        # the budget may grow (a rerun with more resumes); anything else is another study
+        old = yaml.safe_load(config_path.read_text())
+        if {k: v for k, v in old.items() if k != "budget"} != \
+                {k: v for k, v in new.items() if k != "budget"}:
+            raise ConfigError(f"{str(out_dir)!r} holds a study of another config; remove it or "
+                              f"choose another name")
+    atomic_write_text(config_path, yaml.safe_dump(new, sort_keys=False))
+    return optuna.create_study(study_name=cfg["name"], storage=_storage(out_dir),
+                               direction="minimize", sampler=_sampler(cfg["seed"]),
+                               pruner=optuna.pruners.MedianPruner(n_startup_trials=5),
+                               load_if_exists=True)
+
+
+def spent(study: Any) -> tuple[float, int]:
+    """(CPU-seconds, trials) of the study's finished and pruned trials."""
+    import optuna
+
+    done = [t for t in study.get_trials(deepcopy=False)
+            if t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)]
+    return float(sum(t.user_attrs.get("cpu_seconds", 0.0) for t in done)), len(done)
+
+
+def _worker(job: Mapping[str, Any]) -> int:
+    """One worker: trials until the budget is spent (shared through the journal)."""
+    cfg, out_dir = job["cfg"], Path(job["out_dir"])
+    study = open_study(cfg, out_dir)
+    budget = cfg["budget"]
+
+    def objective(trial: Any) -> float:
+        t0 = time.process_time()
+        try:
+            point = _suggest(trial, cfg["space"])
+            if "controller" in cfg:
+                return _controller_trial(trial, cfg, point)
+            return _train_trial(trial, cfg, point, out_dir)
+        finally:
+            trial.set_user_attr("cpu_seconds", time.process_time() - t0)
+
+    def stop(study: Any, _trial: Any) -> None:
+        cpu, n = spent(study)
+        if cpu >= budget["cpu_seconds"] or n >= budget.get("trials", math.inf):
+            study.stop()
+
+    cpu, n = spent(study)
+    if cpu < budget["cpu_seconds"] and n < budget.get("trials", math.inf):
+        study.optimize(objective, callbacks=[stop, *job.get("callbacks", [])],
+                       catch=(ValueError,))
+    return spent(study)[1]
+
+
+def run(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any = None, jobs: int = 1,
+        progress: bool = True, command: str = "") -> dict[str, Any]:
+    """Run (or resume) the study of ``cfg`` in ``out_dir`` until its budget is spent; write
+    ``result.json`` and ``best.yaml``; return the result."""
+    out_dir = Path(out_dir)
+    study = open_study(cfg, out_dir)
+    job: dict[str, Any] = {"cfg": dict(cfg), "out_dir": str(out_dir)}
+    if jobs == 1 or executor is None:
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=float(cfg["budget"]["cpu_seconds"]), unit="cpu-s",
+                       desc=f"tune {cfg['name']}", initial=min(spent(study)[0],
+                                                               cfg["budget"]["cpu_seconds"]))
+
+            def tick(study: Any, _trial: Any) -> None:
+                bar.n = min(spent(study)[0], cfg["budget"]["cpu_seconds"])
+                bar.set_postfix(best=f"{study.best_value:.4g}" if _has_best(study) else "-")
+                bar.refresh()
+
+            job["callbacks"] = [tick]
+        try:
+            _worker(job)
+        finally:
+            if bar is not None:
+                bar.close()
+    else:
+        for _ in executor.map(_worker, [job] * jobs):
+            pass
+    return write_result(cfg, open_study(cfg, out_dir), out_dir, command)
+
+
+def _has_best(study: Any) -> bool:
+    try:
+        study.best_trial  # noqa: B018 - raises while no trial completed
+        return True
+    except ValueError:
+        return False
+
+
+def write_result(cfg: Mapping[str, Any], study: Any, out_dir: Path, command: str = ""
+                 ) -> dict[str, Any]:
+    import optuna
+
+    cpu, n = spent(study)
+    trials = [{"number": t.number, "state": t.state.name, "value": t.value,
+               "params": t.params, **t.user_attrs}
+              for t in study.get_trials(deepcopy=False)]
+    result: dict[str, Any] = {"name": cfg["name"], "task": cfg["task"],
+                              "scenario": cfg["scenario"], "target": cfg.get("controller")
+                              or cfg["train"], "budget": cfg["budget"],
+                              "spent": {"cpu_seconds": cpu, "trials": n},
+                              "objective": "mean log episode cost on the validation seeds",
+                              "validation_episodes": cfg["validation"]["episodes"],
+                              "command": command, "versions": versions(), "trials": trials}
+    if _has_best(study):
+        best = study.best_trial
+        result["best"] = {"number": best.number, "value": best.value, "params": best.params,
+                          "cost_geomean": math.exp(best.value)}
+        atomic_write_text(out_dir / "best.yaml", yaml.safe_dump(
+            json.loads(strict_json(best_config(cfg, best.params, cpu))), sort_keys=False))
+    complete = sum(t.state == optuna.trial.TrialState.COMPLETE for t in
+                   study.get_trials(deepcopy=False))
+    result["complete"] = int(complete)
+    atomic_write_text(out_dir / "result.json", strict_json(result, indent=1) + "\n")
+    return result
+
+
+def best_config(cfg: Mapping[str, Any], params: Mapping[str, Any], cpu: float
+                ) -> dict[str, Any]:
+    """What the other verbs take: a benchmark entry (controllers) or a train config
+    (learners), labelled with the budget that produced it."""
+    label = f"{cfg['name']} (tuned, {cpu:.0f} cpu-s)"
+    if "controller" in cfg:
+        over = _controller_overrides(cfg, params)
+        return {"baseline": cfg["controller"], "label": label[:64],
+                "set": [f"controller.{k}={json.dumps(v)}" for k, v in over.items()]}
+    run = _train_config(cfg, params)
+    run["name"] = f"{run['name']}_tuned"
+    return run

@@ -1,0 +1,127 @@
+"""``smc-gym tune``: a study under a CPU-second budget, resumable to the same samples, scored on
+validation seeds only, refusing held-out tuning, writing what the other verbs take."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import yaml
+
+pytest.importorskip("optuna")
+
+from smc_gym.agents.cli import main  # noqa: E402
+from smc_gym.agents.core import seeds  # noqa: E402
+from smc_gym.agents.learning import tune  # noqa: E402
+from smc_gym.config import ConfigError  # noqa: E402
+
+BASE = {"name": "t", "task": "contact", "scenario": "randomized-delay", "controller": "smc",
+        "env": {"time_limit": 0.3},
+        "space": {"C": {"low": 50, "high": 400, "log": True},
+                  "lam": {"low": 0.1, "high": 0.6}},
+        "budget": {"cpu_seconds": 1000, "trials": 6}, "validation": {"episodes": 8, "rungs": 2},
+        "seed": 3}
+
+
+def _run(tmp_path, name, **over):
+    cfg = tune.resolve({**BASE, **over})
+    return tune.run(cfg, tmp_path / name, progress=False)
+
+
+def _points(result):
+    return [(t["number"], t["params"], t["state"], t["value"]) for t in result["trials"]]
+
+
+def test_a_resumed_study_equals_an_uninterrupted_one(tmp_path):
+    whole = _run(tmp_path, "a", budget={"cpu_seconds": 1000, "trials": 6})
+    _run(tmp_path, "b", budget={"cpu_seconds": 1000, "trials": 3})
+    resumed = _run(tmp_path, "b", budget={"cpu_seconds": 1000, "trials": 6})
+    assert len(whole["trials"]) == 6 and _points(resumed) == _points(whole)
+
+
+def test_the_budget_is_cpu_seconds_of_the_trials_and_is_recorded(tmp_path):
+    res = _run(tmp_path, "c", budget={"cpu_seconds": 2.0})
+    per_trial = [t["cpu_seconds"] for t in res["trials"]]
+    assert res["spent"]["cpu_seconds"] == pytest.approx(sum(per_trial))
+    # it stops at the first trial that reaches the budget, not before and not long after
+    assert sum(per_trial[:-1]) < 2.0 <= sum(per_trial)
+    assert res["budget"] == {"cpu_seconds": 2.0}
+
+
+def test_trials_are_scored_on_validation_seeds_only(tmp_path, monkeypatch):
+    from smc_gym.agents.core import rollout
+
+    seen = []
+    real = rollout.evaluate_batched
+
+    def spy(task, controller, scenario, seeds_, **kw):
+        seen.extend(seeds_)
+        return real(task, controller, scenario, seeds_, **kw)
+
+    monkeypatch.setattr(rollout, "evaluate_batched", spy)
+    _run(tmp_path, "d", budget={"cpu_seconds": 1000, "trials": 2})
+    assert seen and set(seen) <= set(seeds.validation_seeds(8))
+
+
+def test_the_objective_is_the_mean_log_cost_and_the_best_is_a_benchmark_entry(tmp_path):
+    import math
+
+    import numpy as np
+
+    from smc_gym.agents.core.rollout import evaluate_batched
+
+    res = _run(tmp_path, "e", budget={"cpu_seconds": 1000, "trials": 3})
+    best = res["best"]
+    entry = yaml.safe_load((tmp_path / "e" / "best.yaml").read_text())
+    assert entry["baseline"] == "smc" and entry["label"].startswith("t (tuned,")
+    over = {s.split("=")[0].removeprefix("controller."): json.loads(s.split("=", 1)[1])
+            for s in entry["set"]}
+    ms = evaluate_batched("contact", "smc", "randomized-delay", seeds.validation_seeds(8),
+                          env_overrides={"time_limit": 0.3}, controller_overrides=over)
+    value = float(np.mean([math.log(m["cost"]) for m in ms]))
+    assert value == pytest.approx(best["value"], rel=1e-12)
+
+
+@pytest.mark.parametrize("over,needle", [
+    ({"scenario": "heldout"}, "heldout"),
+    ({"space": {"nope": {"low": 1, "high": 2}}}, "nope"),
+    ({"space": {"C": {"low": 5, "high": 1}}}, "low must be < high"),
+    ({"space": {"C": {"low": 0, "high": 1, "log": True}}}, "log range"),
+    ({"train": "configs/train/contact_ppo.yaml"}, "exactly one of"),
+    ({"budget": {"cpu_seconds": -1}}, "budget"),
+])
+def test_bad_tune_configs_are_one_line_errors(over, needle):
+    with pytest.raises(ConfigError) as exc:
+        tune.resolve({**BASE, **over})
+    msg = str(exc.value)
+    assert needle in msg and "\n" not in msg, msg
+
+
+def test_cli_tune_writes_the_study_and_refuses_bad_input(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(BASE))
+    assert main(["tune", "t.yaml", "--quiet", "--set", "budget.trials=2"]) == 0
+    out = capsys.readouterr().out
+    assert "best: trial" in out and (tmp_path / "runs/tune/t/study.log").is_file()
+    assert main(["tune", "t.yaml", "--quiet", "--set", "scenario=heldout"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "heldout" in err
+    # another config under the same name is refused, the study is kept
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump({**BASE, "seed": 9}))
+    assert main(["tune", "t.yaml", "--quiet"]) == 2
+    assert "another config" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_learner_is_tuned_through_its_train_config(tmp_path):
+    cfg = tune.resolve({
+        "name": "learner", "task": "contact", "scenario": "randomized",
+        "train": "configs/train/contact_residual_ppo.yaml", "env": {"time_limit": 0.3},
+        "set": ["train.total_timesteps=4096", "train.num_envs=8", "algo.n_steps=256",
+                "eval.validation_freq=2048", "eval.validation_episodes=8"],
+        "space": {"algo.learning_rate": {"low": 1e-5, "high": 1e-3, "log": True}},
+        "budget": {"cpu_seconds": 1000, "trials": 2}})
+    res = tune.run(cfg, tmp_path / "learner", progress=False)
+    assert res["complete"] >= 1
+    best = yaml.safe_load((tmp_path / "learner" / "best.yaml").read_text())
+    assert best["algo"]["learning_rate"] == res["best"]["params"]["algo.learning_rate"]
