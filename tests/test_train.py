@@ -170,3 +170,39 @@ def test_sigint_checkpoints_and_resume_reaches_the_total_exactly(task, team, row
     steps = [int(r.split(",")[0]) for r in progress.read_text().splitlines()[1:]]
     assert steps == sorted(set(steps)) and steps[-1] == chunk * 200  # none lost or repeated
     assert np.all(np.diff(steps) == chunk)
+
+
+def test_the_untrained_hybrid_is_the_first_validation_point_and_candidate(tmp_path):
+    import csv
+
+    from smc_gym.agents.core.rollout import evaluate_batched
+    from smc_gym.agents.core.seeds import validation_seeds
+    from smc_gym.agents.learning.train import train
+
+    path = next(p for p in CONFIGS if p.stem == "contact_residual_ppo")
+    cfg = _smoke(path, ["eval.validation_episodes=4", "eval.validation_freq=100000"])
+    compute = train(cfg, tmp_path / "r", progress=False)
+    rows = list(csv.DictReader((tmp_path / "r" / "progress.csv").open()))
+    assert rows[0]["steps"] == "0" and rows[-1]["val_cost_mean"]
+    smc = evaluate_batched("contact", "smc", cfg["scenario"], validation_seeds(4),
+                           env_overrides=cfg["env"])
+    # step 0 is the SMC itself (the residual starts at zero), on the same validation seeds
+    assert float(rows[0]["val_cost_mean"]) == pytest.approx(np.mean([m["cost"] for m in smc]),
+                                                           rel=1e-12)
+    validated = [(float(r["val_cost_mean"]), int(r["steps"])) for r in rows
+                 if r["val_cost_mean"]]
+    best_cost, best_steps = min(validated)  # the earliest of equal costs: min on (cost, steps)
+    assert (compute["best_val_cost"], compute["best_steps"]) == (best_cost, best_steps)
+
+
+def test_on_validation_can_stop_a_run(tmp_path):
+    from smc_gym.agents.learning.train import train
+
+    path = next(p for p in CONFIGS if p.stem == "contact_ppo")
+    cfg = _smoke(path, ["eval.validation_episodes=4", "eval.validation_freq=64"])
+    seen = []
+    compute = train(cfg, tmp_path / "r", progress=False,
+                    on_validation=lambda steps, costs: seen.append((steps, len(costs))) or
+                    steps > 0)
+    assert compute["stopped"] and seen[0] == (0, 4) and len(seen) == 2
+    assert compute["env_steps"] < cfg["train"]["total_timesteps"]
