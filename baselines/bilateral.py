@@ -68,7 +68,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from smc_gym.baselines.protocol import as_mask
+from smc_gym.baselines.protocol import as_mask, check_scales
 from smc_gym.bilateral import SIDE_OBS_DIM, BilateralNominal, decode_side
 from smc_gym.params_base import require
 
@@ -165,17 +165,23 @@ def _check_side(side: str) -> None:
 
 @dataclass
 class SMCSide:
-    """One half (master or slave) of the bilateral SMC: acts on one side's observation (N, 9)."""
+    """One half (master or slave) of the bilateral SMC: acts on one side's observation (N, 9).
+
+    Schedulable (``baselines.protocol.Schedulable``): C_x, D_x, lam_x, Q_m, D_F and lam_F may
+    be scaled per env and per step by a gain-scheduling hybrid.
+    """
 
     nominal: BilateralNominal
     side: str = "master"
     num_envs: int = 1
     params: BilateralSMCParams = field(default_factory=BilateralSMCParams)
     task: str = "bilateral"
+    SCHEDULED = ("C_x", "D_x", "lam_x", "Q_m", "D_F", "lam_F")
 
     def __post_init__(self) -> None:
         _check_side(self.side)
         n = self.num_envs
+        self._scales = np.ones((n, len(self.SCHEDULED)))
         self.f = np.zeros(n)        # force applied at k-1 [N]
         self.sigma_x = np.zeros(n)
         self.sigma_F = np.zeros(n)
@@ -187,16 +193,24 @@ class SMCSide:
             self.mass = self.nominal.m_s0
             self.f_max = self.nominal.f_max_s
 
+    def schedule(self, scales: np.ndarray) -> None:
+        self._scales = check_scales(scales, self.num_envs, self.SCHEDULED).copy()
+
+    def _gain(self, name: str) -> np.ndarray:
+        # a scale of exactly 1 leaves each product, hence every action, as it is unscheduled
+        return getattr(self.params, name) * self._scales[:, self.SCHEDULED.index(name)]
+
     def reset(self, mask: np.ndarray | None = None) -> None:
         m = as_mask(mask, self.num_envs)
         self.f[m] = self.sigma_x[m] = self.sigma_F[m] = 0.0
         self._fresh[m] = True
+        self._scales[m] = 1.0
 
     def manifolds(self, s: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """sigma_x [m/s] and sigma_F [N] of eq. 16 (our reading) from this side's view."""
         p = self.params
         a = s["alpha"]
-        sigma_x = p.Q_x * (s["v_m"] - a * s["v_s"]) + p.C_x * (s["x_m"] - a * s["x_s"])
+        sigma_x = p.Q_x * (s["v_m"] - a * s["v_s"]) + self._gain("C_x") * (s["x_m"] - a * s["x_s"])
         sigma_F = s["f_h"] - s["beta"] * s["f_e"]
         return sigma_x, sigma_F
 
@@ -204,7 +218,7 @@ class SMCSide:
         """Q_m scheduled with the scalings: ``Q_m (alpha + rho_F beta) / ((alpha + beta)
         (1 + rho_F) / 2)``, equal to ``Q_m`` at alpha = beta."""
         r = self.params.rho_F
-        return self.params.Q_m * (alpha + r * beta) / (0.5 * (alpha + beta) * (1.0 + r))
+        return self._gain("Q_m") * (alpha + r * beta) / (0.5 * (alpha + beta) * (1.0 + r))
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         p, T = self.params, self.nominal.control_dt
@@ -214,8 +228,9 @@ class SMCSide:
         # First step of an episode: no previous sample, so sigma(k-1) = sigma(k).
         sx_prev = np.where(self._fresh, sigma_x, self.sigma_x)
         sf_prev = np.where(self._fresh, sigma_F, self.sigma_F)
-        d_fx = -(p.lam_x / T) * ((1.0 + p.D_x * T) * sigma_x - sx_prev)   # eq. 6, channel x
-        d_fF = (p.lam_F / T) * ((1.0 + p.D_F * T) * sigma_F - sf_prev)    # eq. 6, channel F
+        lam_x, D_x, lam_F, D_F = (self._gain(k) for k in ("lam_x", "D_x", "lam_F", "D_F"))
+        d_fx = -(lam_x / T) * ((1.0 + D_x * T) * sigma_x - sx_prev)   # eq. 6, channel x
+        d_fF = (lam_F / T) * ((1.0 + D_F * T) * sigma_F - sf_prev)    # eq. 6, channel F
         a, b = s["alpha"], s["beta"]
         Q_m = self.q_m(a, b)
         if self.side == "master":                                          # eq. 18
@@ -254,7 +269,14 @@ class _TwoSided:
 
 
 class BilateralSMC(_TwoSided):
-    """The bilateral SMC of eqs. 16-18 on the single-agent env: both halves side by side."""
+    """The bilateral SMC of eqs. 16-18 on the single-agent env: both halves side by side.
+    Schedulable like :class:`SMCSide`: the same scales go to both halves."""
+
+    SCHEDULED = SMCSide.SCHEDULED
+
+    def schedule(self, scales: np.ndarray) -> None:
+        self.master.schedule(scales)
+        self.slave.schedule(scales)
 
     def __init__(self, nominal: BilateralNominal, num_envs: int = 1,
                  params: BilateralSMCParams | None = None) -> None:

@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from smc_gym.baselines.protocol import as_mask
+from smc_gym.baselines.protocol import as_mask, check_scales
 from smc_gym.contact import ContactNominal, decode_observation
 from smc_gym.params_base import require
 
@@ -120,20 +120,24 @@ class ZeroParams:
 
 @dataclass
 class ContactSMC:
-    """Discrete-time SMC with compliance and force-limit loop (batched over envs)."""
+    """Discrete-time SMC with compliance and force-limit loop (batched over envs).
+
+    Schedulable (``baselines.protocol.Schedulable``): C, D, eta, D_F and eta_F may be scaled
+    per env and per step by a gain-scheduling hybrid.
+    """
 
     nominal: ContactNominal
     num_envs: int = 1
     params: SMCParams = field(default_factory=SMCParams)
     task: str = "contact"
+    SCHEDULED = ("C", "D", "eta", "D_F", "eta_F")
 
     def __post_init__(self) -> None:
         p, T = self.params, self.nominal.control_dt
         self.eta = p.eta if p.eta > 0 else p.lam * self.nominal.m0 / (T * self.nominal.kt0)
-        sign = -1.0 if p.paper_sign else 1.0
-        self._a = 1.0 + sign * p.D * T      # (1 + D T)
-        self._a_F = 1.0 + sign * p.D_F * T  # (1 + D_F T)
         n = self.num_envs
+        self._scales = np.ones((n, len(self.SCHEDULED)))
+        self._set_gains()
         self.u = np.zeros(n)
         self.sigma = np.zeros(n)
         self.theta = np.zeros(n)
@@ -141,11 +145,26 @@ class ContactSMC:
         self._fresh = np.ones(n, dtype=bool)
         self._interacting = np.zeros(n, dtype=bool)
 
+    def _set_gains(self) -> None:
+        # per-env gains; a scale of exactly 1 leaves each product, hence every action, as is
+        p, T, s = self.params, self.nominal.control_dt, self._scales
+        sign = -1.0 if p.paper_sign else 1.0
+        self._C, self._eta, self._eta_F = p.C * s[:, 0], self.eta * s[:, 2], p.eta_F * s[:, 4]
+        self._a = 1.0 + sign * (p.D * s[:, 1]) * T      # (1 + D T)
+        self._a_F = 1.0 + sign * (p.D_F * s[:, 3]) * T  # (1 + D_F T)
+
+    def schedule(self, scales: np.ndarray) -> None:
+        self._scales = check_scales(scales, self.num_envs, self.SCHEDULED).copy()
+        self._set_gains()
+
     def reset(self, mask: np.ndarray | None = None) -> None:
         m = as_mask(mask, self.num_envs)
         self.u[m] = self.sigma[m] = self.theta[m] = self.sigma_F[m] = 0.0
         self._fresh[m] = True
         self._interacting[m] = False
+        if (self._scales[m] != 1.0).any():
+            self._scales[m] = 1.0
+            self._set_gains()
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         p = self.params
@@ -156,8 +175,8 @@ class ContactSMC:
         sigma_F = np.where(limit, s["f_env"] - s["f_ref"], 0.0)
         # First step of an episode: no previous sample, so take sigma(k-1) = sigma(k).
         sigma_F_prev = np.where(self._fresh | ~self._interacting, sigma_F, self.sigma_F)
-        theta = self.theta + p.eta_F * (self._a_F * sigma_F - sigma_F_prev)
-        sigma_x = p.C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"]) - p.alpha * s["f_env"]
+        theta = self.theta + self._eta_F * (self._a_F * sigma_F - sigma_F_prev)
+        sigma_x = self._C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"]) - p.alpha * s["f_env"]
         lo = 0.0
         if p.sigma_cap > 0:
             # Anti-windup of the reference modification: while pressing on the obstacle under a
@@ -169,7 +188,7 @@ class ContactSMC:
         sigma_prev = np.where(self._fresh, sigma, self.sigma)
         u_max = self.nominal.u_max
         u_prev = s["prev_action"] * u_max if p.integrate_applied else self.u
-        u = np.clip(u_prev + self.eta * (self._a * sigma - sigma_prev), -u_max, u_max)
+        u = np.clip(u_prev + self._eta * (self._a * sigma - sigma_prev), -u_max, u_max)
         self.u, self.sigma, self.theta, self.sigma_F = u, sigma, theta, sigma_F
         self._interacting = limit
         self._fresh[:] = False

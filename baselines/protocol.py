@@ -30,6 +30,32 @@ class Controller(Protocol):
         """Internal signals of the last ``act`` call (e.g. ``sigma``), each of shape (num_envs,)."""
 
 
+@runtime_checkable
+class Schedulable(Protocol):
+    """A controller whose gains a gain-scheduling hybrid may set per env and per step.
+
+    ``SCHEDULED`` names the parameter fields, in column order; ``schedule(scales)`` multiplies
+    each by ``scales[:, j]`` (shape ``(num_envs, len(SCHEDULED))``, > 0) from the next ``act``
+    on. Scales of 1 give the controller's own gains bit for bit; ``reset`` restores them.
+    """
+
+    SCHEDULED: tuple[str, ...]
+
+    def schedule(self, scales: np.ndarray) -> None:
+        """Gain multipliers for the next ``act`` calls."""
+
+
+def check_scales(scales: np.ndarray, num_envs: int, fields: tuple[str, ...]) -> np.ndarray:
+    """``scales`` as float64 ``(num_envs, len(fields))``, every entry finite and > 0."""
+    s = np.asarray(scales, dtype=np.float64)
+    if s.shape != (num_envs, len(fields)):
+        raise ValueError(f"scales must have shape ({num_envs}, {len(fields)}) for "
+                         f"{', '.join(fields)}; got {s.shape}")
+    if not (np.isfinite(s).all() and (s > 0).all()):
+        raise ValueError(f"scales must be finite and > 0, got {s[~(np.isfinite(s) & (s > 0))]}")
+    return s
+
+
 def as_mask(mask: np.ndarray | None, num_envs: int) -> np.ndarray:
     if mask is None:
         return np.ones(num_envs, dtype=bool)
