@@ -130,7 +130,9 @@ def test_bad_configs_are_one_line_errors(tmp_path):
     cfg = train_config.load(tmp_path / "ok.yaml", ["algo.learning_rate=3e-4",
                                                    "algo.policy_kwargs={net_arch: [32, 32]}"])
     assert cfg["algo"]["learning_rate"] == 3e-4
-    assert cfg["algo"]["policy_kwargs"] == {"net_arch": [32, 32]}
+    # a mapping set with --set merges key by key over the defaults (configs/train_defaults.yaml)
+    assert cfg["algo"]["policy_kwargs"] == {"net_arch": [32, 32], "activation_fn": "tanh",
+                                            "log_std_init": -1.0}
 
 
 def _cli(args, cwd, **kw):

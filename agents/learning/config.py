@@ -70,34 +70,44 @@ _POLICY_KWARGS = {"type": "object", "additionalProperties": False, "properties":
     "n_critics": _pos_int,
     "share_features_extractor": {"type": "boolean"},
 }}
+_lr = {"type": "number", "exclusiveMinimum": 0, "maximum": 1}
+_action_noise = {"type": "number", "minimum": 0}
 _COMMON_ALGO = {
     "name": {"enum": list(ALGOS)},
-    "learning_rate": {"type": "number", "exclusiveMinimum": 0, "maximum": 1},
+    "learning_rate": _lr,
     "gamma": _unit,
     "batch_size": _pos_int,
     "policy_kwargs": _POLICY_KWARGS,
 }
 #: keyword arguments accepted per algorithm (a subset of the SB3 constructors that makes
-#: sense from a config file: no env, device, logging or seed, which the runner owns)
+#: sense from a config file: no env, device, logging or seed, which the runner owns). A resolved
+#: algo block lists its keys in this order, so a run's config.yaml reads the same whichever
+#: layer (defaults, run config, --set) set a key.
 ALGO_KEYS: dict[str, dict[str, Any]] = {
-    "ppo": {**_COMMON_ALGO, "n_steps": _pos_int, "n_epochs": _pos_int, "gae_lambda": _unit,
+    "ppo": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "n_steps": _pos_int,
+            "batch_size": _pos_int, "n_epochs": _pos_int, "gamma": _unit, "gae_lambda": _unit,
             "clip_range": {"type": "number", "exclusiveMinimum": 0},
-            "ent_coef": {"type": "number", "minimum": 0}, "vf_coef": {"type": "number",
-                                                                     "minimum": 0},
+            "ent_coef": {"type": "number", "minimum": 0},
+            "vf_coef": {"type": "number", "minimum": 0},
             "max_grad_norm": {"type": "number", "exclusiveMinimum": 0},
             "target_kl": {"type": ["number", "null"]}, "use_sde": {"type": "boolean"},
-            "sde_sample_freq": _int, "normalize_advantage": {"type": "boolean"}},
-    "sac": {**_COMMON_ALGO, "buffer_size": _pos_int, "learning_starts": _nonneg_int,
-            "tau": _unit, "train_freq": _pos_int, "gradient_steps": _int,
+            "sde_sample_freq": _int, "normalize_advantage": {"type": "boolean"},
+            "policy_kwargs": _POLICY_KWARGS},
+    "sac": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "buffer_size": _pos_int,
+            "learning_starts": _nonneg_int, "batch_size": _pos_int, "tau": _unit,
+            "train_freq": _pos_int, "gradient_steps": _int, "action_noise_std": _action_noise,
+            "gamma": _unit,
             "ent_coef": {"oneOf": [{"type": "number", "exclusiveMinimum": 0},
                                    {"type": "string", "pattern": r"^auto(_[0-9.eE+-]+)?$"}]},
             "target_update_interval": _pos_int, "use_sde": {"type": "boolean"},
-            "action_noise_std": {"type": "number", "minimum": 0}},
-    "td3": {**_COMMON_ALGO, "buffer_size": _pos_int, "learning_starts": _nonneg_int,
-            "tau": _unit, "train_freq": _pos_int, "gradient_steps": _int,
-            "policy_delay": _pos_int, "target_policy_noise": {"type": "number", "minimum": 0},
+            "policy_kwargs": _POLICY_KWARGS},
+    "td3": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "buffer_size": _pos_int,
+            "learning_starts": _nonneg_int, "batch_size": _pos_int, "tau": _unit,
+            "train_freq": _pos_int, "gradient_steps": _int, "action_noise_std": _action_noise,
+            "gamma": _unit, "policy_delay": _pos_int,
+            "target_policy_noise": {"type": "number", "minimum": 0},
             "target_noise_clip": {"type": "number", "minimum": 0},
-            "action_noise_std": {"type": "number", "minimum": 0}},
+            "policy_kwargs": _POLICY_KWARGS},
 }
 
 SCHEMA: dict[str, Any] = {
@@ -140,32 +150,56 @@ SCHEMA: dict[str, Any] = {
     },
 }
 
-DEFAULTS: dict[str, Any] = {
-    "scenario": None,
-    "env": {},
-    "algo": {"name": "ppo"},
-    "train": {"total_timesteps": 100_000, "num_envs": 32, "seed": 1, "torch_threads": 1,
-              "checkpoint_freq": 0},
-    "normalize": {"obs": True, "reward": True, "clip_obs": 10.0, "clip_reward": 10.0},
-    "residual": {"enabled": False, "base": "smc", "authority": 0.2, "integrate": "own",
-                 "side": "both"},
-    "team": {"mode": "none", "fixed": "smc"},
-    "eval": {"validation_episodes": 32, "validation_freq": 50_000, "final_episodes": 100,
-             "final_scenarios": ["heldout"]},
-}
 SECTIONS = tuple(SCHEMA["properties"])
 
+#: the defaults under every run config: ``configs/train_defaults.yaml`` in a clone (the package
+#: links to it), a copy of it inside an installed package
+DEFAULTS_PATH = (Path(__file__).parent / "train_defaults.yaml").resolve()
+#: sections an algorithm's block of the defaults may set (scenario, env, residual and team
+#: belong to a run, not to its algorithm)
+ALGO_BLOCK_SECTIONS = ("algo", "train", "normalize", "eval")
 
-def _path(error: jsonschema.ValidationError) -> str:
-    return ".".join(str(p) for p in error.absolute_path) or "config"
+
+def _complete(section: Mapping[str, Any]) -> dict[str, Any]:
+    """``section``'s schema with every key required: ``common`` leaves no key of it unset."""
+    return {**section, "required": list(section["properties"])}
 
 
-def _one_line(error: jsonschema.ValidationError, schema: Mapping[str, Any]) -> str:
-    where = _path(error)
+_props = SCHEMA["properties"]
+DEFAULTS_SCHEMA: dict[str, Any] = {
+    "type": "object", "additionalProperties": False, "required": ["common"],
+    "properties": {
+        "common": {
+            "type": "object", "additionalProperties": False,
+            "required": [s for s in SECTIONS if s not in ("name", "task")],
+            "properties": {
+                "scenario": {"type": ["string", "null"], "minLength": 1},
+                "env": _props["env"],
+                "algo": {"type": "object", "additionalProperties": False, "required": ["name"],
+                         "properties": _COMMON_ALGO},
+                **{s: _complete(_props[s]) for s in ("train", "normalize", "residual", "team",
+                                                      "eval")},
+            }},
+        **{a: {"type": "object", "additionalProperties": False, "properties": {
+            "algo": {"type": "object", "additionalProperties": False,
+                     "properties": {k: v for k, v in ALGO_KEYS[a].items() if k != "name"}},
+            **{s: _props[s] for s in ALGO_BLOCK_SECTIONS if s != "algo"},
+        }} for a in ALGOS},
+    },
+}
+
+
+def _path(error: jsonschema.ValidationError, root: str = "config") -> str:
+    return ".".join(str(p) for p in error.absolute_path) or root
+
+
+def _one_line(error: jsonschema.ValidationError, schema: Mapping[str, Any],
+              root: str = "config") -> str:
+    where = _path(error, root)
     if error.validator == "additionalProperties":
         accepted = sorted(error.schema.get("properties", {}))
         extra = sorted(set(error.instance) - set(accepted))
-        key = f"{where}.{extra[0]}" if where != "config" else extra[0]
+        key = f"{where}.{extra[0]}" if where != root else extra[0]
         return f"unknown key {key!r}; accepted: {', '.join(accepted)}"
     if error.validator == "enum":
         return (f"{where}: {error.instance!r} is not accepted; accepted: "
@@ -177,12 +211,13 @@ def _one_line(error: jsonschema.ValidationError, schema: Mapping[str, Any]) -> s
     return f"{where}: {error.message}"
 
 
-def _validate(instance: Any, schema: Mapping[str, Any]) -> None:
+def _validate(instance: Any, schema: Mapping[str, Any], root: str = "config",
+              prefix: str = "") -> None:
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(instance), key=lambda e: (len(e.absolute_path),
                                                                      e.path))
     if errors:
-        raise ConfigError(_one_line(errors[0], schema))
+        raise ConfigError(prefix + _one_line(errors[0], schema, root))
 
 
 def _merge(base: dict[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -215,19 +250,51 @@ def apply_overrides(raw: Mapping[str, Any], assignments: Mapping[str, Any]) -> d
     return out
 
 
-def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
-    """Validate a raw config and fill in every default: the resolved config a run records."""
+def read_defaults(path: str | Path | None = None) -> dict[str, Any]:
+    """The validated defaults file (``DEFAULTS_PATH`` unless ``path`` is given): ``common``,
+    the defaults of every run, and one block per algorithm merged over it."""
+    p = Path(DEFAULTS_PATH if path is None else path)
+    raw = read_yaml(p, "train defaults file")
+    _validate(raw, DEFAULTS_SCHEMA, root="defaults", prefix=f"train defaults {str(p)!r}: ")
+    return raw
+
+
+def defaults_for(algo: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """What a run of algorithm ``algo`` gets for every key it does not set: ``common`` with
+    the algorithm's block merged over it."""
+    out = _merge(defaults["common"], defaults.get(algo, {}))
+    out["algo"]["name"] = algo
+    return out
+
+
+def _ordered(mapping: Mapping[str, Any], keys: Iterable[str]) -> dict[str, Any]:
+    """``mapping`` with its keys in the order of ``keys`` (others last, as they came)."""
+    rank = {k: i for i, k in enumerate(keys)}
+    return dict(sorted(mapping.items(), key=lambda kv: rank.get(kv[0], len(rank))))
+
+
+def resolve(raw: Mapping[str, Any], defaults: str | Path | None = None) -> dict[str, Any]:
+    """Validate a raw config and fill in every default: the resolved config a run records.
+
+    Later layers win: ``common`` of the defaults file (``defaults``, by default
+    ``DEFAULTS_PATH``), its block for ``algo.name``, then ``raw``. A mapping merges key by key
+    (``env`` excepted: it replaces), a value or a list replaces. Resolving a resolved config
+    gives it back unchanged.
+    """
     if not isinstance(raw, Mapping):
         raise ConfigError(f"a run config must be a YAML mapping, got {type(raw).__name__}")
     _validate(dict(raw), SCHEMA)
-    cfg = _merge(DEFAULTS, raw)
-    spec = TASK_SPECS[cfg["task"]]
-    algo = cfg["algo"]
-    name = algo.get("name")
+    layers = read_defaults(defaults)
+    name = dict(raw.get("algo", {})).get("name", layers["common"]["algo"]["name"])
     if name not in ALGOS:
         raise ConfigError(f"algo.name: {name!r} is not accepted; accepted: {', '.join(ALGOS)}")
+    cfg = _merge(defaults_for(name, layers), raw)
+    algo = cfg["algo"] = _ordered(cfg["algo"], ALGO_KEYS[name])
+    if isinstance(algo.get("policy_kwargs"), dict):
+        algo["policy_kwargs"] = _ordered(algo["policy_kwargs"], _POLICY_KWARGS["properties"])
     _validate({"algo": algo}, {"properties": {"algo": {
         "type": "object", "additionalProperties": False, "properties": ALGO_KEYS[name]}}})
+    spec = TASK_SPECS[cfg["task"]]
     cfg["scenario"] = cfg["scenario"] or spec.default_scenario
     for sc in [cfg["scenario"], *cfg["eval"]["final_scenarios"]]:
         if sc not in spec.scenarios.names():
@@ -255,7 +322,9 @@ def resolve(raw: Mapping[str, Any]) -> dict[str, Any]:
     return cfg
 
 
-def load(path: str | Path, overrides: Iterable[str] = ()) -> dict[str, Any]:
-    """Read, override (``["algo.learning_rate=3e-4", ...]``), validate and resolve a config."""
+def load(path: str | Path, overrides: Iterable[str] = (),
+         defaults: str | Path | None = None) -> dict[str, Any]:
+    """Read, override (``["algo.learning_rate=3e-4", ...]``), validate and resolve a config
+    (:func:`resolve`; ``--set`` is the last layer)."""
     raw = read_yaml(path, "config file")
-    return resolve(apply_overrides(raw, parse_assignments(overrides)))
+    return resolve(apply_overrides(raw, parse_assignments(overrides)), defaults)

@@ -29,8 +29,8 @@ suites:
   - {task: bilateral, scenario: steel}
   - {task: bilateral, scenario: randomized}
   - {task: bilateral, scenario: heldout}
-# sweeps take the suites' 100 episodes per point: at 20 the intervals were about twice as
-# wide and 18 of 132 verdicts differed from those at 100 (docs/benchmark.md)
+# sweeps take the suites' 100 episodes per point: at 20 the intervals were wider and some
+# verdicts changed (measured in docs/benchmark.md#what-it-costs)
 sweeps:
   - {task: contact, scenario: randomized, field: mass_scale, values: [0.6, 0.8, 1.0, 1.2, 1.6, 2.0],
      train_range: [0.8, 1.2]}

@@ -1,24 +1,13 @@
-# Residual PPO on the tuned bilateral SMC, both sides, training distribution (randomized).
-# integrate: own (the SMC integrates its own output; see agents/residual.py).
-# Measured (training seed 1, one torch thread, 2 cores): 2.0M env steps, 111 s wall, 76 CPU s.
-# Evaluation seeds 1000000-1000099 of randomized: cost 9.23 (SMC 10.58), IQM 8.52 (SMC 4.73),
-# better than the SMC on 5/100; sponge 10.71 (4.27), steel 12.26 (5.18), 0/100 each; heldout:
-# 65.5 (SMC 209.6), IQM 31.0 (32.3), 31/100.
+# Residual PPO on the tuned bilateral SMC, both sides, training distribution (randomized);
+# the residual settings are those of contact_residual_ppo.yaml.
+# Measured results: docs/training.md#measured-results.
 name: bilateral_residual_ppo
 task: bilateral
 scenario: randomized
 algo:
   name: ppo
   learning_rate: 1.0e-4
-  n_steps: 256
-  batch_size: 2048
-  n_epochs: 5
-  gamma: 0.99
-  gae_lambda: 0.95
-  policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -2.0}
-train: {total_timesteps: 2000000, num_envs: 32, seed: 1, torch_threads: 1,
-        checkpoint_freq: 500000}
-normalize: {obs: true, reward: true}
-residual: {enabled: true, base: smc, authority: 0.2, integrate: own, side: both}
-eval: {validation_episodes: 16, validation_freq: 250000, final_episodes: 100,
-       final_scenarios: [sponge, steel, heldout]}
+  policy_kwargs: {log_std_init: -2.0}
+train: {total_timesteps: 2000000}
+residual: {enabled: true}
+eval: {final_scenarios: [sponge, steel, heldout]}

@@ -1,0 +1,1 @@
+../../configs/train_defaults.yaml
