@@ -1,28 +1,27 @@
-"""The one YAML schema of a training run, validated on load.
+"""The one YAML schema of a training run, validated on load, and its defaults.
 
-A run config has eight sections; every key has a default except ``name`` and ``task``::
+A run config has eight sections, ``scenario``, ``env``, ``algo``, ``train``, ``normalize``,
+``residual``, ``team`` and ``eval``, besides ``name`` and ``task``, the only required keys. It
+says only what differs from the defaults (``configs/train/contact_residual_ppo.yaml``)::
 
-    name: contact_ppo            # run folder runs/<name>/<seed>/
+    name: contact_residual_ppo   # run folder runs/<name>/<seed>/
     task: contact                # contact | bilateral
-    scenario: nominal            # training scenario, never heldout (default: the task's)
-    env: {}                      # env parameter overrides (fields of the task's params class)
+    scenario: randomized         # training scenario, never heldout (default: the task's)
     algo:                        # stable-baselines3 algorithm and its keyword arguments
       name: ppo                  # ppo | sac | td3
-      learning_rate: 3.0e-4
-      policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0}
-    train: {total_timesteps: 1000000, num_envs: 32, seed: 1, torch_threads: 1,
-            checkpoint_freq: 200000}
-    normalize: {obs: true, reward: true, clip_obs: 10.0}
-    residual: {enabled: false, base: smc, authority: 0.2, integrate: own, side: both}
-    team: {mode: none, fixed: smc}   # bilateral: master and slave as two agents
-    (smc_gym.agents.learning.team)
-    eval: {validation_episodes: 32, validation_freq: 100000, final_episodes: 100,
-           final_scenarios: [heldout]}
+      learning_rate: 1.0e-4
+      policy_kwargs: {log_std_init: -2.0}
+    train: {total_timesteps: 2000000}
+    residual: {enabled: true}    # a residual on the SMC (smc_gym.agents.learning.residual)
 
-``docs/training.md`` documents every key. An unknown key, a wrong type or an unknown algorithm
-is a :class:`~smc_gym.config.ConfigError` whose one-line message names the key and what is
-accepted. ``--set section.key=value`` overrides any key (``policy_kwargs`` is real YAML, never a
-string to evaluate).
+Every other value comes from the defaults file, ``configs/train_defaults.yaml``
+(:data:`DEFAULTS_PATH`): its ``common`` block, then the block of the run's algorithm, then the
+run config, then ``--set section.key=value`` overrides, later layers winning
+(:func:`resolve`). The resolved config, which a run writes to its folder, holds every value of
+those layers, so a run folder does not depend on the defaults file. ``docs/training.md``
+documents every key. An unknown key, a wrong type or an unknown algorithm, in a run config or
+in the defaults file, is a :class:`~smc_gym.config.ConfigError` whose one-line message names
+the key and what is accepted. ``policy_kwargs`` is real YAML, never a string to evaluate.
 """
 
 from __future__ import annotations
@@ -255,7 +254,7 @@ def read_defaults(path: str | Path | None = None) -> dict[str, Any]:
     the defaults of every run, and one block per algorithm merged over it."""
     p = Path(DEFAULTS_PATH if path is None else path)
     raw = read_yaml(p, "train defaults file")
-    _validate(raw, DEFAULTS_SCHEMA, root="defaults", prefix=f"train defaults {str(p)!r}: ")
+    _validate(raw, DEFAULTS_SCHEMA, root="defaults", prefix=f"train defaults file {str(p)!r}: ")
     return raw
 
 
