@@ -271,3 +271,39 @@ def test_cli_exits_2_on_a_bad_run_config_or_override(tmp_path, capsys):
                           "--set", "algo.n_epochs=3", "--runs-dir", str(tmp_path / "runs"))
     assert code == 2 and out == "" and err.count("\n") == 1, err
     assert "unknown key 'algo.n_epochs'; accepted: action_noise_std, batch_size" in err
+
+
+# --- docs/training.md ----------------------------------------------------------------------------
+
+TRAINING_MD = ROOT / "docs" / "training.md"
+
+
+def test_the_resolution_example_in_the_docs_is_the_resolution():
+    text = TRAINING_MD.read_text()
+    marker = "<!-- resolved: configs/train/contact_residual_ppo.yaml -->\n```yaml\n"
+    assert text.count(marker) == 1
+    block = text.split(marker, 1)[1].split("```", 1)[0]
+    cfg = train_config.load(ROOT / "configs" / "train" / "contact_residual_ppo.yaml")
+    assert block == _as_written(cfg)
+
+
+def test_the_key_table_in_the_docs_states_the_defaults_file():
+    import re
+
+    layers = train_config.read_defaults()
+    row = re.compile(r"^\| `(\w+)\.(\w+)` \| ([^|(]+?)(?: \(([^)]*)\))? \|", re.M)
+    stated: dict[tuple[str, str], dict[str, Any]] = {}
+    table = TRAINING_MD.read_text().split("| key | default | meaning |\n", 1)[1].split("\n\n")[0]
+    for section, key, value, per_algo in row.findall(table):
+        if key not in layers["common"].get(section, {}):
+            continue  # "the algorithm's block": the file itself is the reference
+        assert yaml.safe_load(value.strip("` ")) == layers["common"][section][key], (section, key)
+        for part in filter(None, per_algo.split(";")):
+            names, _, v = part.partition(":")
+            for algo in names.split(","):
+                stated.setdefault((section, key), {})[algo.strip().lower()] = yaml.safe_load(v)
+    for algo in train_config.ALGOS:
+        for section in ("train", "normalize", "eval"):
+            for key, v in layers.get(algo, {}).get(section, {}).items():
+                assert stated.get((section, key), {}).get(algo) == v, (algo, section, key)
+    assert {a for per in stated.values() for a in per} <= set(train_config.ALGOS)
