@@ -278,13 +278,16 @@ def test_cli_exits_2_on_a_bad_run_config_or_override(tmp_path, capsys):
 TRAINING_MD = ROOT / "docs" / "training.md"
 
 
-def test_the_resolution_example_in_the_docs_is_the_resolution():
+def test_the_resolution_example_in_the_docs_is_the_config_and_its_resolution():
     text = TRAINING_MD.read_text()
     marker = "<!-- resolved: configs/train/contact_residual_ppo.yaml -->\n```yaml\n"
     assert text.count(marker) == 1
     block = text.split(marker, 1)[1].split("```", 1)[0]
-    cfg = train_config.load(ROOT / "configs" / "train" / "contact_residual_ppo.yaml")
-    assert block == _as_written(cfg)
+    path = ROOT / "configs" / "train" / "contact_residual_ppo.yaml"
+    assert block == _as_written(train_config.load(path))
+    marker = "<!-- run config: configs/train/contact_residual_ppo.yaml -->\n```yaml\n"
+    assert text.count(marker) == 1
+    assert yaml.safe_load(text.split(marker, 1)[1].split("```", 1)[0]) == _raw(path)
 
 
 def test_the_key_table_in_the_docs_states_the_defaults_file():
