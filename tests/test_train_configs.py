@@ -10,11 +10,11 @@ from typing import Any
 
 import pytest
 import yaml
+
 from smc_gym.agents.benchmark.suite import SHIPPED_DIR
 from smc_gym.agents.cli import main
 from smc_gym.agents.learning import config as train_config
 from smc_gym.agents.learning.policy import read_run_config
-
 from smc_gym.config import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
