@@ -68,3 +68,33 @@ def test_the_recorded_return_is_the_single_envs_sum_of_rewards():
         total += r
         done = term or trunc
     assert traj.meta["return"] == pytest.approx(total, rel=1e-12)
+
+
+def test_reference_results_are_reused_only_when_nothing_they_depend_on_changed(tmp_path):
+    from smc_gym.agents.core import rollout
+
+    kw = dict(env_overrides={"time_limit": 0.2}, cache_dir=tmp_path)
+    fresh = rollout.evaluate_reference("contact", "smc", "randomized", [3, 4], **kw)
+    assert len(list(tmp_path.iterdir())) == 1
+    calls = []
+    real = rollout.evaluate_batched
+
+    def counting(*a, **k):
+        calls.append(a)
+        return real(*a, **k)
+
+    rollout.evaluate_batched = counting
+    try:
+        again = rollout.evaluate_reference("contact", "smc", "randomized", [3, 4], **kw)
+        assert again == fresh and calls == []  # reused, equal
+        other = rollout.evaluate_reference("contact", "smc", "randomized", [3, 5], **kw)
+        assert len(calls) == 1 and other[0] == fresh[0] and other[1] != fresh[1]
+        (next(p for p in tmp_path.iterdir() if p.read_text().count("[3, 4]"))
+         .write_text("{not json"))
+        assert rollout.evaluate_reference("contact", "smc", "randomized", [3, 4], **kw) == fresh
+        assert len(calls) == 2  # an unreadable entry is evaluated again
+    finally:
+        rollout.evaluate_batched = real
+    assert fresh == [{"seed": m["seed"], **{k: v for k, v in m.items() if k != "seed"}}
+                     for m in real("contact", "smc", "randomized", [3, 4],
+                                   {"time_limit": 0.2})]

@@ -243,3 +243,57 @@ def load_npz(path: Path) -> Trajectory:
         meta = json.loads(str(data["meta"]))
         signals = {k: data[k] for k in data.files if k != "meta"}
     return Trajectory(signals, meta)
+
+
+def code_version() -> str:
+    """A digest of the code a baseline's episodes depend on (the physics, envs and metrics of
+    ``smc_gym`` and the controllers of ``smc_gym.baselines``, plus the versions of the
+    libraries that compute them): equal digests give equal episodes on equal seeds."""
+    import hashlib
+
+    import smc_gym.baselines as baselines_pkg
+
+    h = hashlib.sha256()
+    for root in (Path(smc_gym.__file__).parent, Path(baselines_pkg.__file__).parent):
+        for path in sorted(root.rglob("*.py")):
+            rel = path.relative_to(root).parts
+            if root.name == "smc_gym" and rel[0] in ("agents", "baselines"):
+                continue  # installed inside smc_gym: agents is the caller, baselines comes next
+            h.update(path.relative_to(root.parent).as_posix().encode())
+            h.update(path.read_bytes())
+    h.update(json.dumps(versions(), sort_keys=True).encode())
+    return h.hexdigest()[:16]
+
+
+def evaluate_reference(task: str, controller: str, scenario: str, seeds: Sequence[int],
+                       env_overrides: dict[str, Any] | None = None,
+                       cache_dir: str | Path | None = None, progress: bool = False
+                       ) -> list[dict[str, Any]]:
+    """:func:`evaluate_batched` of a baseline by name, reused from ``cache_dir`` when the
+    same task, controller, scenario, seeds, overrides and :func:`code_version` were evaluated
+    before (a final evaluation re-scores the SMC on the same seeds after every run)."""
+    if not isinstance(controller, str):
+        raise TypeError("evaluate_reference caches baselines given by name only")
+    if cache_dir is None:
+        return evaluate_batched(task, controller, scenario, seeds, env_overrides,
+                                progress=progress)
+    import hashlib
+
+    key = {"task": task, "controller": controller, "scenario": scenario,
+           "seeds": [int(s) for s in seeds], "env": jsonable(env_overrides or {}),
+           "code": code_version()}
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]
+    path = Path(cache_dir) / f"{task}-{controller}-{scenario}-{digest}.json"
+    if path.is_file():
+        try:
+            stored = json.loads(path.read_text())
+            if stored.get("key") == key:
+                return stored["metrics"]
+        except (OSError, ValueError):
+            pass  # unreadable: evaluate again and overwrite
+    metrics = evaluate_batched(task, controller, scenario, seeds, env_overrides,
+                               progress=progress)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(path, lambda tmp: Path(tmp).write_text(
+        strict_json({"key": key, "metrics": metrics})))
+    return json.loads(strict_json(metrics))

@@ -40,7 +40,7 @@ import numpy as np
 import yaml
 
 from smc_gym.agents.core.io import atomic_write_bytes, atomic_write_text, versions
-from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.core.rollout import evaluate_batched, evaluate_reference
 from smc_gym.agents.core.seeds import (
     algorithm_seed,
     check_training_seed,
@@ -436,6 +436,10 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     return compute
 
 
+#: beside the run folders (``<runs-dir>/.reference/``): the SMC's metrics per scenario and seeds
+REFERENCE_CACHE = ".reference"
+
+
 def final_evaluation(cfg: dict[str, Any], run_dir: Path, progress: bool = True
                      ) -> dict[str, Any]:
     """The run's best policy and the SMC on the same evaluation seeds of the training scenario
@@ -451,7 +455,14 @@ def final_evaluation(cfg: dict[str, Any], run_dir: Path, progress: bool = True
         env_kw = cfg["env"] if sc == cfg["scenario"] else {}
         learned = evaluate_batched(task, factory, sc, seeds, env_overrides=env_kw,
                                    progress=progress)
-        smc = evaluate_batched(task, "smc", sc, seeds, env_overrides=env_kw, progress=progress)
+        # the SMC on these seeds cannot have changed unless the code did: reused across runs
+        smc = evaluate_reference(task, "smc", sc, seeds, env_kw, run_dir.parent.parent /
+                                 REFERENCE_CACHE, progress=progress)
         out["scenarios"][sc] = summarize(learned, reference=smc)
+    compute = run_dir / "compute.json"
+    if compute.is_file():  # whether training ever beat its starting point on validation
+        best_steps = json.loads(compute.read_text()).get("best_steps")
+        out["best_steps"] = best_steps
+        out["improved_on_start"] = None if best_steps is None else best_steps > 0
     write_json(run_dir / "eval.json", out)
     return out
