@@ -112,7 +112,7 @@ def record(case: Case) -> Record:
         actions.append(action)
         observations.append(obs)
         rewards.append(reward)
-        failure = info.get("failure", "")
+        failure = base.failures[info["failure"]]  # "" for code 0, no failure
         done = terminated or truncated
     env.close()
 

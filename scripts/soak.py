@@ -15,14 +15,14 @@ running then are not counted). Policies:
   [-1, 1], so the env's clipping is exercised too.
 
 Counted on every step: non-finite entries of the observations (and of ``final_obs``), of the
-rewards, and of every numeric array of ``info`` (the task's signals, ``final_info``,
-``params``, ``nominal``, ``rewards``, ...; the ``_name`` masks are skipped). ``f_ref`` = +inf
+rewards, and of every numeric array of ``info`` (the task's signals, the agent rewards,
+``final_info``, ...; the ``_name`` masks are skipped). ``f_ref`` = +inf
 where no force limit is active is the one documented exception: only NaN and -inf count there.
 Per-episode metrics (``smc_gym.tasks.TASK_SPECS[task].score`` on the recorded signals) are
 computed on the first ``--metric-episodes`` episodes that end in the first ``--record-envs``
 sub-envs (scoring all 1e5 would cost more than the soak), and every non-finite float among
 them is counted (``None``, "nothing to score", is not). ``failures`` counts terminated
-episodes (``info["failure"]``, reasons in the JSON).
+episodes (``info["failure"]``, a code, whose names ``venv.failures`` lists, are in the JSON).
 
 Prints one row per (task, policy) and writes them, with a per-key breakdown, to ``--json``.
 Exit status 1 if any non-finite value or any error was seen.
@@ -31,6 +31,7 @@ Exit status 1 if any non-finite value or any error was seen.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import platform
@@ -152,7 +153,7 @@ def soak(task: str, policy: str, episodes: int, num_envs: int, metric_episodes: 
         counts.add_tree("info", info)
         signals = spec.signals
         rec = np.arange(min(record_envs, num_envs))  # sub-envs whose episodes are recorded
-        rec_params = [_params_of(info, int(i)) for i in rec]
+        rec_params = [_params_of(venv, int(i)) for i in rec]
         rec_rows: list[np.ndarray] = []  # (len(rec), n_signals) per step
         rec_start = np.zeros(len(rec), dtype=np.int64)  # index into rec_rows of each episode
         rec_base = 0  # rec_rows[0] is step rec_base
@@ -171,7 +172,7 @@ def soak(task: str, policy: str, episodes: int, num_envs: int, metric_episodes: 
             final = info.get("final_info", {})
             if ended.any():
                 for i in np.flatnonzero(terminated):
-                    failures[str(final["failure"][i])] += 1
+                    failures[venv.failures[int(final["failure"][i])]] += 1
                 row["episodes"] += int(ended.sum())
                 reset_policy(ended)
                 if bar is not None:
@@ -196,7 +197,7 @@ def soak(task: str, policy: str, episodes: int, num_envs: int, metric_episodes: 
                             counts.add(f"metrics/{k}", v)
                     row["scored_episodes"] += 1
                     rec_start[j] = rec_base + len(rec_rows)
-                    rec_params[j] = _params_of(info, int(rec[j]))
+                    rec_params[j] = _params_of(venv, int(rec[j]))
                 drop = int(rec_start.min()) - rec_base  # rows no open episode needs
                 if drop > 0:
                     del rec_rows[:drop]
@@ -221,11 +222,9 @@ def soak(task: str, policy: str, episodes: int, num_envs: int, metric_episodes: 
     return row
 
 
-def _params_of(info: dict[str, Any], i: int) -> dict[str, Any]:
-    """Sub-env ``i``'s episode parameters from a reset info's ``params`` (Python values)."""
-    p = info["params"]
-    return {k: (v[i].item() if hasattr(v[i], "item") else v[i]) for k, v in p.items()
-            if not k.startswith("_")}
+def _params_of(venv: Any, i: int) -> dict[str, Any]:
+    """Sub-env ``i``'s current episode parameters (Python values)."""
+    return dataclasses.asdict(venv.get_attr("params")[i])
 
 
 COLUMNS = ("task", "policy", "episodes", "env_steps", "nonfinite_obs", "nonfinite_reward",

@@ -5,6 +5,8 @@ through :func:`parse_value` and :func:`replace_fields`, so they fail the same wa
 :class:`ConfigError` whose one-line message names the key and what is accepted. An unknown
 key is an :class:`UnknownKeyError`, which is also a ``TypeError``: Python's convention for an
 unexpected keyword argument, which libraries that probe optional constructor arguments rely on.
+An unknown keyword argument of a constructor is worded as Python words it
+(:func:`unexpected_keyword`), because some of those libraries match the text too.
 """
 
 from __future__ import annotations
@@ -161,6 +163,21 @@ def unknown_key(what: str, name: Any, accepted: Iterable[str]) -> UnknownKeyErro
     accepted = list(accepted)
     hint = suggest(name, accepted) if isinstance(name, str) else ""
     return UnknownKeyError(f"unknown {what} {name!r}{hint}; accepted: {', '.join(accepted)}")
+
+
+def unexpected_keyword(owner: str, name: str, accepted: Iterable[str],
+                       listing: str | None = None) -> UnknownKeyError:
+    """The error for an unknown keyword argument ``name`` of the callable ``owner``.
+
+    It starts as Python's own ``TypeError`` does, ``Contact1DEnv.__init__() got an unexpected
+    keyword argument 'foo'``: libraries that probe optional keyword arguments match that text to
+    drop the one refused (Gymnasium's ``make`` does for ``render_mode``). The closest accepted
+    name and what is accepted (``listing``, or ``accepted`` joined) follow on the same line.
+    """
+    accepted = list(accepted)
+    listing = ", ".join(accepted) if listing is None else listing
+    return UnknownKeyError(f"{owner}() got an unexpected keyword argument {name!r}"
+                           f"{suggest(name, accepted)}; accepted: {listing}")
 
 
 def replace_fields(obj: T, overrides: Mapping[str, Any], what: str = "field") -> T:

@@ -9,6 +9,7 @@ class docstring documents the task.
 from __future__ import annotations
 
 import dataclasses
+import time
 from math import isfinite
 from types import ModuleType
 from typing import Any, ClassVar
@@ -17,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from smc_gym.config import UnknownKeyError, check_choice, describe, suggest
+from smc_gym.config import check_choice, describe, unexpected_keyword
 from smc_gym.scenarios import Scenario, ScenarioRegistry
 
 #: dtype kinds accepted as actions: signed and unsigned integers, floats
@@ -86,17 +87,18 @@ def check_keywords(owner: str, overrides: dict[str, Any], scenario: Scenario,
                    named: tuple[str, ...] = ("scenario", "render_mode")) -> None:
     """``UnknownKeyError`` unless every key of ``overrides`` is a parameter field of the task.
 
-    It is a ``TypeError`` too, as Python raises for an unexpected keyword argument (libraries
-    that probe optional constructor arguments catch that), and lists what is accepted.
+    ``owner`` is the callable as Python names it in its own message (``Contact1DEnv.__init__``);
+    ``named`` are its other keyword arguments. The error is a ``TypeError`` worded as Python's
+    (:func:`smc_gym.config.unexpected_keyword`), then the closest name and what is accepted.
     """
     params = scenario.defaults
     fields = [f.name for f in dataclasses.fields(params)]
     for name in overrides:
         if name not in fields:
-            raise UnknownKeyError(
-                f"unknown {scenario.task} env field {name!r}{suggest(name, fields)}, an "
-                f"unexpected keyword argument of {owner}(); accepted: {', '.join(named)} and "
-                f"the fields of {type(params).__name__}: {', '.join(fields)}")
+            raise unexpected_keyword(
+                owner, name, [*named, *fields],
+                f"{', '.join(named)} and the fields of {type(params).__name__}: "
+                f"{', '.join(fields)}")
 
 
 def check_seed(seed: Any, what: str = "seed") -> int | None:
@@ -120,9 +122,22 @@ def draw_episode(scenario: Scenario, rng: np.random.Generator,
 
 
 class SimEnv(gym.Env):
-    """Single env over a batched simulator (see the task envs for the documentation)."""
+    """Single env over a batched simulator (see the task envs for the documentation).
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    ``info`` has the same keys at every step and at reset (:meth:`info_keys`), each a Python
+    ``float``, ``int`` or ``bool``: the true signals, the task's agent rewards, ``clipped``,
+    ``n_clipped`` and ``failure`` (a code, 0 = none; names in :attr:`failures`). A reset reports
+    the new episode's signals with ``clipped`` False, ``n_clipped``, ``failure`` and the rewards
+    0. The episode's parameters, scenario and nominal model are the attributes ``params``,
+    ``scenario`` and ``nominal``.
+
+    ``render_mode="human"`` draws the picture of :meth:`render_frame` in a matplotlib window:
+    at reset and then every ``1 / render_fps`` s of episode time during ``step``, paced to real
+    time while a window is on screen. Without a display (the Agg backend) the frame is drawn into
+    the figure ``window`` only. ``close()`` closes the window.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
 
     #: set by each task
     scenarios: ClassVar[ScenarioRegistry]
@@ -130,10 +145,16 @@ class SimEnv(gym.Env):
     sim_cls: ClassVar[type]
     physics: ClassVar[ModuleType]
     act_dim: ClassVar[int]
+    #: names of the failure codes of ``info["failure"]`` (index = code, 0 = none: ``""``)
+    failures: ClassVar[tuple[str, ...]]
+    #: column of ``sim.reward`` that is the Gymnasium reward (None: ``sim.reward`` is 1-D)
+    reward_column: ClassVar[int | None] = None
+    #: further columns of ``sim.reward`` reported in ``info``, as ``(key, column)`` pairs
+    reward_keys: ClassVar[tuple[tuple[str, int], ...]] = ()
 
     def __init__(self, scenario: str, render_mode: str | None = None, **overrides: Any) -> None:
         self.scenario: Scenario = self.scenarios.get(scenario)
-        check_keywords(type(self).__name__, overrides, self.scenario)
+        check_keywords(f"{type(self).__name__}.__init__", overrides, self.scenario)
         self.overrides = dict(overrides)
         self.params = self.scenario.base(self.overrides)
         if render_mode is not None:
@@ -151,6 +172,18 @@ class SimEnv(gym.Env):
         self._n_clipped = 0
         self._max_steps = self.params.max_steps
         self._ended: str | None = NOT_STARTED  # why step() may not run now (None: it may)
+        #: the matplotlib figure of ``render_mode="human"`` (opened by the first frame)
+        self.window: Any = None
+        self._image: Any = None
+        self._shown_at = 0.0
+        fps = float(self.metadata["render_fps"])
+        self._steps_per_frame = max(1, round(1.0 / (fps * self.params.control_dt)))
+
+    @classmethod
+    def info_keys(cls) -> tuple[str, ...]:
+        """The keys of ``info``, the same at every step and at reset."""
+        return (*cls.physics.SIGNALS, *(key for key, _ in cls.reward_keys), "clipped",
+                "n_clipped", "failure")
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=check_seed(seed))
@@ -159,10 +192,9 @@ class SimEnv(gym.Env):
         self._n_clipped = 0
         self._max_steps = self.params.max_steps
         self._ended = None
-        info = self._signals()
-        info.update(params=dataclasses.asdict(self.params), scenario=self.scenario.name,
-                    nominal=dataclasses.asdict(self.nominal))
-        return self.sim.obs[0].copy(), info
+        if self.render_mode == "human":
+            self.render()
+        return self.sim.obs[0].copy(), self._info(False, int(self.sim.failure[0]))
 
     def step(self, action):
         if self._ended is not None:
@@ -172,32 +204,75 @@ class SimEnv(gym.Env):
             self._n_clipped += 1
         self._action[0] = a if self.act_dim > 1 else a[0]
         self.sim.step(self._action)
-        info = self._signals()
-        reward = self._reward(info)
-        info["clipped"] = clipped
-        info["n_clipped"] = self._n_clipped
         code = int(self.sim.failure[0])
         terminated = code != 0
-        if terminated:
-            info["failure"] = self.physics.FAILURES[code]
-        truncated = not terminated and int(self.sim.k[0]) >= self._max_steps
+        k = int(self.sim.k[0])
+        truncated = not terminated and k >= self._max_steps
         if terminated or truncated:
             self._ended = FINISHED
-        return self.sim.obs[0].copy(), reward, terminated, truncated, info
+        if self.render_mode == "human" and (k % self._steps_per_frame == 0 or terminated
+                                            or truncated):
+            self.render()
+        reward = self.sim.reward[0] if self.reward_column is None \
+            else self.sim.reward[0, self.reward_column]
+        return self.sim.obs[0].copy(), float(reward), terminated, truncated, \
+            self._info(clipped, code)
 
     def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        return self.render_frame(self.sim.sig[0], self.params)
+        """The frame (``rgb_array``), or draw it in the window (``human``, returns None)."""
+        if self.render_mode == "rgb_array":
+            return self.render_frame(self.sim.sig[0], self.params)
+        if self.render_mode == "human":
+            self._show(self.render_frame(self.sim.sig[0], self.params))
+        return None
+
+    def close(self) -> None:
+        if self.window is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self.window)
+            self.window = self._image = None
+        super().close()
 
     @staticmethod
     def render_frame(sig: np.ndarray, params: Any) -> np.ndarray:
         """RGB frame of one row of signals (a task draws its own picture)."""
         raise NotImplementedError
 
-    def _reward(self, info: dict[str, Any]) -> float:
-        """The step's reward; a task may add per-agent rewards to ``info``."""
-        return float(self.sim.reward[0])
+    def _info(self, clipped: bool, failure: int) -> dict[str, Any]:
+        info = dict(zip(self.physics.SIGNALS, self.sim.sig[0].tolist()))
+        if self.reward_keys:
+            r = self.sim.reward[0].tolist()
+            for key, col in self.reward_keys:
+                info[key] = r[col]
+        info["clipped"] = clipped
+        info["n_clipped"] = self._n_clipped
+        info["failure"] = failure
+        return info
 
-    def _signals(self) -> dict[str, float]:
-        return dict(zip(self.physics.SIGNALS, self.sim.sig[0].tolist()))
+    def _show(self, frame: np.ndarray) -> None:
+        # pyplot is imported here: importing smc_gym or rendering rgb_array never loads it
+        import matplotlib.pyplot as plt
+
+        if self.window is None or not plt.fignum_exists(self.window.number):
+            h, w = frame.shape[:2]
+            self.window = plt.figure(figsize=(w / 100, h / 100), dpi=100)
+            if self.window.canvas.manager is not None:
+                self.window.canvas.manager.set_window_title(type(self).__name__)
+            ax = self.window.add_axes((0.0, 0.0, 1.0, 1.0))
+            ax.set_axis_off()
+            self._image = ax.imshow(frame)
+            if self.window.canvas.required_interactive_framework is not None:
+                plt.show(block=False)
+        else:
+            self._image.set_data(frame)
+        canvas = self.window.canvas
+        if canvas.required_interactive_framework is None:
+            canvas.draw()  # no display: the frame goes into the figure, nothing waits
+            return
+        canvas.draw_idle()
+        # running the GUI loop shows the frame and keeps the window responsive; waiting out the
+        # rest of the frame interval plays the episode at render_fps
+        left = 1.0 / float(self.metadata["render_fps"]) - (time.perf_counter() - self._shown_at)
+        canvas.start_event_loop(max(left, 1e-3))
+        self._shown_at = time.perf_counter()

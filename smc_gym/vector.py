@@ -1,4 +1,5 @@
-"""Task-agnostic machinery of the native vector envs: seeding, autoreset and batched ``info``.
+"""Task-agnostic machinery of the native vector envs: seeding, autoreset, batched ``info`` and
+the sub-env attribute API.
 
 A native vector env of smc-gym holds one batched simulator (``num_envs`` rows) and steps every
 row in one call of the task's compiled kernel. :class:`SimVectorEnv` implements the parts that do
@@ -11,22 +12,30 @@ so that a native vector env is a drop-in replacement for ``SyncVectorEnv`` of th
   ``num_envs`` single envs would. An episode's parameters and noise key are drawn from the
   sub-env's generator the same way the single env draws them, so sub-env ``i`` of a vector env
   reproduces a single env seeded with the same seed, bit for bit, over any number of episodes.
-* **autoreset**: next-step (the Gymnasium default), same-step (``info["final_obs"]`` and
-  ``info["final_info"]`` hold the ended episode's last step) or disabled (reset sub-envs with
+* **autoreset**: ``autoreset_mode`` is ``"NextStep"`` by default (Gymnasium's default: the step
+  after an episode ended resets that sub-env, ignores its action and returns reward 0 and the
+  new episode's first observation and info), ``"SameStep"`` (the ending step resets it at once:
+  the returned observation and info are the new episode's, the ended episode's last ones are in
+  ``info["final_obs"]`` and ``info["final_info"]``, present on the steps where a sub-env ended,
+  as ``SyncVectorEnv`` gives them) or ``"Disabled"`` (reset ended sub-envs with
   ``reset(options={"reset_mask": mask})``); the mode is ``metadata["autoreset_mode"]``.
-* **info**: the single env's ``info`` keys as arrays of shape ``(num_envs,)``, each with its
-  boolean mask ``info["_key"]`` saying which sub-envs report it (``VectorEnv._add_info``).
+* **info**: the single env's keys (``SimEnv.info_keys``, the same at every step and at reset) as
+  arrays of shape ``(num_envs,)``, each with its boolean mask ``info["_key"]`` saying which
+  sub-envs report it (``VectorEnv._add_info``'s layout): every sub-env on a step, the reset
+  ones on a ``reset`` with a ``reset_mask``.
+* **sub-env attributes**: ``get_attr(name)``, ``call(name, *args, **kwargs)`` and
+  ``set_attr(name, values)`` as ``SyncVectorEnv`` answers them from its env objects
+  (:class:`SubEnvAttributes`).
 
 A task subclass names its single env (``single_env_cls``, a :class:`smc_gym.env_base.SimEnv`);
-the vector env takes the spaces, nominal model, simulator class, signal names and episode draws
-from it, so the two cannot disagree.
+the vector env takes the spaces, nominal model, simulator class, signal names, reward columns
+and episode draws from it, so the two cannot disagree.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import operator
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -35,7 +44,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from smc_gym.config import ConfigError, check_choice, describe
+from smc_gym.config import ConfigError, check_choice, describe, suggest
 from smc_gym.env_base import (
     NOT_STARTED,
     SimEnv,
@@ -51,67 +60,113 @@ MAX_NUM_ENVS = 1_000_000
 Seed = int | Sequence[int | None] | None
 
 
-def parse_autoreset_mode(mode: str | AutoresetMode) -> AutoresetMode:
-    """``AutoresetMode`` from the enum or its value (``"NextStep"``, ``"SameStep"``, ...)."""
-    if isinstance(mode, AutoresetMode):
-        return mode
+def parse_autoreset_mode(mode: str | AutoresetMode,
+                         accepted: Sequence[AutoresetMode] = tuple(AutoresetMode),
+                         owner: str | None = None) -> AutoresetMode:
+    """``AutoresetMode`` from the enum or its value (``"NextStep"``, ``"SameStep"``, ...);
+    ``ConfigError`` unless it is one of ``accepted`` (the modes vector env ``owner`` offers)."""
     try:
-        return AutoresetMode(mode)
+        parsed = mode if isinstance(mode, AutoresetMode) else AutoresetMode(mode)
     except ValueError:
-        accepted = ", ".join(repr(m.value) for m in AutoresetMode)
-        raise ConfigError(f"autoreset_mode must be an AutoresetMode or one of {accepted}, "
-                         f"got {mode!r}") from None
+        parsed = None
+    if parsed is None or parsed not in accepted:
+        names = ", ".join(repr(m.value) for m in accepted)
+        of = f" of {owner}" if owner else ""
+        raise ConfigError(f"autoreset_mode{of} must be an AutoresetMode or one of {names}, got "
+                          f"{mode!r}")
+    return parsed
 
 
-def put_info(infos: dict[str, Any], key: str, idx: np.ndarray, values: Sequence[Any],
-             num_envs: int) -> None:
-    """Write ``values`` (one per sub-env in ``idx``) into ``infos[key]`` and its ``_key`` mask.
+def per_sub_env(name: str, values: Any, num_envs: int) -> list[Any]:
+    """``set_attr``'s ``values`` as one per sub-env: a list or tuple of ``num_envs`` values, or
+    any other value for every sub-env (``SyncVectorEnv.set_attr``'s rule)."""
+    if not isinstance(values, list | tuple):
+        return [values] * num_envs
+    if len(values) != num_envs:
+        raise ValueError(f"set_attr({name!r}, values) needs a list or tuple of num_envs="
+                         f"{num_envs} values (or one value that is not a list or tuple), got "
+                         f"{len(values)} values")
+    return list(values)
 
-    Same array types as ``VectorEnv._add_info``: Python ``int``/``float``/``bool`` and NumPy
-    numbers give an array of that type (zeros where unset), dicts recurse, anything else an
-    object array (``None`` where unset).
+
+class SubEnvAttributes:
+    """Gymnasium's ``VectorEnv.call``, ``get_attr`` and ``set_attr`` for a vector env whose
+    sub-envs are rows of batched arrays, not env objects.
+
+    They answer as ``SyncVectorEnv`` does from its env objects:
+
+    * ``get_attr(name)``: a tuple with the attribute of each sub-env (``call(name)``);
+    * ``call(name, *args, **kwargs)``: the same tuple, with each entry that is callable called
+      with the arguments (``call("render")`` gives each sub-env's frame);
+    * ``set_attr(name, values)``: ``values`` a list or tuple of one value per sub-env, or one
+      value (not a list or tuple) for all.
+
+    A subclass lists what a sub-env's attributes are (:meth:`_sub_env_getters`) and which of them
+    can be set (:meth:`_sub_env_setters`); setting another of them is an ``AttributeError``, as
+    for a read-only property. A name that is not an attribute of the sub-envs becomes one, kept
+    per sub-env, as ``set_attr`` of ``SyncVectorEnv`` creates it on each env. ``get_attr`` of a
+    name that is neither is an ``AttributeError`` listing the names there are.
     """
-    if len(idx) == 0:
-        return
-    first = values[0]
-    if isinstance(first, dict):
-        sub = infos.get(key, {})
-        for name in first:
-            put_info(sub, name, idx, [v[name] for v in values], num_envs)
-        infos[key] = sub
-    else:
-        arr = infos.get(key)
-        if arr is None:
-            if type(first) in (int, float, bool) or isinstance(first, np.number):
-                arr = np.zeros(num_envs, dtype=type(first))
-            else:
-                arr = np.full(num_envs, None, dtype=object)
-        if arr.dtype == object:
-            for j, i in enumerate(idx):
-                arr[i] = values[j]
+
+    num_envs: int
+
+    def _sub_env_getters(self) -> dict[str, Callable[[], tuple[Any, ...]]]:
+        """Attribute name -> a function giving its value in each sub-env."""
+        return {}
+
+    def _sub_env_setters(self) -> dict[str, Callable[[list[Any]], None]]:
+        """Attribute name -> a function setting it from one value per sub-env."""
+        return {}
+
+    @property
+    def _sub_env_user_attrs(self) -> dict[str, list[Any]]:
+        return self.__dict__.setdefault("_sub_env_user_attrs_", {})
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Each sub-env's ``name``, called with the arguments where it is callable."""
+        return tuple(v(*args, **kwargs) if callable(v) else v for v in self._sub_env_values(name))
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """Each sub-env's attribute ``name`` (``call(name)``, as in ``SyncVectorEnv``)."""
+        return self.call(name)
+
+    def set_attr(self, name: str, values: Any) -> None:
+        """Set attribute ``name`` of the sub-envs: one value each (list or tuple) or one for all."""
+        values = per_sub_env(name, values, self.num_envs)
+        setters = self._sub_env_setters()
+        if name in setters:
+            setters[name](values)
+        elif name in self._sub_env_getters():
+            raise AttributeError(
+                f"attribute {name!r} of the sub-envs of {type(self).__name__} cannot be set (it "
+                f"is fixed at construction or drawn at reset); settable: "
+                f"{', '.join(setters) or 'none'}, or a name that is not an attribute yet")
         else:
-            arr[idx] = values
-        infos[key] = arr
-    mask = infos.get(f"_{key}")
-    if mask is None:
-        mask = np.zeros(num_envs, dtype=np.bool_)
-    mask[idx] = True
-    infos[f"_{key}"] = mask
+            self._sub_env_user_attrs[name] = values
+
+    def _sub_env_values(self, name: str) -> tuple[Any, ...]:
+        user = self._sub_env_user_attrs
+        if name in user:
+            return tuple(user[name])
+        getters = self._sub_env_getters()
+        if name in getters:
+            return getters[name]()
+        names = [*getters, *user]
+        raise AttributeError(f"the sub-envs of {type(self).__name__} have no attribute "
+                             f"{name!r}{suggest(name, names)}; accepted: {', '.join(names)}")
 
 
-class SimVectorEnv(VectorEnv):
+class SimVectorEnv(SubEnvAttributes, VectorEnv):
     """Base class of the native vector envs (see the module docstring)."""
 
     #: the task's single env
     single_env_cls: ClassVar[type[SimEnv]]
-    #: column of ``sim.reward`` that is the Gymnasium reward (None: ``sim.reward`` is 1-D)
-    reward_column: int | None = None
 
     def __init__(self, num_envs: int, scenario: str,
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, **overrides: Any) -> None:
         # The single env validates the arguments and defines the spaces and the nominal model.
-        check_keywords(type(self).__name__, overrides,
+        check_keywords(f"{type(self).__name__}.__init__", overrides,
                        self.single_env_cls.scenarios.get(scenario),
                        ("num_envs", "scenario", "autoreset_mode", "render_mode"))
         template = self.single_env_cls(scenario=scenario, **overrides)
@@ -119,7 +174,9 @@ class SimVectorEnv(VectorEnv):
         self.overrides = dict(template.overrides)
         self.nominal = template.nominal
         self.signals = template.physics.SIGNALS
-        self.failures = template.physics.FAILURES
+        self.failures = template.failures
+        self.reward_column = template.reward_column
+        self._reward_keys = template.reward_keys
         self._setup(num_envs, template.action_space, template.observation_space,
                     autoreset_mode, render_mode)
         base = template.params
@@ -156,6 +213,8 @@ class SimVectorEnv(VectorEnv):
         self._pending = np.zeros(n, dtype=np.bool_)  # episode ended, not yet reset
         self._action = np.zeros((n, self._act_dim)) if self._act_dim > 1 else np.zeros(n)
         self._all = np.arange(n, dtype=np.int64)
+        self._no_clip = np.zeros(n, dtype=np.bool_)
+        self._float_keys = (*self.signals, *(key for key, _ in self._reward_keys))
         self._started = False
 
     # -- what a task provides -------------------------------------------------------------------
@@ -165,9 +224,6 @@ class SimVectorEnv(VectorEnv):
 
     def _episode_steps(self, params: Any) -> int:
         return int(params.max_steps)
-
-    def _put_step_info(self, infos: dict[str, Any], live: np.ndarray) -> None:
-        """Task-specific keys of a step's ``info`` for sub-envs ``live`` (a bool mask)."""
 
     # -- seeding --------------------------------------------------------------------------------
     @property
@@ -220,12 +276,10 @@ class SimVectorEnv(VectorEnv):
         for i in idx:
             if seeds[i] is not None:
                 self._rngs[i], self._rng_seeds[i] = seeding.np_random(seeds[i])
-        infos: dict[str, Any] = {}
         self._reset_envs(idx)
         self._started = True
-        self._put_signals(infos, None if len(idx) == self.num_envs else idx)
-        self._put_reset_info(infos, idx)
-        return self.sim.obs.copy(), infos
+        return self.sim.obs.copy(), self._infos(self._no_clip,
+                                                None if len(idx) == self.num_envs else idx)
 
     def step(self, actions: Any):
         """Step every sub-env; returns ``(obs, rewards, terminations, truncations, infos)``."""
@@ -239,11 +293,12 @@ class SimVectorEnv(VectorEnv):
                                  f"{np.shape(actions)}")
             a = a.reshape(n, self._act_dim)
         mode = self.autoreset_mode
-        pending = self._pending
-        resetting = pending if mode is AutoresetMode.NEXT_STEP else None
-        if mode is AutoresetMode.DISABLED and pending.any():
-            raise ValueError(f"sub-envs {np.flatnonzero(pending).tolist()} have ended: reset them "
-                             f"with reset(options={{'reset_mask': mask}}) (autoreset disabled)")
+        # a copy: resetting the sub-envs clears _pending, and the mask is still needed after
+        resetting = self._pending.copy() if mode is AutoresetMode.NEXT_STEP else None
+        if mode is AutoresetMode.DISABLED and self._pending.any():
+            raise ValueError(f"sub-envs {np.flatnonzero(self._pending).tolist()} have ended: "
+                             f"reset them with reset(options={{'reset_mask': mask}}) (autoreset "
+                             f"disabled)")
         if resetting is not None and resetting.any():
             a = a.copy()
             a[resetting] = 0.0  # the action of a sub-env that resets this step is ignored
@@ -265,52 +320,29 @@ class SimVectorEnv(VectorEnv):
         truncated = ~terminated & (sim.k >= self._max_steps)
         rewards = (sim.reward.copy() if self.reward_column is None
                    else sim.reward[:, self.reward_column].copy())
-        infos: dict[str, Any] = {}
         ended = terminated | truncated
-        if mode is AutoresetMode.SAME_STEP and ended.any():
-            done = np.flatnonzero(ended)
-            final_obs = np.full(n, None, dtype=object)
-            for i in done:
-                final_obs[i] = sim.obs[i].copy()
-            infos["final_obs"], infos["_final_obs"] = final_obs, ended.copy()
-            final_info: dict[str, Any] = {}
-            for c, name in enumerate(self.signals):
-                put_info(final_info, name, done, sim.sig[done, c].tolist(), n)
-            put_info(final_info, "clipped", done, clipped[done].tolist(), n)
-            put_info(final_info, "n_clipped", done, self._n_clipped[done].tolist(), n)
-            self._put_step_info(final_info, ended)
-            term = np.flatnonzero(terminated)
-            put_info(final_info, "failure", term,
-                     [self.failures[c] for c in sim.failure[term]], n)
-            infos["final_info"], infos["_final_info"] = final_info, ended.copy()
-            self._reset_envs(done)
-            reset_now = ended
-            terminated_top = np.zeros(n, dtype=np.bool_)
-        elif resetting is not None and resetting.any():
-            reset_now = resetting.copy()
-            self._reset_envs(np.flatnonzero(reset_now))
-            rewards[reset_now] = 0.0
-            terminated[reset_now] = truncated[reset_now] = False
-            terminated_top = terminated
+        infos: dict[str, Any] = {}
+        if mode is AutoresetMode.SAME_STEP:
+            if ended.any():
+                done = np.flatnonzero(ended)
+                final_obs = np.full(n, None, dtype=object)
+                for i in done:
+                    final_obs[i] = sim.obs[i].copy()
+                # the ending step's info, read before the reset overwrites it
+                final_info = self._infos(clipped, done)
+                infos["final_obs"], infos["_final_obs"] = final_obs, ended.copy()
+                infos["final_info"], infos["_final_info"] = final_info, ended.copy()
+                self._reset_envs(done)
+                clipped = clipped & ~ended  # the reset sub-envs report their reset info
+        elif mode is AutoresetMode.NEXT_STEP:
+            if resetting.any():
+                self._reset_envs(np.flatnonzero(resetting))
+                rewards[resetting] = 0.0
+                terminated[resetting] = truncated[resetting] = False
             self._pending = terminated | truncated
         else:
-            reset_now = None
-            terminated_top = terminated
             self._pending = ended
-        if mode is AutoresetMode.SAME_STEP:
-            self._pending = np.zeros(n, dtype=np.bool_)
-
-        self._put_signals(infos)
-        live = np.ones(n, dtype=np.bool_) if reset_now is None else ~reset_now
-        clipped_info = clipped & live
-        infos["clipped"], infos["_clipped"] = clipped_info, live
-        infos["n_clipped"], infos["_n_clipped"] = np.where(live, self._n_clipped, 0), live.copy()
-        self._put_step_info(infos, live)
-        if terminated_top.any():
-            term = np.flatnonzero(terminated_top)
-            put_info(infos, "failure", term, [self.failures[c] for c in sim.failure[term]], n)
-        if reset_now is not None:
-            self._put_reset_info(infos, np.flatnonzero(reset_now))
+        infos.update(self._infos(clipped))
         return sim.obs.copy(), rewards, terminated, truncated, infos
 
     def render(self) -> tuple[np.ndarray, ...] | None:
@@ -320,6 +352,46 @@ class SimVectorEnv(VectorEnv):
 
     def _render_row(self, i: int) -> np.ndarray:
         return self.single_env_cls.render_frame(self.sim.sig[i], self.params[i])
+
+    # -- sub-env attributes (SubEnvAttributes) --------------------------------------------------
+    def _sub_env_getters(self) -> dict[str, Callable[[], tuple[Any, ...]]]:
+        n = self.num_envs
+
+        def shared(value: Any) -> Callable[[], tuple[Any, ...]]:
+            return lambda: (value,) * n
+
+        def frame(i: int) -> np.ndarray | None:
+            return self._render_row(i) if self.render_mode == "rgb_array" else None
+
+        return {
+            # what differs between sub-envs
+            "params": lambda: tuple(self.params),
+            "np_random": lambda: self.np_random,
+            "np_random_seed": lambda: self.np_random_seed,
+            "render": lambda: tuple(functools.partial(frame, i) for i in range(n)),
+            # what every sub-env shares
+            "scenario": shared(self.scenario),
+            "nominal": shared(self.nominal),
+            "overrides": shared(self.overrides),
+            "failures": shared(self.failures),
+            "info_keys": shared(self.single_env_cls.info_keys),
+            "render_mode": shared(self.render_mode),
+            "metadata": shared(self.single_env_cls.metadata),
+            "observation_space": shared(self.single_observation_space),
+            "action_space": shared(self.single_action_space),
+        }
+
+    def _sub_env_setters(self) -> dict[str, Callable[[list[Any]], None]]:
+        return {"np_random": self._set_generators}
+
+    def _set_generators(self, values: list[Any]) -> None:
+        for i, g in enumerate(values):
+            if not isinstance(g, np.random.Generator):
+                raise ValueError(f"np_random of sub-env {i} must be a numpy.random.Generator, "
+                                 f"got {describe(g)}")
+        for i, g in enumerate(values):
+            # -1 as Env.np_random's setter records it: a generator given, not a seed
+            self._rngs[i], self._rng_seeds[i] = g, -1
 
     # -- helpers --------------------------------------------------------------------------------
     def _reset_envs(self, idx: np.ndarray) -> None:
@@ -333,85 +405,38 @@ class SimVectorEnv(VectorEnv):
         self._n_clipped[idx] = 0
         self._pending[idx] = False
 
-    def _put_signals(self, infos: dict[str, Any], idx: np.ndarray | None = None) -> None:
-        """The true signals of every sub-env (of ``idx`` only, zeros elsewhere, if given).
+    def _infos(self, clipped: np.ndarray, idx: np.ndarray | None = None) -> dict[str, Any]:
+        """The info keys of every sub-env, from the simulator as it is now (of sub-envs ``idx``
+        only, zeros and unset masks elsewhere, if given).
 
-        Each signal is a row of one ``(n_signals, num_envs)`` block, each mask a row of another:
-        two allocations per step instead of two per signal.
+        The float keys are rows of one ``(n_keys, num_envs)`` block and the masks rows of
+        another: two allocations per step instead of two per key.
         """
-        sig = self.sim.sig
-        n = self.num_envs
+        sim, n = self.sim, self.num_envs
+        n_sig, n_float = len(self.signals), len(self._float_keys)
         if idx is None:
-            values = np.ascontiguousarray(sig.T)
-            masks = np.ones((len(self.signals), n), dtype=np.bool_)
+            values = np.empty((n_float, n))
+            values[:n_sig] = sim.sig.T
+            for j, (_, col) in enumerate(self._reward_keys):
+                values[n_sig + j] = sim.reward[:, col]
+            masks = np.ones((n_float + 3, n), dtype=np.bool_)
+            clip, n_clipped, failure = clipped.copy(), self._n_clipped.copy(), sim.failure.copy()
         else:
-            values = np.zeros((len(self.signals), n))
-            values[:, idx] = sig[idx].T
-            masks = np.zeros((len(self.signals), n), dtype=np.bool_)
+            values = np.zeros((n_float, n))
+            values[:n_sig, idx] = sim.sig[idx].T
+            for j, (_, col) in enumerate(self._reward_keys):
+                values[n_sig + j, idx] = sim.reward[idx, col]
+            masks = np.zeros((n_float + 3, n), dtype=np.bool_)
             masks[:, idx] = True
-        for c, name in enumerate(self.signals):
+            clip = np.zeros(n, dtype=np.bool_)
+            n_clipped = np.zeros(n, dtype=np.int64)
+            failure = np.zeros(n, dtype=np.int64)
+            clip[idx], n_clipped[idx], failure[idx] = (clipped[idx], self._n_clipped[idx],
+                                                       sim.failure[idx])
+        infos: dict[str, Any] = {}
+        for c, name in enumerate(self._float_keys):
             infos[name], infos[f"_{name}"] = values[c], masks[c]
-
-    def _put_reset_info(self, infos: dict[str, Any], idx: np.ndarray) -> None:
-        """``params``, ``scenario`` and ``nominal`` of sub-envs ``idx``, in ``put_info``'s layout.
-
-        Autoresets happen on many steps, so the numeric parameter fields are built as one block
-        per dtype (a field is a column of its block) and the masks as one block.
-        """
-        n = self.num_envs
-        if not hasattr(self, "_param_groups"):
-            self._param_groups = [(dtype, [(name, f"_{name}") for name in names],
-                                   operator.attrgetter(*names))
-                                  for dtype, names in _field_groups(self.params[int(idx[0])])]
-            self._n_param_fields = sum(len(names) for _, names, _ in self._param_groups)
-            self._nominal_info = dataclasses.asdict(self.nominal)
-        sub: dict[str, Any] = {}
-        plist = [self.params[i] for i in idx]
-        # (num_envs, n_fields) blocks: the rows of the reset sub-envs are all that is written,
-        # and each field is a (strided) column view
-        masks = np.zeros((n, self._n_param_fields), dtype=np.bool_)
-        masks[idx] = True
-        col = 0
-        for dtype, names, get in self._param_groups:
-            values = [get(p) for p in plist]
-            if len(names) == 1:  # attrgetter of one name returns the value, not a tuple
-                values = [(v,) for v in values]
-            if dtype is object:
-                for j, (name, _) in enumerate(names):
-                    put_info(sub, name, idx, [v[j] for v in values], n)
-                col += len(names)
-                continue
-            block = np.zeros((n, len(names)), dtype=dtype)
-            block[idx] = values
-            for j, (name, mask_name) in enumerate(names):
-                sub[name], sub[mask_name] = block[:, j], masks[:, col]
-                col += 1
-        infos["params"] = sub
-        mask = infos.get("_params", np.zeros(n, dtype=np.bool_))
-        mask[idx] = True
-        infos["_params"] = mask
-        scenario = np.full(n, None, dtype=object)
-        scenario[idx] = self.scenario.name
-        infos["scenario"], infos["_scenario"] = scenario, mask.copy()
-        nominal: dict[str, Any] = {}
-        for name, value in self._nominal_info.items():  # the same for every sub-env
-            if type(value) in (int, float, bool):
-                arr = np.zeros(n, dtype=type(value))
-                arr[idx] = value
-                nominal[name], nominal[f"_{name}"] = arr, mask.copy()
-            else:
-                put_info(nominal, name, idx, [value] * len(idx), n)
-        infos["nominal"], infos["_nominal"] = nominal, mask.copy()
-
-
-def _field_groups(params: Any) -> list[tuple[Any, tuple[str, ...]]]:
-    """Fields of a parameter dataclass grouped by the info array dtype ``put_info`` gives them."""
-    groups: dict[Any, list[str]] = {}
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        if type(value) in (int, float, bool) or isinstance(value, np.number):
-            dtype = np.dtype(type(value))
-        else:
-            dtype = object
-        groups.setdefault(dtype, []).append(f.name)
-    return [(d, tuple(names)) for d, names in groups.items()]
+        infos["clipped"], infos["_clipped"] = clip, masks[n_float]
+        infos["n_clipped"], infos["_n_clipped"] = n_clipped, masks[n_float + 1]
+        infos["failure"], infos["_failure"] = failure, masks[n_float + 2]
+        return infos

@@ -135,6 +135,7 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
     ctrl = build_controller(task, controller, nominal, n, controller_overrides)
     obs, _ = venv.reset(seed=seeds)
     params = _per_env(venv, "params")  # frozen dataclasses: safe to keep across autoresets
+    failure_names = _per_env(venv, "failures")[0]  # info["failure"] is a code, index into these
     ctrl.reset()
     act_shape = venv.action_space.shape
     ended = np.zeros(n, dtype=bool)
@@ -162,7 +163,7 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
         if new.any():
             length[new] = step
             for i in np.flatnonzero(new & terminated):
-                failure[i] = str(info["failure"][i])
+                failure[i] = str(failure_names[int(info["failure"][i])])
             ended |= new
     venv.close()
     signals = {k: np.stack(v) for k, v in rows.items()}

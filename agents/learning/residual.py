@@ -40,7 +40,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from smc_gym.baselines import Controller, make_controller
 
 from smc_gym.config import ConfigError
+from smc_gym.env_base import check_keywords
 from smc_gym.tasks import TASK_SPECS
+from smc_gym.vector import SubEnvAttributes, parse_autoreset_mode
 
 INTEGRATE = ("own", "applied")
 
@@ -104,18 +106,37 @@ def augment(obs: np.ndarray, a_base: np.ndarray) -> np.ndarray:
                            np.asarray(a_base, dtype=np.float32)], axis=-1)
 
 
+#: keyword arguments of the hybrids besides the task's parameter fields
+RESIDUAL_KEYWORDS = ("scenario", "authority", "integrate", "side", "base", "render_mode")
+#: the autoreset modes of :class:`ResidualVectorEnv` (a batched base controller restarts some
+#: rows only at a step, so a ``reset_mask`` reset, which the disabled mode needs, is not offered)
+HYBRID_AUTORESET = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+
+
+def check_env_keywords(owner: str, task: str, scenario: str | None,
+                       env_overrides: dict[str, Any], named: tuple[str, ...]) -> None:
+    """``TypeError`` worded as Python's for a keyword that is neither in ``named`` nor a
+    parameter field of ``task`` (``render_mode`` goes on to the task's env)."""
+    spec = TASK_SPECS[task]
+    fields = {k: v for k, v in env_overrides.items() if k != "render_mode"}
+    check_keywords(owner, fields, spec.scenarios.get(scenario or spec.default_scenario), named)
+
+
 class ResidualEnv(gym.Wrapper):
     """A task's single env driven by ``sat(u_SMC + authority * a)``; ``a`` is the action.
 
     ``gym.make("smc_gym/Contact1DResidual-v0", scenario=..., authority=0.2, integrate="own",
-    **env_overrides)``. Observation: the task's observation followed by the base controller's
-    action (``act_dim`` more entries in [-1, 1]). ``info["u_base"]`` is that action.
+    render_mode=None, **env_overrides)``. Observation: the task's observation followed by the
+    base controller's action (``act_dim`` more entries in [-1, 1]). ``info`` is the task env's
+    (the same keys at every step and at reset) plus ``u_base``, that base action.
     """
 
     def __init__(self, task: str, scenario: str | None = None, authority: float = 0.2,
                  integrate: str = "own", side: str = "both", base: str = "smc",
                  **env_overrides: Any) -> None:
         check_residual(task, authority, integrate, side)
+        check_env_keywords(f"{type(self).__name__}.__init__", task, scenario, env_overrides,
+                           RESIDUAL_KEYWORDS)
         spec = TASK_SPECS[task]
         env = gym.make(spec.env_id, scenario=scenario or spec.default_scenario,
                        disable_env_checker=True, **env_overrides).unwrapped
@@ -148,27 +169,48 @@ class ResidualEnv(gym.Wrapper):
         return augment(obs, self._a_base[0]), reward, terminated, truncated, info
 
 
-class ResidualVectorEnv(VectorEnv):
-    """:class:`ResidualEnv` over a task's native vector env (same-step autoreset).
+class ResidualVectorEnv(SubEnvAttributes, VectorEnv):
+    """:class:`ResidualEnv` over a task's native vector env.
 
-    Sub-env ``i`` reproduces a :class:`ResidualEnv` seeded alike. ``info["final_obs"]`` of an
-    ended episode is augmented with the base action computed from it, by a copy of the base
-    controller, so the terminal value is bootstrapped from a consistent observation.
+    ``ResidualVectorEnv(task, num_envs, scenario=None, authority=0.2, integrate="own",
+    side="both", base="smc", autoreset_mode="NextStep", **env_overrides)``, also
+    ``gym.make_vec("smc_gym/Contact1DResidual-v0", num_envs=N, ...)``. Sub-env ``i`` reproduces
+    a :class:`ResidualEnv` seeded alike.
+
+    * Autoreset, ``metadata["autoreset_mode"]``: ``"NextStep"`` (the default, Gymnasium's: the
+      step after an episode ended starts the next one, ignoring its action) or ``"SameStep"``
+      (what SB3 training uses: the ending step starts the next episode; ``info["final_obs"]``
+      holds the ended episode's last observation, augmented with the base action computed from
+      it by a copy of the base controller, so the terminal value is bootstrapped from a
+      consistent observation, and ``info["final_info"]`` its info). ``"Disabled"`` and
+      ``reset(options={"reset_mask": ...})`` are not offered: the batched base controller can
+      start some rows' episodes only at a step.
+    * ``info``: the task's vector info plus ``u_base`` ``(num_envs, act_dim)``, the base action
+      in the returned observation (the same keys at every step and at reset).
+    * ``get_attr``, ``call`` and ``set_attr``: as the task's native vector env, with the
+      hybrid's ``observation_space``, ``action_space``, ``task``, ``authority``, ``side`` and
+      ``cols``.
     """
 
     def __init__(self, task: str, num_envs: int, scenario: str | None = None,
                  authority: float = 0.2, integrate: str = "own", side: str = "both",
-                 base: str = "smc", **env_overrides: Any) -> None:
+                 base: str = "smc",
+                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+                 **env_overrides: Any) -> None:
         check_residual(task, authority, integrate, side)
+        owner = type(self).__name__
+        check_env_keywords(f"{owner}.__init__", task, scenario, env_overrides,
+                           ("num_envs", *RESIDUAL_KEYWORDS, "autoreset_mode"))
+        mode = parse_autoreset_mode(autoreset_mode, HYBRID_AUTORESET, owner)
         spec = TASK_SPECS[task]
-        env_overrides.pop("autoreset_mode", None)
         self.venv = gym.make_vec(spec.env_id, num_envs=num_envs,
                                  scenario=scenario or spec.default_scenario,
-                                 autoreset_mode=AutoresetMode.SAME_STEP, **env_overrides)
+                                 autoreset_mode=mode, **env_overrides)
         base_env = self.venv.unwrapped
         self.task, self.authority, self.side = task, float(authority), side
         self.cols = side_columns(task, side)
         self.num_envs = num_envs
+        self.autoreset_mode = mode
         self.nominal = base_env.nominal
         self.ctrl = base_controller(task, self.nominal, num_envs, base, integrate)
         act_dim = self.venv.single_action_space.shape[0]
@@ -179,17 +221,25 @@ class ResidualVectorEnv(VectorEnv):
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space,
                                                               num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
-        self.metadata = {**self.venv.metadata, "autoreset_mode": AutoresetMode.SAME_STEP}
+        self.metadata = {**self.venv.metadata, "autoreset_mode": mode}
+        self.render_mode = self.venv.render_mode
         self._a_base = np.zeros((num_envs, act_dim))
+        self._restarting = np.zeros(num_envs, dtype=bool)  # next-step: starts a new episode
 
     @property
     def params(self):
         return self.venv.unwrapped.params
 
     def reset(self, *, seed=None, options=None):
+        if options is not None and "reset_mask" in options:
+            raise ValueError(f"{type(self).__name__} resets every sub-env at once (its batched "
+                             f"base controller starts some rows' episodes only at a step); "
+                             f"use autoreset_mode 'NextStep' or 'SameStep'")
         obs, info = self.venv.reset(seed=seed, options=options)
         self.ctrl.reset()
+        self._restarting[:] = False
         self._a_base = self.ctrl.act(obs)
+        _put_u_base(info, self._a_base)
         return augment(obs, self._a_base), info
 
     def step(self, actions):
@@ -200,7 +250,7 @@ class ResidualVectorEnv(VectorEnv):
         obs, reward, terminated, truncated, info = self.venv.step(
             applied.astype(np.float32).reshape(self.venv.action_space.shape))
         done = np.asarray(terminated) | np.asarray(truncated)
-        if done.any():
+        if self.autoreset_mode is AutoresetMode.SAME_STEP and done.any():
             final = np.array(obs, dtype=np.float32, copy=True)
             for i in np.flatnonzero(done):
                 final[i] = info["final_obs"][i]
@@ -210,12 +260,49 @@ class ResidualVectorEnv(VectorEnv):
             for i in np.flatnonzero(done):
                 out[i] = augment(final[i], a_final[i])
             info["final_obs"] = out
+            _put_u_base(info["final_info"], a_final, done)
             self.ctrl.reset(done)
+        elif self._restarting.any():
+            # next-step: these sub-envs ignored the action and started a new episode
+            self.ctrl.reset(self._restarting)
+        if self.autoreset_mode is AutoresetMode.NEXT_STEP:
+            self._restarting = done
         self._a_base = self.ctrl.act(obs)
+        _put_u_base(info, self._a_base)
         return augment(obs, self._a_base), reward, terminated, truncated, info
+
+    def render(self):
+        return self.venv.render()
 
     def close(self, **kwargs: Any) -> None:
         self.venv.close()
+
+    def _sub_env_getters(self) -> dict[str, Any]:
+        n = self.num_envs
+
+        def shared(value: Any) -> Any:
+            return lambda: (value,) * n
+
+        return {**self.venv.unwrapped._sub_env_getters(),
+                "observation_space": shared(self.single_observation_space),
+                "action_space": shared(self.single_action_space),
+                "task": shared(self.task), "authority": shared(self.authority),
+                "side": shared(self.side), "cols": shared(self.cols)}
+
+    def _sub_env_setters(self) -> dict[str, Any]:
+        return self.venv.unwrapped._sub_env_setters()
+
+
+def _put_u_base(info: dict[str, Any], a_base: np.ndarray, rows: np.ndarray | None = None) -> None:
+    """``info["u_base"]`` (float64, ``(num_envs, act_dim)``) as ``SyncVectorEnv`` batches the
+    single hybrid's: every row, or ``rows`` only (zeros and unset mask elsewhere)."""
+    if rows is None:
+        info["u_base"] = np.array(a_base, dtype=np.float64, copy=True)
+        info["_u_base"] = np.ones(len(a_base), dtype=np.bool_)
+    else:
+        u = np.zeros_like(a_base, dtype=np.float64)
+        u[rows] = a_base[rows]
+        info["u_base"], info["_u_base"] = u, np.asarray(rows, dtype=np.bool_).copy()
 
 
 class HybridController:

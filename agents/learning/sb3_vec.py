@@ -43,8 +43,11 @@ class SB3VecEnv(VecEnv):
         every per-env info dict. Empty by default, because building N dicts of signals on every
         step costs more than the physics at large N.
 
-    ``get_attr``, ``set_attr`` and ``env_method`` act on the vector env itself (its attributes
-    are shared by, or batched over, all envs), so they return the same value for every index.
+    ``get_attr`` returns each env's attribute where the vector env answers Gymnasium's
+    ``VectorEnv.get_attr`` for it (smc-gym's vector envs do: ``get_attr("params")`` gives each
+    env's episode parameters), else the vector env's own attribute for every index;
+    ``set_attr`` and ``env_method`` act on the vector env itself (its attributes are shared by,
+    or batched over, all envs), so they return the same value for every index.
     """
 
     def __init__(self, venv: VectorEnv, info_keys: Sequence[str] = ()) -> None:
@@ -120,8 +123,16 @@ class SB3VecEnv(VecEnv):
         self.venv.close()
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        idx = self._indices(indices)
+        if hasattr(self.venv, "get_attr"):
+            try:
+                values = self.venv.get_attr(attr_name)
+            except AttributeError:
+                pass  # not an attribute of the sub-envs: perhaps one of the vector env
+            else:
+                return [values[i] for i in idx]
         value = getattr(self.venv, attr_name)
-        return [value] * len(self._indices(indices))
+        return [value] * len(idx)
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         setattr(self.venv, attr_name, value)
@@ -164,7 +175,7 @@ class SB3VecEnv(VecEnv):
             values, mask = infos[key], infos.get(f"_{key}")
             for i in range(self.num_envs):
                 if (only is None or only[i]) and (mask is None or mask[i]):
-                    if isinstance(values, dict):  # e.g. the bilateral env's "rewards"
+                    if isinstance(values, dict):  # a nested info of an outside vector env
                         out[i][key] = _unbatch(values, i)
                         continue
                     item = values[i]

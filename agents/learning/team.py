@@ -50,7 +50,9 @@ from smc_gym.baselines import Controller
 from smc_gym.bilateral import SIDE_OBS_DIM
 from smc_gym.bilateral.physics import SIDE_OBS_HIGH, SIDE_OBS_LOW
 from smc_gym.config import ConfigError
+from smc_gym.env_base import check_keywords
 from smc_gym.tasks import TASK_SPECS
+from smc_gym.vector import SubEnvAttributes, parse_autoreset_mode
 
 AGENTS = ("master", "slave")
 MODES = ("none", "shared", "independent", "master", "slave")
@@ -136,41 +138,59 @@ def _tile(info: dict[str, Any], times: int) -> dict[str, Any]:
 
 
 def agent_rewards(info: dict[str, Any], agent: str) -> np.ndarray:
-    """Each sub-env's reward of ``agent`` for the step just taken; an episode that ended (and
-    was reset in the same step) reports it in ``final_info``."""
-    r = np.array(info["rewards"][agent], dtype=np.float64)
+    """Each sub-env's reward of ``agent`` for the step just taken (``info["reward_<agent>"]``);
+    an episode that ended and was reset in the same step reports it in ``final_info``."""
+    key = f"reward_{agent}"
+    r = np.array(info[key], dtype=np.float64)
     if "final_info" in info:
         done = info["_final_info"]
-        r[done] = np.asarray(info["final_info"]["rewards"][agent])[done]
+        r[done] = np.asarray(info["final_info"][key])[done]
     return r
 
 
-class TeamVectorEnv(VectorEnv):
+class TeamVectorEnv(SubEnvAttributes, VectorEnv):
     """The bilateral native vector env as ``num_envs * len(learners)`` agent rows.
 
-    ``TeamVectorEnv(num_envs, scenario="sponge", mode="shared", fixed="smc", **overrides)``:
-    ``num_envs`` simulated sub-envs; ``mode`` as in the module docstring; ``fixed`` the fixed
-    side's controller in a mixed team (a name, a run folder or a factory); ``overrides`` any
-    ``BilateralParams`` field (e.g. ``w_shared``).
+    ``TeamVectorEnv(num_envs, scenario="sponge", mode="shared", fixed="smc",
+    autoreset_mode="NextStep", **overrides)``: ``num_envs`` simulated sub-envs; ``mode`` as in
+    the module docstring; ``fixed`` the fixed side's controller in a mixed team (a name, a run
+    folder or a factory); ``overrides`` any ``BilateralParams`` field (e.g. ``w_shared``).
 
     * Rows are agent-major: row ``j * num_envs + i`` is learner ``j`` in sub-env ``i``.
     * Observation: ``Box((TEAM_OBS_DIM,))`` per row, that side's PettingZoo observation and the
       one-hot agent indicator. Action: ``Box(-1, 1, (1,))`` per row, that side's actuator.
     * Reward: the row's agent's reward (``r_master`` or ``r_slave``); terminations and
       truncations are the sub-env's, for each of its rows.
-    * Same-step autoreset; ``info`` holds the sub-envs' info repeated per row, and
-      ``info["final_obs"]`` the last rows of an ended episode.
+    * Autoreset, ``metadata["autoreset_mode"]``: ``"NextStep"`` (the default, Gymnasium's: the
+      step after an episode ended starts the next one, ignoring the rows' actions, reward 0) or
+      ``"SameStep"`` (what SB3 training uses: the ending step starts the next episode, and
+      ``info["final_obs"]`` holds the last rows of the ended one). ``"Disabled"`` and
+      ``reset(options={"reset_mask": ...})`` are not offered: a fixed side's batched
+      controller starts some rows' episodes only at a step.
+    * ``info`` holds the sub-envs' info repeated per row (the same keys at every step).
+    * ``get_attr``, ``call`` and ``set_attr`` answer per row: a row's sub-env attribute (its
+      simulated sub-env's), ``agent`` (the row's learner), ``mode``, ``learners`` and the team's
+      ``observation_space`` and ``action_space``. ``set_attr`` of ``np_random`` needs the same
+      generator for the rows of one simulated sub-env.
     * Seeding: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i``; a list of seeds (one per
       row, as SB3's ``VecEnv.seed`` gives) seeds sub-env ``i`` with the first ``num_envs``.
     """
 
     def __init__(self, num_envs: int, scenario: str = "sponge", mode: str = "shared",
-                 fixed: Any = "smc", **env_overrides: Any) -> None:
+                 fixed: Any = "smc",
+                 autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+                 **env_overrides: Any) -> None:
         if mode not in LEARNERS:
             raise ConfigError(f"mode must be one of {', '.join(LEARNERS)}, got {mode!r}")
-        env_overrides.pop("autoreset_mode", None)
+        owner = type(self).__name__
+        fields = {k: v for k, v in env_overrides.items() if k != "render_mode"}
+        check_keywords(f"{owner}.__init__", fields, TASK_SPECS[TEAM_TASK].scenarios.get(scenario),
+                       ("num_envs", "scenario", "mode", "fixed", "autoreset_mode",
+                        "render_mode"))
+        self.autoreset_mode = parse_autoreset_mode(
+            autoreset_mode, (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP), owner)
         self.venv = gym.make_vec(ENV_ID, num_envs=num_envs, scenario=scenario,
-                                 autoreset_mode=AutoresetMode.SAME_STEP, **env_overrides)
+                                 autoreset_mode=self.autoreset_mode, **env_overrides)
         self.mode, self.learners = mode, LEARNERS[mode]
         self.n_sim = num_envs
         self.num_envs = num_envs * len(self.learners)
@@ -185,17 +205,24 @@ class TeamVectorEnv(VectorEnv):
         self.observation_space = gym.vector.utils.batch_space(TEAM_OBS_SPACE, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space,
                                                          self.num_envs)
-        self.metadata = {**self.venv.metadata, "autoreset_mode": AutoresetMode.SAME_STEP}
+        self.metadata = {**self.venv.metadata, "autoreset_mode": self.autoreset_mode}
+        self.render_mode = self.venv.render_mode
         self._a_fixed = np.zeros((num_envs, len(AGENTS)))
+        self._restarting = np.zeros(num_envs, dtype=bool)  # next-step: starts a new episode
 
     @property
     def params(self):
         return self.venv.unwrapped.params
 
     def reset(self, *, seed: Any = None, options: dict | None = None):
+        if options is not None and "reset_mask" in options:
+            raise ValueError(f"{type(self).__name__} resets every sub-env at once (a fixed "
+                             f"side's batched controller starts some rows' episodes only at a "
+                             f"step); use autoreset_mode 'NextStep' or 'SameStep'")
         if isinstance(seed, list | tuple):
             seed = list(seed)[:self.n_sim]
         obs, info = self.venv.reset(seed=seed, options=options)
+        self._restarting[:] = False
         if self.fixed is not None:
             self.fixed.reset()
             self._a_fixed = self.fixed.act(obs)
@@ -214,7 +241,7 @@ class TeamVectorEnv(VectorEnv):
         rewards = np.concatenate([agent_rewards(info, ag) for ag in self.learners])
         done = np.asarray(terminated) | np.asarray(truncated)
         final_obs = None
-        if done.any():
+        if self.autoreset_mode is AutoresetMode.SAME_STEP and done.any():
             last = np.array(obs, dtype=np.float32, copy=True)
             for i in np.flatnonzero(done):
                 last[i] = info["final_obs"][i]
@@ -224,6 +251,11 @@ class TeamVectorEnv(VectorEnv):
                 final_obs[r] = rows[r]
             if self.fixed is not None:
                 self.fixed.reset(done)
+        elif self._restarting.any() and self.fixed is not None:
+            # next-step: these sub-envs ignored the actions and started a new episode
+            self.fixed.reset(self._restarting)
+        if self.autoreset_mode is AutoresetMode.NEXT_STEP:
+            self._restarting = done
         out = _tile(info, len(self.learners))
         if final_obs is not None:
             out["final_obs"] = final_obs
@@ -233,8 +265,44 @@ class TeamVectorEnv(VectorEnv):
         return (team_rows(obs, self.learners), rewards, np.tile(terminated, k),
                 np.tile(truncated, k), out)
 
+    def render(self):
+        return self.venv.render()
+
     def close(self, **kwargs: Any) -> None:
         self.venv.close()
+
+    # -- sub-env attributes, per row (SubEnvAttributes) -----------------------------------------
+    def _sub_env_getters(self) -> dict[str, Any]:
+        k, rows = len(self.learners), self.num_envs
+
+        def per_row(get: Any) -> Any:
+            return lambda: tuple(get()) * k  # agent-major: row j n + i is sub-env i
+
+        def shared(value: Any) -> Any:
+            return lambda: (value,) * rows
+
+        inner = self.venv.unwrapped._sub_env_getters()
+        return {**{name: per_row(get) for name, get in inner.items()},
+                "agent": lambda: tuple(a for a in self.learners for _ in range(self.n_sim)),
+                "mode": shared(self.mode), "learners": shared(self.learners),
+                "observation_space": shared(self.single_observation_space),
+                "action_space": shared(self.single_action_space)}
+
+    def _sub_env_setters(self) -> dict[str, Any]:
+        n = self.n_sim
+
+        def through(name: str, setter: Any) -> Any:
+            def set_rows(values: list[Any]) -> None:
+                for r in range(n, self.num_envs):
+                    if values[r] is not values[r % n]:
+                        raise ValueError(
+                            f"rows {r % n} and {r} of {type(self).__name__} are agents of one "
+                            f"simulated sub-env and share its {name}; give them the same value")
+                setter(values[:n])
+            return set_rows
+
+        return {name: through(name, setter)
+                for name, setter in self.venv.unwrapped._sub_env_setters().items()}
 
 
 # --- independent learners ------------------------------------------------------------------------

@@ -115,10 +115,11 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
         from smc_gym.agents.learning.team import TeamVectorEnv
 
         venv = TeamVectorEnv(n, cfg["scenario"], team["mode"], fixed_factory(team["fixed"]),
-                             **cfg["env"])
+                             autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])
     elif res["enabled"]:
         venv = ResidualVectorEnv(cfg["task"], n, cfg["scenario"], res["authority"],
-                                 res["integrate"], res["side"], res["base"], **cfg["env"])
+                                 res["integrate"], res["side"], res["base"],
+                                 autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])
     else:
         venv = gym.make_vec(spec.env_id, num_envs=n, scenario=cfg["scenario"],
                             autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])

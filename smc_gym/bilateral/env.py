@@ -70,32 +70,45 @@ class Bilateral1DEnv(SimEnv):
 
         r = -min(J_x + J_F + w_rate (da_m^2 + da_s^2), step_cost_max)
 
-    (``info["rewards"]`` holds the PettingZoo agents' rewards, ``-min(J_F + w_shared J_x +
-    w_rate da_m^2, step_cost_max)`` for the master and ``-min(J_x + w_shared J_F + w_rate
-    da_s^2, step_cost_max)`` for the slave). On a failure step every reward is
-    ``-step_cost_max (2 max_steps - k + 1)``, k the step count after the step: the worst
-    return the rest of the episode could have earned plus that of a whole episode, so failing
-    never pays. Defaults: w_pos = w_force = 1, pos_tol = force_tol = 0.1 (6 mm and 1 N on
-    ``sponge``, where one cost unit is 0.6 mm and 0.1 N), w_rate = 0.01, w_shared = 0.5,
-    step_cost_max = 100 (all configurable).
+    (``info["reward_master"]`` and ``info["reward_slave"]`` are the PettingZoo agents'
+    rewards, ``-min(J_F + w_shared J_x + w_rate da_m^2, step_cost_max)`` for the master and
+    ``-min(J_x + w_shared J_F + w_rate da_s^2, step_cost_max)`` for the slave). On a failure
+    step every reward is ``-step_cost_max (2 max_steps - k + 1)``, k the step count after the
+    step: the worst return the rest of the episode could have earned plus that of a whole
+    episode, so failing never pays. Defaults: w_pos = w_force = 1, pos_tol = force_tol = 0.1
+    (6 mm and 1 N on ``sponge``, where one cost unit is 0.6 mm and 0.1 N), w_rate = 0.01,
+    w_shared = 0.5, step_cost_max = 100 (all configurable).
 
     ## Starting state
     Both devices at rest at x = 0, the operator at x_d = 0, at t = 0; the scenario's
-    parameters are sampled from ``np_random`` and returned in ``info["params"]``.
+    parameters are sampled from ``np_random``; the episode's ``BilateralParams`` are
+    ``env.unwrapped.params`` after ``reset`` (also ``.scenario`` and ``.nominal``).
 
     ## Episode end
     Truncated at ``time_limit`` (3.6 s). Terminated on a failure (non-finite state, |x| >
-    ``x_limit`` = 0.5 m or |v| > ``v_limit`` = 5 m/s), with ``info["failure"]`` saying why.
+    ``x_limit`` = 0.5 m or |v| > ``v_limit`` = 5 m/s), with ``info["failure"]`` the code saying
+    why (its name is ``env.unwrapped.failures[code]``).
 
     ## Info
-    Every step: the true signals ``t, x_m, v_m, x_s, v_s, x_d, f_h, f_e, u_m, u_s`` (SI; u_m,
-    u_s are the applied actuator forces), ``rewards`` (master, slave), ``clipped`` and
-    ``n_clipped``. Reset: the same signals plus ``params``, ``scenario`` and ``nominal``.
+    The same keys at every step and at reset, each a number: the true signals ``t, x_m, v_m,
+    x_s, v_s, x_d, f_h, f_e, u_m, u_s`` (SI; u_m, u_s are the applied actuator forces),
+    ``reward_master`` and ``reward_slave`` (the agents' rewards), ``clipped``, ``n_clipped`` and
+    ``failure`` (0 = none, else an index into ``failures``: 1 non-finite state, 2 left the
+    workspace, 3 over-speed). A reset reports the first state, with ``clipped`` False and the
+    rewards, ``n_clipped`` and ``failure`` 0.
+
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns the frame of :func:`render_frame`.
+    ``render_mode="human"``: the frame is drawn in a matplotlib window at reset and every
+    ``1 / render_fps`` s of episode time (``metadata["render_fps"]`` = 50), paced to real time;
+    without a display (Agg) it is drawn into the figure ``env.unwrapped.window`` only.
+    ``close()`` closes the window.
 
     ## Arguments
-    ``gym.make("smc_gym/Bilateral1D-v0", scenario="sponge", **overrides)``: ``scenario`` is one
-    of ``smc_gym.bilateral.SCENARIOS.names()``; any ``BilateralParams`` field can be
-    overridden by keyword, which pins it.
+    ``gym.make("smc_gym/Bilateral1D-v0", scenario="sponge", render_mode=None, **overrides)``:
+    ``scenario`` is one of ``smc_gym.bilateral.SCENARIOS.names()``; any ``BilateralParams``
+    field can be overridden by keyword, which pins it. Any other keyword is a ``TypeError``
+    worded as Python's (``... got an unexpected keyword argument 'foo'``).
 
     ## Version history
     * v0: initial release.
@@ -106,15 +119,13 @@ class Bilateral1DEnv(SimEnv):
     sim_cls = BilateralSim
     physics = ph
     act_dim = 2
+    failures = ph.FAILURES
+    reward_column = ph.R_GYM
+    reward_keys = (("reward_master", ph.R_MASTER), ("reward_slave", ph.R_SLAVE))
 
     def __init__(self, scenario: str = "sponge", render_mode: str | None = None,
                  **overrides: Any) -> None:
         super().__init__(scenario, render_mode, **overrides)
-
-    def _reward(self, info: dict[str, Any]) -> float:
-        r = self.sim.reward[0].tolist()
-        info["rewards"] = {"master": r[ph.R_MASTER], "slave": r[ph.R_SLAVE]}
-        return r[ph.R_GYM]
 
     @staticmethod
     def render_frame(sig: np.ndarray, params: Any) -> np.ndarray:

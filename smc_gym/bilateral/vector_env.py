@@ -4,10 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from smc_gym.bilateral import physics as ph
 from smc_gym.bilateral.env import Bilateral1DEnv
 from smc_gym.vector import SimVectorEnv
 
@@ -43,18 +41,39 @@ class Bilateral1DVectorEnv(SimVectorEnv):
     episode including the automatic resets (``tests/test_bilateral_vector_env.py``).
 
     ## Autoreset
-    ``metadata["autoreset_mode"]`` is the mode given by ``autoreset_mode``: ``"NextStep"``
-    (default, as ``SyncVectorEnv``), ``"SameStep"`` (the ended episode's last observation and
-    info are in ``info["final_obs"]`` and ``info["final_info"]``) or ``"Disabled"`` (reset
-    ended sub-envs with ``reset(options={"reset_mask": mask})``).
+    One mode per env, ``autoreset_mode``, in ``metadata["autoreset_mode"]``:
+
+    * ``"NextStep"`` (the default, Gymnasium's): the step after an episode ended resets that
+      sub-env, ignores its action and returns reward 0, ``terminated = truncated = False`` and
+      the new episode's first observation and (reset) info;
+    * ``"SameStep"`` (what SB3 training uses): the ending step resets the sub-env at once and
+      returns the new episode's first observation and info; the ended episode's last
+      observation and info are ``info["final_obs"]`` and ``info["final_info"]`` (with masks
+      ``_final_obs``, ``_final_info``), present on the steps where a sub-env ended, as
+      ``SyncVectorEnv`` gives them;
+    * ``"Disabled"``: reset ended sub-envs with ``reset(options={"reset_mask": mask})``.
 
     ## Info
-    The single env's keys as arrays with ``_key`` masks (``VectorEnv._add_info`` layout): the
-    true signals ``t, x_m, v_m, x_s, v_s, x_d, f_h, f_e, u_m, u_s`` (SI, shape ``(num_envs,)``),
-    ``rewards`` (``{"master": ..., "slave": ...}``, the PettingZoo agents' rewards), ``clipped``
-    and ``n_clipped`` for sub-envs that stepped, ``failure`` for sub-envs that terminated, and
-    ``params``, ``scenario`` and ``nominal`` for sub-envs that (auto)reset. The current
-    parameters of every sub-env are ``env.params`` (a list of ``BilateralParams``).
+    The single env's keys, the same at every step and at reset, as arrays of shape
+    ``(num_envs,)`` with ``_key`` masks (``VectorEnv._add_info`` layout, every mask True on a
+    step): the true signals ``t, x_m, v_m, x_s, v_s, x_d, f_h, f_e, u_m, u_s`` (SI),
+    ``reward_master`` and ``reward_slave`` (the PettingZoo agents' rewards), ``clipped``,
+    ``n_clipped`` and ``failure`` (the code, names in ``env.failures``). A sub-env that
+    (auto)reset reports its reset info. The current parameters of every sub-env are
+    ``env.params`` (a list of ``BilateralParams``), also ``env.get_attr("params")``.
+
+    ## Sub-env attributes
+    ``get_attr(name)``, ``call(name, *args, **kwargs)`` and ``set_attr(name, values)`` answer as
+    ``SyncVectorEnv`` does for its sub-envs (a tuple of one value per sub-env):
+    ``params``, ``np_random`` and ``np_random_seed`` per sub-env; ``scenario``, ``nominal``,
+    ``overrides``, ``failures``, ``info_keys``, ``render_mode``, ``metadata``,
+    ``observation_space`` and ``action_space`` (the single env's) shared; ``call("render")``
+    gives each sub-env's frame. ``set_attr`` sets ``np_random`` or a new attribute of the
+    sub-envs; the others are read-only (``AttributeError``).
+
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns one frame per sub-env. A window
+    (``"human"``) is the single env's; many sub-envs have no one picture to show.
 
     ## Arguments
     ``gym.make_vec("smc_gym/Bilateral1D-v0", num_envs=N, scenario="sponge",
@@ -68,18 +87,8 @@ class Bilateral1DVectorEnv(SimVectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
     single_env_cls = Bilateral1DEnv
-    reward_column = ph.R_GYM
 
     def __init__(self, num_envs: int = 1, scenario: str = "sponge",
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, **overrides: Any) -> None:
         super().__init__(num_envs, scenario, autoreset_mode, render_mode, **overrides)
-
-    def _put_step_info(self, infos: dict[str, Any], live: np.ndarray) -> None:
-        reward = self.sim.reward
-        sub = {}
-        for name, col in (("master", ph.R_MASTER), ("slave", ph.R_SLAVE)):
-            sub[name] = np.where(live, reward[:, col], 0.0)
-            sub[f"_{name}"] = live.copy()
-        infos["rewards"], infos["_rewards"] = sub, live.copy()
-

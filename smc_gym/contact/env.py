@@ -85,25 +85,36 @@ class Contact1DEnv(SimEnv):
 
     ## Starting state
     x = x0 = 0 m, v = v0 = 0 m/s at t = 0 with the scenario's parameters sampled from
-    ``np_random``; they are in ``info["params"]`` of ``reset``.
+    ``np_random``; the episode's ``ContactParams`` are ``env.unwrapped.params`` after ``reset``
+    (the scenario is ``.scenario``, what a controller may know ``.nominal``).
 
     ## Episode end
     Truncated at ``time_limit`` (2 s). Terminated on a failure (non-finite state or |x| >
-    ``x_limit`` = 2 m), with ``info["failure"]`` saying why.
+    ``x_limit`` = 2 m), with ``info["failure"]`` the code saying why (its name is
+    ``env.unwrapped.failures[code]``).
 
     ## Info
-    Every step: the true signals ``t, x, v, x_ref, v_ref, x_env, f_env, f_ref, f_star, u`` (SI;
-    ``f_ref`` is +inf where no limit is active; ``f_star`` = min(f_ref, k_env max(0, x_ref -
-    x_env), max(0, K_t(t) u_max - F_dis(t) - F_c)), the force tracking would need capped at the
-    limit and at what the actuator can deliver with the true parameters, always finite),
-    ``clipped`` (this action was clipped) and ``n_clipped``. Reset: the same signals plus
-    ``params`` (every field of the episode's ``ContactParams``), ``scenario`` and ``nominal``
-    (what a controller may know).
+    The same keys at every step and at reset, each a number: the true signals ``t, x, v,
+    x_ref, v_ref, x_env, f_env, f_ref, f_star, u`` (SI; ``f_ref`` is +inf where no limit is
+    active; ``f_star`` = min(f_ref, k_env max(0, x_ref - x_env), max(0, K_t(t) u_max - F_dis(t)
+    - F_c)), the force tracking would need capped at the limit and at what the actuator can
+    deliver with the true parameters, always finite), ``clipped`` (this action was clipped),
+    ``n_clipped`` (clipped actions so far) and ``failure`` (0 = none, else an index into
+    ``failures``: 1 non-finite state, 2 left the workspace). A reset reports the first state,
+    with ``clipped`` False and ``n_clipped`` and ``failure`` 0.
+
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns the frame of :func:`render_frame`.
+    ``render_mode="human"``: the frame is drawn in a matplotlib window at reset and every
+    ``1 / render_fps`` s of episode time (``metadata["render_fps"]`` = 50), paced to real time;
+    without a display (Agg) it is drawn into the figure ``env.unwrapped.window`` only.
+    ``close()`` closes the window.
 
     ## Arguments
-    ``gym.make("smc_gym/Contact1D-v0", scenario="nominal", **overrides)``: ``scenario`` is one of
-    ``smc_gym.contact.SCENARIOS.names()``; any ``ContactParams`` field can be overridden by
-    keyword, which pins it (it is then not sampled).
+    ``gym.make("smc_gym/Contact1D-v0", scenario="nominal", render_mode=None, **overrides)``:
+    ``scenario`` is one of ``smc_gym.contact.SCENARIOS.names()``; any ``ContactParams`` field can
+    be overridden by keyword, which pins it (it is then not sampled). Any other keyword is a
+    ``TypeError`` worded as Python's (``... got an unexpected keyword argument 'foo'``).
 
     ## Version history
     * v0: initial release.
@@ -114,6 +125,7 @@ class Contact1DEnv(SimEnv):
     sim_cls = ContactSim
     physics = ph
     act_dim = 1
+    failures = ph.FAILURES
 
     def __init__(self, scenario: str = "nominal", render_mode: str | None = None,
                  **overrides: Any) -> None:

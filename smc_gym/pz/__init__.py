@@ -2,9 +2,11 @@
 
 This is the only package of ``smc_gym`` that imports ``pettingzoo``.
 
-* :mod:`smc_gym.pz.bilateral_v0`: the bilateral task with agents ``master`` and ``slave``;
-  also registered in PettingZoo's parallel registry as ``smc_gym/Bilateral1D-v0`` when the
-  installed PettingZoo has one (``pettingzoo.make("parallel", "smc_gym/Bilateral1D-v0")``).
+* :mod:`smc_gym.pz.bilateral_v0`: the bilateral task with agents ``master`` and ``slave``:
+  ``bilateral_v0.env()`` (AEC) and ``bilateral_v0.parallel_env()``, as PettingZoo's own
+  modules. When the installed PettingZoo has registries (1.25 on) both are registered as
+  ``smc_gym/Bilateral1D-v0``: ``pettingzoo.make("aec", "smc_gym/Bilateral1D-v0")`` and
+  ``pettingzoo.make("parallel", "smc_gym/Bilateral1D-v0")``.
 """
 
 from __future__ import annotations
@@ -15,8 +17,11 @@ from smc_gym.pz import bilateral_v0
 
 PZ_ENV_ID = "smc_gym/Bilateral1D-v0"
 
-# PettingZoo grew a registry in 1.25; older versions only have the module-level constructors.
-if hasattr(pettingzoo, "parallel_registry") and PZ_ENV_ID not in pettingzoo.parallel_registry:
-    pettingzoo.register("parallel", PZ_ENV_ID, entry_point="smc_gym.pz.bilateral_v0:parallel_env")
+# PettingZoo grew registries in 1.25; older versions only have the module-level constructors.
+if hasattr(pettingzoo, "parallel_registry"):
+    for _kind, _registry, _entry in (("aec", pettingzoo.aec_registry, "env"),
+                                     ("parallel", pettingzoo.parallel_registry, "parallel_env")):
+        if PZ_ENV_ID not in _registry:
+            pettingzoo.register(_kind, PZ_ENV_ID, entry_point=f"smc_gym.pz.bilateral_v0:{_entry}")
 
 __all__ = ["PZ_ENV_ID", "bilateral_v0"]

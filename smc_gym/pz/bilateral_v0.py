@@ -1,8 +1,14 @@
-"""The bilateral task as a PettingZoo parallel env: agents ``master`` and ``slave``.
+"""The bilateral task as a PettingZoo env: agents ``master`` and ``slave``.
 
-``parallel_env(**kwargs)`` takes the arguments of ``smc_gym/Bilateral1D-v0`` (``scenario``,
-``render_mode`` and any ``BilateralParams`` field) plus ``max_cycles`` (an extra step limit;
-``None`` keeps the scenario's ``time_limit``).
+As PettingZoo's own modules: ``parallel_env(**kwargs)`` is the parallel env
+(:class:`BilateralParallelEnv`) and ``env(**kwargs)`` the same env in the AEC API (PettingZoo's
+``parallel_to_aec``, which wraps it in ``OrderEnforcingWrapper``; the agents act in turn,
+master then slave, and the simulator steps when both have acted). Both take the arguments of
+``smc_gym/Bilateral1D-v0`` (``scenario``, ``render_mode`` and any ``BilateralParams`` field)
+plus ``max_cycles``: the episode is truncated after that many steps (cycles of both agents),
+or at the scenario's ``time_limit`` if that comes first; ``None`` keeps the ``time_limit``.
+An unknown keyword is a ``TypeError`` worded as Python's (``... got an unexpected keyword
+argument 'foo'``).
 
 The env is a view of one :class:`smc_gym.bilateral.env.Bilateral1DEnv` (``.gym_env``): one
 simulator, one seed stream, so the same actions give the same trajectory in both APIs
@@ -30,7 +36,10 @@ Agents, spaces, rewards
 
   With ``w_shared = 1`` both agents get the full transparency term (fully cooperative).
 * Both agents end together: on a failure both are terminated, at the time limit both are
-  truncated. ``infos[agent]`` holds the true signals of the step (same as the Gym env).
+  truncated. ``infos[agent]`` is the Gym env's ``info`` of the step: the same flat keys at
+  every step and at reset (``Bilateral1DEnv.info_keys``).
+* ``render_mode``: ``"rgb_array"`` (``render()`` returns the frame) or ``"human"`` (a matplotlib
+  window, drawn during ``reset`` and ``step`` as the Gym env does); ``close()`` closes it.
 """
 
 from __future__ import annotations
@@ -40,7 +49,8 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from pettingzoo import ParallelEnv
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
 
 from smc_gym.bilateral import SIDE_OBS_DIM
 from smc_gym.bilateral.env import Bilateral1DEnv
@@ -54,7 +64,7 @@ AGENTS = ("master", "slave")
 class BilateralParallelEnv(ParallelEnv):
     """Bilateral teleoperation with a master agent and a slave agent (see module docstring)."""
 
-    metadata = {"name": "bilateral_v0", "render_modes": ["rgb_array"],
+    metadata = {"name": "bilateral_v0", "render_modes": ["human", "rgb_array"],
                 "is_parallelizable": True, "render_fps": 50}
 
     def __init__(self, scenario: str = "sponge", render_mode: str | None = None,
@@ -65,7 +75,7 @@ class BilateralParallelEnv(ParallelEnv):
                 raise ConfigError(f"max_cycles must be an integer >= 1 or None, got "
                                   f"{describe(max_cycles)}")
             max_cycles = int(max_cycles)
-        check_keywords(type(self).__name__, overrides,
+        check_keywords(f"{type(self).__name__}.__init__", overrides,
                        Bilateral1DEnv.scenarios.get(scenario),
                        ("scenario", "render_mode", "max_cycles"))
         self.gym_env = Bilateral1DEnv(scenario=scenario, render_mode=render_mode, **overrides)
@@ -129,7 +139,7 @@ class BilateralParallelEnv(ParallelEnv):
         self._cycles += 1
         if self.max_cycles is not None and self._cycles >= self.max_cycles:
             truncated = not terminated
-        rewards = {ag: float(info["rewards"][ag]) for ag in AGENTS}
+        rewards = {ag: float(info[f"reward_{ag}"]) for ag in AGENTS}
         terms = dict.fromkeys(AGENTS, bool(terminated))
         truncs = dict.fromkeys(AGENTS, bool(truncated))
         infos = {ag: dict(info) for ag in AGENTS}
@@ -155,8 +165,15 @@ class BilateralParallelEnv(ParallelEnv):
 
 
 def parallel_env(**kwargs: Any) -> BilateralParallelEnv:
-    """A :class:`BilateralParallelEnv`; keyword arguments as ``smc_gym/Bilateral1D-v0``."""
+    """The parallel env; keyword arguments as ``smc_gym/Bilateral1D-v0`` plus ``max_cycles``."""
     return BilateralParallelEnv(**kwargs)
 
 
-env = parallel_env  # PettingZoo modules conventionally expose ``env`` as well
+def env(**kwargs: Any) -> AECEnv:
+    """The AEC env (PettingZoo's ``parallel_to_aec`` of :func:`parallel_env`, order-enforced);
+    keyword arguments as :func:`parallel_env`.
+
+    Actions are not wrapped in ``ClipOutOfBoundsWrapper``: the env clips an out-of-range action
+    itself and counts it (``infos[agent]["n_clipped"]``), which a clipping wrapper would hide.
+    """
+    return parallel_to_aec(parallel_env(**kwargs))
