@@ -474,9 +474,10 @@ Z = np.zeros(1, np.float32)
 API_CASES = [
     # unknown keywords: TypeError (Python's convention), listing what is accepted
     ("make foo=1", lambda: gym.make(C, foo=1), UnknownKeyError,
-     "unknown contact env field 'foo', an unexpected keyword argument of Contact1DEnv()"),
+     "Contact1DEnv.__init__() got an unexpected keyword argument 'foo'; accepted: scenario"),
     ("make typo", lambda: gym.make(C, mass_scal=1.0), TypeError, "did you mean 'mass_scale'"),
-    ("make seed=", lambda: gym.make(C, seed=1), TypeError, "'seed', an unexpected keyword"),
+    ("make seed=", lambda: gym.make(C, seed=1), TypeError,
+     "got an unexpected keyword argument 'seed'"),
     ("make bilateral", lambda: gym.make(B, m0=0.1), TypeError, "fields of BilateralParams"),
     ("make max_cycles", lambda: gym.make(B, max_cycles=3), TypeError, "'max_cycles'"),
     ("make_vec foo", lambda: gym.make_vec(C, num_envs=2, foo=1), TypeError,
@@ -489,9 +490,9 @@ API_CASES = [
     ("scenario 5", lambda: gym.make(B, scenario=5), ConfigError, "bilateral scenario 5"),
     ("scenario typo", lambda: gym.make(B, scenario="stel"), ConfigError, "did you mean 'steel'"),
     ("render_mode bogus", lambda: gym.make(C, render_mode="bogus"), ConfigError,
-     "unknown render_mode 'bogus'; accepted: rgb_array, None"),
-    ("render_mode class", lambda: _contact_env(render_mode="human"), ConfigError,
-     "render_mode 'human'"),
+     "unknown render_mode 'bogus'; accepted: human, rgb_array, None"),
+    ("render_mode class", lambda: _contact_env(render_mode="ansi"), ConfigError,
+     "render_mode 'ansi'"),
     ("render_mode 1", lambda: _contact_env(render_mode=1), ConfigError, "render_mode 1"),
     ("m0 str", lambda: gym.make(C, m0="0.1"), ConfigError, "expected float, got str '0.1'"),
     ("m0 array", lambda: gym.make(C, m0=np.array([0.1])), ConfigError, "numpy.ndarray"),
@@ -604,7 +605,8 @@ def test_unknown_keyword_is_both_type_error_and_config_error():
     with pytest.raises(UnknownKeyError) as exc:
         gym.make(C, not_a_field=1)
     assert isinstance(exc.value, TypeError) and isinstance(exc.value, ValueError)
-    assert "'not_a_field', an unexpected keyword argument of Contact1DEnv()" in str(exc.value)
+    assert ("Contact1DEnv.__init__() got an unexpected keyword argument 'not_a_field'"
+            in str(exc.value))
 
 
 # --- inputs that were wrongly rejected ---------------------------------------------------------

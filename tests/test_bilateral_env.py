@@ -35,7 +35,8 @@ def test_make_and_spaces():
     assert env.observation_space.dtype == np.float32
     obs, info = env.reset(seed=0)
     assert obs.dtype == np.float32 and obs.shape == (ph.OBS_DIM,)
-    assert set(SIGNALS) <= set(info) and "params" in info and "nominal" in info
+    assert set(SIGNALS) <= set(info)
+    assert env.unwrapped.params is not None and env.unwrapped.nominal is not None
 
 
 @pytest.mark.parametrize("scenario", ["sponge", "heldout"])
@@ -67,12 +68,14 @@ def test_same_seed_same_trajectory_bit_for_bit(scenario):
     assert not np.array_equal(a[0], c[0])
 
 
-def test_reset_info_has_sampled_params():
+def test_reset_samples_params():
     env = gym.make("smc_gym/Bilateral1D-v0", scenario="randomized")
-    _, i1 = env.reset(seed=1)
-    _, i2 = env.reset(seed=2)
-    assert i1["params"]["k_e"] != i2["params"]["k_e"]
-    assert i1["params"]["alpha"] in (0.5, 1.0, 2.0)
+    env.reset(seed=1)
+    p1 = env.unwrapped.params
+    env.reset(seed=2)
+    p2 = env.unwrapped.params
+    assert p1.k_e != p2.k_e
+    assert p1.alpha in (0.5, 1.0, 2.0)
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
@@ -108,7 +111,7 @@ def test_divergence_terminates_with_failure():
         if term:
             break
     assert term and not trunc
-    assert info["failure"].startswith(("over-speed", "left the workspace"))
+    assert env.failures[info["failure"]].startswith(("over-speed", "left the workspace"))
     assert r < -50  # the failure penalty
 
 
@@ -134,7 +137,7 @@ def test_observation_decodes_to_si():
 
 
 def test_bad_override_is_a_one_line_config_error():
-    with pytest.raises(ConfigError, match="unknown bilateral env field 'k_ee'.*did you mean"):
+    with pytest.raises(ConfigError, match="unexpected keyword argument 'k_ee'.*did you mean"):
         gym.make("smc_gym/Bilateral1D-v0", k_ee=1.0)
     with pytest.raises(ConfigError, match="op_shape must be one of"):
         gym.make("smc_gym/Bilateral1D-v0", op_shape="wiggle")

@@ -79,7 +79,8 @@ def test_evaluate_batched_bilateral_smc_metrics():
 def test_sb3_adapter_matches_dummy_vec_env(mode):
     n = 3
     ours = SB3VecEnv(gym.make_vec(ENV_ID, num_envs=n, scenario="randomized",
-                                  autoreset_mode=mode, **SHORT), info_keys=("rewards", "f_e"))
+                                  autoreset_mode=mode, **SHORT),
+                      info_keys=("reward_master", "reward_slave", "f_e"))
     ref = DummyVecEnv([lambda: gym.make(ENV_ID, scenario="randomized", **SHORT)
                        for _ in range(n)])
     assert ours.seed(5) == ref.seed(5)
@@ -98,7 +99,8 @@ def test_sb3_adapter_matches_dummy_vec_env(mode):
                 dones += 1
                 assert (i1[k]["terminal_observation"].tobytes()
                         == i2[k]["terminal_observation"].tobytes())
-                assert ours.reset_infos[k]["params"] == ref.reset_infos[k]["params"]
+                assert ours.get_attr("params", k) == ref.get_attr("params", k)
             else:
-                assert i1[k]["rewards"] == i2[k]["rewards"] and i1[k]["f_e"] == i2[k]["f_e"]
+                for key in ("reward_master", "reward_slave", "f_e"):
+                    assert i1[k][key] == i2[k][key]
     assert dones >= 5

@@ -1,5 +1,6 @@
 """Gymnasium API contracts of smc_gym/Contact1D-v0."""
 
+import dataclasses
 import warnings
 
 import gymnasium as gym
@@ -51,31 +52,36 @@ def test_same_seed_same_trajectory_bit_for_bit():
 
 def test_different_seeds_different_parameters_and_noise():
     env = gym.make(ENV_ID, scenario="randomized")
-    p0 = env.reset(seed=0)[1]["params"]
-    p1 = env.reset(seed=1)[1]["params"]
+    env.reset(seed=0)
+    p0 = env.unwrapped.params
+    env.reset(seed=1)
+    p1 = env.unwrapped.params
     for name in ("mass_scale", "gain_scale", "dis_amp", "env_stiffness", "obs_phase"):
-        assert p0[name] != p1[name]
+        assert getattr(p0, name) != getattr(p1, name)
     assert _trajectory(0) != _trajectory(1)
 
 
-def test_reset_info_has_parameters_and_nominal():
+def test_reset_info_has_signals_and_parameters_are_attributes():
     env = gym.make(ENV_ID, scenario="randomized")
     _, info = env.reset(seed=3)
     assert set(SIGNALS) <= set(info)
-    assert 0.8 <= info["params"]["mass_scale"] <= 1.2
-    assert info["nominal"] == {"m0": 0.1, "kt0": 0.64, "u_max": 100.0, "control_dt": 1e-3}
-    assert info["scenario"] == "randomized"
+    base = env.unwrapped
+    assert 0.8 <= base.params.mass_scale <= 1.2
+    assert dataclasses.asdict(base.nominal) == {"m0": 0.1, "kt0": 0.64, "u_max": 100.0,
+                                                "control_dt": 1e-3}
+    assert base.scenario.name == "randomized"
 
 
 def test_keyword_override_pins_a_sampled_field():
     env = gym.make(ENV_ID, scenario="randomized", mass_scale=1.1, force_limit=12)
     for seed in range(3):
-        p = env.reset(seed=seed)[1]["params"]
-        assert p["mass_scale"] == 1.1 and p["force_limit"] == 12.0
+        env.reset(seed=seed)
+        p = env.unwrapped.params
+        assert p.mass_scale == 1.1 and p.force_limit == 12.0
 
 
 def test_bad_override_is_a_one_line_error():
-    with pytest.raises(ConfigError, match="unknown contact env field 'mass_scal'.*mass_scale"):
+    with pytest.raises(ConfigError, match="unexpected keyword argument 'mass_scal'.*mass_scale"):
         gym.make(ENV_ID, mass_scal=1.0)
     with pytest.raises(ConfigError, match="expected float"):
         gym.make(ENV_ID, m0="heavy")
@@ -130,7 +136,7 @@ def test_divergence_terminates_with_failure():
         if term:
             break
     assert term and not trunc
-    assert "workspace" in info["failure"]
+    assert "workspace" in env.unwrapped.failures[info["failure"]]
     assert np.isfinite(obs).all() and np.isfinite(r) and r <= -100
 
 
@@ -139,7 +145,7 @@ def test_non_finite_state_terminates_with_finite_outputs():
     env.reset(seed=0)
     env.unwrapped.sim.state[0, 1] = np.inf  # no in-range parameters diverge in one step
     obs, r, term, _, info = env.step(np.ones(1, np.float32))
-    assert term and info["failure"] == "non-finite state"
+    assert term and env.unwrapped.failures[info["failure"]] == "non-finite state"
     assert np.isfinite(obs).all() and np.isfinite(r)
     assert all(np.isfinite(info[k]) for k in SIGNALS if k != "f_ref")
 

@@ -254,7 +254,7 @@ def test_failure_costs_the_worst_rest_of_the_episode():
             break
         ret += r
         assert -p.step_cost_max <= r <= 0
-    assert info["failure"] == "left the workspace |x| > x_limit"
+    assert env.unwrapped.failures[info["failure"]] == "left the workspace |x| > x_limit"
     assert r == -p.step_cost_max * (2 * p.max_steps - k + 1)
     assert ret + r < -p.step_cost_max * p.max_steps
 

@@ -73,7 +73,7 @@ def test_same_trajectory_as_the_gym_env():
         g_obs, g_r, g_term, g_trunc, g_info = genv.step(a)
         p_obs, p_r, p_term, p_trunc, p_info = penv.step({"master": a[:1], "slave": a[1:]})
         assert g_info == {k: v for k, v in p_info["master"].items()}
-        assert p_r == g_info["rewards"]
+        assert p_r == {"master": g_info["reward_master"], "slave": g_info["reward_slave"]}
         assert p_term["master"] == g_term and p_trunc["slave"] == g_trunc
 
 

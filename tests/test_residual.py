@@ -45,7 +45,7 @@ def test_residual_envs_with_zero_action_reproduce_the_smc(task, scenario, side, 
     spec = TASK_SPECS[task]
     seeds = [7, 8]
     ref = rollout_batched(task, "smc", scenario, seeds, env_overrides=env)
-    venv = ResidualVectorEnv(task, 2, scenario, side=side, **env)
+    venv = ResidualVectorEnv(task, 2, scenario, side=side, autoreset_mode="SameStep", **env)
     single = gym.make(spec.env_id.replace("-v0", "Residual-v0"), scenario=scenario, side=side,
                       **env)
     obs, _ = venv.reset(seed=seeds)

@@ -28,7 +28,8 @@ def test_adapter_matches_dummy_vec_env_including_terminal_observations(mode):
     ref = _dummy(n)
     assert ours.seed(21) == ref.seed(21)
     assert np.array_equal(ours.reset(), ref.reset())
-    assert ours.reset_infos[2]["params"] == ref.reset_infos[2]["params"]
+    assert ours.reset_infos[2] == ref.reset_infos[2]
+    assert ours.get_attr("params", 2) == ref.get_attr("params", 2)
     rng = np.random.default_rng(0)
     seen = {"truncated": 0, "terminated": 0}
     for _ in range(150):
@@ -47,7 +48,8 @@ def test_adapter_matches_dummy_vec_env_including_terminal_observations(mode):
                 # the returned observation is the next episode's first one, not the last one
                 assert not np.array_equal(term, o1[k])
                 assert ours.reset_infos[k]["t"] == 0.0
-                assert ours.reset_infos[k]["params"] == ref.reset_infos[k]["params"]
+                assert ours.reset_infos[k] == ref.reset_infos[k]
+                assert ours.get_attr("params", k) == ref.get_attr("params", k)
                 seen["truncated" if i1[k]["TimeLimit.truncated"] else "terminated"] += 1
     assert seen["truncated"] >= 3 and seen["terminated"] >= 3
 

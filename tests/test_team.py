@@ -38,7 +38,7 @@ def _pz_envs(n, seed, scenario="randomized", **kw):
 @pytest.mark.parametrize("actions", ["random", "failing"])
 def test_team_rows_rewards_and_episode_ends_are_the_pettingzoo_envs(actions):
     n, seed = 3, 40
-    env = TeamVectorEnv(n, "randomized", "shared", **SHORT)
+    env = TeamVectorEnv(n, "randomized", "shared", autoreset_mode="SameStep", **SHORT)
     obs, _ = env.reset(seed=seed)
     pz, pobs = _pz_envs(n, seed, **SHORT)
     rng = np.random.default_rng(0)
@@ -71,7 +71,7 @@ def test_team_rows_rewards_and_episode_ends_are_the_pettingzoo_envs(actions):
 
 def test_time_limit_is_a_truncation_sb3_bootstraps_from():
     n = 2
-    sb3 = SB3VecEnv(TeamVectorEnv(n, "randomized", "shared", **SHORT))
+    sb3 = SB3VecEnv(TeamVectorEnv(n, "randomized", "shared", autoreset_mode="SameStep", **SHORT))
     sb3.seed(7)
     sb3.reset()
     pz, _ = _pz_envs(n, 7, **SHORT)
@@ -109,7 +109,7 @@ def test_mixed_team_with_the_smc_half_is_the_smc_bit_for_bit():
 def _ppo_on(mode, n=2):
     from stable_baselines3 import PPO
 
-    venv = SB3VecEnv(TeamVectorEnv(n, "sponge", mode, **SHORT))
+    venv = SB3VecEnv(TeamVectorEnv(n, "sponge", mode, autoreset_mode="SameStep", **SHORT))
     return PPO(PerAgentPolicy, venv, n_steps=16, batch_size=32, seed=0, device="cpu",
                policy_kwargs={"net_arch": [8]})
 
