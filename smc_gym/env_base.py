@@ -194,7 +194,8 @@ class SimEnv(gym.Env):
         self._ended = None
         if self.render_mode == "human":
             self.render()
-        return self.sim.obs[0].copy(), self._info(False, int(self.sim.failure[0]))
+        return self.sim.obs[0].copy(), self._info(False, int(self.sim.failure[0]),
+                                                  self.sim.reward[0].tolist())
 
     def step(self, action):
         if self._ended is not None:
@@ -213,10 +214,10 @@ class SimEnv(gym.Env):
         if self.render_mode == "human" and (k % self._steps_per_frame == 0 or terminated
                                             or truncated):
             self.render()
-        reward = self.sim.reward[0] if self.reward_column is None \
-            else self.sim.reward[0, self.reward_column]
-        return self.sim.obs[0].copy(), float(reward), terminated, truncated, \
-            self._info(clipped, code)
+        rewards = self.sim.reward[0].tolist()  # a float, or a list of the reward columns
+        reward = rewards if self.reward_column is None else rewards[self.reward_column]
+        return self.sim.obs[0].copy(), reward, terminated, truncated, \
+            self._info(clipped, code, rewards)
 
     def render(self):
         """The frame (``rgb_array``), or draw it in the window (``human``, returns None)."""
@@ -239,12 +240,10 @@ class SimEnv(gym.Env):
         """RGB frame of one row of signals (a task draws its own picture)."""
         raise NotImplementedError
 
-    def _info(self, clipped: bool, failure: int) -> dict[str, Any]:
+    def _info(self, clipped: bool, failure: int, rewards: Any) -> dict[str, Any]:
         info = dict(zip(self.physics.SIGNALS, self.sim.sig[0].tolist()))
-        if self.reward_keys:
-            r = self.sim.reward[0].tolist()
-            for key, col in self.reward_keys:
-                info[key] = r[col]
+        for key, col in self.reward_keys:
+            info[key] = rewards[col]
         info["clipped"] = clipped
         info["n_clipped"] = self._n_clipped
         info["failure"] = failure
