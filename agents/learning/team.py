@@ -25,9 +25,9 @@ Modes (run config section ``team``):
   slave half) or a run folder (a trained pair, or any trained bilateral controller).
 
 Episodes end together for both agents (both terminate on a failure, both truncate at the time
-limit), and the time limit is a truncation: :class:`TeamVectorEnv` reports each row's last
-observation in ``info["final_obs"]``, which SB3 bootstraps from (SuperSuit's conversion of a
-PettingZoo env drops that distinction).
+limit), and the time limit is a truncation: in the same-step autoreset mode training asks for,
+:class:`TeamVectorEnv` reports each row's last observation in ``info["final_obs"]``, which SB3
+bootstraps from (SuperSuit's conversion of a PettingZoo env drops that distinction).
 
 A trained team is a controller like any other (:class:`TeamController`): it goes through
 ``smc_gym.agents.core.rollout.evaluate_batched`` and ``smc-gym evaluate``. :func:`team_agents`
