@@ -378,7 +378,7 @@ def _layer_run(controller: str, ov_items: tuple[tuple[str, Any], ...], T: float,
             j += 1
             rec[j] = [info[key] for key in keys]
             if terminated or truncated:
-                failure, done = str(info.get("failure", "")), True
+                failure, done = str(env.unwrapped.failures[int(info["failure"])]), True
                 break
         if done:
             break

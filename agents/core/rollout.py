@@ -143,6 +143,7 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
     ctrl = build_controller(task, controller, nominal, n, controller_overrides)
     obs, info = venv.reset(seed=seeds)
     params = _per_env(venv, "params")  # frozen dataclasses: safe to keep across autoresets
+    failure_names = _per_env(venv, "failures")[0]  # info["failure"] is a code, index into these
     if observer is not None:
         observer.reset(venv, info)
     ctrl.reset()
@@ -176,7 +177,7 @@ def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: l
         if new.any():
             length[new] = step
             for i in np.flatnonzero(new & terminated):
-                failure[i] = str(info["failure"][i])
+                failure[i] = str(failure_names[int(info["failure"][i])])
             ended |= new
     venv.close()
     signals = {k: np.stack(v) for k, v in rows.items()}
