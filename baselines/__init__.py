@@ -11,7 +11,7 @@ from typing import Any
 
 from smc_gym.baselines import bilateral as _bilateral
 from smc_gym.baselines import contact as _contact
-from smc_gym.baselines.protocol import Controller
+from smc_gym.baselines.protocol import Controller, Schedulable
 from smc_gym.config import ConfigError, replace_fields
 
 
@@ -69,4 +69,4 @@ def make_controller(task: str, name: str, nominal: Any, num_envs: int = 1,
     return spec.cls(nominal=nominal, num_envs=num_envs, params=params)
 
 
-__all__ = ["CONTROLLERS", "Controller", "ControllerSpec", "make_controller"]
+__all__ = ["CONTROLLERS", "Controller", "ControllerSpec", "Schedulable", "make_controller"]

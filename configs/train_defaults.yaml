@@ -34,6 +34,13 @@ common:
     # residual and the hybrid stays close to the SMC (docs/training.md#residual-hybrids)
     integrate: own
     side: both
+  # gain-scheduled hybrids (smc_gym.agents.learning.scheduled): only in a run config that
+  # names the section
+  schedule:
+    enabled: false
+    base: smc
+    bound: 4.0     # each scheduled gain within [1/4, 4] times the preset's
+    hold: step
   team:
     mode: none
     fixed: smc

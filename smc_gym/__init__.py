@@ -26,11 +26,12 @@ if "smc_gym/Bilateral1D-v0" not in registry:
     register(id="smc_gym/Bilateral1D-v0", entry_point="smc_gym.bilateral.env:Bilateral1DEnv",
              vector_entry_point="smc_gym.bilateral.vector_env:Bilateral1DVectorEnv")
 
-# Residual-on-SMC hybrids (agents/residual.py): the SMC plus a learned correction, for users
-# who train with plain SB3 or rl_zoo3. Registration is by name, so importing smc_gym still
-# imports neither the baselines nor torch.
+# The hybrids (smc_gym.agents.learning.residual and .scheduled): the SMC plus a learned
+# correction, or the SMC with learned gains, for users who train with plain SB3 or rl_zoo3.
+# Registration is by name, so importing smc_gym still imports neither the baselines nor torch.
 for _task, _name in (("contact", "Contact1D"), ("bilateral", "Bilateral1D")):
-    if f"smc_gym/{_name}Residual-v0" not in registry:
-        register(id=f"smc_gym/{_name}Residual-v0",
-                 entry_point=f"smc_gym.agents.learning.residual:{_task}_residual_env",
-                 vector_entry_point=f"smc_gym.agents.learning.residual:{_task}_residual_vector_env")
+    for _kind, _module in (("Residual", "residual"), ("Scheduled", "scheduled")):
+        if f"smc_gym/{_name}{_kind}-v0" not in registry:
+            _where = f"smc_gym.agents.learning.{_module}:{_task}_{_module}"
+            register(id=f"smc_gym/{_name}{_kind}-v0", entry_point=f"{_where}_env",
+                     vector_entry_point=f"{_where}_vector_env")

@@ -135,6 +135,11 @@ SCHEMA: dict[str, Any] = {
             "integrate": {"enum": ["own", "applied"]},
             "side": {"enum": ["both", "master", "slave"]},
         }},
+        "schedule": {"type": "object", "additionalProperties": False, "properties": {
+            "enabled": {"type": "boolean"}, "base": {"type": "string"},
+            "bound": {"type": "number", "exclusiveMinimum": 1, "maximum": 100},
+            "hold": {"enum": ["step", "episode"]},
+        }},
         "team": {"type": "object", "additionalProperties": False, "properties": {
             "mode": {"enum": ["none", "shared", "independent", "master", "slave"]},
             "fixed": {"type": "string", "minLength": 1},
@@ -170,14 +175,16 @@ DEFAULTS_SCHEMA: dict[str, Any] = {
     "properties": {
         "common": {
             "type": "object", "additionalProperties": False,
-            "required": [s for s in SECTIONS if s not in ("name", "task")],
+            # schedule is optional: a run config without it resolves without it (the configs
+            # and run folders written before gain-scheduled hybrids existed stay as they were)
+            "required": [s for s in SECTIONS if s not in ("name", "task", "schedule")],
             "properties": {
                 "scenario": {"type": ["string", "null"], "minLength": 1},
                 "env": _props["env"],
                 "algo": {"type": "object", "additionalProperties": False, "required": ["name"],
                          "properties": _COMMON_ALGO},
-                **{s: _complete(_props[s]) for s in ("train", "normalize", "residual", "team",
-                                                      "eval")},
+                **{s: _complete(_props[s]) for s in ("train", "normalize", "residual",
+                                                      "schedule", "team", "eval")},
             }},
         **{a: {"type": "object", "additionalProperties": False, "properties": {
             "algo": {"type": "object", "additionalProperties": False,
@@ -288,6 +295,8 @@ def resolve(raw: Mapping[str, Any], defaults: str | Path | None = None) -> dict[
     if name not in ALGOS:
         raise ConfigError(f"algo.name: {name!r} is not accepted; accepted: {', '.join(ALGOS)}")
     cfg = _merge(defaults_for(name, layers), raw)
+    if "schedule" not in raw:
+        cfg.pop("schedule", None)
     algo = cfg["algo"] = _ordered(cfg["algo"], ALGO_KEYS[name])
     if isinstance(algo.get("policy_kwargs"), dict):
         algo["policy_kwargs"] = _ordered(algo["policy_kwargs"], _POLICY_KWARGS["properties"])
@@ -310,8 +319,18 @@ def resolve(raw: Mapping[str, Any], defaults: str | Path | None = None) -> dict[
         if res["base"] not in CONTROLLERS[cfg["task"]]:
             raise ConfigError(f"residual.base: unknown {cfg['task']} controller "
                               f"{res['base']!r}; accepted: {', '.join(CONTROLLERS[cfg['task']])}")
+    sched = cfg.get("schedule", {"enabled": False})
+    if sched["enabled"]:
+        from smc_gym.agents.learning.scheduled import check_schedule
+
+        if res["enabled"]:
+            raise ConfigError("schedule.enabled and residual.enabled cannot be combined: the "
+                              "learned part either corrects the SMC's action or sets its gains")
+        check_schedule(cfg["task"], sched["base"], sched["bound"], sched["hold"])
     team = cfg["team"]
     if team["mode"] != "none":
+        if sched["enabled"]:
+            raise ConfigError("schedule.enabled and team.mode cannot be combined")
         from smc_gym.agents.learning.refs import fixed_factory
         from smc_gym.agents.learning.team import check_team, fixed_side
 

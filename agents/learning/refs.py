@@ -14,19 +14,25 @@ from typing import Any
 from smc_gym.agents.learning import team
 from smc_gym.agents.learning.policy import PolicyController, load_model, read_run_config
 from smc_gym.agents.learning.residual import HybridController, base_controller
+from smc_gym.agents.learning.scheduled import ScheduledController
 from smc_gym.agents.learning.team import LEARNERS, TeamController, fixed_side
+from smc_gym.baselines import make_controller
 from smc_gym.config import ConfigError
 
 
 def policy_factory(cfg: dict[str, Any], model: Any, normalizer: Any | None, label: str):
     """``factory(nominal, num_envs)`` of a policy: the policy alone, or the hybrid on its base
-    controller when the run config's ``residual`` is enabled."""
+    controller when the run config's ``residual`` or ``schedule`` is enabled."""
     task, res = cfg["task"], cfg.get("residual", {})
+    sched = cfg.get("schedule", {})
     if cfg.get("team", {}).get("mode", "none") != "none":
         return team_factory(cfg, model, normalizer, label)
 
     def factory(nominal: Any, num_envs: int):
         policy = PolicyController(model, normalizer, task, num_envs)
+        if sched.get("enabled"):
+            base = make_controller(task, sched["base"], nominal, num_envs)
+            return ScheduledController(base, policy, sched["bound"], sched["hold"])
         if not res.get("enabled"):
             return policy
         base = base_controller(task, nominal, num_envs, res["base"], res["integrate"])

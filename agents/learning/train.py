@@ -118,6 +118,13 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
         venv = ResidualVectorEnv(cfg["task"], n, cfg["scenario"], res["authority"],
                                  res["integrate"], res["side"], res["base"],
                                  autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])
+    elif cfg.get("schedule", {}).get("enabled"):
+        from smc_gym.agents.learning.scheduled import ScheduledVectorEnv
+
+        s = cfg["schedule"]
+        venv = ScheduledVectorEnv(cfg["task"], n, cfg["scenario"], s["bound"], s["hold"],
+                                  s["base"], autoreset_mode=AutoresetMode.SAME_STEP,
+                                  **cfg["env"])
     else:
         venv = gym.make_vec(spec.env_id, num_envs=n, scenario=cfg["scenario"],
                             autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])
@@ -187,7 +194,7 @@ def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
         policy = PerAgentPolicy
     model = cls(policy, env, seed=algorithm_seed(cfg["train"]["seed"]), device="cpu", verbose=0,
                 tensorboard_log=str(tb_dir) if tb_dir else None, **a)
-    if cfg["residual"]["enabled"]:
+    if cfg["residual"]["enabled"] or cfg.get("schedule", {}).get("enabled"):
         zero_final_layer(model)
     return model
 
