@@ -34,6 +34,10 @@ common:
     # residual and the hybrid stays close to the SMC (docs/training.md#residual-hybrids)
     integrate: own
     side: both
+  # the last K observations and actions in the observation (smc_gym.history): only in a run
+  # config that names the section
+  memory:
+    history: 0
   # gain-scheduled hybrids (smc_gym.agents.learning.scheduled): only in a run config that
   # names the section
   schedule:

@@ -208,3 +208,22 @@ def test_on_validation_can_stop_a_run(tmp_path):
                     steps > 0)
     assert compute["stopped"] and seen[0] == (0, 4) and len(seen) == 2
     assert compute["env_steps"] < cfg["train"]["total_timesteps"]
+
+
+def test_a_run_with_an_observation_history_trains_and_evaluates(tmp_path):
+    from smc_gym.agents.learning.train import train
+
+    path = next(p for p in CONFIGS if p.stem == "contact_residual_ppo")
+    cfg = _smoke(path, ["memory.history=3"])
+    assert cfg["memory"] == {"history": 3}
+    train(cfg, tmp_path / "r", progress=False)
+    task, factory, _ = controller_factory(str(tmp_path / "r"))
+    trajs = rollout_batched(task, factory, "nominal", [1, 2], env_overrides={"time_limit": 0.2})
+    assert all(np.isfinite(t.signals["u"]).all() for t in trajs)
+    # the policy's input is the hybrid's observation with 3 steps of history
+    model_dim = __import__("stable_baselines3").PPO.load(tmp_path / "r" / "model.zip") \
+        .observation_space.shape[0]
+    assert model_dim == 4 * 12 + 3 * 1
+    with pytest.raises(ConfigError, match="memory.history and team.mode"):
+        train_config.load(next(p for p in CONFIGS if p.stem == "bilateral_two_agent_shared_ppo"),
+                          ["memory.history=2"])

@@ -135,6 +135,9 @@ SCHEMA: dict[str, Any] = {
             "integrate": {"enum": ["own", "applied"]},
             "side": {"enum": ["both", "master", "slave"]},
         }},
+        "memory": {"type": "object", "additionalProperties": False, "properties": {
+            "history": {"type": "integer", "minimum": 0, "maximum": 32},
+        }},
         "schedule": {"type": "object", "additionalProperties": False, "properties": {
             "enabled": {"type": "boolean"}, "base": {"type": "string"},
             "bound": {"type": "number", "exclusiveMinimum": 1, "maximum": 100},
@@ -155,6 +158,8 @@ SCHEMA: dict[str, Any] = {
 }
 
 SECTIONS = tuple(SCHEMA["properties"])
+#: sections a resolved config holds only if its run config names them
+OPTIONAL = ("memory", "schedule")
 
 #: the defaults under every run config: ``configs/train_defaults.yaml`` in a clone (the package
 #: links to it), a copy of it inside an installed package
@@ -175,16 +180,16 @@ DEFAULTS_SCHEMA: dict[str, Any] = {
     "properties": {
         "common": {
             "type": "object", "additionalProperties": False,
-            # schedule is optional: a run config without it resolves without it (the configs
-            # and run folders written before gain-scheduled hybrids existed stay as they were)
-            "required": [s for s in SECTIONS if s not in ("name", "task", "schedule")],
+            # schedule and memory are optional: a run config without them resolves without
+            # them (the configs and run folders written before they existed stay as they were)
+            "required": [s for s in SECTIONS if s not in ("name", "task", *OPTIONAL)],
             "properties": {
                 "scenario": {"type": ["string", "null"], "minLength": 1},
                 "env": _props["env"],
                 "algo": {"type": "object", "additionalProperties": False, "required": ["name"],
                          "properties": _COMMON_ALGO},
                 **{s: _complete(_props[s]) for s in ("train", "normalize", "residual",
-                                                      "schedule", "team", "eval")},
+                                                      "memory", "schedule", "team", "eval")},
             }},
         **{a: {"type": "object", "additionalProperties": False, "properties": {
             "algo": {"type": "object", "additionalProperties": False,
@@ -295,8 +300,9 @@ def resolve(raw: Mapping[str, Any], defaults: str | Path | None = None) -> dict[
     if name not in ALGOS:
         raise ConfigError(f"algo.name: {name!r} is not accepted; accepted: {', '.join(ALGOS)}")
     cfg = _merge(defaults_for(name, layers), raw)
-    if "schedule" not in raw:
-        cfg.pop("schedule", None)
+    for section in OPTIONAL:
+        if section not in raw:
+            cfg.pop(section, None)
     algo = cfg["algo"] = _ordered(cfg["algo"], ALGO_KEYS[name])
     if isinstance(algo.get("policy_kwargs"), dict):
         algo["policy_kwargs"] = _ordered(algo["policy_kwargs"], _POLICY_KWARGS["properties"])
@@ -331,6 +337,9 @@ def resolve(raw: Mapping[str, Any], defaults: str | Path | None = None) -> dict[
     if team["mode"] != "none":
         if sched["enabled"]:
             raise ConfigError("schedule.enabled and team.mode cannot be combined")
+        if cfg.get("memory", {}).get("history", 0):
+            raise ConfigError("memory.history and team.mode cannot be combined: each agent's "
+                              "row would need its own history; use team.mode none")
         from smc_gym.agents.learning.refs import fixed_factory
         from smc_gym.agents.learning.team import check_team, fixed_side
 

@@ -28,15 +28,39 @@ CONFIG = "config.yaml"
 class PolicyController:
     """``act(obs)`` = clip(policy(normalise(obs)), -1, 1), batched over ``num_envs``."""
 
-    def __init__(self, model: Any, normalizer: Any | None, task: str, num_envs: int) -> None:
+    def __init__(self, model: Any, normalizer: Any | None, task: str, num_envs: int,
+                 history: int = 0) -> None:
         self.model, self.normalizer = model, normalizer
         self.task, self.num_envs = task, num_envs
+        self.k = history
+        self._history: Any = None
+        self._last: np.ndarray | None = None
+        self._fresh = np.ones(num_envs, dtype=bool)
 
     def reset(self, mask: np.ndarray | None = None) -> None:
-        """Stateless (an MLP policy): nothing to forget."""
+        """An MLP policy is stateless; with an observation history, the rows of ``mask``
+        start a new one at their next observation."""
+        self._fresh[slice(None) if mask is None else np.asarray(mask, dtype=bool)] = True
+
+    def _with_history(self, o: np.ndarray) -> np.ndarray:
+        # the observation the training env's smc_gym.history wrapper gave the policy, rebuilt
+        # from what this controller saw and did
+        from smc_gym.history import History
+
+        if self._history is None:
+            act_dim = int(np.prod(self.model.action_space.shape))
+            self._history = History(self.num_envs, o.shape[1], act_dim, self.k)
+        if self._last is not None:
+            self._history.push(self._last, o)
+        if self._fresh.any():
+            self._history.start(o, self._fresh)
+        self._fresh[:] = False
+        return self._history.observation()
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         o = np.asarray(obs, dtype=np.float32)
+        if self.k:
+            o = self._with_history(o)
         if self.normalizer is not None:
             o = self.normalizer.normalize_obs(o)
         action, _ = self.model.predict(o, deterministic=True)
@@ -44,7 +68,9 @@ class PolicyController:
         if not np.all(np.isfinite(action)):
             raise FloatingPointError("the policy produced a non-finite action; the model or "
                                      "its normalisation statistics are corrupt")
-        return np.clip(action, -1.0, 1.0)
+        action = np.clip(action, -1.0, 1.0)
+        self._last = action
+        return action
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         return {}

@@ -29,7 +29,8 @@ def policy_factory(cfg: dict[str, Any], model: Any, normalizer: Any | None, labe
         return team_factory(cfg, model, normalizer, label)
 
     def factory(nominal: Any, num_envs: int):
-        policy = PolicyController(model, normalizer, task, num_envs)
+        policy = PolicyController(model, normalizer, task, num_envs,
+                                  cfg.get("memory", {}).get("history", 0))
         if sched.get("enabled"):
             base = make_controller(task, sched["base"], nominal, num_envs)
             return ScheduledController(base, policy, sched["bound"], sched["hold"])

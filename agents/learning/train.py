@@ -128,6 +128,11 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
     else:
         venv = gym.make_vec(spec.env_id, num_envs=n, scenario=cfg["scenario"],
                             autoreset_mode=AutoresetMode.SAME_STEP, **cfg["env"])
+    k = cfg.get("memory", {}).get("history", 0)
+    if k:
+        from smc_gym.history import VectorObsHistory
+
+        venv = VectorObsHistory(venv, k)
     sb3 = SB3VecEnv(venv)
     timer = EnvTimer(sb3)
     # env i starts from train_env_seed(s, i) = train_env_seed(s, 0) + i (VecEnv.seed semantics);
