@@ -23,7 +23,7 @@ KINDS = {
              "test_bilateral_metrics.py", "test_bilateral_physics.py",
              "test_bilateral_vector_env.py", "test_contact_baselines.py", "test_contact_env.py",
              "test_contact_gaming.py", "test_contact_physics.py", "test_conventions.py",
-             "test_scheduled.py", "test_history.py",
+             "test_scheduled.py", "test_history.py", "test_curves.py",
              "test_evaluate.py", "test_golden.py", "test_layout.py", "test_metrics.py",
              "test_pz_bilateral.py", "test_reward_mirrors_cost.py",
              "test_scenarios_sampling.py", "test_seeds.py", "test_stats.py",

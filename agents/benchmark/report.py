@@ -291,6 +291,8 @@ def markdown(result: Mapping[str, Any]) -> str:
         if sw.get("family") is not None:
             lines += [""] + _family_lines(sw["family"], ref)
         lines.append("")
+    if result.get("learning"):
+        lines += _learning_lines(result["learning"])
     if result.get("claims"):
         lines += ["## The paper's claims", "", "| claim | where | measured | holds | under |",
                   "|---|---|---|---|---|"]
@@ -309,6 +311,30 @@ def markdown(result: Mapping[str, Any]) -> str:
     if result.get("plots"):
         lines += ["## Plots", ""] + [f"- [{p}](plots/{p})" for p in result["plots"]] + [""]
     return "\n".join(lines)
+
+
+def _when(t: Mapping[str, Any] | None) -> str:
+    if t is None:
+        return "never"
+    return f"{t['steps']:.3g} steps, {t['cpu_seconds']:.3g} CPU-s"
+
+
+def _learning_lines(learning: Sequence[Mapping[str, Any]]) -> list[str]:
+    """When each learned entry reached each baseline on validation (its learning curve)."""
+    lines = ["## Learning curves and cost", "",
+             "Validation cost while training, from each run's own validations, against each "
+             "baseline on the same validation seeds, scenario and overrides (plots "
+             "`learning_*.png`). Parity: the median over training seeds at or below the "
+             "baseline's validation cost; better on every seed: all seeds below it (a sign test "
+             "at p = 1/32 with 5 seeds; not reported with fewer). CPU-s are the slowest seed's.",
+             "", "| task | learned entry | scenario | seeds | baseline | its validation cost | "
+             "parity | better on every seed |", "|---" * 8 + "|"]
+    for c in learning:
+        for b, t in c["times"].items():
+            better = "–" if t["seeds"] < 5 else _when(t["better_all_seeds"])
+            lines.append(f"| {c['task']} | `{c['label']}` | `{c['scenario']}` | {t['seeds']} | "
+                         f"`{b}` | {_fmt(t['level'])} | {_when(t['parity'])} | {better} |")
+    return lines + [""]
 
 
 def sweep_cell(p: Mapping[str, Any]) -> str:

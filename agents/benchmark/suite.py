@@ -708,13 +708,51 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
         "claims": claims, "failed_cells": failed}
     from smc_gym.agents.benchmark import report
 
+    learning = learning_curves(cfg, out_dir)
+    result["learning"] = [{k: v for k, v in c.items() if k != "curves"} for c in learning]
     if plots:
         if (out_dir / "plots").is_dir():
             shutil.rmtree(out_dir / "plots")
         result["plots"] = write_plots(cfg, result, out_dir)
+        result["plots"] += write_learning_plots(learning, out_dir / "plots")
     result["seconds"] = time.perf_counter() - t0
     report.write_all(out_dir, result)
     return result
+
+
+LEARNED_KINDS = ("train", "run")
+
+
+def learning_curves(cfg: Mapping[str, Any], out_dir: Path) -> list[dict[str, Any]]:
+    """Validation curves of every learned entry whose runs recorded them, with the reference
+    and the config's other baselines of that task on the same validation seeds
+    (:mod:`smc_gym.agents.benchmark.curves`)."""
+    from smc_gym.agents.benchmark.curves import entry_curves
+
+    out = []
+    for e in cfg["entries"]:
+        if e["kind"] not in LEARNED_KINDS:
+            continue
+        for task in e["tasks"]:
+            names = [cfg["reference"]] + [b["strata"][0]["ref"] for b in cfg["entries"]
+                                          if b["kind"] == "baseline" and task in b["tasks"]
+                                          and b["strata"][0]["ref"] != cfg["reference"]]
+            c = entry_curves(e, task, list(dict.fromkeys(names)), out_dir / "cells" / "reference")
+            if c is not None:
+                out.append({"task": task, **c})
+    return out
+
+
+def write_learning_plots(learning: list[dict[str, Any]], plots: Path) -> list[str]:
+    from smc_gym.agents.benchmark.curves import plot_learning_curves
+
+    plots.mkdir(parents=True, exist_ok=True)
+    names = []
+    for c in learning:
+        name = f"learning_{c['task']}_{c['label']}.png".replace("/", "_")
+        plot_learning_curves(c["label"], c["curves"], c["levels"], plots / name)
+        names.append(name)
+    return names
 
 
 def _bar(it, total: int, desc: str):
