@@ -112,7 +112,7 @@ BAD_CONFIGS = [
     ("sweep-unknown-field", lambda r, t: r.update(sweeps=[{**SWEEP, "field": "nope"}]),
      "unknown contact env field 'nope'"),
     ("two-kinds", lambda r, t: r["entries"].append({"baseline": "pd", "run": "runs/x/1"}),
-     "entries[1]: give exactly one of baseline, agent, run, train; got baseline, run"),
+     "entries[1]: give exactly one of baseline, agent, run, train, policy; got baseline, run"),
     ("duplicate-labels", lambda r, t: r["entries"].append({"baseline": "pd"}),
      "two entries are labelled 'pd'"),
     ("not-a-run-folder", lambda r, t: r["entries"].append({"run": _bad_run_folder(t)}),

@@ -32,6 +32,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import os
 import time
 import traceback
 from collections.abc import Callable, Mapping
@@ -78,6 +79,10 @@ _ENTRY = {"type": "object", "additionalProperties": False, "properties": {
                       {"type": "array", "items": {"type": "string", "minLength": 1},
                        "minItems": 1}]},
     "train": {"type": "string", "minLength": 1},
+    # an outside policy: module:callable or a policy file with its sidecar
+    # (smc_gym.agents.learning.outside); ``task`` is needed for a callable, checked for a file
+    "policy": {"type": "string", "minLength": 1},
+    "task": {"enum": list(TASK_SPECS)},
     "seeds": {"type": "array", "items": {"type": "integer", "minimum": 0, "maximum": 999},
               "minItems": 1, "uniqueItems": True},
     "set": {"type": "array", "items": {"type": "string"}},
@@ -129,18 +134,24 @@ def _resolve_path(ref: str, base: Path) -> Path:
 
 def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[str, Any]:
     """One entry resolved to ``{label, kind, task(s), strata}``; a stratum is
-    ``{"ref": baseline name or run folder, "seed": training seed or None, "train": ...}``."""
+    ``{"ref": baseline name, run folder or pinned outside policy, "seed": training seed or
+    None, "train": ...}``."""
     from smc_gym.agents.learning.policy import read_run_config
     from smc_gym.baselines import CONTROLLERS
 
-    kinds = [k for k in ("baseline", "agent", "run", "train") if k in raw]
+    kinds = [k for k in ("baseline", "agent", "run", "train", "policy") if k in raw]
     where = f"entries[{i}]"
     if len(kinds) != 1:
-        raise ConfigError(f"{where}: give exactly one of baseline, agent, run, train; got "
-                          f"{', '.join(kinds) or 'none'}")
+        raise ConfigError(f"{where}: give exactly one of baseline, agent, run, train, policy; "
+                          f"got {', '.join(kinds) or 'none'}")
     kind = kinds[0]
     if kind != "train" and ("seeds" in raw or "set" in raw):
         raise ConfigError(f"{where}: seeds and set apply to train entries only")
+    if kind != "policy" and "task" in raw:
+        raise ConfigError(f"{where}: task applies to policy entries only (a baseline runs on "
+                          f"the suites of its tasks, a run on its config's task)")
+    if kind == "policy":
+        return _policy_entry(raw, where, base)
     if kind == "baseline":
         name = raw["baseline"]
         tasks = [t for t in TASK_SPECS if name in CONTROLLERS[t]]
@@ -166,7 +177,7 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
             cfg = read_run_config(p)  # a one-line error if it is not a run folder
             tasks.add(cfg["task"])
             names.add(cfg["name"])
-            strata.append({"ref": str(p), "seed": cfg["train"]["seed"]})
+            strata.append({"ref": _as_path(str(p)), "seed": cfg["train"]["seed"]})
         if len(tasks) != 1:
             raise ConfigError(f"{where}: the run folders of one entry must share a task")
         return {"label": raw.get("label", "/".join(sorted(names))), "kind": kind,
@@ -185,6 +196,40 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
                        "train": {"config": str(path), "set": [*sets, f"train.seed={s}"]}})
     return {"label": raw.get("label", cfg["name"]), "kind": kind, "tasks": [cfg["task"]],
             "strata": strata}
+
+
+def _as_path(ref: str) -> str:
+    """A folder written as a path (``./smc``), so that a reference never reads as the baseline
+    of the same name (``smc_gym.agents.learning.refs``)."""
+    from smc_gym.agents.learning.refs import is_bare
+
+    return f".{os.sep}{ref}" if is_bare(ref) else ref
+
+
+def _policy_entry(raw: Mapping[str, Any], where: str, base: Path) -> dict[str, Any]:
+    """An outside policy, loaded (and a file probed) now so that a bad one is a config error;
+    its stratum is the reference pinned to the content it was loaded from, so the stored cells
+    of an earlier file never stand for a new one."""
+    from smc_gym.agents.learning import outside
+
+    ref, task = raw["policy"], raw.get("task")
+    try:
+        if outside.is_callable_ref(ref):
+            if task is None:
+                raise ConfigError(f"policy {ref!r} is a module:callable and needs task (one "
+                                  f"of {', '.join(TASK_SPECS)})")
+            pinned, label = outside.pin_callable(ref), outside.split_pin(ref)[0]
+        elif outside.is_file_ref(ref):
+            policy = outside.load_policy_file(_resolve_path(outside.split_pin(ref)[0], base),
+                                              task)
+            pinned, label, task = policy.pinned, policy.path.name, policy.task
+        else:
+            raise ConfigError(f"policy {ref!r} is neither module:callable nor a policy file "
+                              f"({', '.join(outside.POLICY_SUFFIXES)})")
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+    return {"label": raw.get("label", label), "kind": "policy", "tasks": [task],
+            "strata": [{"ref": pinned, "seed": None}]}
 
 
 def shipped_benchmarks() -> list[str]:

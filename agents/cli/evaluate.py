@@ -1,7 +1,14 @@
-"""``smc-gym evaluate``: score a run folder, a baseline or a hybrid on the evaluation seeds.
+"""``smc-gym evaluate``: score a run folder, a baseline, a hybrid or an outside policy on the
+evaluation seeds.
 
     smc-gym evaluate runs/contact_ppo/1 --scenario heldout --episodes 100 [--json]
     smc-gym evaluate smc --task contact --scenario heldout --episodes 100 [--out trajs.npz]
+    smc-gym evaluate my_policies:make_controller --task contact
+    smc-gym evaluate exported/policy.onnx          # with exported/policy.yaml beside it
+
+How a reference is read (a baseline name wins over a folder of the same name, which is written
+``./smc``) is in ``smc_gym.agents.learning.refs``; outside policies and their sidecar in
+``smc_gym.agents.learning.outside`` and docs/outside_policies.md.
 
 Episodes run batched through the task's native vector env on the fixed evaluation seeds (the
 same seeds for every controller); each metric is reported as mean, IQM, min and max with the
@@ -21,15 +28,19 @@ from smc_gym.agents.cli._common import (
     overrides,
 )
 
-HELP = "score a run folder or a baseline on the evaluation seeds"
+HELP = "score a run folder, a baseline or an outside policy on the evaluation seeds"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     from smc_gym.tasks import TASK_SPECS
 
-    p.add_argument("controller", help="a run folder (runs/<name>/<seed>) or a baseline name")
-    p.add_argument("--task", choices=[*TASK_SPECS], help="needed for a baseline name")
-    p.add_argument("--scenario", help="default: the run's training scenario, or the task's")
+    p.add_argument("controller", help="a baseline name, a run folder (runs/<name>/<seed>; "
+                   "./smc for a folder named like a baseline), module:callable, or a policy "
+                   "file (.pt TorchScript, .onnx) with its <stem>.yaml sidecar")
+    p.add_argument("--task", choices=[*TASK_SPECS],
+                   help="needed for a baseline name or module:callable; checked for the rest")
+    p.add_argument("--scenario", help="default: the run's (or the sidecar's) training "
+                   "scenario, or the task's")
     p.add_argument("--episodes", type=int, default=100, help="evaluation seeds (1..1000)")
     p.add_argument("--json", action="store_true", help="print strict JSON")
     p.add_argument("--out", help="write every episode's trajectory to this .npz")
@@ -47,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     from smc_gym.agents.core.rollout import rollout_batched
     from smc_gym.agents.core.seeds import eval_seeds
     from smc_gym.agents.core.stats import summarize
-    from smc_gym.agents.learning.policy import read_run_config
+    from smc_gym.agents.learning.outside import is_callable_ref
     from smc_gym.agents.learning.refs import controller_factory
 
     from smc_gym.tasks import TASK_SPECS
@@ -57,18 +68,11 @@ def run(args: argparse.Namespace) -> int:
     out = output_path(args.out, (".npz",), "--out")
     env_kw = overrides(args.set, ("env",))["env"]
     task, ctrl, label = controller_factory(args.controller, args.task)
-    if not isinstance(ctrl, str):  # a learned policy: torch is loaded already
-        import torch
-
-        torch.set_num_threads(args.torch_threads)
+    if not isinstance(ctrl, str):
+        _torch_threads(args.torch_threads, is_callable_ref(args.controller))
     check_env_keys(task, env_kw)
     spec = TASK_SPECS[task]
-    scenario = args.scenario
-    if scenario is None:
-        from pathlib import Path
-
-        scenario = (read_run_config(args.controller)["scenario"]
-                    if Path(args.controller).is_dir() else spec.default_scenario)
+    scenario = args.scenario or getattr(ctrl, "scenario", None) or spec.default_scenario
     spec.scenarios.get(scenario).base(env_kw)  # names and values, before any work
     seeds = list(eval_seeds(args.episodes))
     trajs = rollout_batched(task, ctrl, scenario, seeds, env_overrides=env_kw,
@@ -98,6 +102,22 @@ def run(args: argparse.Namespace) -> int:
         if "score" in summary:
             print(f"score cost_SMC/cost: {score_line(summary['score'])}")
     return 0
+
+
+def _torch_threads(n: int, may_import: bool) -> None:
+    """``n`` torch threads if torch serves the policy: a run folder or a TorchScript file has
+    imported it already, an outside callable may import it later; an ONNX policy needs no
+    torch (and onnxruntime runs on one thread)."""
+    import sys
+
+    torch = sys.modules.get("torch")
+    if torch is None and may_import:
+        try:
+            import torch
+        except ImportError:
+            return
+    if torch is not None:
+        torch.set_num_threads(n)
 
 
 def score_line(sc: dict) -> str:
