@@ -36,7 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("controller", help="a baseline name, a run folder (runs/<name>/<seed>; "
                    "./smc for a folder named like a baseline), module:callable, or a policy "
-                   "file (.pt TorchScript, .onnx) with its <stem>.yaml sidecar")
+                   "file (.pt TorchScript, .pt2 torch.export, .onnx) with its <stem>.yaml sidecar")
     p.add_argument("--task", choices=[*TASK_SPECS],
                    help="needed for a baseline name or module:callable; checked for the rest")
     p.add_argument("--scenario", help="default: the run's (or the sidecar's) training "

@@ -1,5 +1,6 @@
 """Controllers trained by any library, scored like the SMC: a ``module:callable`` reference or an
-exported policy file (TorchScript ``.pt`` or ONNX ``.onnx``) with a YAML sidecar.
+exported policy file (TorchScript ``.pt``, ``torch.export`` ``.pt2`` or ONNX ``.onnx``) with a
+YAML sidecar.
 
 **The protocol** (``smc_gym.baselines.protocol.Controller``). ``callable(nominal, num_envs)``
 returns an object with
@@ -32,11 +33,12 @@ batch-first, ``(num_envs, *shape)``, zero at the start of each episode. Beside i
     scenario: randomized       # optional: its training scenario (``smc-gym evaluate``'s default)
     description: ...           # optional, free text
 
-``.pt`` / ``.pth`` / ``.ts`` files are read with ``torch.jit.load`` (TorchScript); a pickled
-module or a state dict saved with ``torch.save`` is refused (unpickling runs code from the file,
-and a state dict has no network). ``.onnx`` files run on onnxruntime's CPU provider with one
-thread. A VecNormalize pickle is read without stable-baselines3 and without running code from
-it: only numpy arrays and plain records are rebuilt.
+``.pt`` / ``.pth`` / ``.ts`` files are read with ``torch.jit.load`` (TorchScript), ``.pt2`` files
+with ``torch.export.load`` (an ATen graph and its weights); a pickled module or a state dict
+saved with ``torch.save`` is refused (unpickling runs code from the file, and a state dict has
+no network). ``.onnx`` files run on onnxruntime's CPU provider with one thread. A VecNormalize
+pickle is read without stable-baselines3 and without running code from it: only numpy arrays
+and plain records are rebuilt.
 
 torch and onnxruntime are imported only when a file of theirs is loaded.
 """
@@ -66,7 +68,7 @@ from smc_gym.tasks import TASK_SPECS
 
 #: file suffix -> format
 POLICY_SUFFIXES = {".pt": "torchscript", ".pth": "torchscript", ".ts": "torchscript",
-                   ".onnx": "onnx"}
+                   ".pt2": "torch.export", ".onnx": "onnx"}
 #: what the network's output is: the action itself (checked to be in [-1, 1]), or a value to
 #: clip (SB3's PPO mean) or to squash with tanh (SAC's pre-tanh mean)
 OUTPUTS = ("action", "clip", "tanh")
@@ -181,15 +183,14 @@ def check_actions(raw: Any, label: str, num_envs: int, act_dim: int, steps: np.n
                                  f"protocol asks for (num_envs, act_dim) = "
                                  f"({num_envs}, {act_dim})")
     bad = ~np.isfinite(a)
-    what = "non-finite action"
+    what, hint = "a non-finite action", ""
     if not bad.any() and bounded:
         bad = np.abs(a) > 1.0
-        what = "action outside [-1, 1]"
+        what = "an action outside [-1, 1]"
+        hint = "; clip it in act, or set output: clip (or tanh) in a file policy's sidecar"
     if bad.any():
         i, j = (int(k) for k in np.argwhere(bad)[0])
-        hint = ("" if what.startswith("non") else
-                "; clip it in act, or set output: clip (or tanh) in a file policy's sidecar")
-        raise OutsidePolicyError(f"{label} gave a {what} ({a[i, j]!r}) at "
+        raise OutsidePolicyError(f"{label} gave {what} ({float(a[i, j])!r}) at "
                                  f"{_step_text(int(steps[i]), control_dt)} in env {i} of "
                                  f"{num_envs}, action entry {j}{hint}")
     return a
@@ -550,21 +551,20 @@ def write_sidecar(path: str | Path, task: str, output: str,
 
 # --- the runners ---------------------------------------------------------------------------------
 
-class _TorchScript:
-    """A TorchScript module on CPU: ``(obs, *state) -> (action, *state)``."""
+def _import_torch(path: Path) -> Any:
+    try:
+        import torch
+    except ImportError:
+        raise OutsidePolicyError(f"{str(path)!r}: torch policy files need torch: pip install "
+                                 f"'smc-gym[rl]' (or export the policy to ONNX)") from None
+    return torch
 
-    def __init__(self, path: Path) -> None:
-        try:
-            import torch
-        except ImportError:
-            raise OutsidePolicyError(f"{str(path)!r}: TorchScript files need torch: pip "
-                                     f"install 'smc-gym[rl]'") from None
-        self.torch = torch
-        try:
-            self.module = torch.jit.load(str(path), map_location="cpu")
-        except Exception as exc:
-            raise OutsidePolicyError(_explain_torch_file(path, exc)) from None
-        self.module.eval()
+
+class _Torch:
+    """A torch policy on CPU: ``(obs, *state) -> (action, *state)``."""
+
+    torch: Any
+    module: Any
 
     def __call__(self, obs: np.ndarray, state: list[np.ndarray]) -> tuple[Any, list[Any]]:
         t = self.torch
@@ -579,6 +579,33 @@ class _TorchScript:
             raise TypeError(f"forward(obs) must return the action tensor, got "
                             f"{type(out).__name__}")
         return _np(out), []
+
+
+class _TorchScript(_Torch):
+    """A TorchScript file (``torch.jit.script(module).save(path)`` or ``torch.jit.trace``)."""
+
+    def __init__(self, path: Path) -> None:
+        self.torch = _import_torch(path)
+        try:
+            self.module = self.torch.jit.load(str(path), map_location="cpu")
+        except Exception as exc:
+            raise OutsidePolicyError(_explain_torch_file(path, exc)) from None
+        self.module.eval()
+
+
+class _TorchExport(_Torch):
+    """A ``torch.export`` program (``torch.export.save(torch.export.export(...), path)``):
+    an ATen graph and its weights, no Python code."""
+
+    def __init__(self, path: Path) -> None:
+        self.torch = _import_torch(path)
+        if not path.is_file():
+            raise OutsidePolicyError(f"policy file {str(path)!r} does not exist")
+        try:
+            self.module = self.torch.export.load(str(path)).module()
+        except Exception as exc:
+            raise OutsidePolicyError(f"cannot load torch.export file {str(path)!r}: "
+                                     f"{_brief(exc)}; write it with torch.export.save") from None
 
 
 def _np(x: Any) -> Any:
@@ -766,8 +793,8 @@ def load_policy_file(ref: str | Path, task: str | None = None,
     if fmt == "onnx" and data.is_file():
         files.append(data)
     digest = _check_pin(name, pin, files)
-    runner: Any = (_TorchScript(path) if fmt == "torchscript"
-                   else _Onnx(path, len(side.state), obs_dim))
+    runner: Any = {"torchscript": _TorchScript, "torch.export": _TorchExport}[fmt](path) \
+        if fmt != "onnx" else _Onnx(path, len(side.state), obs_dim)
     policy = PolicyFile(path, label or name, side, runner, digest)
     _probe(policy)
     return policy

@@ -13,7 +13,8 @@ residual hybrid, a two-agent team, an outside policy and a baseline all go throu
    any task (``smc_gym.baselines.CONTROLLERS``): that baseline, even when a folder of the same
    name exists; write the folder as a path, ``./smc``;
 3. otherwise a path: a directory is a run folder (``runs/<name>/<seed>``), a file ending in
-   ``.pt``, ``.pth``, ``.ts`` or ``.onnx`` an exported policy with its ``<stem>.yaml`` sidecar.
+   ``.pt``, ``.pth``, ``.ts``, ``.pt2`` or ``.onnx`` an exported policy with its
+   ``<stem>.yaml`` sidecar.
 
 A reference may end in ``#sha256=<digest>`` (what the benchmark records): the content it was
 resolved from, checked when it is loaded again.
@@ -34,7 +35,7 @@ from smc_gym.config import ConfigError
 #: what :func:`reference_kind` returns
 KINDS = ("baseline", "callable", "run", "file")
 ACCEPTED = ("a baseline name, a run folder runs/<name>/<seed>, module:callable, or a policy "
-            "file (.pt, .pth, .ts, .onnx) with its <stem>.yaml sidecar")
+            "file (.pt, .pth, .ts, .pt2, .onnx) with its <stem>.yaml sidecar")
 
 
 def _baseline_names(task: str | None = None) -> list[str]:
