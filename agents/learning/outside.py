@@ -450,15 +450,25 @@ def sidecar_path(model: str | Path) -> Path:
 
 
 def _schema_error(raw: Any, where: str) -> None:
-    from smc_gym.agents.learning.config import _one_line
-
+    """The first schema error as one line, in the words of the run config's errors."""
     validator = jsonschema.Draft202012Validator(SIDECAR_SCHEMA)
     errors = sorted(validator.iter_errors(raw), key=lambda e: (len(e.absolute_path), e.path))
-    if errors:
-        msg = _one_line(errors[0], SIDECAR_SCHEMA)
-        # the shared formatter names the document's root "config"; here it is the sidecar
-        msg = msg[len("config: "):] if msg.startswith("config: ") else msg
-        raise OutsidePolicyError(f"{where}: {msg}")
+    if not errors:
+        return
+    e = errors[0]
+    key = ".".join(str(p) for p in e.absolute_path)
+    at = f"{key}: " if key else ""
+    if e.validator == "additionalProperties":
+        accepted = sorted(e.schema.get("properties", {}))
+        extra = sorted(set(e.instance) - set(accepted))[0]
+        msg = f"unknown key {f'{key}.{extra}' if key else extra!r}; accepted: " \
+              f"{', '.join(accepted)}"
+    elif e.validator == "enum":
+        msg = f"{at}{e.instance!r} is not accepted; accepted: " \
+              f"{', '.join(map(str, e.validator_value))}"
+    else:
+        msg = f"{at}{e.message}"
+    raise OutsidePolicyError(f"{where}: {msg}")
 
 
 def read_sidecar(path: str | Path) -> Sidecar:
