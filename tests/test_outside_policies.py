@@ -600,3 +600,69 @@ def test_a_bad_policy_entry_is_a_one_line_config_error(in_tmp, capsys, entry, ne
     one_line_exit_2(capsys, ["benchmark", str(in_tmp / "bad.yaml"), "--out-dir",
                              str(in_tmp / "out"), "--quiet"], needle)
     assert not (in_tmp / "out").exists()
+
+
+# --- other libraries' files ----------------------------------------------------------------------
+
+@pytest.mark.filterwarnings("ignore::torch.jit.TracerWarning")  # SB3 checks its arguments
+def test_an_sb3_policy_traced_with_its_vecnormalize_is_the_run_folder_bit_for_bit(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+
+    run_dir = SHIPPED_DIR / "contact_ppo"
+    model = PPO.load(run_dir / "best_model.zip", device="cpu")
+
+    class Mean(torch.nn.Module):
+        def __init__(self, policy: torch.nn.Module) -> None:
+            super().__init__()
+            self.policy = policy
+
+        def forward(self, obs: torch.Tensor) -> torch.Tensor:
+            return self.policy(obs, deterministic=True)[0]
+
+    torch.jit.trace(Mean(model.policy).eval(), torch.zeros(2, 11)).save(str(tmp_path / "p.pt"))
+    shutil.copy(run_dir / "best_vecnormalize.pkl", tmp_path / "stats.pkl")
+    # SB3's PPO predicts the unclipped mean and clips it to the action space
+    outside.write_sidecar(tmp_path / "p.yaml", "contact", "clip", vecnormalize="stats.pkl")
+    _, exported, _ = controller_factory(str(tmp_path / "p.pt"))
+    _, run_factory, _ = controller_factory(str(run_dir))
+    for a, b in zip(*(rollout_batched("contact", f, "randomized", [1, 2], env_overrides=SHORT)
+                      for f in (exported, run_factory)), strict=True):
+        assert a.signals["u"].tobytes() == b.signals["u"].tobytes()
+
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_the_examples_exported_files_agree_and_load_from_the_benchmark_config(monkeypatch):
+    pytest.importorskip("onnxruntime")
+    nominal = ContactNominal(1.0, 1.0, 100.0, 1e-3)
+    obs = np.random.default_rng(3).normal(size=(32, 11)).astype(np.float32)
+    acts = {f: outside.load_policy_file(EXAMPLE / "contact_cleanrl_ppo" / f).factory()(
+        nominal, 32).act(obs) for f in ("policy.pt", "policy.pt2", "policy.onnx")}
+    assert acts["policy.pt"].tobytes() == acts["policy.pt2"].tobytes()
+    np.testing.assert_allclose(acts["policy.onnx"], acts["policy.pt"], rtol=0, atol=1e-5)
+    monkeypatch.chdir(EXAMPLE)
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    try:
+        cfg = resolve(yaml.safe_load((EXAMPLE / "outside_benchmark.yaml").read_text()),
+                      base=EXAMPLE)
+    finally:
+        sys.modules.pop("pid_policy", None)
+    assert [e["kind"] for e in cfg["entries"]] == ["policy", "policy", "policy", "baseline"]
+
+
+@pytest.mark.slow
+def test_the_example_trains_exports_and_checks_its_files(tmp_path):
+    import subprocess
+
+    out = tmp_path / "ppo"
+    p = subprocess.run([sys.executable, str(EXAMPLE / "cleanrl_ppo_contact.py"),
+                        "--total-steps", "16384", "--out", str(out)], capture_output=True,
+                       text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert sorted(f.name for f in out.iterdir()) == [
+        "policy.onnx", "policy.pt", "policy.pt2", "policy.yaml", "training.json"]
+    compute = json.loads((out / "training.json").read_text())
+    assert compute["env_steps"] == 16384 and compute["train_seed"] == 1
+    assert controller_factory(str(out / "policy.onnx"))[0] == "contact"

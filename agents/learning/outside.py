@@ -372,10 +372,13 @@ class _Record:
         pass
 
     def __setstate__(self, state: Any) -> None:
-        if isinstance(state, tuple) and len(state) == 2:  # (dict, slots)
+        if (isinstance(state, tuple) and len(state) == 2
+                and all(isinstance(x, dict | None) for x in state)):  # (dict, slots)
             state = {**(state[0] or {}), **(state[1] or {})}
         if isinstance(state, dict):
             self.__dict__.update({str(k): v for k, v in state.items()})
+        else:  # a generator's or an extension type's state: kept, never used
+            self.__dict__["_state"] = state
 
 
 class _StatsUnpickler(pickle.Unpickler):
