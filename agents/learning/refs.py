@@ -26,6 +26,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from smc_gym.agents.core.rollout import ControllerFactory, ControllerRef
 from smc_gym.agents.learning import outside
 from smc_gym.agents.learning.policy import PolicyController, load_model, read_run_config
 from smc_gym.agents.learning.residual import HybridController, base_controller
@@ -113,11 +114,13 @@ def _run_folder(ref: str) -> tuple[str, Any, str]:
     return run_factory(ref)
 
 
-def controller_factory(ref: str, task: str | None = None):
+def controller_factory(ref: str | os.PathLike[str], task: str | None = None
+                       ) -> tuple[str, ControllerRef, str]:
     """``(task, controller, label)`` of any reference (module docstring): a baseline name
     (with ``task``; ``controller`` is the name), a ``module:callable`` (with ``task``), a run
     folder or a policy file (their own task, checked against ``task`` if given). A factory
     may carry ``scenario``: the scenario it was trained on."""
+    ref = os.fspath(ref) if isinstance(ref, os.PathLike) else ref
     kind = reference_kind(ref)
     name, _ = outside.split_pin(ref)
     folder = Path(name).is_dir() and is_bare(name)
@@ -149,7 +152,7 @@ def _tasks() -> list[str]:
     return list(TASK_SPECS)
 
 
-def fixed_factory(ref: str):
+def fixed_factory(ref: str) -> ControllerFactory:
     """``factory(nominal, num_envs)`` of a mixed team's fixed side: a bilateral baseline name,
     or any other reference to a bilateral controller (run folder, module:callable, policy
     file)."""
