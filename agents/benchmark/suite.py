@@ -2,10 +2,10 @@
 
     smc-gym benchmark configs/benchmark/quick.yaml [--jobs 2] [--executor ray --address auto]
 
-A benchmark config names **entries** (baselines, shipped agents, run folders and train configs
-trained on demand), **suites** (task, scenario, env overrides, episodes), **sweeps** (one
-parameter at a time, for degradation curves) and the paper's **claims** to reproduce. Reading
-order of a run:
+A benchmark config names **entries** (baselines, shipped agents, run folders, train configs
+trained on demand and outside policies), **suites** (task, scenario, env overrides, episodes),
+**sweeps** (one parameter at a time, for degradation curves) and the paper's **claims** to
+reproduce. Reading order of a run:
 
 1. :func:`load_config` validates the YAML (one-line errors, like every config) and resolves
    every entry to its strata: one per training seed of a learned entry (a baseline has one);
