@@ -56,7 +56,7 @@ def _raw(path: Path) -> dict[str, Any]:
 # --- resolution ----------------------------------------------------------------------------------
 
 def test_every_config_has_a_pinned_resolution():
-    assert len(CONFIGS) == 16
+    assert len(CONFIGS) == 17
     assert sorted(p.name for p in PINNED.glob("*.yaml")) == [p.name for p in CONFIGS]
 
 
@@ -230,7 +230,8 @@ def test_a_missing_or_unreadable_defaults_file_is_a_one_line_error(tmp_path, tex
      "algo.policy_kwargs.log_std_init: 'low' is not of type 'number'"),
     ({"algo": {"name": "dqn"}}, "algo.name: 'dqn' is not accepted; accepted: ppo, sac, td3"),
     ({"train": {"num_envs": "32"}}, "train.num_envs: '32' is not of type 'integer'"),
-    ({"defaults": "mine.yaml"}, "unknown key 'defaults'; accepted: algo, env, eval, name"),
+    ({"defaults": "mine.yaml"}, "unknown key 'defaults'; accepted: algo, env, eval, memory, "
+                                "name"),
 ])
 def test_a_bad_run_config_is_a_one_line_error_naming_the_key(raw, needle):
     with pytest.raises(ConfigError) as err:

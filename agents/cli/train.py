@@ -60,6 +60,9 @@ def run(args: argparse.Namespace) -> int:
         steps = f"{compute['env_steps']} agent steps ({compute['sim_steps']} simulated)"
     print(f"trained {cfg['name']}/{cfg['train']['seed']}: {steps} in "
           f"{compute['seconds']:.0f} s ({compute['cpu_seconds']:.0f} CPU s) -> {run_dir}")
+    if compute.get("best_steps") == 0:
+        print("  training never improved on the untrained start on validation: the best model "
+              "is the start (for a hybrid, the SMC itself)")
     if not args.no_eval:
         ev = final_evaluation(cfg, run_dir, progress=not args.quiet)
         for sc, s in ev["scenarios"].items():

@@ -7,6 +7,5 @@ scenario: randomized-delay
 algo:
   name: ppo
   learning_rate: 1.0e-4
-  policy_kwargs: {log_std_init: -1.0}
 train: {total_timesteps: 2000000}
 schedule: {enabled: true}
