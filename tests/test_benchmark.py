@@ -579,3 +579,26 @@ def test_shipped_benchmark_configs_load_by_name_from_anywhere(tmp_path, monkeypa
                for e in full["entries"] for s in e["strata"] if "train" in s)
     with pytest.raises(ConfigError, match="shipped config: .*quick"):
         config_path("quik")
+
+
+def test_a_tuned_baseline_entry_is_scored_with_its_controller_overrides(tmp_path):
+    from smc_gym.agents.core.rollout import evaluate_batched
+    from smc_gym.agents.core.seeds import eval_seeds
+
+    raw = {**TINY, "name": "tuned",
+           "entries": [{"baseline": "smc", "task": "contact", "label": "smc-tuned",
+                        "set": ["controller.D=100"]}]}
+    res = run_benchmark(resolve(raw, tmp_path), tmp_path / "out", LocalExecutor(1),
+                        progress=False, plots=False)
+    row = _row(res, "smc-tuned", "randomized")
+    want = evaluate_batched("contact", "smc", "randomized", list(eval_seeds(10)), SHORT,
+                            controller_overrides={"D": 100})
+    assert row["metrics"]["cost"]["mean"] == pytest.approx(np.mean([m["cost"] for m in want]),
+                                                           rel=1e-12)
+    assert row["score"]["score_geomean"] != 1.0  # not the reference's own cells
+    for entry, needle in (({"set": ["controller.nope=1"], "task": "contact"}, "nope"),
+                          ({"set": ["D=100"], "task": "contact"}, "controller.<field>"),
+                          ({"set": ["controller.D=100"]}, "name it with task")):
+        with pytest.raises(ConfigError) as exc:
+            resolve({**raw, "entries": [{"baseline": "smc", "label": "x", **entry}]}, tmp_path)
+        assert needle in str(exc.value) and "\n" not in str(exc.value)

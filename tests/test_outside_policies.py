@@ -581,7 +581,8 @@ def test_a_benchmark_with_outside_entries_runs(pd_files, in_tmp, capsys):
 @pytest.mark.parametrize("entry,needle", [
     ({"policy": f"{MODULE}:make_pd"}, "entries[0]: policy 'smc_gym_test_outside_policies:"
                                       "make_pd' is a module:callable and needs task"),
-    ({"baseline": "pd", "task": "contact"}, "entries[0]: task applies to policy entries only"),
+    ({"agent": "contact_ppo", "task": "contact"},
+     "entries[0]: task applies to policy and baseline entries only"),
     ({"policy": "p.txt"}, "entries[0]: policy 'p.txt' is neither module:callable nor a "
                           "policy file"),
     ({"policy": "nope.onnx"}, "entries[0]: policy file"),

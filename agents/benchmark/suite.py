@@ -145,11 +145,14 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
         raise ConfigError(f"{where}: give exactly one of baseline, agent, run, train, policy; "
                           f"got {', '.join(kinds) or 'none'}")
     kind = kinds[0]
-    if kind != "train" and ("seeds" in raw or "set" in raw):
-        raise ConfigError(f"{where}: seeds and set apply to train entries only")
-    if kind != "policy" and "task" in raw:
-        raise ConfigError(f"{where}: task applies to policy entries only (a baseline runs on "
-                          f"the suites of its tasks, a run on its config's task)")
+    if kind != "train" and "seeds" in raw:
+        raise ConfigError(f"{where}: seeds apply to train entries only")
+    if kind not in ("train", "baseline") and "set" in raw:
+        raise ConfigError(f"{where}: set applies to train entries (config keys) and baseline "
+                          f"entries (controller.<field>=value) only")
+    if kind not in ("policy", "baseline") and "task" in raw:
+        raise ConfigError(f"{where}: task applies to policy and baseline entries only (a run "
+                          f"runs on its config's task)")
     if kind == "policy":
         return _policy_entry(raw, where, base)
     if kind == "baseline":
@@ -159,8 +162,19 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
             accepted = sorted({n for t in CONTROLLERS.values() for n in t})
             raise ConfigError(f"{where}: unknown baseline {name!r}; accepted: "
                               f"{', '.join(accepted)}")
+        if "task" in raw:
+            if raw["task"] not in tasks:
+                raise ConfigError(f"{where}: baseline {name!r} has no task {raw['task']!r}; "
+                                  f"accepted: {', '.join(tasks)}")
+            tasks = [raw["task"]]
+        stratum: dict[str, Any] = {"ref": name, "seed": None}
+        if raw.get("set"):  # a tuned baseline: smc-gym tune writes such an entry as best.yaml
+            if len(tasks) != 1:
+                raise ConfigError(f"{where}: controller overrides are fields of one task's "
+                                  f"{name!r}; name it with task: ({', '.join(tasks)})")
+            stratum["controller"] = _controller_set(raw["set"], name, tasks, where)
         return {"label": raw.get("label", name), "kind": kind, "tasks": tasks,
-                "strata": [{"ref": name, "seed": None}]}
+                "strata": [stratum]}
     if kind == "agent":
         name = raw["agent"]
         if name not in shipped_agents():
@@ -230,6 +244,32 @@ def _policy_entry(raw: Mapping[str, Any], where: str, base: Path) -> dict[str, A
         raise ConfigError(f"{where}: {exc}") from None
     return {"label": raw.get("label", label), "kind": "policy", "tasks": [task],
             "strata": [{"ref": pinned, "seed": None}]}
+
+
+def _controller_set(sets: list[str], name: str, tasks: list[str], where: str
+                    ) -> dict[str, Any]:
+    """A baseline entry's ``controller.<field>=value`` overrides, checked on every task."""
+    import gymnasium as gym
+
+    from smc_gym.baselines import make_controller
+    from smc_gym.config import parse_assignments
+
+    over = {}
+    for key, value in parse_assignments(sets).items():
+        field = key.removeprefix("controller.")
+        if field == key:
+            raise ConfigError(f"{where}: a baseline entry's set takes controller.<field>=value, "
+                              f"got {key!r}")
+        over[field] = value
+    for task in tasks:
+        env = gym.make(TASK_SPECS[task].env_id)
+        try:
+            make_controller(task, name, env.unwrapped.nominal, 1, **over)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        finally:
+            env.close()
+    return over
 
 
 def shipped_benchmarks() -> list[str]:
@@ -308,7 +348,8 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
     entries = [_entry(e, i, base, Path(runs_dir)) for i, e in enumerate(cfg["entries"])]
     for i, e in enumerate(entries):
         if e["label"] == cfg["reference"] and not (
-                e["kind"] == "baseline" and e["strata"][0]["ref"] == cfg["reference"]):
+                e["kind"] == "baseline" and e["strata"][0]["ref"] == cfg["reference"]
+                and not e["strata"][0].get("controller")):
             raise ConfigError(f"entries[{i}]: label {e['label']!r} is the reference's; give "
                               f"this entry another label")
     labels = [e["label"] for e in entries]
@@ -346,18 +387,20 @@ def eval_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
     out = []
     for e in entries:
         for s in e["strata"]:
+            # controller overrides only when there are some: older cells keep their keys
+            over = {"controller": s["controller"]} if s.get("controller") else {}
             for suite in cfg["suites"]:
                 if suite["task"] in e["tasks"]:
                     out.append({"kind": "eval", "task": suite["task"], "ref": s["ref"],
                                 "scenario": suite["scenario"], "env": suite["env"],
-                                "seeds": list(eval_seeds(suite["episodes"]))})
+                                "seeds": list(eval_seeds(suite["episodes"])), **over})
             for sw in cfg["sweeps"]:
                 if sw["task"] not in e["tasks"]:
                     continue
                 for v in sw["values"]:
                     out.append({"kind": "eval", "task": sw["task"], "ref": s["ref"],
                                 "scenario": sw["scenario"], "env": {**sw["env"], sw["field"]: v},
-                                "seeds": list(eval_seeds(sw["episodes"]))})
+                                "seeds": list(eval_seeds(sw["episodes"])), **over})
     unique = {cell_key(c): c for c in out}
     return list(unique.values())
 
@@ -394,7 +437,8 @@ def _eval_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
     _torch_one_thread()
     task, controller, _ = controller_factory(cell["ref"], task=cell["task"])
     rows = evaluate_batched(task, controller, cell["scenario"], cell["seeds"],
-                            env_overrides=cell["env"])
+                            env_overrides=cell["env"],
+                            controller_overrides=cell.get("controller"))
     return {"metrics": rows}
 
 
@@ -495,9 +539,10 @@ def run_cells(cells: list[dict[str, Any]], store: CellStore, executor: Any,
 
 
 def _eval_key(task: str, ref: str, scenario: str, env: Mapping[str, Any],
-              seeds: list[int]) -> str:
+              seeds: list[int], controller: Mapping[str, Any] | None = None) -> str:
+    over = {"controller": dict(controller)} if controller else {}
     return cell_key({"kind": "eval", "task": task, "ref": ref, "scenario": scenario,
-                     "env": dict(env), "seeds": list(seeds)})
+                     "env": dict(env), "seeds": list(seeds), **over})
 
 
 def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapping[str, Any],
@@ -512,7 +557,7 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
     ref_out = outputs.get(_eval_key(task, cfg["reference"], scenario, env, seeds))
     strata, errors = [], []
     for s in entry["strata"]:
-        o = outputs.get(_eval_key(task, s["ref"], scenario, env, seeds))
+        o = outputs.get(_eval_key(task, s["ref"], scenario, env, seeds, s.get("controller")))
         if o is None or not o.get("ok"):
             errors.append(o["error"] if o else "not computed")
             continue
@@ -530,7 +575,8 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
     block["failures"] = int(sum(m["failed"] for m in pooled))
     ref_cost = [m["cost"] for m in ref_rows]
     ref_failed = [float(m["failed"]) for m in ref_rows]
-    is_reference = entry["kind"] == "baseline" and entry["strata"][0]["ref"] == cfg["reference"]
+    is_reference = entry["kind"] == "baseline" and entry["strata"][0]["ref"] == cfg["reference"] \
+        and not entry["strata"][0].get("controller")
     block["score"] = compare([[m["cost"] for m in rows] for rows in strata],
                              [ref_cost] * len(strata),
                              entry_failed=[[float(m["failed"]) for m in rows] for rows in strata],

@@ -38,7 +38,7 @@ history, hence the samples, depends on timing.
 
 The best point is written as something the other verbs take: ``best.yaml`` is a train config
 (learners; ``smc-gym train <dir>/best.yaml``) or a benchmark entry (controllers;
-``{baseline: smc, set: [controller.C=...], label: ...}``).
+``{baseline: smc, task: contact, set: [controller.C=...], label: ...}``).
 """
 
 from __future__ import annotations
@@ -433,7 +433,7 @@ def best_config(cfg: Mapping[str, Any], params: Mapping[str, Any], cpu: float
     label = f"{cfg['name']} (tuned, {cpu:.0f} cpu-s)"
     if "controller" in cfg:
         over = _controller_overrides(cfg, params)
-        return {"baseline": cfg["controller"], "label": label[:64],
+        return {"baseline": cfg["controller"], "task": cfg["task"], "label": label[:64],
                 "set": [f"controller.{k}={json.dumps(v)}" for k, v in over.items()]}
     run = _train_config(cfg, params)
     run["name"] = f"{run['name']}_tuned"
