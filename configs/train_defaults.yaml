@@ -67,6 +67,20 @@ ppo:
   train: {checkpoint_freq: 500000}
   eval: {validation_freq: 250000}
 
+# sb3-contrib's RecurrentPPO: an LSTM before the policy and value heads (memory of the whole
+# episode; the observation history of the memory section is the memoryless alternative)
+recurrent_ppo:
+  algo:
+    learning_rate: 3.0e-4
+    n_steps: 256
+    batch_size: 2048
+    n_epochs: 5
+    gae_lambda: 0.95
+    policy_kwargs: {net_arch: [64, 64], activation_fn: tanh, log_std_init: -1.0,
+                    lstm_hidden_size: 64}
+  train: {checkpoint_freq: 500000}
+  eval: {validation_freq: 250000}
+
 sac:
   algo:
     learning_rate: 3.0e-4

@@ -37,7 +37,7 @@ SMOKE = ["train.total_timesteps=2048", "train.num_envs=8", "env.time_limit=0.2",
 def _smoke(path: Path, extra=()):
     cfg = train_config.load(path, SMOKE + list(extra))
     a = cfg["algo"]
-    if a["name"] == "ppo":
+    if a["name"] in ("ppo", "recurrent_ppo"):
         a.update(n_steps=64, batch_size=128, n_epochs=1)
     else:
         a.update(learning_starts=64, batch_size=64, buffer_size=4096)
@@ -227,3 +227,28 @@ def test_a_run_with_an_observation_history_trains_and_evaluates(tmp_path):
     with pytest.raises(ConfigError, match="memory.history and team.mode"):
         train_config.load(next(p for p in CONFIGS if p.stem == "bilateral_two_agent_shared_ppo"),
                           ["memory.history=2"])
+
+
+def test_recurrent_ppo_trains_and_its_lstm_state_restarts_per_episode(tmp_path):
+    pytest.importorskip("sb3_contrib")
+    from smc_gym.agents.learning.train import train
+
+    path = next(p for p in CONFIGS if p.stem == "contact_residual_ppo")
+    cfg = _smoke(path, ["algo.name=recurrent_ppo", "algo.policy_kwargs.lstm_hidden_size=8"])
+    assert cfg["algo"]["name"] == "recurrent_ppo"
+    train(cfg, tmp_path / "r", progress=False)
+    task, factory, _ = controller_factory(str(tmp_path / "r"))
+    kw = {"time_limit": 0.2}
+    both = rollout_batched(task, factory, "randomized", [4, 9], env_overrides=kw)
+    alone = [rollout_batched(task, factory, "randomized", [s], env_overrides=kw)[0]
+             for s in (4, 9)]
+    # a fresh LSTM state per episode: batching does not change what an episode sees (up to the
+    # rounding of torch's LSTM kernel, which differs with the batch size; the benchmark's
+    # batches are fixed by its config, so its numbers repeat bit for bit)
+    for a, b in zip(both, alone, strict=True):
+        np.testing.assert_allclose(a.signals["u"], b.signals["u"], rtol=0, atol=1e-2)  # u_max 100
+    again = rollout_batched(task, factory, "randomized", [4, 9], env_overrides=kw)
+    assert all(x.signals["u"].tobytes() == y.signals["u"].tobytes()
+               for x, y in zip(both, again, strict=True))
+    # and the state does change the actions: the second call of a run differs from the first
+    assert not np.array_equal(both[0].signals["u"][:20], both[0].signals["u"][20:40])

@@ -43,7 +43,9 @@ from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.scenarios import check_training_env
 from smc_gym.tasks import TASK_SPECS
 
-ALGOS = ("ppo", "sac", "td3")
+ALGOS = ("ppo", "sac", "td3", "recurrent_ppo")
+#: the on-policy algorithms (rollouts of n_steps, no replay buffer)
+ON_POLICY = ("ppo", "recurrent_ppo")
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
 # MAX_TRAIN_SEED, MAX_NUM_ENVS and the episode counts come from smc_gym.agents.core.seeds, whose
 # ranges are
@@ -69,6 +71,10 @@ _POLICY_KWARGS = {"type": "object", "additionalProperties": False, "properties":
     "n_critics": _pos_int,
     "share_features_extractor": {"type": "boolean"},
 }}
+#: sb3-contrib's RecurrentPPO takes the LSTM's settings besides the MLP's
+_RECURRENT_POLICY_KWARGS = {**_POLICY_KWARGS, "properties": {
+    **_POLICY_KWARGS["properties"], "lstm_hidden_size": _pos_int, "n_lstm_layers": _pos_int,
+    "shared_lstm": {"type": "boolean"}, "enable_critic_lstm": {"type": "boolean"}}}
 _lr = {"type": "number", "exclusiveMinimum": 0, "maximum": 1}
 _action_noise = {"type": "number", "minimum": 0}
 _COMMON_ALGO = {
@@ -100,6 +106,15 @@ ALGO_KEYS: dict[str, dict[str, Any]] = {
                                    {"type": "string", "pattern": r"^auto(_[0-9.eE+-]+)?$"}]},
             "target_update_interval": _pos_int, "use_sde": {"type": "boolean"},
             "policy_kwargs": _POLICY_KWARGS},
+    "recurrent_ppo": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "n_steps": _pos_int,
+                      "batch_size": _pos_int, "n_epochs": _pos_int, "gamma": _unit,
+                      "gae_lambda": _unit, "clip_range": {"type": "number", "exclusiveMinimum": 0},
+                      "ent_coef": {"type": "number", "minimum": 0},
+                      "vf_coef": {"type": "number", "minimum": 0},
+                      "max_grad_norm": {"type": "number", "exclusiveMinimum": 0},
+                      "target_kl": {"type": ["number", "null"]},
+                      "normalize_advantage": {"type": "boolean"},
+                      "policy_kwargs": _RECURRENT_POLICY_KWARGS},
     "td3": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "buffer_size": _pos_int,
             "learning_starts": _nonneg_int, "batch_size": _pos_int, "tau": _unit,
             "train_freq": _pos_int, "gradient_steps": _int, "action_noise_std": _action_noise,

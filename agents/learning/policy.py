@@ -33,14 +33,21 @@ class PolicyController:
         self.model, self.normalizer = model, normalizer
         self.task, self.num_envs = task, num_envs
         self.k = history
+        # a recurrent policy (sb3-contrib's RecurrentPPO) carries its LSTM state per env,
+        # restarted where an episode starts, as in training
+        self.recurrent = type(model).__name__ == "RecurrentPPO"
+        self._state: Any = None
+        self._starts = np.ones(num_envs, dtype=bool)
         self._history: Any = None
         self._last: np.ndarray | None = None
         self._fresh = np.ones(num_envs, dtype=bool)
 
     def reset(self, mask: np.ndarray | None = None) -> None:
-        """An MLP policy is stateless; with an observation history, the rows of ``mask``
-        start a new one at their next observation."""
-        self._fresh[slice(None) if mask is None else np.asarray(mask, dtype=bool)] = True
+        """The rows of ``mask`` start a new episode at their next observation: a new
+        observation history, a new LSTM state (an MLP policy alone is stateless)."""
+        rows = slice(None) if mask is None else np.asarray(mask, dtype=bool)
+        self._fresh[rows] = True
+        self._starts[rows] = True
 
     def _with_history(self, o: np.ndarray) -> np.ndarray:
         # the observation the training env's smc_gym.history wrapper gave the policy, rebuilt
@@ -63,7 +70,13 @@ class PolicyController:
             o = self._with_history(o)
         if self.normalizer is not None:
             o = self.normalizer.normalize_obs(o)
-        action, _ = self.model.predict(o, deterministic=True)
+        if self.recurrent:
+            action, self._state = self.model.predict(o, state=self._state,
+                                                     episode_start=self._starts,
+                                                     deterministic=True)
+            self._starts = np.zeros(self.num_envs, dtype=bool)
+        else:
+            action, _ = self.model.predict(o, deterministic=True)
         action = np.asarray(action, dtype=np.float64).reshape(o.shape[0], -1)
         if not np.all(np.isfinite(action)):
             raise FloatingPointError("the policy produced a non-finite action; the model or "
@@ -106,9 +119,13 @@ def read_run_config(run_dir: str | Path) -> dict[str, Any]:
 
 
 def algo_class(name: str) -> type:
-    """The stable-baselines3 class of a config's ``algo.name``."""
+    """The stable-baselines3 (or sb3-contrib) class of a config's ``algo.name``."""
     from stable_baselines3 import PPO, SAC, TD3
 
+    if name == "recurrent_ppo":
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO
     return {"ppo": PPO, "sac": SAC, "td3": TD3}[name]
 
 

@@ -49,6 +49,7 @@ from smc_gym.agents.core.seeds import (
     validation_seeds,
 )
 from smc_gym.agents.core.stats import summarize
+from smc_gym.agents.learning.config import ON_POLICY
 from smc_gym.agents.learning.policy import BEST_MODEL, BEST_NORM, CONFIG, MODEL, NORM, algo_class
 from smc_gym.agents.learning.refs import fixed_factory, policy_factory
 from smc_gym.config import ConfigError
@@ -192,7 +193,7 @@ def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
     if std:
         dim = env.action_space.shape[0]
         a["action_noise"] = NormalActionNoise(np.zeros(dim), np.full(dim, float(std)))
-    policy: Any = "MlpPolicy"
+    policy: Any = "MlpLstmPolicy" if cfg["algo"]["name"] == "recurrent_ppo" else "MlpPolicy"
     if _team(cfg)["mode"] == "independent":
         from smc_gym.agents.learning.team import PerAgentPolicy
 
@@ -238,7 +239,7 @@ def _load_model(cfg: dict[str, Any], path: Path, env: Any, tb_dir: Path | None):
 
 def _chunk(cfg: dict[str, Any]) -> int:
     n = cfg["train"]["num_envs"] * rows_per_sim_step(cfg)
-    if cfg["algo"]["name"] == "ppo":
+    if cfg["algo"]["name"] in ON_POLICY:
         return cfg["algo"].get("n_steps", 2048) * n
     return OFF_POLICY_CHUNK * n
 
@@ -361,7 +362,7 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     model = (_load_model(cfg, ckpt / MODEL, env, tb_dir) if resume
              else make_model(cfg, env, tb_dir))
     seed_train_env(cfg, model)
-    if resume and cfg["algo"]["name"] != "ppo" and (ckpt / "replay_buffer.pkl").exists():
+    if resume and cfg["algo"]["name"] not in ON_POLICY and (ckpt / "replay_buffer.pkl").exists():
         model.load_replay_buffer(ckpt / "replay_buffer.pkl")
     total, chunk = cfg["train"]["total_timesteps"], _chunk(cfg)
     val_freq, ckpt_freq = cfg["eval"]["validation_freq"], cfg["train"]["checkpoint_freq"]
@@ -377,7 +378,7 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
         ckpt.mkdir(exist_ok=True)
         _save_model(model, ckpt / MODEL)
         _save_norm(env, ckpt / NORM)
-        if cfg["algo"]["name"] != "ppo":
+        if cfg["algo"]["name"] not in ON_POLICY:
             atomic_write_bytes(ckpt / "replay_buffer.pkl",
                                lambda tmp: model.save_replay_buffer(tmp))
         write_json(state_path, {**state, **elapsed(), "steps": int(model.num_timesteps)})
