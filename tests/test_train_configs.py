@@ -167,7 +167,8 @@ def _with(change) -> dict[str, Any]:
 
 
 BAD_DEFAULTS = [
-    (lambda d: d.update(dqn={"algo": {}}), "unknown key 'dqn'; accepted: common, ppo, sac, td3"),
+    (lambda d: d.update(dqn={"algo": {}}),
+     "unknown key 'dqn'; accepted: common, ppo, recurrent_ppo, sac, td3"),
     (lambda d: d["ppo"]["algo"].update(n_stepz=256),
      "unknown key 'ppo.algo.n_stepz'; accepted: batch_size, clip_range, ent_coef"),
     (lambda d: d["ppo"]["algo"].update(buffer_size=10), "unknown key 'ppo.algo.buffer_size'"),
@@ -185,7 +186,7 @@ BAD_DEFAULTS = [
     (lambda d: d["common"]["normalize"].update(obs="yes"),
      "common.normalize.obs: 'yes' is not of type 'boolean'"),
     (lambda d: d["common"]["algo"].update(name="dqn"),
-     "common.algo.name: 'dqn' is not accepted; accepted: ppo, sac, td3"),
+     "common.algo.name: 'dqn' is not accepted; accepted: ppo, sac, td3, recurrent_ppo"),
     (lambda d: d["common"]["train"].pop("seed"), "common.train: 'seed' is a required property"),
     (lambda d: d.pop("common"), "defaults: 'common' is a required property"),
     (lambda d: d["ppo"]["algo"]["policy_kwargs"].update(activation_fn="Tanh"),
@@ -228,7 +229,8 @@ def test_a_missing_or_unreadable_defaults_file_is_a_one_line_error(tmp_path, tex
     ({"algo": {"name": "ppo", "n_steps": "many"}}, "algo.n_steps: 'many' is not of type"),
     ({"algo": {"name": "ppo", "policy_kwargs": {"log_std_init": "low"}}},
      "algo.policy_kwargs.log_std_init: 'low' is not of type 'number'"),
-    ({"algo": {"name": "dqn"}}, "algo.name: 'dqn' is not accepted; accepted: ppo, sac, td3"),
+    ({"algo": {"name": "dqn"}},
+     "algo.name: 'dqn' is not accepted; accepted: ppo, sac, td3, recurrent_ppo"),
     ({"train": {"num_envs": "32"}}, "train.num_envs: '32' is not of type 'integer'"),
     ({"defaults": "mine.yaml"}, "unknown key 'defaults'; accepted: algo, env, eval, memory, "
                                 "name"),
