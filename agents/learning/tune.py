@@ -19,7 +19,7 @@ on a training distribution (``scenario``, never ``heldout``), scored on the *val
       C: {low: 50, high: 600, log: true}
       lam: {low: 0.05, high: 1.0}
     budget: {cpu_seconds: 600, trials: 500}   # stop at whichever comes first
-    validation: {episodes: 32, rungs: 4}      # controllers: rungs of episodes for pruning
+    validation: {episodes: 32, rungs: 4}      # episodes: both sides; rungs: controllers
     seed: 0                        # the sampler's seed
 
 The objective is the mean log episode cost on the validation seeds: the benchmark ranks by the
@@ -185,7 +185,10 @@ def _nominal(cfg: Mapping[str, Any]) -> Any:
 def _train_config(cfg: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str, Any]:
     from smc_gym.agents.learning import config as train_config
 
+    # the tune config's validation episodes, so both sides of a comparison are scored on the
+    # same validation seeds
     sets = [*cfg["set"], f"scenario={cfg['scenario']}",
+            f"eval.validation_episodes={cfg['validation']['episodes']}",
             *(f"env.{k}={json.dumps(v)}" for k, v in cfg["env"].items()),
             *(f"{k}={json.dumps(v)}" for k, v in point.items())]
     run = train_config.load(cfg["train"], sets)

@@ -1,0 +1,38 @@
+name: delay
+description: 'Measurement delay (contact): the SMC, the SMC re-tuned on a 48-candidate
+  grid (smc-delay), the SMC''s gains tuned by smc-gym tune with 600 CPU-s, and the
+  gain-scheduled hybrid whose PPO settings got the same 600 CPU-s, five training seeds;
+  the residual hybrid trained with delay, one seed.'
+episodes: 100
+timeseries: false
+entries:
+- baseline: smc-delay
+- baseline: smc
+  task: contact
+  label: smc-tuned-delay
+  set:
+  - controller.C=215.3820256231306
+  - controller.D=158.6102144837759
+  - controller.lam=0.5663712456795947
+- train: runs/tune/contact_scheduled_delay/best.yaml
+  seeds:
+  - 1
+  - 2
+  - 3
+  - 4
+  - 5
+  label: scheduled-ppo-tuned
+- train: configs/train/contact_residual_ppo_delay.yaml
+  seeds:
+  - 1
+  label: residual-ppo-delay
+suites:
+- task: contact
+  scenario: randomized-delay
+- task: contact
+  scenario: randomized-delay
+  name: delay-2
+  env:
+    delay_steps: 2
+- task: contact
+  scenario: heldout
