@@ -169,7 +169,68 @@ class ResidualEnv(gym.Wrapper):
         return augment(obs, self._a_base[0]), reward, terminated, truncated, info
 
 
-class ResidualVectorEnv(SubEnvAttributes, VectorEnv):
+class HybridVectorEnv(SubEnvAttributes, VectorEnv):
+    """What the hybrid vector envs share (:class:`ResidualVectorEnv`,
+    ``scheduled.ScheduledVectorEnv``): the task's native vector env underneath, in the
+    ``NextStep`` (default) or ``SameStep`` autoreset mode, one reset for every sub-env, the
+    native env's rendering and sub-env attributes plus the hybrid's own (:meth:`_own_attrs`).
+    """
+
+    def _open(self, task: str, num_envs: int, scenario: str | None,
+              autoreset_mode: str | AutoresetMode, env_overrides: dict[str, Any]) -> None:
+        mode = parse_autoreset_mode(autoreset_mode, HYBRID_AUTORESET, type(self).__name__)
+        spec = TASK_SPECS[task]
+        self.venv = gym.make_vec(spec.env_id, num_envs=num_envs,
+                                 scenario=scenario or spec.default_scenario,
+                                 autoreset_mode=mode, **env_overrides)
+        self.task, self.num_envs, self.autoreset_mode = task, num_envs, mode
+        self.nominal = self.venv.unwrapped.nominal
+        self.metadata = {**self.venv.metadata, "autoreset_mode": mode}
+        self.render_mode = self.venv.render_mode
+        self._restarting = np.zeros(num_envs, dtype=bool)  # next-step: starts a new episode
+
+    def _spaces(self, single_obs: spaces.Box, single_act: spaces.Box) -> None:
+        self.single_observation_space, self.single_action_space = single_obs, single_act
+        self.observation_space = gym.vector.utils.batch_space(single_obs, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(single_act, self.num_envs)
+
+    @property
+    def params(self):
+        return self.venv.unwrapped.params
+
+    def _reset_all(self, seed: Any, options: dict | None):
+        if options is not None and "reset_mask" in options:
+            raise ValueError(f"{type(self).__name__} resets every sub-env at once (its batched "
+                             f"base controller starts some rows' episodes only at a step); "
+                             f"use autoreset_mode 'NextStep' or 'SameStep'")
+        self._restarting[:] = False
+        return self.venv.reset(seed=seed, options=options)
+
+    def render(self):
+        return self.venv.render()
+
+    def close(self, **kwargs: Any) -> None:
+        self.venv.close()
+
+    def _own_attrs(self) -> dict[str, Any]:
+        return {}
+
+    def _sub_env_getters(self) -> dict[str, Any]:
+        n = self.num_envs
+
+        def shared(value: Any) -> Any:
+            return lambda: (value,) * n
+
+        return {**self.venv.unwrapped._sub_env_getters(),
+                "observation_space": shared(self.single_observation_space),
+                "action_space": shared(self.single_action_space), "task": shared(self.task),
+                **{k: shared(v) for k, v in self._own_attrs().items()}}
+
+    def _sub_env_setters(self) -> dict[str, Any]:
+        return self.venv.unwrapped._sub_env_setters()
+
+
+class ResidualVectorEnv(HybridVectorEnv):
     """:class:`ResidualEnv` over a task's native vector env.
 
     ``ResidualVectorEnv(task, num_envs, scenario=None, authority=0.2, integrate="own",
@@ -198,46 +259,20 @@ class ResidualVectorEnv(SubEnvAttributes, VectorEnv):
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
                  **env_overrides: Any) -> None:
         check_residual(task, authority, integrate, side)
-        owner = type(self).__name__
-        check_env_keywords(f"{owner}.__init__", task, scenario, env_overrides,
+        check_env_keywords(f"{type(self).__name__}.__init__", task, scenario, env_overrides,
                            ("num_envs", *RESIDUAL_KEYWORDS, "autoreset_mode"))
-        mode = parse_autoreset_mode(autoreset_mode, HYBRID_AUTORESET, owner)
-        spec = TASK_SPECS[task]
-        self.venv = gym.make_vec(spec.env_id, num_envs=num_envs,
-                                 scenario=scenario or spec.default_scenario,
-                                 autoreset_mode=mode, **env_overrides)
-        base_env = self.venv.unwrapped
-        self.task, self.authority, self.side = task, float(authority), side
+        self._open(task, num_envs, scenario, autoreset_mode, env_overrides)
+        self.authority, self.side = float(authority), side
         self.cols = side_columns(task, side)
-        self.num_envs = num_envs
-        self.autoreset_mode = mode
-        self.nominal = base_env.nominal
         self.ctrl = base_controller(task, self.nominal, num_envs, base, integrate)
         act_dim = self.venv.single_action_space.shape[0]
-        self.single_observation_space = _augmented_space(self.venv.single_observation_space,
-                                                         act_dim)
-        self.single_action_space = spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, self.cols),),
-                                              np.float32)
-        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space,
-                                                              num_envs)
-        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
-        self.metadata = {**self.venv.metadata, "autoreset_mode": mode}
-        self.render_mode = self.venv.render_mode
+        self._spaces(_augmented_space(self.venv.single_observation_space, act_dim),
+                     spaces.Box(-1.0, 1.0, (_residual_dim(act_dim, self.cols),), np.float32))
         self._a_base = np.zeros((num_envs, act_dim))
-        self._restarting = np.zeros(num_envs, dtype=bool)  # next-step: starts a new episode
-
-    @property
-    def params(self):
-        return self.venv.unwrapped.params
 
     def reset(self, *, seed=None, options=None):
-        if options is not None and "reset_mask" in options:
-            raise ValueError(f"{type(self).__name__} resets every sub-env at once (its batched "
-                             f"base controller starts some rows' episodes only at a step); "
-                             f"use autoreset_mode 'NextStep' or 'SameStep'")
-        obs, info = self.venv.reset(seed=seed, options=options)
+        obs, info = self._reset_all(seed, options)
         self.ctrl.reset()
-        self._restarting[:] = False
         self._a_base = self.ctrl.act(obs)
         _put_u_base(info, self._a_base)
         return augment(obs, self._a_base), info
@@ -271,26 +306,8 @@ class ResidualVectorEnv(SubEnvAttributes, VectorEnv):
         _put_u_base(info, self._a_base)
         return augment(obs, self._a_base), reward, terminated, truncated, info
 
-    def render(self):
-        return self.venv.render()
-
-    def close(self, **kwargs: Any) -> None:
-        self.venv.close()
-
-    def _sub_env_getters(self) -> dict[str, Any]:
-        n = self.num_envs
-
-        def shared(value: Any) -> Any:
-            return lambda: (value,) * n
-
-        return {**self.venv.unwrapped._sub_env_getters(),
-                "observation_space": shared(self.single_observation_space),
-                "action_space": shared(self.single_action_space),
-                "task": shared(self.task), "authority": shared(self.authority),
-                "side": shared(self.side), "cols": shared(self.cols)}
-
-    def _sub_env_setters(self) -> dict[str, Any]:
-        return self.venv.unwrapped._sub_env_setters()
+    def _own_attrs(self) -> dict[str, Any]:
+        return {"authority": self.authority, "side": self.side, "cols": self.cols}
 
 
 def _put_u_base(info: dict[str, Any], a_base: np.ndarray, rows: np.ndarray | None = None) -> None:

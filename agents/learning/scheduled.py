@@ -34,13 +34,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector import AutoresetMode
 
-from smc_gym.agents.learning.residual import HYBRID_AUTORESET, check_env_keywords
+from smc_gym.agents.learning.residual import HybridVectorEnv, check_env_keywords
 from smc_gym.baselines import Controller, Schedulable, make_controller
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
-from smc_gym.vector import SubEnvAttributes, parse_autoreset_mode
 
 HOLDS = ("step", "episode")
 #: the default limit of a scheduled gain: within [1/4, 4] times the preset's
@@ -165,7 +164,7 @@ class ScheduledEnv(gym.Wrapper):
         return augment(obs, self.rule.held[0]), reward, terminated, truncated, info
 
 
-class ScheduledVectorEnv(SubEnvAttributes, VectorEnv):
+class ScheduledVectorEnv(HybridVectorEnv):
     """:class:`ScheduledEnv` over a task's native vector env; sub-env ``i`` reproduces a
     :class:`ScheduledEnv` seeded alike.
 
@@ -181,43 +180,22 @@ class ScheduledVectorEnv(SubEnvAttributes, VectorEnv):
                  autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
                  **env_overrides: Any) -> None:
         check_schedule(task, base, bound, hold)
-        owner = type(self).__name__
-        check_env_keywords(f"{owner}.__init__", task, scenario, env_overrides,
+        check_env_keywords(f"{type(self).__name__}.__init__", task, scenario, env_overrides,
                            ("num_envs", *SCHEDULED_KEYWORDS, "autoreset_mode"))
-        mode = parse_autoreset_mode(autoreset_mode, HYBRID_AUTORESET, owner)
-        spec = TASK_SPECS[task]
-        self.venv = gym.make_vec(spec.env_id, num_envs=num_envs,
-                                 scenario=scenario or spec.default_scenario,
-                                 autoreset_mode=mode, **env_overrides)
-        self.task, self.bound, self.hold = task, float(bound), hold
-        self.num_envs, self.autoreset_mode = num_envs, mode
-        self.nominal = self.venv.unwrapped.nominal
+        self._open(task, num_envs, scenario, autoreset_mode, env_overrides)
+        self.bound, self.hold = float(bound), hold
         self.ctrl = make_controller(task, base, self.nominal, num_envs)
         self.fields = tuple(self.ctrl.SCHEDULED)
         k = len(self.fields)
-        self.single_observation_space = _space(self.venv.single_observation_space, k)
-        self.single_action_space = spaces.Box(-1.0, 1.0, (k,), np.float32)
-        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space,
-                                                              num_envs)
-        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
-        self.metadata = {**self.venv.metadata, "autoreset_mode": mode}
-        self.render_mode = self.venv.render_mode
+        self._spaces(_space(self.venv.single_observation_space, k),
+                     spaces.Box(-1.0, 1.0, (k,), np.float32))
         self.rule = _Schedule(self.ctrl, num_envs, k, bound, hold)
         self._obs = np.zeros((num_envs, *self.venv.single_observation_space.shape), np.float32)
-        self._restarting = np.zeros(num_envs, dtype=bool)
-
-    @property
-    def params(self):
-        return self.venv.unwrapped.params
 
     def reset(self, *, seed=None, options=None):
-        if options is not None and "reset_mask" in options:
-            raise ValueError(f"{type(self).__name__} resets every sub-env at once; use "
-                             f"autoreset_mode 'NextStep' or 'SameStep'")
-        obs, info = self.venv.reset(seed=seed, options=options)
+        obs, info = self._reset_all(seed, options)
         self.ctrl.reset()
         self.rule.reset()
-        self._restarting[:] = False
         self._obs = obs
         return augment(obs, self.rule.held), info
 
@@ -245,26 +223,8 @@ class ScheduledVectorEnv(SubEnvAttributes, VectorEnv):
         self._obs = obs
         return augment(obs, self.rule.held), reward, terminated, truncated, info
 
-    def render(self):
-        return self.venv.render()
-
-    def close(self, **kwargs: Any) -> None:
-        self.venv.close()
-
-    def _sub_env_getters(self) -> dict[str, Any]:
-        n = self.num_envs
-
-        def shared(value: Any) -> Any:
-            return lambda: (value,) * n
-
-        return {**self.venv.unwrapped._sub_env_getters(),
-                "observation_space": shared(self.single_observation_space),
-                "action_space": shared(self.single_action_space),
-                "task": shared(self.task), "bound": shared(self.bound),
-                "hold": shared(self.hold), "fields": shared(self.fields)}
-
-    def _sub_env_setters(self) -> dict[str, Any]:
-        return self.venv.unwrapped._sub_env_setters()
+    def _own_attrs(self) -> dict[str, Any]:
+        return {"bound": self.bound, "hold": self.hold, "fields": self.fields}
 
 
 class ScheduledController:
