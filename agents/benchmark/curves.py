@@ -100,7 +100,8 @@ def plot_learning_curves(label: str, curves: Sequence[Mapping[str, np.ndarray]],
     save_figure(fig, path)
 
 
-def entry_curves(entry: Mapping[str, Any], task: str, baselines: Sequence[str],
+def entry_curves(entry: Mapping[str, Any], task: str,
+                 baselines: Sequence[str | tuple[str, str, Mapping[str, Any]]],
                  cache_dir: Path | None) -> dict[str, Any] | None:
     """Curves, baseline levels and times of one learned entry of ``task`` (``None`` if its
     runs have no recorded validation). The levels are each baseline's mean cost on the runs'
@@ -120,8 +121,10 @@ def entry_curves(entry: Mapping[str, Any], task: str, baselines: Sequence[str],
     seeds = validation_seeds(cfg["eval"]["validation_episodes"])
     levels = {}
     for b in baselines:
-        ms = evaluate_reference(task, b, cfg["scenario"], seeds, cfg["env"], cache_dir)
-        levels[b] = float(np.mean([m["cost"] for m in ms]))
+        label, name, over = (b, b, None) if isinstance(b, str) else b
+        ms = evaluate_reference(task, name, cfg["scenario"], seeds, cfg["env"], cache_dir,
+                                controller_overrides=dict(over) if over else None)
+        levels[label] = float(np.mean([m["cost"] for m in ms]))
     return {"label": entry["label"], "curves": curves, "levels": levels,
             "times": {b: time_to(curves, v) for b, v in levels.items()},
             "scenario": cfg["scenario"]}

@@ -326,7 +326,9 @@ def _learning_lines(learning: Sequence[Mapping[str, Any]]) -> list[str]:
              "baseline on the same validation seeds, scenario and overrides (plots "
              "`learning_*.png`). Parity: the median over training seeds at or below the "
              "baseline's validation cost; better on every seed: all seeds below it (a sign test "
-             "at p = 1/32 with 5 seeds; not reported with fewer). CPU-s are the slowest seed's.",
+             "at p = 1/32 with 5 seeds; not reported with fewer). CPU-s are the slowest seed's. "
+             "A hybrid starts as its base controller, so its parity with that base is at 0 "
+             "steps.",
              "", "| task | learned entry | scenario | seeds | baseline | its validation cost | "
              "parity | better on every seed |", "|---" * 8 + "|"]
     for c in learning:

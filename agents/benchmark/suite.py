@@ -825,10 +825,12 @@ def learning_curves(cfg: Mapping[str, Any], out_dir: Path) -> list[dict[str, Any
         if e["kind"] not in LEARNED_KINDS:
             continue
         for task in e["tasks"]:
-            names = [cfg["reference"]] + [b["strata"][0]["ref"] for b in cfg["entries"]
-                                          if b["kind"] == "baseline" and task in b["tasks"]
-                                          and b["strata"][0]["ref"] != cfg["reference"]]
-            c = entry_curves(e, task, list(dict.fromkeys(names)), out_dir / "cells" / "reference")
+            lines: list[Any] = [cfg["reference"]]
+            for b in cfg["entries"]:
+                s = b["strata"][0]
+                if b["kind"] == "baseline" and task in b["tasks"] and b["label"] not in lines:
+                    lines.append((b["label"], s["ref"], s.get("controller") or {}))
+            c = entry_curves(e, task, lines, out_dir / "cells" / "reference")
             if c is not None:
                 out.append({"task": task, **c})
     return out

@@ -268,7 +268,8 @@ def code_version() -> str:
 
 def evaluate_reference(task: str, controller: str, scenario: str, seeds: Sequence[int],
                        env_overrides: dict[str, Any] | None = None,
-                       cache_dir: str | Path | None = None, progress: bool = False
+                       cache_dir: str | Path | None = None, progress: bool = False,
+                       controller_overrides: dict[str, Any] | None = None
                        ) -> list[dict[str, Any]]:
     """:func:`evaluate_batched` of a baseline by name, reused from ``cache_dir`` when the
     same task, controller, scenario, seeds, overrides and :func:`code_version` were evaluated
@@ -277,12 +278,14 @@ def evaluate_reference(task: str, controller: str, scenario: str, seeds: Sequenc
         raise TypeError("evaluate_reference caches baselines given by name only")
     if cache_dir is None:
         return evaluate_batched(task, controller, scenario, seeds, env_overrides,
-                                progress=progress)
+                                controller_overrides, progress=progress)
     import hashlib
 
     key = {"task": task, "controller": controller, "scenario": scenario,
            "seeds": [int(s) for s in seeds], "env": jsonable(env_overrides or {}),
            "code": code_version()}
+    if controller_overrides:  # only when there are some: older entries keep their keys
+        key["controller_overrides"] = jsonable(controller_overrides)
     digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]
     path = Path(cache_dir) / f"{task}-{controller}-{scenario}-{digest}.json"
     if path.is_file():
@@ -293,7 +296,7 @@ def evaluate_reference(task: str, controller: str, scenario: str, seeds: Sequenc
         except (OSError, ValueError):
             pass  # unreadable: evaluate again and overwrite
     metrics = evaluate_batched(task, controller, scenario, seeds, env_overrides,
-                               progress=progress)
+                               controller_overrides, progress=progress)
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, lambda tmp: Path(tmp).write_text(
         strict_json({"key": key, "metrics": metrics})))
