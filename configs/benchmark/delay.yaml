@@ -14,7 +14,7 @@ entries:
   - controller.C=215.3820256231306
   - controller.D=158.6102144837759
   - controller.lam=0.5663712456795947
-- train: runs/tune/contact_scheduled_delay/best.yaml
+- train: configs/train/contact_scheduled_ppo_delay_tuned.yaml
   seeds:
   - 1
   - 2
