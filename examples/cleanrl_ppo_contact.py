@@ -234,12 +234,39 @@ def export(agent: Agent, obs_rms: RunningMeanStd, out: Path, scenario: str) -> l
     torch.onnx.export(policy, example, str(out / "policy.onnx"), input_names=["obs"],
                       output_names=["action"], dynamic_shapes=({0: batch},),
                       external_data=False, verbose=False)
+    scrub_paths(out / "policy.pt2")
+    scrub_paths(out / "policy.onnx")
     outside.write_sidecar(
         out / "policy.yaml", "contact", "clip", obs_mean=obs_rms.mean,
         obs_std=np.sqrt(obs_rms.var + 1e-8), clip=10.0, scenario=scenario,
         description="CleanRL-style PPO in plain torch (examples/cleanrl_ppo_contact.py): the "
                     "mean of the Gaussian policy on the normalised observation")
     return [out / "policy.pt", out / "policy.pt2", out / "policy.onnx"]
+
+
+def scrub_paths(path: Path) -> None:
+    """Remove the machine's paths that exporters write into their debug records (source file
+    names in stack traces): the files must not name where they were made."""
+    import re
+    import zipfile
+
+    # torch.export keeps each node's stack trace as a JSON string; it is debug information only
+    trace = re.compile(rb'"stack_trace": "(?:[^"\\]|\\.)*"')
+    if path.suffix == ".onnx":
+        import onnx
+
+        model = onnx.load(str(path))
+        for node in model.graph.node:  # the stack trace of the torch call behind each node
+            node.doc_string = ""
+            del node.metadata_props[:]
+        model.graph.doc_string = ""
+        onnx.save(model, str(path))
+        return
+    with zipfile.ZipFile(path) as zin:
+        items = [(i, zin.read(i.filename)) for i in zin.infolist()]
+    with zipfile.ZipFile(path, "w") as zout:
+        for info, data in items:
+            zout.writestr(info, trace.sub(b'"stack_trace": ""', data))
 
 
 def check(agent: Agent, obs_rms: RunningMeanStd, files: list[Path]) -> None:
