@@ -225,6 +225,7 @@ def test_error_dynamics_result_is_a_table_row(errdyn):
 
 # --- Fig. 3 (Sec. 3.2) ---------------------------------------------------------------------
 
+@pytest.mark.slow  # the claim's full runs; the short-episode tests below keep its verdict
 def test_fig3_shipped_smc_holds_on_the_benchmark_runs():
     r = fig3()  # the benchmark's row: the scenarios' 2 s
     assert r["verdict"] == "holds" and r["holds"] is True, r["failed_checks"]

@@ -117,6 +117,7 @@ def test_console_script_argparse_errors_are_one_line():
         assert "invalid" in p.stderr or "choose from" in p.stderr
 
 
+@pytest.mark.slow  # the whole demo (14 s); the targets themselves are tested per task elsewhere
 def test_demo_meets_targets(capsys, tmp_path):
     code, out, err = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0, out + err

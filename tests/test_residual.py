@@ -104,6 +104,7 @@ def test_plain_sb3_trains_on_the_registered_residual_id():
     assert action.shape == (2, 1) and np.all(np.abs(action) <= 1)
 
 
+@pytest.mark.slow  # rl_zoo3's own training loop; the registered ids are tested in the default run
 def test_rl_zoo3_trains_on_the_registered_residual_id(tmp_path):
     """rl_zoo3's own training script with --gym-packages smc_gym (the README's command)."""
     pytest.importorskip("rl_zoo3")

@@ -141,7 +141,10 @@ def _cli(args, cwd, **kw):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 
-@pytest.mark.parametrize("task,team,rows", [("contact", "none", 1), ("bilateral", "shared", 2)])
+# the two-agent case takes half a minute: the slow run covers it, the default run the contact one
+@pytest.mark.parametrize("task,team,rows", [
+    ("contact", "none", 1),
+    pytest.param("bilateral", "shared", 2, marks=pytest.mark.slow)])
 def test_sigint_checkpoints_and_resume_reaches_the_total_exactly(task, team, rows, tmp_path):
     cfg_path = tmp_path / "c.yaml"
     cfg_path.write_text(yaml.safe_dump({
