@@ -19,19 +19,19 @@ import pytest
 import smc_gym  # noqa: F401  (registers the envs)
 
 KINDS = {
-    "unit": ["test_bilateral_baselines.py", "test_bilateral_env.py", "test_bilateral_gaming.py",
-             "test_bilateral_metrics.py", "test_bilateral_physics.py",
-             "test_bilateral_vector_env.py", "test_contact_baselines.py", "test_contact_env.py",
-             "test_contact_gaming.py", "test_contact_physics.py", "test_conventions.py",
-             "test_scheduled.py", "test_history.py", "test_curves.py",
-             "test_evaluate.py", "test_golden.py", "test_layout.py", "test_metrics.py",
-             "test_pz_bilateral.py", "test_reward_mirrors_cost.py",
+    "unit": ["test_bilateral_baselines.py", "test_bilateral_env.py", "test_bilateral_metrics.py",
+             "test_bilateral_physics.py", "test_bilateral_vector_env.py",
+             "test_contact_baselines.py", "test_contact_env.py", "test_contact_physics.py",
+             "test_conventions.py", "test_curves.py", "test_evaluate.py", "test_history.py",
+             "test_layout.py", "test_metrics.py", "test_pz_bilateral.py", "test_scheduled.py",
              "test_scenarios_sampling.py", "test_seeds.py", "test_stats.py",
-             "test_vector_env.py", "test_train_configs.py"],
+             "test_train_configs.py", "test_vector_env.py"],
     "training": ["test_residual.py", "test_sb3_vec.py", "test_team.py", "test_train.py"],
+    # the red-team panels and the golden episodes run many full episodes: integration too
     "integration": ["test_bad_inputs.py", "test_benchmark.py", "test_bilateral_cli.py",
-                    "test_claims.py", "test_cli.py", "test_outside_policies.py", "test_tune.py",
-                    "test_shipped.py"],
+                    "test_bilateral_gaming.py", "test_claims.py", "test_cli.py",
+                    "test_contact_gaming.py", "test_golden.py", "test_outside_policies.py",
+                    "test_reward_mirrors_cost.py", "test_shipped.py", "test_tune.py"],
 }
 _KIND_OF = {name: kind for kind, names in KINDS.items() for name in names}
 
