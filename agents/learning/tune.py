@@ -44,6 +44,7 @@ The best point is written as something the other verbs take: ``best.yaml`` is a 
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import math
 import time
@@ -168,14 +169,18 @@ def _controller_overrides(cfg: Mapping[str, Any], point: Mapping[str, Any]) -> d
     for k, v in parse_assignments(cfg["set"]).items():
         fixed[k.removeprefix("controller.")] = v
     over = fixed | dict(point)
-    make_controller(cfg["task"], cfg["controller"], _nominal(cfg), 1, **over)
+    make_controller(cfg["task"], cfg["controller"],
+                    _nominal(cfg["task"], cfg["scenario"], json.dumps(cfg["env"], sort_keys=True)),
+                    1, **over)
     return over
 
 
-def _nominal(cfg: Mapping[str, Any]) -> Any:
+@functools.lru_cache(maxsize=8)
+def _nominal(task: str, scenario: str, env_json: str) -> Any:
+    # built once per study, not in every trial: a trial's CPU-seconds count against its budget
     import gymnasium as gym
 
-    env = gym.make(TASK_SPECS[cfg["task"]].env_id, scenario=cfg["scenario"], **cfg["env"])
+    env = gym.make(TASK_SPECS[task].env_id, scenario=scenario, **json.loads(env_json))
     try:
         return env.unwrapped.nominal
     finally:
