@@ -5,7 +5,6 @@ supports of ``smc_gym.scenarios`` (training support, ``covers``)."""
 from __future__ import annotations
 
 import itertools
-import sys
 from pathlib import Path
 
 import pytest
@@ -173,26 +172,6 @@ def test_validation_uses_the_validation_seeds():
     import smc_gym.agents.learning.train
 
     assert smc_gym.agents.learning.train.validation_seeds is validation_seeds
-
-
-# --- the tuning scripts -------------------------------------------------------------------------
-
-def test_tuning_scripts_use_the_tuning_seeds_and_refuse_heldout(monkeypatch, capsys):
-    from scripts import tune_bilateral_smc, tune_contact_smc
-
-    for mod in (tune_contact_smc, tune_bilateral_smc):
-        assert mod.TUNE_SEEDS == tuning_seeds(16)
-        assert set(mod.TUNE_SEEDS) <= set(TUNING_SEEDS)
-    with pytest.raises(SystemExit) as exc:
-        tune_bilateral_smc.main(["--scenario", "heldout", "--candidates", "1"])
-    assert exc.value.code == 2
-    assert "scenario 'heldout' is evaluation only" in capsys.readouterr().err
-    monkeypatch.setattr(sys, "argv", ["tune_contact_smc", "--scenario", "heldout"])
-    with pytest.raises(SystemExit) as exc:
-        tune_contact_smc.main()
-    assert exc.value.code == 2
-    err = capsys.readouterr().err
-    assert "scenario 'heldout' is evaluation only: contact training and tuning accept" in err
 
 
 # --- supports and the held-out scenario ---------------------------------------------------------

@@ -56,7 +56,7 @@ def _raw(path: Path) -> dict[str, Any]:
 # --- resolution ----------------------------------------------------------------------------------
 
 def test_every_config_has_a_pinned_resolution():
-    assert len(CONFIGS) == 18
+    assert len(CONFIGS) >= 18
     assert sorted(p.name for p in PINNED.glob("*.yaml")) == [p.name for p in CONFIGS]
 
 

@@ -82,7 +82,49 @@ def test_the_objective_is_the_mean_log_cost_and_the_best_is_a_benchmark_entry(tm
     assert value == pytest.approx(best["value"], rel=1e-12)
 
 
+def test_a_grid_scores_every_point_once_in_full_and_stops(tmp_path):
+    grid = {"C": {"choices": [100.0, 250.0]}, "lam": {"choices": [0.2, 0.3, 0.5]}}
+    result = _run(tmp_path, "g", sampler="grid", space=grid, budget={"cpu_seconds": 1000})
+    points = sorted((t["params"]["C"], t["params"]["lam"]) for t in result["trials"])
+    assert points == sorted((c, lam) for c in (100.0, 250.0) for lam in (0.2, 0.3, 0.5))
+    assert all(t["state"] == "COMPLETE" for t in result["trials"])
+    # resuming an exhausted grid runs nothing more
+    again = _run(tmp_path, "g", sampler="grid", space=grid, budget={"cpu_seconds": 1000})
+    assert len(again["trials"]) == 6
+
+
+def test_a_random_study_resumes_to_the_same_samples(tmp_path):
+    whole = _run(tmp_path, "a", sampler="random", budget={"cpu_seconds": 1000, "trials": 4})
+    _run(tmp_path, "b", sampler="random", budget={"cpu_seconds": 1000, "trials": 2})
+    resumed = _run(tmp_path, "b", sampler="random", budget={"cpu_seconds": 1000, "trials": 4})
+    assert _points(resumed) == _points(whole)
+
+
+def test_a_candidate_that_misses_a_constraint_scores_the_worst_and_says_why(tmp_path):
+    from smc_gym.agents.core.rollout import evaluate_batched
+
+    grid = {"C": {"choices": [150.0]}, "lam": {"choices": [0.05, 0.3]}}
+    # a bound between the two candidates' costs on the first validation seed
+    track = {lam: evaluate_batched("contact", "smc", "nominal", [seeds.validation_seeds(1)[0]],
+                                   env_overrides={"time_limit": 0.3},
+                                   controller_overrides={"C": 150.0, "lam": lam})[0]["cost"]
+             for lam in (0.05, 0.3)}
+    good, bad = sorted(track, key=track.get)
+    assert track[good] < track[bad]
+    result = _run(tmp_path, "c", sampler="grid", space=grid, budget={"cpu_seconds": 1000},
+                  constraints=[{"scenario": "nominal", "env": {"time_limit": 0.3},
+                                "metric": "cost", "max": (track[good] + track[bad]) / 2}])
+    by_lam = {t["params"]["lam"]: t for t in result["trials"]}
+    assert by_lam[bad]["value"] == tune.WORST and "cost" in by_lam[bad]["infeasible"]
+    assert by_lam[good]["value"] < tune.WORST and "infeasible" not in by_lam[good]
+    assert result["best"]["params"]["lam"] == good
+
+
 @pytest.mark.parametrize("over,needle", [
+    ({"sampler": "grid"}, "choices list"),
+    ({"sampler": "annealing"}, "sampler"),
+    ({"constraints": [{"scenario": "nope", "metric": "track_rmse", "max": 1}]}, "nope"),
+    ({"constraints": [{"scenario": "nominal", "metric": "track_rmse"}]}, "max"),
     ({"scenario": "heldout"}, "heldout"),
     ({"space": {"nope": {"low": 1, "high": 2}}}, "nope"),
     ({"space": {"C": {"low": 5, "high": 1}}}, "low must be < high"),
@@ -125,3 +167,14 @@ def test_a_learner_is_tuned_through_its_train_config(tmp_path):
     assert res["complete"] >= 1
     best = yaml.safe_load((tmp_path / "learner" / "best.yaml").read_text())
     assert best["algo"]["learning_rate"] == res["best"]["params"]["algo.learning_rate"]
+
+
+def test_every_shipped_tune_config_resolves_and_none_tunes_on_heldout():
+    from pathlib import Path
+
+    paths = sorted(Path(__file__).resolve().parents[1].glob("configs/tune/*.yaml"))
+    assert len(paths) >= 6
+    for path in paths:
+        cfg = tune.load(path)
+        assert cfg["name"] == path.stem and "heldout" not in cfg["scenario"], path
+

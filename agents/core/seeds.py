@@ -17,7 +17,10 @@ Four ranges, half-open, for every accepted input (``docs/training.md``, "Seeds")
   ``smc_gym.agents.learning.train``
   re-seeds the envs after building the model.) :func:`algorithm_seed` (``s``) seeds Python,
   NumPy, torch and the action space; those generators never make an episode.
-* Tuning seeds serve the SMC tuning scripts and any search of gains or hyperparameters.
+* Tuning seeds served the first searches behind the shipped SMC presets (docs/tuning.md) and
+  stay reserved for searches that must not share episodes with model selection. ``smc-gym
+  tune`` scores both sides of a comparison on the validation seeds, the episodes a learner's
+  model selection uses, so a tuned SMC and a tuned learner are chosen on the same episodes.
 * Validation seeds serve model selection during training (``smc_gym.agents.learning.train``).
 * Evaluation seeds are shared by every controller; nothing trains, tunes or selects on them.
 

@@ -21,6 +21,14 @@ on a training distribution (``scenario``, never ``heldout``), scored on the *val
     budget: {cpu_seconds: 600, trials: 500}   # stop at whichever comes first
     validation: {episodes: 32, rungs: 4}      # episodes: both sides; rungs: controllers
     seed: 0                        # the sampler's seed
+    sampler: tpe                   # tpe (default) | random | grid (every space key a choices
+                                   # list; every point is scored in full, no pruning)
+    constraints:                   # controllers: a candidate that misses one scores the worst
+      - {scenario: paper-limit40, metric: track_rmse, max: 1.0e-3}
+
+A constraint is checked on the first validation seed before the candidate's validation; it
+keeps requirements that a mean cost would trade away (a tracking target on a deterministic
+scenario) out of the objective.
 
 The objective is the mean log episode cost on the validation seeds: the benchmark ranks by the
 geometric mean of cost ratios, and minimising the mean log cost maximises exactly that against
@@ -86,9 +94,18 @@ SCHEMA: dict[str, Any] = {
             "episodes": {"type": "integer", "minimum": 4, "maximum": MAX_VALIDATION_EPISODES},
             "rungs": {"type": "integer", "minimum": 1, "maximum": 16}}},
         "seed": {"type": "integer", "minimum": 0, "maximum": 2**31 - 1},
+        "sampler": {"enum": ["tpe", "random", "grid"]},
+        "constraints": {"type": "array", "maxItems": 16, "items": {
+            "type": "object", "additionalProperties": False,
+            "required": ["scenario", "metric", "max"],
+            "properties": {"scenario": {"type": "string", "minLength": 1},
+                           "env": {"type": "object"},
+                           "metric": {"type": "string", "minLength": 1},
+                           "max": {"type": "number"}}}},
     },
 }
-DEFAULTS = {"env": {}, "set": [], "validation": {"episodes": 32, "rungs": 4}, "seed": 0}
+DEFAULTS = {"env": {}, "set": [], "validation": {"episodes": 32, "rungs": 4}, "seed": 0,
+            "sampler": "tpe", "constraints": []}
 #: the worst a trial can score: every validation episode a failure at step 1 (cost 2000)
 WORST = math.log(2000.0)
 
@@ -116,6 +133,16 @@ def resolve(raw: Any, base: Path = Path(".")) -> dict[str, Any]:
                               f"{dist['high']}")
         if dist.get("log") and dist["low"] <= 0:
             raise ConfigError(f"space.{key}: a log range needs low > 0, got {dist['low']}")
+    if cfg["sampler"] == "grid":
+        ranged = [k for k, d in cfg["space"].items() if "choices" not in d]
+        if ranged:
+            raise ConfigError(f"sampler grid needs a choices list for every space key; "
+                              f"ranges: {', '.join(ranged)}")
+    for c in cfg["constraints"]:
+        if "train" in cfg:
+            raise ConfigError("constraints apply to a controller's study (controller: ...), "
+                              "not to a train config's")
+        spec.scenarios.get(c["scenario"]).base(c.get("env", {}))
     if "train" in cfg:
         # relative to the working directory, else to the tune config's folder
         path = Path(cfg["train"])
@@ -231,6 +258,12 @@ def _controller_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, An
 
     over = _controller_overrides(cfg, point)
     seeds = list(validation_seeds(cfg["validation"]["episodes"]))
+    episodes: dict[str, Any] = {}  # one episode per constrained scenario, whatever the metrics
+    for c in cfg["constraints"]:
+        missed = _missed(cfg, c, seeds[0], over, episodes)
+        if missed:
+            trial.set_user_attr("infeasible", missed)
+            return WORST
     rungs = np.array_split(np.array(seeds), cfg["validation"]["rungs"])
     costs: list[float] = []
     failures = 0
@@ -251,6 +284,35 @@ def _controller_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, An
     trial.set_user_attr("failures", failures)
     trial.set_user_attr("cost_mean", float(np.mean(costs)))
     return mean_log_cost(costs)
+
+
+def _missed(cfg: Mapping[str, Any], c: Mapping[str, Any], seed: int,
+            over: Mapping[str, Any], episodes: dict[str, Any]) -> str:
+    """Why the controller misses constraint ``c`` on ``seed`` ('' if it meets it);
+    ``episodes`` keeps the metrics of the scenarios already run."""
+    from smc_gym.agents.core.rollout import evaluate_batched
+
+    key = json.dumps([c["scenario"], c.get("env", {})], sort_keys=True)
+    if key not in episodes:
+        try:
+            (episodes[key],) = evaluate_batched(
+                cfg["task"], cfg["controller"], c["scenario"], [seed],
+                env_overrides=c.get("env", {}), controller_overrides=over)
+        except ConfigError as exc:
+            episodes[key] = str(exc)
+    m = episodes[key]
+    if isinstance(m, str):
+        return m
+    if c["metric"] not in m:
+        known = ", ".join(k for k, v in m.items() if isinstance(v, (int, float)))
+        raise ConfigError(f"constraint metric {c['metric']!r} is not a {cfg['task']} metric; "
+                          f"accepted: {known}")
+    value = m[c["metric"]]
+    if m.get("failed"):
+        return f"fails on {c['scenario']}"
+    if value is None or not value <= c["max"]:
+        return f"{c['metric']} = {value} on {c['scenario']}, above {c['max']:g}"
+    return ""
 
 
 def _train_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any],
@@ -280,9 +342,21 @@ def _train_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any],
 
 # --- the study ---------------------------------------------------------------------------------
 
-def _sampler(seed: int) -> Any:
+def _sampler(cfg: Mapping[str, Any]) -> Any:
     import optuna
-    from optuna.samplers import RandomSampler, TPESampler
+    from optuna.samplers import GridSampler, RandomSampler, TPESampler
+
+    seed = cfg["seed"]
+    if cfg["sampler"] == "grid":
+        return GridSampler({k: d["choices"] for k, d in cfg["space"].items()}, seed=seed)
+    if cfg["sampler"] == "random":
+        class Random(RandomSampler):
+            def before_trial(self, study: Any, trial: Any) -> None:
+                # re-seeded per trial, as TPE below
+                self._rng = optuna.samplers._lazy_random_state.LazyRandomState(
+                    (seed * 1_000_003 + trial.number) % 2**32)
+
+        return Random(seed=seed)
 
     class Sampler(TPESampler):
         # re-seeded per trial: a trial's sample depends on the history and its number only, so
@@ -323,8 +397,10 @@ def open_study(cfg: Mapping[str, Any], out_dir: Path) -> Any:
                               f"choose another name")
     atomic_write_text(config_path, yaml.safe_dump(new, sort_keys=False))
     return optuna.create_study(study_name=cfg["name"], storage=_storage(out_dir),
-                               direction="minimize", sampler=_sampler(cfg["seed"]),
-                               pruner=optuna.pruners.MedianPruner(n_startup_trials=5),
+                               direction="minimize", sampler=_sampler(cfg),
+                               # a grid is exhaustive: every point scored in full
+                               pruner=optuna.pruners.NopPruner() if cfg["sampler"] == "grid"
+                               else optuna.pruners.MedianPruner(n_startup_trials=5),
                                load_if_exists=True)
 
 
@@ -353,16 +429,26 @@ def _worker(job: Mapping[str, Any]) -> int:
         finally:
             trial.set_user_attr("cpu_seconds", time.process_time() - t0)
 
+    max_trials = _max_trials(cfg)
+
     def stop(study: Any, _trial: Any) -> None:
         cpu, n = spent(study)
-        if cpu >= budget["cpu_seconds"] or n >= budget.get("trials", math.inf):
+        if cpu >= budget["cpu_seconds"] or n >= max_trials:
             study.stop()
 
     cpu, n = spent(study)
-    if cpu < budget["cpu_seconds"] and n < budget.get("trials", math.inf):
+    if cpu < budget["cpu_seconds"] and n < max_trials:
         study.optimize(objective, callbacks=[stop, *job.get("callbacks", [])],
                        catch=(ValueError,))
     return spent(study)[1]
+
+
+def _max_trials(cfg: Mapping[str, Any]) -> float:
+    """The trial budget: ``budget.trials``, and for a grid at most its size."""
+    n = cfg["budget"].get("trials", math.inf)
+    if cfg["sampler"] == "grid":
+        n = min(n, math.prod(len(d["choices"]) for d in cfg["space"].values()))
+    return n
 
 
 def run(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any = None, jobs: int = 1,
@@ -377,12 +463,21 @@ def run(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any = None, jobs:
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=float(cfg["budget"]["cpu_seconds"]), unit="cpu-s",
-                       desc=f"tune {cfg['name']}", initial=min(spent(study)[0],
-                                                               cfg["budget"]["cpu_seconds"]))
+            # a grid counts its points; any other study its CPU-seconds (the budget it spends)
+            grid = cfg["sampler"] == "grid"
+            total = _max_trials(cfg) if grid else float(cfg["budget"]["cpu_seconds"])
+            unit = "trials" if grid else "cpu-s"
+
+            def done(study: Any) -> float:
+                return min(spent(study)[1 if grid else 0], total)
+
+            bar = tqdm(total=total, desc=f"tune {cfg['name']}", initial=done(study),
+                       # CPU-seconds are floats: show whole seconds, not 17 digits
+                       bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} " + unit +
+                                  " [{elapsed}<{remaining}{postfix}]")
 
             def tick(study: Any, _trial: Any) -> None:
-                bar.n = min(spent(study)[0], cfg["budget"]["cpu_seconds"])
+                bar.n = done(study)
                 bar.set_postfix(best=f"{study.best_value:.4g}" if _has_best(study) else "-")
                 bar.refresh()
 

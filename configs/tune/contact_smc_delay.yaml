@@ -1,5 +1,5 @@
 # The contact SMC's position-loop gains re-tuned for measurement delay, on the training
-# distribution with delay; the same budget as configs/tune/contact_residual_delay.yaml gives
+# distribution with delay; the same budget as configs/tune/contact_scheduled_delay.yaml gives
 # the learner.
 name: contact_smc_delay
 task: contact
