@@ -57,8 +57,9 @@ def test_a_run_folders_curve_and_levels_on_its_validation_seeds(tmp_path, monkey
     (run / "config.yaml").write_text(yaml.safe_dump(cfg))
     (run / "progress.csv").write_text(
         "steps,seconds,cpu_seconds,env_seconds,train_reward,train_ep_len,val_cost_mean,"
-        "val_cost_median,val_failures\n0,0,0,0,,,8.0,8.0,0\n100,1,0.5,0.1,1,1,,,\n"
-        "200,2,1.0,0.2,1,1,6.0,6.0,0\n")
+        "val_cost_median,val_cost_geomean,val_failures\n0,0,0,0,,,9.0,8.5,8.0,0\n"
+        "100,1,0.5,0.1,1,1,,,,\n200,2,1.0,0.2,1,1,7.0,6.5,6.0,0\n")
+    # the curve is the geometric mean, the statistic of the score
     assert read_curve(run)["cost"].tolist() == [8.0, 6.0]
     seen = []
     real = rollout.evaluate_batched
@@ -67,8 +68,8 @@ def test_a_run_folders_curve_and_levels_on_its_validation_seeds(tmp_path, monkey
     c = entry_curves({"label": "x", "strata": [{"ref": str(run)}]}, "contact",
                      ["smc", "smc-delay"], tmp_path / "cache")
     assert [list(s) for s in seen] == [list(validation_seeds(4))] * 2
-    want = np.mean([m["cost"] for m in real("contact", "smc", "randomized-delay",
-                                            validation_seeds(4), {"time_limit": 0.2})])
+    want = np.exp(np.mean(np.log([m["cost"] for m in real(
+        "contact", "smc", "randomized-delay", validation_seeds(4), {"time_limit": 0.2})])))
     assert c["levels"]["smc"] == pytest.approx(want, rel=1e-12)
     assert entry_curves({"label": "x", "strata": [{"ref": str(tmp_path / "none")}]},
                         "contact", ["smc"], None) is None

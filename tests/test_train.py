@@ -192,10 +192,13 @@ def test_the_untrained_hybrid_is_the_first_validation_point_and_candidate(tmp_pa
     smc = evaluate_batched("contact", "smc", cfg["scenario"], validation_seeds(4),
                            env_overrides=cfg["env"])
     # step 0 is the SMC itself (the residual starts at zero), on the same validation seeds
-    assert float(rows[0]["val_cost_mean"]) == pytest.approx(np.mean([m["cost"] for m in smc]),
-                                                           rel=1e-12)
-    validated = [(float(r["val_cost_mean"]), int(r["steps"])) for r in rows
-                 if r["val_cost_mean"]]
+    smc_costs = [m["cost"] for m in smc]
+    assert float(rows[0]["val_cost_mean"]) == pytest.approx(np.mean(smc_costs), rel=1e-12)
+    assert float(rows[0]["val_cost_geomean"]) == pytest.approx(
+        np.exp(np.mean(np.log(smc_costs))), rel=1e-12)
+    # the model kept is the best by the benchmark's statistic, the geometric mean
+    validated = [(float(r["val_cost_geomean"]), int(r["steps"])) for r in rows
+                 if r["val_cost_geomean"]]
     best_cost, best_steps = min(validated)  # the earliest of equal costs: min on (cost, steps)
     assert (compute["best_val_cost"], compute["best_steps"]) == (best_cost, best_steps)
 
@@ -255,3 +258,19 @@ def test_recurrent_ppo_trains_and_its_lstm_state_restarts_per_episode(tmp_path):
                for x, y in zip(both, again, strict=True))
     # and the state does change the actions: the second call of a run differs from the first
     assert not np.array_equal(both[0].signals["u"][:20], both[0].signals["u"][20:40])
+
+
+def test_progress_rows_keep_the_columns_of_the_file_they_extend(tmp_path):
+    import csv
+
+    from smc_gym.agents.learning.train import PROGRESS_FIELDS, _append_progress
+
+    path = tmp_path / "progress.csv"
+    _append_progress(path, {"steps": 0, "val_cost_geomean": 2.0})
+    assert next(csv.reader(path.open())) == list(PROGRESS_FIELDS)
+    # a run resumed from a file written with fewer columns: its rows stay aligned
+    old = tmp_path / "old.csv"
+    old.write_text("steps,val_cost_mean\n0,3.0\n")
+    _append_progress(old, {"steps": 100, "val_cost_mean": 2.5, "val_cost_geomean": 2.0})
+    assert list(csv.DictReader(old.open())) == [{"steps": "0", "val_cost_mean": "3.0"},
+                                                 {"steps": "100", "val_cost_mean": "2.5"}]

@@ -1,6 +1,7 @@
 """Learning curves and what a learner costs: the validation a run already records
-(``progress.csv``: env steps, CPU-seconds, mean validation cost) against the SMC and the other
-baselines scored on the same validation seeds, scenario and overrides.
+(``progress.csv``: env steps, CPU-seconds, the geometric-mean validation cost, which is the
+benchmark's statistic and the model selection's) against the SMC and the other baselines scored
+the same way on the same validation seeds, scenario and overrides.
 
 For an entry with several training seeds the curve is the median over seeds with the range as a
 band, against env steps and against CPU-seconds (each seed's own clock, on a common grid).
@@ -20,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from smc_gym.agents.core.plots import save_figure
+from smc_gym.agents.core.stats import mean_log_cost
 
 #: the fewest training seeds for "significantly better" (sign test, p = 1/32 < 0.05)
 MIN_SEEDS_SIGNIFICANT = 5
@@ -30,12 +32,13 @@ def read_curve(run_dir: str | Path) -> dict[str, np.ndarray] | None:
     path = Path(run_dir) / "progress.csv"
     if not path.is_file():
         return None
-    rows = [r for r in csv.DictReader(path.open()) if r.get("val_cost_mean")]
+    # the geometric mean, the benchmark's statistic (runs that predate it record none)
+    rows = [r for r in csv.DictReader(path.open()) if r.get("val_cost_geomean")]
     if not rows:
         return None
     return {"steps": np.array([float(r["steps"]) for r in rows]),
             "cpu_seconds": np.array([float(r["cpu_seconds"]) for r in rows]),
-            "cost": np.array([float(r["val_cost_mean"]) for r in rows])}
+            "cost": np.array([float(r["val_cost_geomean"]) for r in rows])}
 
 
 def on_grid(curves: Sequence[Mapping[str, np.ndarray]], x: str, n: int = 60
@@ -93,7 +96,7 @@ def plot_learning_curves(label: str, curves: Sequence[Mapping[str, np.ndarray]],
         ax.set_xlabel(xlabel)
         ax.set_yscale("log")
         ax.grid(alpha=0.3, which="both")
-    axes[0].set_ylabel("mean validation cost")
+    axes[0].set_ylabel("validation cost (geometric mean)")
     axes[1].legend(fontsize=7, loc="upper right")
     fig.suptitle(f"{label}: validation cost while training (same validation seeds for every "
                  f"line)", fontsize=10)
@@ -104,8 +107,8 @@ def entry_curves(entry: Mapping[str, Any], task: str,
                  baselines: Sequence[str | tuple[str, str, Mapping[str, Any]]],
                  cache_dir: Path | None) -> dict[str, Any] | None:
     """Curves, baseline levels and times of one learned entry of ``task`` (``None`` if its
-    runs have no recorded validation). The levels are each baseline's mean cost on the runs'
-    validation seeds, scenario and env overrides (all seeds of an entry share them)."""
+    runs have no recorded validation). The levels are each baseline's geometric-mean cost on the
+    runs' validation seeds, scenario and env overrides (all seeds of an entry share them)."""
     from smc_gym.agents.core.rollout import evaluate_reference
     from smc_gym.agents.core.seeds import validation_seeds
     from smc_gym.agents.learning.policy import read_run_config
@@ -124,7 +127,7 @@ def entry_curves(entry: Mapping[str, Any], task: str,
         label, name, over = (b, b, None) if isinstance(b, str) else b
         ms = evaluate_reference(task, name, cfg["scenario"], seeds, cfg["env"], cache_dir,
                                 controller_overrides=dict(over) if over else None)
-        levels[label] = float(np.mean([m["cost"] for m in ms]))
+        levels[label] = float(np.exp(mean_log_cost([m["cost"] for m in ms])))
     return {"label": entry["label"], "curves": curves, "levels": levels,
             "times": {b: time_to(curves, v) for b, v in levels.items()},
             "scenario": cfg["scenario"]}

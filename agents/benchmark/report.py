@@ -322,8 +322,10 @@ def _when(t: Mapping[str, Any] | None) -> str:
 def _learning_lines(learning: Sequence[Mapping[str, Any]]) -> list[str]:
     """When each learned entry reached each baseline on validation (its learning curve)."""
     lines = ["## Learning curves and cost", "",
-             "Validation cost while training, from each run's own validations, against each "
-             "baseline on the same validation seeds, scenario and overrides (plots "
+             "Validation cost while training (the geometric mean over the validation "
+             "episodes, the statistic of the score and of model selection), from each run's "
+             "own validations, against each baseline on the same validation seeds, scenario "
+             "and overrides (plots "
              "`learning_*.png`). Parity: the median over training seeds at or below the "
              "baseline's validation cost; better on every seed: all seeds below it (a sign test "
              "at p = 1/32 with 5 seeds; not reported with fewer). CPU-s are the slowest seed's. "

@@ -89,7 +89,7 @@ from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -138,6 +138,16 @@ class PairedBootstrap(NamedTuple):
     p_improve: Estimate  #: share of seeds won and its interval
     p_value: float  #: two-sided, from the bootstrap distribution of the mean log-ratio
     method: str
+
+
+def mean_log_cost(costs: Iterable[float]) -> float:
+    """``mean(log cost)`` of episodes: the log of their geometric mean. Against any fixed
+    reference on the same seeds, lowering it raises the benchmark's score by exactly as much,
+    so model selection, tuning and learning curves rank by it."""
+    c = np.asarray(list(costs), dtype=np.float64)
+    if c.size == 0 or not np.isfinite(c).all() or (c <= 0).any():
+        raise ValueError(f"episode costs must be finite and > 0, got {c.tolist()}")
+    return float(np.mean(np.log(c)))
 
 
 def log_ratios(entry_costs: ArrayLike, smc_costs: ArrayLike) -> np.ndarray:

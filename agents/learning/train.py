@@ -48,7 +48,7 @@ from smc_gym.agents.core.seeds import (
     train_env_seed,
     validation_seeds,
 )
-from smc_gym.agents.core.stats import summarize
+from smc_gym.agents.core.stats import mean_log_cost, summarize
 from smc_gym.agents.learning.config import ON_POLICY
 from smc_gym.agents.learning.policy import BEST_MODEL, BEST_NORM, CONFIG, MODEL, NORM, algo_class
 from smc_gym.agents.learning.refs import fixed_factory, policy_factory
@@ -58,7 +58,8 @@ from smc_gym.tasks import TASK_SPECS
 #: env steps per env between two checks of an off-policy run
 OFF_POLICY_CHUNK = 256
 PROGRESS_FIELDS = ("steps", "seconds", "cpu_seconds", "env_seconds", "train_reward",
-                   "train_ep_len", "val_cost_mean", "val_cost_median", "val_failures")
+                   "train_ep_len", "val_cost_mean", "val_cost_median", "val_cost_geomean",
+                   "val_failures")
 
 
 def run_dir_for(cfg: dict[str, Any], root: str | Path = "runs") -> Path:
@@ -260,6 +261,8 @@ def validate(cfg: dict[str, Any], model: Any, env: Any) -> dict[str, float]:
                           cfg["scenario"], seeds, env_overrides=cfg["env"])
     c = np.array([m["cost"] for m in ms])
     return {"val_cost_mean": float(c.mean()), "val_cost_median": float(np.median(c)),
+            # the benchmark's statistic: the model kept is the one it would score best
+            "val_cost_geomean": float(np.exp(mean_log_cost(c))),
             "val_failures": int(sum(m["failed"] for m in ms)), "val_costs": c.tolist()}
 
 
@@ -287,11 +290,13 @@ class _Interrupt:
 
 def _append_progress(path: Path, row: dict[str, Any]) -> None:
     old = path.read_text() if path.exists() else ""
+    # a run resumed from a file with other columns keeps its columns: rows stay aligned
+    fields = next(csv.reader([old.partition("\n")[0]])) if old else list(PROGRESS_FIELDS)
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=PROGRESS_FIELDS)
+    w = csv.DictWriter(buf, fieldnames=fields)
     if not old:
         w.writeheader()
-    w.writerow({k: row.get(k, "") for k in PROGRESS_FIELDS})
+    w.writerow({k: row.get(k, "") for k in fields})
     atomic_write_text(path, old + buf.getvalue())
 
 
@@ -396,13 +401,13 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
         row.update(val)
         state["last_validation"] = int(model.num_timesteps)
         best = state["best_val_cost"]
-        if best is None or row["val_cost_mean"] < best:
-            state["best_val_cost"] = row["val_cost_mean"]
+        if best is None or row["val_cost_geomean"] < best:
+            state["best_val_cost"] = row["val_cost_geomean"]
             state["best_steps"] = int(model.num_timesteps)
             _save_model(model, run_dir / BEST_MODEL)
             _save_norm(env, run_dir / BEST_NORM)
         if bar is not None:
-            bar.set_postfix(val_cost=f"{row['val_cost_mean']:.3g}")
+            bar.set_postfix(val_cost=f"{row['val_cost_geomean']:.3g}")
         return bool(on_validation is not None and on_validation(int(model.num_timesteps), costs))
 
     interrupted = stopped = False

@@ -65,6 +65,7 @@ import yaml
 
 from smc_gym.agents.core.io import atomic_write_text, strict_json, versions
 from smc_gym.agents.core.seeds import MAX_VALIDATION_EPISODES, validation_seeds
+from smc_gym.agents.core.stats import mean_log_cost
 from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.scenarios import check_training_scenario
 from smc_gym.tasks import TASK_SPECS
@@ -242,13 +243,6 @@ def _suggest(trial: Any, space: Mapping[str, Any]) -> dict[str, Any]:
         else:
             out[key] = trial.suggest_float(key, d["low"], d["high"], log=bool(d.get("log")))
     return out
-
-
-def mean_log_cost(costs: Iterable[float]) -> float:
-    c = np.asarray(list(costs), dtype=np.float64)
-    if c.size == 0 or not np.isfinite(c).all() or (c <= 0).any():
-        raise ValueError(f"episode costs must be finite and > 0, got {c.tolist()}")
-    return float(np.mean(np.log(c)))
 
 
 def _controller_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any]) -> float:
