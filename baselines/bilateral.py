@@ -112,7 +112,8 @@ DEADBEAT = BilateralSMCParams(C_x=60.0, D_x=200.0, lam_x=1.0, Q_m=400.0, D_F=200
                               m_h_hat=0.0, rho_F=0.0)
 
 
-#: The SMC re-tuned for the soft wall alone (``scripts/tune_bilateral_smc.py --scenario sponge``,
+#: The SMC re-tuned for the soft wall alone (the random search of
+#: ``configs/tune/bilateral_smc_sponge.yaml``,
 #: 400 candidates, training seeds 0-15; docs/tuning_bilateral.md): the same chance a learned
 #: controller trained on ``sponge`` gets. It chatters on ``steel`` (force_nrmse ~0.74).
 SPONGE = BilateralSMCParams(C_x=76.7, D_x=140.0, lam_x=0.255, Q_m=445.0, D_F=144.0, lam_F=0.942)

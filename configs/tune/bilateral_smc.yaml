@@ -1,6 +1,6 @@
 # The bilateral SMC's six gains tuned on the training distribution (randomized), the same
 # budget configs/tune/bilateral_scheduled.yaml gives the gain-scheduled hybrid's PPO settings.
-# The ranges are those of the random search behind smc-sponge (scripts/tune_bilateral_smc.py):
+# The ranges are those of the random search behind smc-sponge (bilateral_smc_sponge.yaml):
 # a factor 3 around the shipped preset (2 for lam), lam at most the one-step gain of eq. 6.
 name: bilateral_smc
 task: bilateral
