@@ -343,24 +343,25 @@ def _sampler(cfg: Mapping[str, Any]) -> Any:
     seed = cfg["seed"]
     if cfg["sampler"] == "grid":
         return GridSampler({k: d["choices"] for k, d in cfg["space"].items()}, seed=seed)
-    if cfg["sampler"] == "random":
-        class Random(RandomSampler):
-            def before_trial(self, study: Any, trial: Any) -> None:
-                # re-seeded per trial, as TPE below
-                self._rng = optuna.samplers._lazy_random_state.LazyRandomState(
-                    (seed * 1_000_003 + trial.number) % 2**32)
 
-        return Random(seed=seed)
-
-    class Sampler(TPESampler):
+    def trial_rng(trial: Any) -> tuple[int, Any]:
         # re-seeded per trial: a trial's sample depends on the history and its number only, so
         # a resumed study draws what an uninterrupted one would
+        s = (seed * 1_000_003 + trial.number) % 2**32
+        return s, optuna.samplers._lazy_random_state.LazyRandomState(s)
+
+    class Random(RandomSampler):
         def before_trial(self, study: Any, trial: Any) -> None:
-            s = (seed * 1_000_003 + trial.number) % 2**32
-            self._rng = optuna.samplers._lazy_random_state.LazyRandomState(s)
+            self._rng = trial_rng(trial)[1]
+
+    class Sampler(TPESampler):
+        def before_trial(self, study: Any, trial: Any) -> None:
+            s, self._rng = trial_rng(trial)
             self._random_sampler = RandomSampler(seed=s)
             super().before_trial(study, trial)
 
+    if cfg["sampler"] == "random":
+        return Random(seed=seed)
     import warnings
 
     with warnings.catch_warnings():  # multivariate TPE is marked experimental; it is pinned <5
