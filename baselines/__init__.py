@@ -11,6 +11,7 @@ from typing import Any
 
 from smc_gym.baselines import bilateral as _bilateral
 from smc_gym.baselines import contact as _contact
+from smc_gym.baselines import piezo as _piezo
 from smc_gym.baselines.protocol import Controller, Schedulable
 from smc_gym.config import ConfigError, replace_fields
 
@@ -53,6 +54,16 @@ CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
             "position-force teleoperation: slave PD, master reflects f_e"),
         "zero": ControllerSpec(_bilateral.BilateralZero, _bilateral.ZeroParams(),
                                "f_m = f_s = 0"),
+    },
+    "piezo": {
+        "smc": ControllerSpec(_piezo.PiezoSMC, _piezo.REFERENCE,
+                              "the paper's SMC with force loop, half the one-step gain "
+                              "(baselines/piezo.py)"),
+        "smc-paper": ControllerSpec(_piezo.PiezoSMC, _piezo.PAPER,
+                                    "discrete-time SMC with the constants of Sec. 3.2's PZT "
+                                    "experiment, eq. 6's one-step gain"),
+        "zero": ControllerSpec(_piezo.PiezoZero, _contact.ZeroParams(),
+                               "action 0: amplifier at mid-range, open loop"),
     },
 }
 

@@ -131,6 +131,9 @@ class ContactSMC:
     params: SMCParams = field(default_factory=SMCParams)
     task: str = "contact"
     SCHEDULED = ("C", "D", "eta", "D_F", "eta_F")
+    #: observation -> SI signals by name; a task whose observation has the same names at other
+    #: scales (the piezo task) reuses this law with its own decoder
+    decode = staticmethod(decode_observation)
 
     def __post_init__(self) -> None:
         p, T = self.params, self.nominal.control_dt
@@ -168,7 +171,7 @@ class ContactSMC:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         p = self.params
-        s = decode_observation(obs)
+        s = self.decode(obs)
         # The force loop acts only during interaction (Sec. 3.1: theta = 0 when the systems are
         # not in interaction); a threshold keeps sensor noise from faking an interaction.
         limit = (s["limit"] > 0.5) & (s["f_env"] > p.contact_threshold)

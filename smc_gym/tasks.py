@@ -23,6 +23,11 @@ from smc_gym.contact import physics as contact_physics
 from smc_gym.contact.params import ContactNominal, ContactParams
 from smc_gym.contact.plot import overlay_contact, plot_contact
 from smc_gym.contact.scenarios import SCENARIOS as CONTACT_SCENARIOS
+from smc_gym.piezo import physics as piezo_physics
+from smc_gym.piezo.metrics import piezo_metrics
+from smc_gym.piezo.params import PiezoNominal, PiezoParams
+from smc_gym.piezo.plot import overlay_piezo, plot_piezo
+from smc_gym.piezo.scenarios import SCENARIOS as PIEZO_SCENARIOS
 from smc_gym.scenarios import ScenarioRegistry
 
 
@@ -99,6 +104,13 @@ def _bilateral_score(signals, params, failed):
                                      max_steps=_max_steps(params))
 
 
+def _piezo_score(signals, params, failed):
+    v_max, v_min = params["v_max"], params["v_min"]
+    return piezo_metrics(signals, dt=params["control_dt"], v_mid=0.5 * (v_max + v_min),
+                         v_half=0.5 * (v_max - v_min), failed=failed,
+                         load_cell=params["load_cell"], max_steps=_max_steps(params))
+
+
 def _bilateral_agents() -> dict[str, AgentView]:
     # both sides observe the same fields (SIDE_OBS_FIELDS): master first, then slave
     n = bilateral_physics.SIDE_OBS_DIM
@@ -131,4 +143,8 @@ TASK_SPECS: dict[str, TaskSpec] = {
         demo_columns=("pos_nrmse", "force_nrmse", "impact_force_err", "passivity_min",
                       "u_tv_m", "u_tv_s", "cost"),
         demo_title="Bilateral SMC of eqs. 16-18 (Sec. 3.4; seed 0, control_dt = 1 ms)"),
+    "piezo": TaskSpec(
+        "piezo", "smc_gym/Piezo1D-v0", piezo_physics.SIGNALS, PIEZO_SCENARIOS,
+        _piezo_score, "nominal", PiezoParams, PiezoNominal,
+        key_metrics=("track_rmse", "force_rms"), plot=plot_piezo, overlay=overlay_piezo),
 }

@@ -1,0 +1,269 @@
+"""Parameters of the piezo task: the PZT stack experiment of paper Sec. 3.2 (Figs. 4-5).
+
+The paper names the hardware and the controller but gives no plant model: a Piezomechanik
+PSt150/5/60 stack (``x_max = 60 um, F_max = 800 N, v_max = 150 V``) on an SVR150/3 amplifier,
+pressing a load cell, sampled by a dSPACE DS1103. Every other number here is an assumption,
+written down with its reasoning, and each has an accepted range (``pfield(lo=, hi=)``) so a
+scenario can vary it. The model (:mod:`smc_gym.piezo.physics`) is the classic
+electromechanical one of Goldfarb & Celanovic (1997, the paper's ref. 29) with a
+Prandtl-Ishlinskii hysteresis in place of their Maxwell slip model::
+
+    m x'' + b x' + k x = k d_eff (H[V] + z) - f_env,      d_eff = stroke / v_max
+    z' = (c_creep H[V] - z) / tau_creep                          (creep)
+    V' = (V_cmd - V) / tau_amp,  |V'| <= i_max / C_p,  v_min <= V <= v_max   (amplifier)
+    f_env = max(0, k_load (x - x_load) + b_load x')  while x > x_load        (load cell)
+
+How the numbers were chosen (SI units in the code, um and V in the prose):
+
+* **Stroke, voltage, blocking force** (the paper): 60 um at 150 V, 800 N.
+* **Stiffness** k = F_max / x_max = 800 N / 60 um = 13.3 N/um: for a linear actuator the
+  blocking force is the stiffness times the free stroke. (Piezomechanik's catalogue figure for
+  stacks of this size is of the same order; a catalogue value measured with a different
+  definition would move it by tens of per cent, which the randomized scenario covers.)
+* **Resonance** 12 kHz unloaded, the order of magnitude of a ~60 mm stack (the speed of sound
+  in PZT, ~3-4 km/s, over twice the length gives 15-30 kHz for a free bar; a stack with
+  glue layers and end pieces sits lower). The effective mass follows: m = k / (2 pi f)^2 =
+  2.3 g, a third of a 5 mm x 60 mm PZT column (~9 g), the usual lumped-mass fraction.
+* **Damping** zeta = 0.1 (Q = 5): a preloaded stack in a fixture; the value barely matters at
+  the control rates used here, far below the resonance.
+* **Amplifier** SVR150/3: output -30..+150 V (the SVR150 series' bipolar range for PSt150
+  stacks), current limit 300 mA, so a slew-rate limit i_max / C_p = 83 V/ms with the stack's
+  small-signal capacitance C_p = 3.6 uF (a 5 mm x 60 mm stack of ~100 um layers has a few uF).
+  Its small-signal bandwidth into that load is a first-order lag at 2 kHz (assumed).
+* **Hysteresis**: a Prandtl-Ishlinskii operator H (volts in, "equivalent volts" out, so that the
+  virgin ascending curve reaches H(v_max) = v_max and the free stroke is exactly ``stroke``).
+  ``hyst_width`` is the width of the major loop (0 -> v_max -> 0) at its centre as a share of
+  the stroke: 12 %, in the 10-15 % usually reported for open-loop PZT. ``hyst_shape`` moves
+  the play weights towards small thresholds (> 0: loops rounded near the reversals) or large
+  ones (< 0: loops closer to a parallelogram); :func:`pi_operator` gives
+  the thresholds and weights, :func:`~smc_gym.piezo.physics.pi_inverse` the inverse operator.
+* **Creep**: the free displacement keeps growing after a voltage step, classically by about 1 %
+  of the step per decade of time. One first-order element with a 2 % gain and a 1 s time
+  constant approximates that over an episode. At the paper's 0.5 rad/s, omega tau_creep = 0.5:
+  creep is neither quasi-static nor filtered out, but it is a few per cent of the stroke,
+  smaller than the hysteresis, and any controller with integral action rejects it. It is kept
+  because it is cheap and real, and because a learned feed-forward model of H alone would
+  otherwise look better than it is.
+* **Load cell**: a stiff spring of its own compliance, k_load = 20 N/um (a strain-gauge cell of
+  a few tens of N), at x_load = 19.5 um, so that the paper's reference 20 + cos(0.5 t) um
+  (19-21 um) is free near its minimum and would press 30 N at its maximum: both force
+  references (11.5 and 21.5 N) bind and the transitions of Fig. 5 happen every period.
+* **Sensing**: 16-bit ADCs of the DS1103 (+-10 V) behind a position sensor of 0-100 um and a
+  load cell of 0-100 N on 0-10 V: LSBs of 3.05 nm and 3.05 mN; noise 2 nm and 5 mN (std).
+  The velocity in the observation is the finite difference of the measured positions, as the
+  DS1103 code would compute it.
+
+Everything a scenario samples (hysteresis, gain, stiffness, load-cell position and stiffness,
+noise) is a field here; the true gain and stack stiffness are ``gain_scale`` and
+``stiffness_scale`` times the nominal ones, which controllers never see.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from smc_gym.config import ConfigError
+from smc_gym.params_base import EpisodeTiming, check_fields, pfield, validate_timing
+
+#: One period of the paper's reference x_r = 20 + cos(0.5 t) um, rounded to a multiple of
+#: 1e-4 s and 1e-3 s [s].
+PAPER_PERIOD = 12.566
+#: Number of play operators of the Prandtl-Ishlinskii hysteresis (a compile-time layout).
+N_PLAY = 10
+#: Largest accepted ``hyst_width``: the linear weight p0 of the operator stays > 0.
+MAX_HYST_WIDTH = 0.3
+
+
+def pi_operator(width: float, shape: float, v_max: float, n: int = N_PLAY
+                ) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(p0, r, w)`` of the PI operator ``H = p0 V + sum_i w_i F_{r_i}[V]`` of a hysteresis of
+    relative ``width`` and ``shape`` over [0, v_max] (:mod:`smc_gym.piezo.params`).
+
+    Thresholds ``r_i = (v_max / 2) i / n``, i = 1..n, span the half range, so every play is
+    active in the major loop 0 -> v_max -> 0. Weights ``w_i = c exp(-shape (i - 1) / (n - 1))``,
+    with c set so the loop's width at its centre is ``width * v_max`` (a play of threshold r
+    contributes ``min(2 r, v_max / 2)`` there), and ``p0`` so that the virgin ascending curve
+    ends at H(v_max) = v_max. ``width = 0`` gives ``H[V] = V``.
+    """
+    half = 0.5 * v_max
+    r = half * np.arange(1, n + 1) / n
+    g = np.exp(-shape * np.arange(n) / max(n - 1, 1))
+    c = width * v_max / float(np.sum(g * np.minimum(2.0 * r, half)))
+    w = c * g
+    p0 = 1.0 - float(np.sum(w * (1.0 - r / v_max)))
+    return p0, r, w
+
+
+
+@dataclass(frozen=True)
+class PiezoParams(EpisodeTiming):
+    """All parameters of one piezo-task episode (SI units; see the module docstring)."""
+
+    # --- time -----------------------------------------------------------------------------
+    control_dt: float = pfield(1e-3, "s", "control interval (one env step); paper scenarios "
+                               "use 1e-4 (the paper's T of Sec. 3.2)", lo=1e-5, hi=0.1)
+    sim_dt: float = pfield(5e-5, "s", "physics substep; control_dt must be a multiple of it",
+                           lo=1e-7, hi=1e-2)
+    time_limit: float = pfield(PAPER_PERIOD, "s", "episode length (truncation); default one "
+                               "period of the paper's reference", gt=0, hi=100)
+
+    # --- stack (PSt150/5/60) ----------------------------------------------------------------
+    stroke: float = pfield(60e-6, "m", "free stroke at v_max on the virgin ascending curve",
+                           "Sec. 3.2: x_max = 60 um", lo=1e-6, hi=1e-3)
+    v_max: float = pfield(150.0, "V", "highest amplifier output and nominal stroke voltage",
+                          "Sec. 3.2: v_max = 150 V", lo=1.0, hi=1000.0)
+    v_min: float = pfield(-30.0, "V", "lowest amplifier output (SVR150 bipolar range)",
+                          "SVR150/3 output -30..+150 V (assumed)", lo=-500.0, hi=0.0)
+    stiffness: float = pfield(800.0 / 60e-6, "N/m", "nominal stack stiffness k",
+                              "Sec. 3.2: F_max / x_max = 800 N / 60 um", lo=1e5, hi=1e9)
+    f_res: float = pfield(12e3, "Hz", "unloaded resonance; m_eff = k / (2 pi f_res)^2",
+                          "assumed, ~60 mm stack", lo=100.0, hi=1e6)
+    zeta: float = pfield(0.1, "1", "damping ratio of the stack, b = 2 zeta sqrt(k m)",
+                         "assumed", lo=0.0, hi=10.0)
+    gain_scale: float = pfield(1.0, "1", "true d_eff = gain_scale stroke / v_max (unknown to "
+                               "controllers)", lo=0.1, hi=10.0)
+    stiffness_scale: float = pfield(1.0, "1", "true k = stiffness_scale stiffness (unknown to "
+                                    "controllers; the resonance scales with sqrt)",
+                                    lo=0.1, hi=10.0)
+
+    # --- hysteresis (Prandtl-Ishlinskii) and creep ---------------------------------------------
+    hysteresis: bool = pfield(True, "-", "rate-independent hysteresis on/off (off: H[V] = V)")
+    hyst_width: float = pfield(0.12, "1", "major-loop width at its centre / stroke",
+                               "typical open-loop PZT 10-15 %", lo=0.0, hi=MAX_HYST_WIDTH)
+    hyst_shape: float = pfield(1.0, "1", "play weights ~ exp(-hyst_shape i / (N_PLAY - 1)) "
+                               "over thresholds i = 1..N_PLAY", lo=-3.0, hi=3.0)
+    creep: float = pfield(0.02, "1", "creep gain: long-time extra displacement / step",
+                          "~1 %/decade (assumed)", lo=0.0, hi=0.2)
+    creep_tau: float = pfield(1.0, "s", "creep time constant", "assumed", lo=1e-3, hi=1e3)
+
+    # --- amplifier (SVR150/3) ---------------------------------------------------------------
+    amp_bw: float = pfield(2000.0, "Hz", "small-signal bandwidth (first-order lag)",
+                           "assumed, into 3.6 uF", lo=10.0, hi=1e6)
+    i_max: float = pfield(0.3, "A", "output current limit", "SVR150/3: 300 mA",
+                          lo=1e-3, hi=100.0)
+    capacitance: float = pfield(3.6e-6, "F", "stack capacitance C_p (slew rate i_max / C_p)",
+                                "assumed, PSt150/5/60 class", lo=1e-9, hi=1e-3)
+
+    # --- load cell --------------------------------------------------------------------------
+    load_cell: bool = pfield(True, "-", "load cell on/off")
+    x_load: float = pfield(19.5e-6, "m", "position of the load-cell surface",
+                           "assumed: inside the reference's 19-21 um", gt=0.0, hi=1e-3)
+    k_load: float = pfield(20e6, "N/m", "load-cell stiffness", "assumed strain-gauge cell",
+                           lo=1e4, hi=1e10)
+    b_load: float = pfield(20.0, "N s/m", "load-cell damping", "assumed", lo=0.0, hi=1e5)
+
+    # --- references -------------------------------------------------------------------------
+    ref_offset: float = pfield(20e-6, "m", "x_ref = ref_offset + ref_amp cos(ref_freq t + "
+                               "ref_phase)", "Sec. 3.2: x_r = 20 + cos(0.5 t) um",
+                               lo=-1e-3, hi=1e-3)
+    ref_amp: float = pfield(1e-6, "m", "reference amplitude", "Sec. 3.2", lo=0.0, hi=1e-3)
+    ref_freq: float = pfield(0.5, "rad/s", "reference angular frequency", "Sec. 3.2",
+                             lo=0.0, hi=1e4)
+    ref_phase: float = pfield(0.0, "rad", "reference phase", lo=-10.0, hi=10.0)
+    force_limit: float = pfield(11.5, "N", "force reference F_r, a limit the contact force "
+                                "should not exceed; 0 means none", "Sec. 3.2: 11.5 or 21.5 N",
+                                lo=0.0, hi=1e4)
+
+    # --- sensing ----------------------------------------------------------------------------
+    noise_x: float = pfield(2e-9, "m", "std of the position measurement noise", "assumed",
+                            lo=0.0, hi=1e-5)
+    noise_f: float = pfield(5e-3, "N", "std of the force measurement noise", "assumed",
+                            lo=0.0, hi=100.0)
+    quant_x: float = pfield(100e-6 * 2 / 65536, "m", "position LSB (0: none)",
+                            "16-bit +-10 V ADC, 0-100 um on 0-10 V", lo=0.0, hi=1e-5)
+    quant_f: float = pfield(100.0 * 2 / 65536, "N", "force LSB (0: none)",
+                            "16-bit +-10 V ADC, 0-100 N on 0-10 V", lo=0.0, hi=10.0)
+    delay_steps: int = pfield(0, "steps", "measurement delay in control steps", lo=0, hi=1000)
+
+    # --- episode end ------------------------------------------------------------------------
+    x_limit: float = pfield(200e-6, "m", "|x| <= x_limit; beyond it is a failure (only a "
+                            "diverging simulation gets there)", lo=1e-6, hi=1.0)
+
+    # --- reward -----------------------------------------------------------------------------
+    w_track: float = pfield(1.0, "1", "weight of H(e_pos / track_scale) (errors of "
+                            "smc_gym.metrics.contact_sample_errors)", lo=0, hi=1e6)
+    track_scale: float = pfield(0.1e-6, "m", "position error that costs w_track per step",
+                                lo=1e-12, hi=1e-3)
+    w_force: float = pfield(1.0, "1", "weight of H((exceed + deficit) / force_scale)",
+                            lo=0, hi=1e6)
+    force_scale: float = pfield(1.0, "N", "force error that costs w_force per step",
+                                lo=1e-6, hi=1e6)
+    w_rate: float = pfield(0.01, "1", "weight of (a_k - a_{k-1})^2, a the action in [-1, 1]",
+                           lo=0, hi=1e6)
+    step_cost_max: float = pfield(100.0, "1", "bound of the per-step cost; a failure step "
+                                  "costs step_cost_max (2 max_steps - k + 1)", gt=0, hi=1e6)
+
+    def __post_init__(self) -> None:
+        validate_params(self)
+
+    # --- derived quantities (nominal values: no scales) -------------------------------------
+    @property
+    def d_eff(self) -> float:
+        """Nominal gain stroke / v_max [m/V]."""
+        return self.stroke / self.v_max
+
+    @property
+    def mass(self) -> float:
+        """Effective mass k / (2 pi f_res)^2 [kg] (nominal stiffness)."""
+        return self.stiffness / (2.0 * math.pi * self.f_res) ** 2
+
+    @property
+    def f_block(self) -> float:
+        """Nominal blocking force stiffness * stroke [N] (800 N for the defaults)."""
+        return self.stiffness * self.stroke
+
+    @property
+    def v_mid(self) -> float:
+        """Amplifier command for action 0: the middle of [v_min, v_max] [V]."""
+        return 0.5 * (self.v_max + self.v_min)
+
+    @property
+    def v_half(self) -> float:
+        """Half the amplifier range: V_cmd = v_mid + v_half * action [V]."""
+        return 0.5 * (self.v_max - self.v_min)
+
+
+def validate_params(p: PiezoParams) -> None:
+    """``ConfigError`` (one line) for parameters outside their ranges or meaningless."""
+    check_fields(p)
+    validate_timing(p)
+    if not p.v_min < p.v_max:
+        raise ConfigError(f"v_min must be < v_max, got {p.v_min:g} V >= {p.v_max:g} V")
+
+
+@dataclass(frozen=True)
+class PiezoNominal:
+    """What a controller may know besides the observation: the nominal model.
+
+    The PSt150/5/60's data-sheet model without the episode's scales (``gain_scale``,
+    ``stiffness_scale``): gain ``d_eff`` [m/V], stiffness [N/m], effective mass [kg],
+    the amplifier range (``u_max`` = half of it, ``v_mid`` its middle: the command is
+    ``V_cmd = v_mid + u_max * action``), the load cell's nominal stiffness [N/m], the sample
+    time [s], and the nominal Prandtl-Ishlinskii hysteresis (thresholds ``hyst_r`` [V] and
+    weights ``hyst_w`` [1], linear weight ``hyst_p0``; :func:`pi_operator`)
+    that a practitioner would identify once, for inverse-hysteresis feed-forward. Built from the
+    scenario's base parameters (nothing sampled), as for every task.
+    """
+
+    d_eff: float
+    stiffness: float
+    mass: float
+    v_min: float
+    v_max: float
+    v_mid: float
+    u_max: float
+    k_load: float
+    control_dt: float
+    hyst_p0: float
+    hyst_r: tuple[float, ...]
+    hyst_w: tuple[float, ...]
+
+    @classmethod
+    def from_params(cls, p: PiezoParams) -> PiezoNominal:
+        p0, r, w = pi_operator(p.hyst_width if p.hysteresis else 0.0, p.hyst_shape, p.v_max)
+        return cls(d_eff=p.d_eff, stiffness=p.stiffness, mass=p.mass, v_min=p.v_min,
+                   v_max=p.v_max, v_mid=p.v_mid, u_max=p.v_half, k_load=p.k_load,
+                   control_dt=p.control_dt, hyst_p0=p0, hyst_r=tuple(r), hyst_w=tuple(w))

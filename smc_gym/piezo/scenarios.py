@@ -1,0 +1,99 @@
+"""Named scenarios of the piezo task.
+
+| scenario | control_dt | episode | force reference | sampled per episode |
+|---|---|---|---|---|
+| ``paper`` | 1e-4 s | one period (12.566 s) | 11.5 N | nothing (Fig. 5's setting) |
+| ``paper-limit21.5`` | 1e-4 s | one period | 21.5 N | nothing |
+| ``nominal`` | 1e-3 s | one period | 11.5 N | nothing (the paper's plant at the RL rate) |
+| ``nominal-limit21.5`` | 1e-3 s | one period | 21.5 N | nothing |
+| ``randomized`` | 1e-3 s | 4 s window | see table | training distribution, :data:`RANDOMIZED` |
+| ``heldout`` | 1e-3 s | 4 s window | see table | wider ranges and other effects, :data:`HELDOUT` |
+
+The paper's reference ``x_r = 20 + cos(0.5 t)`` um has a 12.6 s period. The paper scenarios run
+one whole period at the paper's sample time T = 1e-4 s (125 660 steps: Fig. 5's transitions
+into and out of force tracking happen near t = 0 and t = 4 pi). The training and held-out
+distributions keep the paper's plant, reference and 1 kHz control, but episodes are 4 s windows
+(4000 steps, about twice the contact task's) starting at a random phase of the reference, so
+an RL budget buys many plants rather than a few long episodes, and every part of the cycle is
+seen across episodes. They are not time-scaled: the reference is the paper's.
+
+``smc-gym list --ranges`` prints the range table (``smc_gym.scenarios.range_table``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from smc_gym.piezo.params import PiezoParams
+from smc_gym.scenarios import Choice, LogUniform, Scenario, ScenarioRegistry, Uniform
+
+TASK = "piezo"
+SCENARIOS: ScenarioRegistry[PiezoParams] = ScenarioRegistry(TASK)
+_DEFAULTS = PiezoParams()
+_PAPER_TIME = {"control_dt": 1e-4, "sim_dt": 1e-5}
+#: The two force references of Fig. 5 [N].
+PAPER_FORCES = (11.5, 21.5)
+#: Window of the randomized and held-out episodes [s].
+WINDOW = 4.0
+
+for _name, _force in (("paper", 11.5), ("paper-limit21.5", 21.5)):
+    SCENARIOS.add(Scenario(
+        name=_name, task=TASK, defaults=_DEFAULTS,
+        description=f"paper Sec. 3.2 / Fig. 5: x_r = 20 + cos(0.5 t) um, force reference "
+                    f"{_force:g} N, T = 1e-4 s, one period",
+        fixed={**_PAPER_TIME, "force_limit": _force}))
+
+for _name, _force in (("nominal", 11.5), ("nominal-limit21.5", 21.5)):
+    SCENARIOS.add(Scenario(
+        name=_name, task=TASK, defaults=_DEFAULTS,
+        description=f"the paper's plant and reference at the RL control rate (control_dt = "
+                    f"1e-3 s), force reference {_force:g} N, one period",
+        fixed={"force_limit": _force}))
+
+#: Training distribution: hysteresis shape and width, gain, stiffness, load-cell position and
+#: stiffness, creep, the phase of the reference in a 4 s window, force reference, sensor noise.
+RANDOMIZED = {
+    "hyst_width": Uniform(0.08, 0.16),
+    "hyst_shape": Uniform(-1.0, 2.0),
+    "gain_scale": Uniform(0.9, 1.1),
+    "stiffness_scale": Uniform(0.8, 1.2),
+    "k_load": LogUniform(10e6, 40e6),
+    "x_load": Uniform(19.0e-6, 20.5e-6),
+    "creep": Uniform(0.01, 0.03),
+    "ref_phase": Uniform(0.0, 2 * np.pi),
+    "force_limit": Choice((0.0, 11.5, 15.0, 21.5)),
+    "noise_x": Uniform(0.0, 4e-9),
+    "noise_f": Uniform(0.0, 0.01),
+}
+SCENARIOS.add(Scenario(
+    name="randomized", task=TASK, defaults=_DEFAULTS, ranges=RANDOMIZED,
+    fixed={"time_limit": WINDOW},
+    description="training distribution: sampled hysteresis width/shape, gain, stack and "
+                "load-cell stiffness, load-cell position, creep, reference phase, force "
+                "reference, sensor noise; 4 s windows at 1 kHz"))
+
+#: Held-out distribution: wider ranges and effects absent from ``randomized`` (other reference
+#: frequencies, slower creep, amplifier bandwidth, measurement delay).
+HELDOUT = {
+    "hyst_width": Uniform(0.04, 0.22),
+    "hyst_shape": Uniform(-2.5, 3.0),
+    "gain_scale": Uniform(0.8, 1.25),
+    "stiffness_scale": Uniform(0.6, 1.5),
+    "k_load": LogUniform(5e6, 80e6),
+    "x_load": Uniform(18.6e-6, 20.8e-6),
+    "creep": Uniform(0.0, 0.06),
+    "creep_tau": LogUniform(0.3, 3.0),
+    "amp_bw": Uniform(1000.0, 3000.0),
+    "ref_phase": Uniform(0.0, 2 * np.pi),
+    "ref_freq": Uniform(0.3, 2.0),
+    "force_limit": Choice((0.0, 8.0, 11.5, 21.5, 30.0)),
+    "noise_x": Uniform(0.0, 8e-9),
+    "noise_f": Uniform(0.0, 0.02),
+    "delay_steps": Choice((0, 1, 2)),
+}
+SCENARIOS.add(Scenario(
+    name="heldout", task=TASK, defaults=_DEFAULTS, ranges=HELDOUT,
+    fixed={"time_limit": WINDOW},
+    description="evaluation only: wider hysteresis, gain, stiffness and load-cell ranges, "
+                "other reference frequencies, creep time constants and amplifier bandwidths, "
+                "measurement delay (0-2 steps), more noise"))
