@@ -57,8 +57,8 @@ CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
     },
     "piezo": {
         "smc": ControllerSpec(_piezo.PiezoSMC, _piezo.REFERENCE,
-                              "the paper's SMC with force loop, half the one-step gain "
-                              "(baselines/piezo.py)"),
+                              "the paper's SMC with force loop at 0.3 of eq. 6's one-step "
+                              "gain (baselines/piezo.py)"),
         "smc-paper": ControllerSpec(_piezo.PiezoSMC, _piezo.PAPER,
                                     "discrete-time SMC with the constants of Sec. 3.2's PZT "
                                     "experiment, eq. 6's one-step gain"),

@@ -39,11 +39,14 @@ of it used (eq. 6 literally: lam = 1).
 
 Presets
 -------
-``PAPER`` (``smc-paper``): the constants above, lam = 1. ``REFERENCE`` (``smc``, the entry every
-other is scored against): the paper's constants with lam = 0.5, which is the only change: the
-full one-step gain amplifies the 16-bit position quantisation through the differentiated
-velocity into a command dither of several volts (``tests/test_piezo_baselines.py``). Both are
-untuned in the sense of the benchmark: the tuned SMC is the next phase's (``smc-gym tune``).
+``PAPER`` (``smc-paper``): the constants above, lam = 1. It holds at the paper's T = 1e-4 s (the
+``paper`` scenarios) and oscillates at the RL rate of 1 kHz, where D T = 2.5 and D_F T = 1.9.
+``REFERENCE`` (``smc``, the entry every other is scored against): the paper's constants with
+lam = 0.3, the only change, set by hand. At 1 kHz lam = 1 and 0.5 chatter (u_hf 0.97 and 0.10
+on ``nominal``); 0.3 tracks to nanometres on ``nominal``, ``randomized`` and ``heldout``, and on
+the paper scenarios it is within a few per cent of ``PAPER``'s cost
+(``tests/test_piezo_baselines.py``). Tuning it is the next phase's (``smc-gym tune``, with the
+learners' budget).
 """
 
 from __future__ import annotations
@@ -67,8 +70,8 @@ def deadbeat_gain(nominal: PiezoNominal, C: float) -> float:
 #: the position reference back over the whole stroke).
 PAPER = SMCParams(C=800.0, D=2500.0, eta=0.0, lam=1.0, D_F=1900.0, eta_F=0.25e-6,
                   theta_max=800.0 * 60e-6, contact_threshold=0.0)
-#: The reference entry: the paper's constants at half the one-step gain.
-REFERENCE = replace(PAPER, lam=0.5)
+#: The reference entry: the paper's constants at 0.3 of the one-step gain (module docstring).
+REFERENCE = replace(PAPER, lam=0.3)
 
 
 @dataclass

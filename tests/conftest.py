@@ -23,8 +23,9 @@ KINDS = {
              "test_bilateral_physics.py", "test_bilateral_vector_env.py",
              "test_contact_baselines.py", "test_contact_env.py", "test_contact_physics.py",
              "test_conventions.py", "test_curves.py", "test_evaluate.py", "test_history.py",
-             "test_layout.py", "test_metrics.py", "test_pz_bilateral.py", "test_scheduled.py",
-             "test_scenarios_sampling.py", "test_seeds.py", "test_stats.py",
+             "test_layout.py", "test_metrics.py", "test_piezo_baselines.py",
+             "test_piezo_env.py", "test_piezo_physics.py", "test_pz_bilateral.py",
+             "test_scheduled.py", "test_scenarios_sampling.py", "test_seeds.py", "test_stats.py",
              "test_train_configs.py", "test_vector_env.py"],
     "training": ["test_residual.py", "test_sb3_vec.py", "test_team.py", "test_train.py"],
     # the red-team panels and the golden episodes run many full episodes: integration too

@@ -35,7 +35,7 @@ How the numbers were chosen (SI units in the code, um and V in the prose):
   ``hyst_width`` is the width of the major loop (0 -> v_max -> 0) at its centre as a share of
   the stroke: 12 %, in the 10-15 % usually reported for open-loop PZT. ``hyst_shape`` moves
   the play weights towards small thresholds (> 0: loops rounded near the reversals) or large
-  ones (< 0: loops closer to a parallelogram); :func:`pi_operator` gives
+  ones (< 0: loops closer to a parallelogram), uniform by default; :func:`pi_operator` gives
   the thresholds and weights, :func:`~smc_gym.piezo.physics.pi_inverse` the inverse operator.
 * **Creep**: the free displacement keeps growing after a voltage step, classically by about 1 %
   of the step per decade of time. One first-order element with a 2 % gain and a 1 s time
@@ -73,29 +73,34 @@ from smc_gym.params_base import EpisodeTiming, check_fields, pfield, validate_ti
 PAPER_PERIOD = 12.566
 #: Number of play operators of the Prandtl-Ishlinskii hysteresis (a compile-time layout).
 N_PLAY = 10
-#: Largest accepted ``hyst_width``: the linear weight p0 of the operator stays > 0.
-MAX_HYST_WIDTH = 0.3
+#: Largest accepted ``hyst_width`` (with ``hyst_shape`` <= 0; larger shapes allow less).
+MAX_HYST_WIDTH = 0.25
+#: Smallest accepted slope right after a reversal, ``p0`` of :func:`pi_operator` (the linear
+#: weight; the operator and its inverse need it > 0).
+MIN_P0 = 0.05
 
 
 def pi_operator(width: float, shape: float, v_max: float, n: int = N_PLAY
                 ) -> tuple[float, np.ndarray, np.ndarray]:
     """``(p0, r, w)`` of the PI operator ``H = p0 V + sum_i w_i F_{r_i}[V]`` of a hysteresis of
-    relative ``width`` and ``shape`` over [0, v_max] (:mod:`smc_gym.piezo.params`).
+    relative ``width`` and ``shape`` over [0, v_max] (module docstring).
 
-    Thresholds ``r_i = (v_max / 2) i / n``, i = 1..n, span the half range, so every play is
-    active in the major loop 0 -> v_max -> 0. Weights ``w_i = c exp(-shape (i - 1) / (n - 1))``,
-    with c set so the loop's width at its centre is ``width * v_max`` (a play of threshold r
-    contributes ``min(2 r, v_max / 2)`` there), and ``p0`` so that the virgin ascending curve
-    ends at H(v_max) = v_max. ``width = 0`` gives ``H[V] = V``.
+    Thresholds ``r_i = (v_max / 4) i / n``, i = 1..n. In the major loop 0 -> v_max -> 0 a play
+    of threshold r <= v_max / 4 sits at r at the bottom and at v_max - r at the top, so at the
+    loop's centre its two branches are 2 r apart. The weights ``w_i = c exp(-shape (i - 1) /
+    (n - 1))`` (shape 0: uniform; > 0: towards small thresholds, a loop rounded near its tips;
+    < 0: towards large ones) are scaled by c so the loop's width at its centre is
+    ``width * v_max``, and ``p0`` so that the virgin ascending curve ends at H(v_max) = v_max
+    (the stroke at v_max). ``p0`` is the slope right after a reversal; :func:`validate_params`
+    requires it >= :data:`MIN_P0`. ``width = 0`` gives ``H[V] = V``.
     """
-    half = 0.5 * v_max
-    r = half * np.arange(1, n + 1) / n
+    quarter = 0.25 * v_max
+    r = quarter * np.arange(1, n + 1) / n
     g = np.exp(-shape * np.arange(n) / max(n - 1, 1))
-    c = width * v_max / float(np.sum(g * np.minimum(2.0 * r, half)))
+    c = width * v_max / float(np.sum(g * 2.0 * r))
     w = c * g
     p0 = 1.0 - float(np.sum(w * (1.0 - r / v_max)))
     return p0, r, w
-
 
 
 @dataclass(frozen=True)
@@ -133,8 +138,9 @@ class PiezoParams(EpisodeTiming):
     hysteresis: bool = pfield(True, "-", "rate-independent hysteresis on/off (off: H[V] = V)")
     hyst_width: float = pfield(0.12, "1", "major-loop width at its centre / stroke",
                                "typical open-loop PZT 10-15 %", lo=0.0, hi=MAX_HYST_WIDTH)
-    hyst_shape: float = pfield(1.0, "1", "play weights ~ exp(-hyst_shape i / (N_PLAY - 1)) "
-                               "over thresholds i = 1..N_PLAY", lo=-3.0, hi=3.0)
+    hyst_shape: float = pfield(0.0, "1", "play weights ~ exp(-hyst_shape (i - 1) / (N_PLAY - "
+                               "1)) over thresholds i = 1..N_PLAY (0: uniform)", lo=-3.0,
+                               hi=2.0)
     creep: float = pfield(0.02, "1", "creep gain: long-time extra displacement / step",
                           "~1 %/decade (assumed)", lo=0.0, hi=0.2)
     creep_tau: float = pfield(1.0, "s", "creep time constant", "assumed", lo=1e-3, hi=1e3)
@@ -232,6 +238,12 @@ def validate_params(p: PiezoParams) -> None:
     validate_timing(p)
     if not p.v_min < p.v_max:
         raise ConfigError(f"v_min must be < v_max, got {p.v_min:g} V >= {p.v_max:g} V")
+    if p.hysteresis and p.hyst_width > 0:
+        p0 = pi_operator(p.hyst_width, p.hyst_shape, p.v_max)[0]
+        if p0 < MIN_P0:
+            raise ConfigError(f"hyst_width = {p.hyst_width:g} with hyst_shape = "
+                              f"{p.hyst_shape:g} leaves a slope after reversal p0 = {p0:.3f} < "
+                              f"{MIN_P0:g}; lower hyst_width or hyst_shape")
 
 
 @dataclass(frozen=True)

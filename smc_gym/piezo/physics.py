@@ -24,9 +24,12 @@ Integration, per substep of h = sim_dt (:func:`piezo_step`):
 3. the creep element is exact for H held over the substep;
 4. the mechanics are linear in each contact mode (free; in contact with the load cell's
    spring-damper), so their transition over h is a matrix exponential, computed once per
-   episode in :func:`pack_params` for both modes: exact for a constant input and stable for any
-   h, whatever the 12 kHz resonance. The input ``k d_eff (H + z)`` is held at the mean of its
-   values at the substep's ends (second order); the mode is the one at the substep's start.
+   episode in :func:`pack_params` for both modes: stable for any h, whatever the 12 kHz
+   resonance, and exact for an input ``k d_eff (H + z)`` that ramps linearly between its values
+   at the substep's ends (the equilibrium then ramps too, and the deviation from it, shifted by
+   damping / stiffness times the slope, obeys the homogeneous equation). A substep that crosses
+   the load-cell surface is split at the crossing (located by linear interpolation) and
+   finished in the other mode.
 
 The stack's resonance (12 kHz unloaded, ~16 kHz against the load cell) is above both control
 rates, so the substeps are there for the amplifier lag (2 kHz) and the contact switching,
@@ -77,7 +80,7 @@ from smc_gym.piezo.params import N_PLAY, PiezoParams, pi_operator
 # Columns of the per-env parameter matrix ``P`` (float64, shape (num_envs, N_PARAMS)): the
 # named ones, then the N_PLAY play thresholds (from column HYST_R) and weights (HYST_W).
 PARAMS = (
-    "K", "M", "D_EFF", "V_MIN", "V_MAX", "V_MID", "V_HALF", "AMP_A", "SLEW",
+    "K", "M", "B", "D_EFF", "V_MIN", "V_MAX", "V_MID", "V_HALF", "AMP_A", "SLEW",
     "HYST_P0", "CREEP", "CREEP_A",
     "LOAD_ON", "X_LOAD", "K_LOAD", "B_LOAD", "K_SERIES",
     "PF11", "PF12", "PF21", "PF22", "PC11", "PC12", "PC21", "PC22",
@@ -85,7 +88,7 @@ PARAMS = (
     "NOISE_X", "NOISE_F", "QUANT_X", "QUANT_F", "DELAY", "X_LIMIT", "MAX_STEPS",
     "W_TRACK", "TRACK_SCALE", "W_FORCE", "FORCE_SCALE", "W_RATE", "STEP_COST_MAX",
 )
-(K, M, D_EFF, V_MIN, V_MAX, V_MID, V_HALF, AMP_A, SLEW,
+(K, M, B, D_EFF, V_MIN, V_MAX, V_MID, V_HALF, AMP_A, SLEW,
  HYST_P0, CREEP, CREEP_A,
  LOAD_ON, X_LOAD, K_LOAD, B_LOAD, K_SERIES,
  PF11, PF12, PF21, PF22, PC11, PC12, PC21, PC22,
@@ -214,7 +217,7 @@ def pack_params(params: PiezoParams) -> np.ndarray:
     k = p.stiffness * p.stiffness_scale
     m = p.mass
     b = 2.0 * p.zeta * math.sqrt(p.stiffness * m)
-    row[K], row[M], row[D_EFF] = k, m, p.d_eff * p.gain_scale
+    row[K], row[M], row[B], row[D_EFF] = k, m, b, p.d_eff * p.gain_scale
     row[V_MIN], row[V_MAX], row[V_MID], row[V_HALF] = p.v_min, p.v_max, p.v_mid, p.v_half
     row[AMP_A] = math.exp(-h * 2.0 * math.pi * p.amp_bw)
     row[SLEW] = p.i_max / p.capacitance * h
@@ -281,6 +284,50 @@ def plays_update(P, state, i, volt):
         state[i, PLAYS + j] = y
         h += P[HYST_W + j] * y
     return h
+
+
+@njit(cache=True)
+def _mechanics(P, touching, x, v, xin0, xin1, dt, f11, f12, f21, f22):
+    """(x, v) after ``dt`` in one contact mode, exactly, with the input ``d_eff (H + z)``
+    ramping linearly from ``xin0`` to ``xin1`` and ``f`` the mode's transition matrix over dt.
+
+    The equilibrium x_eq(t) (the input, or its series combination with the load cell) ramps
+    with slope s; e = x - x_eq(t) + (b / k) s and its derivative then obey the homogeneous
+    equation, whose solution over dt is the transition matrix."""
+    if touching:
+        k_tot = P[K] + P[K_LOAD]
+        g = P[K] / k_tot
+        x0 = g * xin0 + (1.0 - g) * P[X_LOAD]
+        x1 = g * xin1 + (1.0 - g) * P[X_LOAD]
+        lag = (P[B] + P[B_LOAD]) / k_tot
+    else:
+        x0, x1, lag = xin0, xin1, P[B] / P[K]
+    sl = (x1 - x0) / dt
+    off = lag * sl
+    e, de = x - x0 + off, v - sl
+    return x1 - off + f11 * e + f12 * de, sl + f21 * e + f22 * de
+
+
+@njit(cache=True)
+def _transition(P, touching, dt):
+    """The transition matrix of one contact mode over ``dt`` (as :func:`expm2`, in real
+    arithmetic), for the split substeps at a contact change."""
+    if touching:
+        w2 = (P[K] + P[K_LOAD]) / P[M]
+        c = (P[B] + P[B_LOAD]) / P[M]
+    else:
+        w2, c = P[K] / P[M], P[B] / P[M]
+    disc = 0.25 * c * c - w2
+    e = np.exp(-0.5 * c * dt)
+    if disc < 0.0:
+        wd = np.sqrt(-disc)
+        cs, sn = np.cos(wd * dt), np.sin(wd * dt) / wd
+    elif disc > 0.0:
+        sd = np.sqrt(disc)
+        cs, sn = np.cosh(sd * dt), np.sinh(sd * dt) / sd
+    else:
+        cs, sn = 1.0, dt
+    return (e * (cs + 0.5 * c * sn), e * sn, -e * sn * w2, e * (cs - 0.5 * c * sn))
 
 
 @njit(cache=True)
@@ -383,13 +430,13 @@ def piezo_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
     :func:`smc_gym.metrics.contact_sample_errors`, r = -min(j, step_cost_max); on a failure step
     :func:`smc_gym.kernel.failure_reward`.
     """
+    sim_dt = control_dt / n_sub
     for i in range(P.shape[0]):
         p = P[i]
         u = p[V_MID] + p[V_HALF] * action[i]
         x_start = state[i, X]
         x, v = x_start, state[i, V]
         volt, z, xf = state[i, VOLT], state[i, Z], state[i, XF]
-        k_tot = p[K] + p[K_LOAD]
         for _ in range(n_sub):
             # amplifier: exact first-order lag, slew-rate limited, within its output range
             dv = (u - volt) * (1.0 - p[AMP_A])
@@ -401,18 +448,28 @@ def piezo_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
             hyst = plays_update(p, state, i, volt)
             z = p[CREEP] * hyst + (z - p[CREEP] * hyst) * p[CREEP_A]
             xf_new = p[D_EFF] * (hyst + z)
-            xin = 0.5 * (xf + xf_new)
-            xf = xf_new
-            # mechanics: exact transition of (x - x_eq, v) in the mode at the substep's start
-            if p[LOAD_ON] != 0.0 and x > p[X_LOAD]:
-                x_eq = (p[K] * xin + p[K_LOAD] * p[X_LOAD]) / k_tot
-                e = x - x_eq
-                x = x_eq + p[PC11] * e + p[PC12] * v
-                v = p[PC21] * e + p[PC22] * v
+            # mechanics: exact for the input ramping from xf to xf_new (see _mechanics), in the
+            # mode at the substep's start; a substep that crosses the load-cell surface is
+            # split at the crossing (linear interpolation of x) and finished in the other mode
+            touching = p[LOAD_ON] != 0.0 and x > p[X_LOAD]
+            if touching:
+                x_new, v_new = _mechanics(p, True, x, v, xf, xf_new, sim_dt,
+                                          p[PC11], p[PC12], p[PC21], p[PC22])
             else:
-                e = x - xin
-                x = xin + p[PF11] * e + p[PF12] * v
-                v = p[PF21] * e + p[PF22] * v
+                x_new, v_new = _mechanics(p, False, x, v, xf, xf_new, sim_dt,
+                                          p[PF11], p[PF12], p[PF21], p[PF22])
+            if p[LOAD_ON] != 0.0 and (x_new > p[X_LOAD]) != touching:
+                frac = min(0.999, max(0.001, (p[X_LOAD] - x) / (x_new - x)))
+                xf_mid = xf + frac * (xf_new - xf)
+                f11, f12, f21, f22 = _transition(p, touching, frac * sim_dt)
+                x, v = _mechanics(p, touching, x, v, xf, xf_mid, frac * sim_dt,
+                                  f11, f12, f21, f22)
+                f11, f12, f21, f22 = _transition(p, not touching, (1.0 - frac) * sim_dt)
+                x, v = _mechanics(p, not touching, x, v, xf_mid, xf_new, (1.0 - frac) * sim_dt,
+                                  f11, f12, f21, f22)
+            else:
+                x, v = x_new, v_new
+            xf = xf_new
         k[i] += 1
         t = k[i] * control_dt
 

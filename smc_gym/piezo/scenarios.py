@@ -54,7 +54,7 @@ for _name, _force in (("nominal", 11.5), ("nominal-limit21.5", 21.5)):
 #: stiffness, creep, the phase of the reference in a 4 s window, force reference, sensor noise.
 RANDOMIZED = {
     "hyst_width": Uniform(0.08, 0.16),
-    "hyst_shape": Uniform(-1.0, 2.0),
+    "hyst_shape": Uniform(-1.5, 1.0),
     "gain_scale": Uniform(0.9, 1.1),
     "stiffness_scale": Uniform(0.8, 1.2),
     "k_load": LogUniform(10e6, 40e6),
@@ -75,8 +75,8 @@ SCENARIOS.add(Scenario(
 #: Held-out distribution: wider ranges and effects absent from ``randomized`` (other reference
 #: frequencies, slower creep, amplifier bandwidth, measurement delay).
 HELDOUT = {
-    "hyst_width": Uniform(0.04, 0.22),
-    "hyst_shape": Uniform(-2.5, 3.0),
+    "hyst_width": Uniform(0.04, 0.2),
+    "hyst_shape": Uniform(-3.0, 1.5),
     "gain_scale": Uniform(0.8, 1.25),
     "stiffness_scale": Uniform(0.6, 1.5),
     "k_load": LogUniform(5e6, 80e6),

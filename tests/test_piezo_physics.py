@@ -1,0 +1,251 @@
+"""Physics of the piezo task against an independent solution of the same ODE, static checks
+(free stroke, blocking force, hysteresis loop width) and the Prandtl-Ishlinskii operator's
+properties."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from smc_gym.agents.core.rollout import run_episode
+from smc_gym.config import ConfigError
+from smc_gym.piezo import physics as ph
+from smc_gym.piezo.params import PiezoParams, pi_operator
+from smc_gym.piezo.physics import pi_apply, pi_inverse
+
+QUIET = dict(noise_x=0.0, noise_f=0.0, quant_x=0.0, quant_f=0.0)
+
+
+def _volts_to_action(p: PiezoParams, volts: float) -> np.ndarray:
+    return np.array([(volts - p.v_mid) / p.v_half], dtype=np.float32)
+
+
+def _hold(env, action, steps):
+    info = None
+    for _ in range(steps):
+        info = env.step(action)[4]
+    return info
+
+
+# --- an independent solution: scipy's adaptive Runge-Kutta of the ODE of smc_gym.piezo.physics ---
+
+def _plays(y, volt, r):
+    """Play outputs from ``y`` after a monotone move to ``volt`` (exact for a monotone input)."""
+    return np.maximum(volt - r, np.minimum(volt + r, y))
+
+
+def reference_solution(p: PiezoParams, actions: np.ndarray):
+    """x and f_env at the end of each control interval, by ``solve_ivp`` (DOP853, tight
+    tolerances) of the documented ODE with the hysteresis evaluated here, in closed form.
+
+    Within a control interval the command is constant, so the amplifier's output V(t) is
+    monotone (a first-order approach, slew-limited) and every play is ``clamp(y_start, V - r,
+    V + r)`` of its value at the interval's start: the PI operator exactly, with no
+    discretisation. The contact force is the documented max(0, k_l (x - x_l) + b_l x')."""
+    p0, r, w = pi_operator(p.hyst_width if p.hysteresis else 0.0, p.hyst_shape, p.v_max)
+    k = p.stiffness * p.stiffness_scale
+    m = p.stiffness / (2 * math.pi * p.f_res) ** 2
+    b = 2 * p.zeta * math.sqrt(p.stiffness * m)
+    d = p.stroke / p.v_max * p.gain_scale
+    tau = 1 / (2 * math.pi * p.amp_bw)
+    slew = p.i_max / p.capacitance
+    # the start: settled at v_mid on the virgin ascending branch
+    volt = p.v_mid
+    y = _plays(np.zeros_like(r), volt, r)
+    hyst = p0 * volt + w @ y
+    z = p.creep * hyst
+    xf = d * (hyst + z)
+    touching = p.load_cell and xf > p.x_load
+    x = (k * xf + p.k_load * p.x_load) / (k + p.k_load) if touching else xf
+    state = np.array([volt, x, 0.0, z])
+    xs, fs = [], []
+    for a in actions:
+        u = p.v_mid + p.v_half * float(a)
+        y0 = y.copy()
+
+        def rhs(_t, s, u=u, y0=y0):
+            V, x, v, z = s
+            dV = min(slew, max(-slew, (u - V) / tau))
+            H = p0 * V + w @ _plays(y0, V, r)
+            f = (max(0.0, p.k_load * (x - p.x_load) + p.b_load * v)
+                 if p.load_cell and x > p.x_load else 0.0)
+            return [dV, v, (k * d * (H + z) - b * v - k * x - f) / m, (p.creep * H - z)
+                    / p.creep_tau]
+
+        sol = solve_ivp(rhs, (0.0, p.control_dt), state, method="DOP853", rtol=1e-10,
+                        atol=[1e-9, 1e-14, 1e-10, 1e-9], max_step=2e-6)
+        state = sol.y[:, -1]
+        y = _plays(y0, state[0], r)
+        xs.append(state[1])
+        v = state[2]
+        fs.append(max(0.0, p.k_load * (state[1] - p.x_load) + p.b_load * v)
+                  if p.load_cell and state[1] > p.x_load else 0.0)
+    return np.array(xs), np.array(fs)
+
+
+@pytest.mark.parametrize("scenario,sim_dt", [("nominal", None), ("paper", None),
+                                             ("nominal", 1e-5)])
+def test_kernel_matches_an_adaptive_runge_kutta_of_the_same_ode(scenario, sim_dt):
+    env_kw = dict(QUIET, **({} if sim_dt is None else {"sim_dt": sim_dt}))
+    env = gym.make("smc_gym/Piezo1D-v0", scenario=scenario, **env_kw)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    rng = np.random.default_rng(0)
+    # steps across the whole range: in and out of contact, reversals of the hysteresis, slew
+    n = 25 if p.control_dt == 1e-3 else 60
+    actions = rng.uniform(-0.5, 0.2, n).astype(np.float32)
+    xs, fs = [], []
+    for a in actions:
+        info = env.step(np.array([a]))[4]
+        xs.append(info["x"])
+        fs.append(info["f_env"])
+    x_ref, f_ref = reference_solution(p, actions)
+    assert (f_ref > 0).any() and (f_ref == 0).any()  # both contact modes were visited
+    err_x = np.max(np.abs(np.array(xs) - x_ref))
+    err_f = np.max(np.abs(np.array(fs) - f_ref))
+    print(f"{scenario} sim_dt={p.sim_dt}: max |x - x_ivp| = {err_x * 1e9:.3f} nm, "
+          f"max |f - f_ivp| = {err_f:.4f} N over {n} steps")
+    assert err_x < 5e-9
+    assert err_f < 0.1
+
+
+# --- static checks against the data sheet ------------------------------------------------------
+
+def test_free_stroke_at_150_volts_is_60_micrometres():
+    # the virgin ascending curve ends at H(v_max) = v_max: x = stroke exactly (creep off)
+    env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=0.0, **QUIET)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    info = _hold(env, _volts_to_action(p, 150.0), 100)
+    assert info["v_stack"] == pytest.approx(150.0)
+    assert info["x"] == pytest.approx(60e-6, rel=1e-6)
+    # and with creep the stroke grows by c_creep over a few creep time constants
+    env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, time_limit=20.0, **QUIET)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    info = _hold(env, _volts_to_action(p, 150.0), 10_000)
+    assert info["x"] == pytest.approx(60e-6 * (1 + p.creep), rel=1e-3)
+
+
+def test_blocking_force_against_a_rigid_wall_is_800_newtons():
+    # a wall at the stack's rest position, as stiff as the ranges allow (1e10 N/m, 750 times the
+    # stack): the force at 150 V is stiffness * stroke, reduced by the wall's compliance only
+    env = gym.make("smc_gym/Piezo1D-v0", x_load=1e-12, k_load=1e10, creep=0.0, **QUIET)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    info = _hold(env, _volts_to_action(p, 150.0), 100)
+    k_series = p.stiffness * p.k_load / (p.stiffness + p.k_load)
+    assert p.f_block == pytest.approx(800.0)
+    assert info["f_env"] == pytest.approx(k_series * 60e-6, rel=1e-6)
+    assert info["f_env"] == pytest.approx(800.0, rel=2e-3)
+
+
+def test_resonance_and_mass_follow_from_stiffness():
+    p = PiezoParams()
+    assert p.stiffness == pytest.approx(800 / 60e-6)
+    assert math.sqrt(p.stiffness / p.mass) / (2 * math.pi) == pytest.approx(p.f_res)
+    assert 1e-3 < p.mass < 5e-3  # grams: a fraction of a 5 mm x 60 mm PZT column
+
+
+@pytest.mark.parametrize("width", [0.0, 0.08, 0.12, 0.2])
+def test_major_loop_width_is_hyst_width_of_the_stroke(width):
+    # quasi-static ramps 0 -> 150 -> 0 -> 150 V (every play saturates at the reversals): the
+    # major loop's width at 75 V, measured on the stack, is hyst_width of the stroke
+    env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=0.0, hyst_width=width,
+                   time_limit=10.0, **QUIET)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    legs = [np.linspace(60, 0, 200), np.linspace(0, 150, 600), np.linspace(150, 0, 600),
+            np.linspace(0, 150, 600)]
+    branch = []
+    for leg in legs:
+        pts = []
+        for volts in leg:
+            info = _hold(env, _volts_to_action(p, volts), 2)
+            pts.append((info["v_stack"], info["x"]))
+        branch.append(np.array(pts))
+    down, up = branch[2], branch[3]
+    x_down = np.interp(75.0, down[::-1, 0], down[::-1, 1])
+    x_up = np.interp(75.0, up[:, 0], up[:, 1])
+    assert (x_down - x_up) / p.stroke == pytest.approx(width, abs=2e-3)
+    if width:
+        # the loop closes: the top and bottom of the major loop are the same on every pass
+        assert branch[1][-1, 1] == pytest.approx(branch[3][-1, 1], abs=1e-10)
+
+
+# --- the Prandtl-Ishlinskii operator ------------------------------------------------------------
+
+@pytest.mark.parametrize("width,shape", [(0.12, 0.0), (0.16, 2.0), (0.25, -3.0), (0.04, 1.0)])
+def test_pi_inverse_composes_to_the_identity(width, shape):
+    p0, r, w = pi_operator(width, shape, 150.0)
+    assert p0 > 0 and (w >= 0).all()
+    rng = np.random.default_rng(1)
+    # a random walk with reversals of every size, inside and beyond the thresholds
+    v = np.cumsum(rng.normal(0, 4.0, 3000)) % 180.0 - 30.0
+    ip0, ir, iw = pi_inverse(p0, r, w)
+    assert (np.diff(ir) > 0).all()
+    np.testing.assert_allclose(pi_apply(ip0, ir, iw, pi_apply(p0, r, w, v)), v, atol=1e-9)
+    np.testing.assert_allclose(pi_apply(p0, r, w, pi_apply(ip0, ir, iw, v)), v, atol=1e-9)
+
+
+def test_pi_operator_properties():
+    p0, r, w = pi_operator(0.0, 1.0, 150.0)
+    assert p0 == 1.0 and not w.any()  # no hysteresis: H[V] = V
+    p0, r, w = pi_operator(0.12, 1.0, 150.0)
+    up = pi_apply(p0, r, w, np.linspace(0, 150, 301))
+    assert up[-1] == pytest.approx(150.0)  # the virgin curve ends at v_max: stroke at 150 V
+    assert (np.diff(up) > 0).all()  # monotone, hence invertible
+    # rate independence: the output at the same input points does not depend on the sampling
+    fine = pi_apply(p0, r, w, np.linspace(0, 150, 3001))[::10]
+    np.testing.assert_allclose(fine, up, atol=1e-12)
+    # every scenario's hysteresis keeps a positive slope after reversal (validated at p0 >= 0.05)
+    from smc_gym.piezo.scenarios import SCENARIOS
+
+    for sc in SCENARIOS:
+        if "hyst_width" in sc.ranges:
+            w_hi, s_hi = sc.ranges["hyst_width"].high, sc.ranges["hyst_shape"].high
+            assert pi_operator(w_hi, s_hi, 150.0)[0] > 0.1
+    with pytest.raises(ConfigError, match="p0"):
+        PiezoParams(hyst_width=0.25, hyst_shape=2.0)
+
+
+def test_kernel_hysteresis_is_the_pi_operator():
+    # each command held for 5 ms, so the stack settles: the free displacement is then d_eff
+    # times the PI operator of the stack voltages at the step ends (within a step the voltage
+    # moves monotonically, so the plays depend only on its end value), creep off
+    env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=0.0, **QUIET)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    p0, r, w = pi_operator(p.hyst_width, p.hyst_shape, p.v_max)
+    rng = np.random.default_rng(2)
+    volts, xs = [0.0, p.v_mid], []
+    for _ in range(100):
+        a = np.array([rng.uniform(-1, 1)], np.float32)
+        for _ in range(5):
+            info = env.step(a)[4]
+            volts.append(info["v_stack"])
+        xs.append(info["x"])
+    x_static = p.d_eff * pi_apply(p0, r, w, np.array(volts))[6::5]
+    np.testing.assert_allclose(xs, x_static, atol=1e-11)
+
+
+# --- convergence -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("scenario,sim_dt", [("nominal", 5e-5), ("paper", 1e-5)])
+def test_halving_sim_dt_changes_a_closed_loop_trajectory_below_a_nanometre(scenario, sim_dt):
+    # without quantisation: a closed loop on 3 nm LSBs amplifies any change to an LSB
+    env = dict(QUIET, time_limit=2.0)
+    a = run_episode("piezo", "smc", scenario, 0, {**env, "sim_dt": sim_dt})
+    b = run_episode("piezo", "smc", scenario, 0, {**env, "sim_dt": sim_dt / 2})
+    assert a.signals["t"][-1] == pytest.approx(2.0)
+    assert np.max(np.abs(a.signals["x"] - b.signals["x"])) < 1e-9
+    assert np.max(np.abs(a.signals["f_env"] - b.signals["f_env"])) < 0.05
+
+
+def test_load_force_is_never_negative():
+    P = ph.pack_params(PiezoParams())
+    assert ph.load_force(P, 19.6e-6, -1.0) == 0.0  # separating fast: the cell cannot pull
+    assert ph.load_force(P, 19.4e-6, 0.0) == 0.0
+    assert ph.load_force(P, 20.5e-6, 0.0) == pytest.approx(20.0)
