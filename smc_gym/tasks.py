@@ -146,5 +146,11 @@ TASK_SPECS: dict[str, TaskSpec] = {
     "piezo": TaskSpec(
         "piezo", "smc_gym/Piezo1D-v0", piezo_physics.SIGNALS, PIEZO_SCENARIOS,
         _piezo_score, "nominal", PiezoParams, PiezoNominal,
-        key_metrics=("track_rmse", "force_rms"), plot=plot_piezo, overlay=overlay_piezo),
+        key_metrics=("track_rmse", "force_rms"), plot=plot_piezo, overlay=overlay_piezo,
+        demo_runs=(("nominal", {}, "smc", True), ("nominal-limit21.5", {}, "smc", True)),
+        targets={"track_rmse": (2e-8, "m"), "force_rms": (2.0, "N")},
+        demo_columns=("track_rmse", "track_max", "force_exceed_rms", "force_deficit_rms",
+                      "impact_peak", "u_tv", "cost"),
+        demo_title="The paper's SMC on the PZT stack (Sec. 3.2, Figs. 4-5; seed 0, one period "
+                   "of x_r = 20 + cos(0.5 t) um, control_dt = 1 ms)"),
 }

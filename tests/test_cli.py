@@ -121,9 +121,12 @@ def test_console_script_argparse_errors_are_one_line():
 def test_demo_meets_targets(capsys, tmp_path):
     code, out, err = run(capsys, "demo", "--out-dir", str(tmp_path))
     assert code == 0, out + err
-    assert "MISSED" not in out and out.count(" met ") == 5
-    assert len(list(tmp_path.glob("contact_*.png"))) == 4
-    assert len(list(tmp_path.glob("bilateral_*.png"))) == 2
+    from smc_gym.tasks import TASK_SPECS
+
+    scored = sum(run[3] for spec in TASK_SPECS.values() for run in spec.demo_runs)
+    assert "MISSED" not in out and out.count(" met ") == scored
+    for task, spec in TASK_SPECS.items():
+        assert len(list(tmp_path.glob(f"{task}_*.png"))) == len(spec.demo_runs), task
     assert np.isfinite(float(out.split("paper-limit12")[1].split()[1]))
 
 

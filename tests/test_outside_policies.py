@@ -22,6 +22,7 @@ from smc_gym.agents.learning import outside
 from smc_gym.agents.learning.refs import controller_factory, reference_kind
 from smc_gym.config import ConfigError
 from smc_gym.contact import OBS_FIELDS, ContactNominal
+from smc_gym.tasks import TASK_SPECS
 
 torch = pytest.importorskip("torch")
 # TorchScript is deprecated in favour of torch.export; both formats are read
@@ -538,7 +539,7 @@ def test_a_baseline_name_wins_over_a_folder_written_as_a_path(tmp_path, monkeypa
     assert code == 0, err
     assert out.startswith("smc on contact/nominal")
     one_line_exit_2(capsys, ["evaluate", "smc"], "'smc' is a baseline name and needs --task "
-                    "(one of contact, bilateral); for the folder 'smc' write ./smc")
+                    f"(one of {', '.join(TASK_SPECS)}); for the folder 'smc' write ./smc")
     one_line_exit_2(capsys, ["evaluate", "./pd", "--task", "contact"],
                     "'./pd' is a folder but not a run folder (no config.yaml); the baseline pd "
                     "is written without a path: pd")
