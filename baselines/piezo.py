@@ -42,11 +42,12 @@ Presets
 ``PAPER`` (``smc-paper``): the constants above, lam = 1. It holds at the paper's T = 1e-4 s (the
 ``paper`` scenarios) and oscillates at the RL rate of 1 kHz, where D T = 2.5 and D_F T = 1.9.
 ``REFERENCE`` (``smc``, the entry every other is scored against): the paper's constants with
-lam = 0.3, the only change, set by hand. At 1 kHz lam = 1 and 0.5 chatter (u_hf 0.97 and 0.10
-on ``nominal``); 0.3 tracks to nanometres on ``nominal``, ``randomized`` and ``heldout``, and on
-the paper scenarios it is within a few per cent of ``PAPER``'s cost
-(``tests/test_piezo_baselines.py``). Tuning it is the next phase's (``smc-gym tune``, with the
-learners' budget).
+lam = 0.3, the only change, set by hand. At 1 kHz lam = 1 and 0.5 chatter (u_hf 0.97 and 0.10,
+track_rmse 7 um and 0.24 um on ``nominal``); 0.3 tracks to about a nanometre (u_hf 3e-4) on
+``nominal`` and to a few on ``randomized`` and ``heldout``. On the paper scenarios, at T = 1e-4
+s, it costs 12-16 % more than ``PAPER`` (1.38 vs 1.23 at 11.5 N, 0.69 vs 0.59 at 21.5 N; a
+slower position loop; ``tests/test_piezo_baselines.py`` holds both to Fig. 5's targets). Tuning
+it is the next phase's (``smc-gym tune``, with the learners' budget).
 """
 
 from __future__ import annotations

@@ -79,9 +79,9 @@ class Piezo1DEnv(SimEnv):
     ## Starting state
     At rest with the amplifier at the command of action 0 (v_mid = 60 V) held until everything
     settled: the hysteresis on its virgin ascending branch from 0 V, the creep settled, the
-    stack at its static equilibrium (against the load cell with the defaults, pressing about
-    20 N). So a controller that starts from action 0 (as the SMC's increment law does) starts
-    without a jump. t = 0, with the scenario's parameters sampled from ``np_random``; the
+    stack at its static equilibrium (against the load cell with the defaults: x = 20.6 um,
+    pressing 22 N). So a controller that starts from action 0 (as the SMC's increment law does)
+    starts without a jump. t = 0, with the scenario's parameters sampled from ``np_random``; the
     episode's ``PiezoParams`` are ``env.unwrapped.params`` after ``reset`` (the scenario is
     ``.scenario``, what a controller may know ``.nominal``, a
     :class:`~smc_gym.piezo.params.PiezoNominal`).

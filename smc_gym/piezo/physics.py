@@ -31,7 +31,7 @@ Integration, per substep of h = sim_dt (:func:`piezo_step`):
    the load-cell surface is split at the crossing (located by linear interpolation) and
    finished in the other mode.
 
-The stack's resonance (12 kHz unloaded, ~16 kHz against the load cell) is above both control
+The stack's resonance (12 kHz unloaded, ~19 kHz against the load cell) is above both control
 rates, so the substeps are there for the amplifier lag (2 kHz) and the contact switching,
 not for stability. With the defaults (20 substeps of 50 us at 1 kHz control, 10 of 10 us at
 10 kHz) the kernel agrees with an adaptive Runge-Kutta solution of the same ODE to a few

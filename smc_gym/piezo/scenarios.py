@@ -10,8 +10,10 @@
 | ``heldout`` | 1e-3 s | 4 s window | see table | wider ranges and other effects, :data:`HELDOUT` |
 
 The paper's reference ``x_r = 20 + cos(0.5 t)`` um has a 12.6 s period. The paper scenarios run
-one whole period at the paper's sample time T = 1e-4 s (125 660 steps: Fig. 5's transitions
-into and out of force tracking happen near t = 0 and t = 4 pi). The training and held-out
+one whole period at the paper's sample time T = 1e-4 s (125 660 steps). With the load cell at
+19.5 um the stack starts near the reference's maximum in force tracking, leaves it after 2-3 s,
+runs free through the minimum and returns to force tracking after about 10 s: both of Fig. 5's
+transitions in every episode. The training and held-out
 distributions keep the paper's plant, reference and 1 kHz control, but episodes are 4 s windows
 (4000 steps, about twice the contact task's) starting at a random phase of the reference, so
 an RL budget buys many plants rather than a few long episodes, and every part of the cycle is
