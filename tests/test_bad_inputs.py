@@ -33,8 +33,8 @@ from smc_gym.params_base import field_range
 from smc_gym.tasks import TASK_SPECS
 
 C, B = "smc_gym/Contact1D-v0", "smc_gym/Bilateral1D-v0"
-PARAMS = {"contact": ContactParams, "bilateral": BilateralParams}
-ENV_IDS = {"contact": C, "bilateral": B}
+PARAMS = {task: spec.params_cls for task, spec in TASK_SPECS.items()}
+ENV_IDS = {task: spec.env_id for task, spec in TASK_SPECS.items()}
 PRECIOUS = b"precious bytes of an earlier run"
 
 
