@@ -249,3 +249,25 @@ def test_load_force_is_never_negative():
     assert ph.load_force(P, 19.6e-6, -1.0) == 0.0  # separating fast: the cell cannot pull
     assert ph.load_force(P, 19.4e-6, 0.0) == 0.0
     assert ph.load_force(P, 20.5e-6, 0.0) == pytest.approx(20.0)
+
+
+@pytest.mark.parametrize("w2,c,dt", [(5.7e9, 1.5e4, 5e-5), (5.7e9, 0.0, 1e-5),
+                                     (1.6e13, 1.26e8, 5e-5), (4.0, 4.0, 0.3), (1e4, 300.0, 1e-3)])
+def test_transition_matrix_is_the_matrix_exponential(w2, c, dt):
+    # under-, over- and critically damped, and an overdamped case whose cosh alone overflows
+    from scipy.linalg import expm
+
+    want = expm(np.array([[0.0, 1.0], [-w2, -c]]) * dt)
+    got = np.array(ph.transition(w2, c, dt)).reshape(2, 2)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+
+
+@pytest.mark.parametrize("extreme", [dict(zeta=10.0, f_res=1e6), dict(zeta=0.0),
+                                     dict(f_res=100.0, sim_dt=1e-3)])
+def test_extreme_mechanics_stay_finite(extreme):
+    env = gym.make("smc_gym/Piezo1D-v0", time_limit=0.2, **extreme)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        obs, r, term, _, info = env.step(rng.uniform(-1, 1, 1).astype(np.float32))
+        assert np.isfinite(obs).all() and np.isfinite(r) and not term

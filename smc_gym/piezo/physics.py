@@ -52,7 +52,6 @@ can press at v_max (series springs, true parameters).
 
 from __future__ import annotations
 
-import cmath
 import math
 
 import numpy as np
@@ -184,28 +183,10 @@ def pi_apply(p0: float, r: np.ndarray, w: np.ndarray, u: np.ndarray,
 
 # --- per-episode constants ------------------------------------------------------------------------
 
-def expm2(a11: float, a12: float, a21: float, a22: float, h: float
-          ) -> tuple[float, float, float, float]:
-    """exp(A h) of a real 2x2 matrix A in closed form (Cayley-Hamilton):
-    ``exp(t h / 2) [cosh(s h) I + sinh(s h) / s (A - t / 2 I)]``, t the trace, s^2 = t^2 / 4 -
-    det A (s imaginary for an underdamped oscillator; s -> 0 handled)."""
-    tr = a11 + a22
-    det = a11 * a22 - a12 * a21
-    s = cmath.sqrt(tr * tr / 4.0 - det)
-    ch = cmath.cosh(s * h)
-    sh = cmath.sinh(s * h) / s if abs(s * h) > 1e-8 else h * (1.0 + (s * h) ** 2 / 6.0)
-    e = math.exp(tr * h / 2.0)
-    half = tr / 2.0
-    return (e * (ch + sh * (a11 - half)).real, e * (sh * a12).real, e * (sh * a21).real,
-            e * (ch + sh * (a22 - half)).real)
-
-
 def mechanics_matrices(k: float, m: float, b: float, k_load: float, b_load: float, h: float
                        ) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """Transition matrices over h of (x - x_eq, v), free and in contact (module docstring)."""
-    free = expm2(0.0, 1.0, -k / m, -b / m, h)
-    contact = expm2(0.0, 1.0, -(k + k_load) / m, -(b + b_load) / m, h)
-    return free, contact
+    return transition(k / m, b / m, h), transition((k + k_load) / m, (b + b_load) / m, h)
 
 
 def pack_params(params: PiezoParams) -> np.ndarray:
@@ -309,25 +290,33 @@ def _mechanics(P, touching, x, v, xin0, xin1, dt, f11, f12, f21, f22):
 
 
 @njit(cache=True)
-def _transition(P, touching, dt):
-    """The transition matrix of one contact mode over ``dt`` (as :func:`expm2`, in real
-    arithmetic), for the split substeps at a contact change."""
-    if touching:
-        w2 = (P[K] + P[K_LOAD]) / P[M]
-        c = (P[B] + P[B_LOAD]) / P[M]
-    else:
-        w2, c = P[K] / P[M], P[B] / P[M]
+def transition(w2, c, dt):
+    """exp(A dt) of A = [[0, 1], [-w2, -c]] (w2 = k / m > 0, c = b / m >= 0) in closed form,
+    ``exp(-c dt / 2) [cos(wd dt) I + sin(wd dt) / wd (A + c / 2 I)]`` with wd^2 = w2 - c^2 / 4,
+    cosh and sinh when overdamped (written as sums of exponentials that cannot overflow)."""
     disc = 0.25 * c * c - w2
-    e = np.exp(-0.5 * c * dt)
     if disc < 0.0:
         wd = np.sqrt(-disc)
-        cs, sn = np.cos(wd * dt), np.sin(wd * dt) / wd
+        e = np.exp(-0.5 * c * dt)
+        ec, es = e * np.cos(wd * dt), e * np.sin(wd * dt) / wd
     elif disc > 0.0:
         sd = np.sqrt(disc)
-        cs, sn = np.cosh(sd * dt), np.sinh(sd * dt) / sd
+        slow = np.exp((sd - 0.5 * c) * dt)   # sd < c / 2: both exponents are negative
+        fast = np.exp((-sd - 0.5 * c) * dt)
+        ec, es = 0.5 * (slow + fast), 0.5 * (slow - fast) / sd
     else:
-        cs, sn = 1.0, dt
-    return (e * (cs + 0.5 * c * sn), e * sn, -e * sn * w2, e * (cs - 0.5 * c * sn))
+        e = np.exp(-0.5 * c * dt)
+        ec, es = e, e * dt
+    return (ec + 0.5 * c * es, es, -w2 * es, ec - 0.5 * c * es)
+
+
+@njit(cache=True)
+def _transition(P, touching, dt):
+    """The transition matrix of one contact mode over ``dt``, for the split substeps at a
+    contact change."""
+    if touching:
+        return transition((P[K] + P[K_LOAD]) / P[M], (P[B] + P[B_LOAD]) / P[M], dt)
+    return transition(P[K] / P[M], P[B] / P[M], dt)
 
 
 @njit(cache=True)
