@@ -266,3 +266,22 @@ def test_render_rgb_array():
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (120, 400, 3) and frame.dtype == np.uint8
+
+
+@pytest.mark.parametrize("kind", ["Residual", "Scheduled"])
+def test_the_hybrid_ids_pass_the_checker_with_the_same_info_keys(kind):
+    env = gym.make(f"smc_gym/Piezo1D{kind}-v0", scenario="heldout", **SHORT)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # the hybrid is a wrapper; its render modes are the task env's
+        warnings.filterwarnings("ignore", ".*different from the unwrapped version")
+        gym_check_env(gym.make(f"smc_gym/Piezo1D{kind}-v0", disable_env_checker=True).env,
+                      skip_render_check=True)
+    _, info = env.reset(seed=0)
+    keys = tuple(info)
+    for _ in range(50):
+        _, _, term, trunc, info = env.step(env.action_space.sample())
+        assert tuple(info) == keys
+        if term or trunc:
+            _, info = env.reset()
+            assert tuple(info) == keys
