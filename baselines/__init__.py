@@ -62,6 +62,12 @@ CONTROLLERS: dict[str, dict[str, ControllerSpec]] = {
         "smc-paper": ControllerSpec(_piezo.PiezoSMC, _piezo.PAPER,
                                     "discrete-time SMC with the constants of Sec. 3.2's PZT "
                                     "experiment, eq. 6's one-step gain"),
+        "pi-pid": ControllerSpec(_piezo.PiezoInvPID, _piezo.InvPIDParams(),
+                                 "inverse-hysteresis feed-forward (nominal PI operator) plus "
+                                 "PID with a force-limit loop"),
+        "smc-invhyst": ControllerSpec(_piezo.PiezoInvSMC, _piezo.INVHYST,
+                                      "the reference SMC behind the nominal inverse "
+                                      "hysteresis (V_cmd = H^-1[w_0 + u]), lam 0.2"),
         "zero": ControllerSpec(_piezo.PiezoZero, _contact.ZeroParams(),
                                "action 0: amplifier at mid-range, open loop"),
     },

@@ -1,5 +1,6 @@
 """Analytic controllers of the piezo task: the paper's discrete-time SMC with its force loop
-(Sec. 3.2, the PZT experiment of Figs. 4-5) and zero.
+(Sec. 3.2, the PZT experiment of Figs. 4-5), the practitioners' inverse-hysteresis compensation
+with a PID or the SMC behind it, and zero.
 
 The SMC is the contact task's law, :class:`smc_gym.baselines.contact.ContactSMC` (one
 implementation of eq. 6 with the force loop of Sec. 3.1, its sign correction and its
@@ -46,8 +47,44 @@ lam = 0.3, the only change, set by hand. At 1 kHz lam = 1 and 0.5 chatter (u_hf 
 track_rmse 7 um and 0.24 um on ``nominal``); 0.3 tracks to about a nanometre (u_hf 3e-4) on
 ``nominal`` and to a few on ``randomized`` and ``heldout``. On the paper scenarios, at T = 1e-4
 s, it costs 12-16 % more than ``PAPER`` (1.38 vs 1.23 at 11.5 N, 0.69 vs 0.59 at 21.5 N; a
-slower position loop; ``tests/test_piezo_baselines.py`` holds both to Fig. 5's targets). Tuning
-it is the next phase's (``smc-gym tune``, with the learners' budget).
+slower position loop; ``tests/test_piezo_baselines.py`` holds both to Fig. 5's targets). Its
+gains tuned on ``randomized`` with the learners' budget are ``configs/tune/piezo_smc.yaml``'s
+(docs/piezo.md).
+
+Inverse-hysteresis compensation
+-------------------------------
+What practitioners put against a hysteretic stack: identify a Prandtl-Ishlinskii operator H once
+(here the nominal one, ``PiezoNominal.hyst_*``) and drive the stack through its closed-form
+inverse (:func:`smc_gym.piezo.pi_inverse`, itself a PI operator), so that the series
+``H[H^-1[w]] = w`` is linear in the "equivalent volts" w and the free stack moves by about
+``d_eff w``. :class:`InverseHysteresis` keeps the inverse's play states, batched over envs; at
+``reset`` they are those of an inverse driven from its virgin state to ``H[v_mid]`` along the
+virgin branch, matching the plant's plays at the start of an episode (the amplifier at the
+command of action 0 reached from 0 V, :func:`smc_gym.piezo.physics.start_state`). Behind it:
+
+* ``pi-pid`` (:class:`PiezoInvPID`): the feed-forward ``w_ff = x_t / d_eff`` of the target
+  position plus a PID on the position error, both through the inverse::
+
+      x_t   = x_ref - x_off                          (force limit: x_off >= 0, below)
+      w     = x_t / d_eff + (kp e + ki T sum e + kd e_v) / d_eff,   e = x_t - x
+      V_cmd = H^-1[clip(w, v_min, v_max)]
+
+  The PID is in displacement units over the nominal gain: with the plant linearised, ``kp``
+  and ``ki T`` are fractions of the position error corrected per step (dimensionless), so they
+  follow control_dt. The force limit is the one every practitioner adds: while a force reference
+  is active and the load cell reads more than ``contact_threshold``, the target is pulled back
+  by ``x_off(k) = max(0, x_off(k-1) + g_F (f_env - F_r) / k_load)``, a fraction ``g_F`` of the
+  position change that would null the force error on the nominal load cell; out of interaction
+  x_off = 0 (the SMC's theta rule). The integral is clamped (anti-windup) to the amplifier range.
+* ``smc-invhyst`` (:class:`PiezoInvSMC`): the SMC whose output is taken in equivalent volts,
+  ``V_cmd = H^-1[w_0 + u]`` (``w_0 = H[v_mid]``, the start), so the SMC sees the linearised
+  stack and only the mismatch between the nominal and the true hysteresis (and creep, gain,
+  stiffness) is left to it as a disturbance. Its gains are the reference's at lam = 0.2
+  (``INVHYST``: the same small-signal loop gain on the linearised plant).
+
+Both apply the inverse of the *nominal* operator: on an episode whose hysteresis has another
+width or shape the compensation is partial (``tests/test_piezo_baselines.py`` measures how
+much it linearises the plant with the nominal and with randomized hysteresis).
 """
 
 from __future__ import annotations
@@ -57,7 +94,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from smc_gym.baselines.contact import ContactSMC, ContactZero, SMCParams, ZeroParams
-from smc_gym.piezo import PiezoNominal, decode_observation
+from smc_gym.baselines.protocol import as_mask
+from smc_gym.params_base import require
+from smc_gym.piezo import PiezoNominal, decode_observation, pi_inverse
 
 
 def deadbeat_gain(nominal: PiezoNominal, C: float) -> float:
@@ -73,6 +112,12 @@ PAPER = SMCParams(C=800.0, D=2500.0, eta=0.0, lam=1.0, D_F=1900.0, eta_F=0.25e-6
                   theta_max=800.0 * 60e-6, contact_threshold=0.0)
 #: The reference entry: the paper's constants at 0.3 of the one-step gain (module docstring).
 REFERENCE = replace(PAPER, lam=0.3)
+#: The reference behind the inverse hysteresis (``smc-invhyst``): the same loop gain on the
+#: linearised stack. Without the inverse the small-signal gain right after a reversal is the
+#: nominal operator's p0 = 0.62, and 0.3 of the one-step gain was set on that plant; behind the
+#: inverse the gain is 1, where lam = 0.3 is a period-2 limit cycle at 1 kHz (500 nm on
+#: ``nominal``), so lam = 0.3 p0 ~ 0.2.
+INVHYST = replace(REFERENCE, lam=0.2)
 
 
 @dataclass
@@ -108,3 +153,116 @@ class PiezoZero(ContactZero):
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return np.zeros((np.asarray(obs).shape[0], 1))
+
+
+class InverseHysteresis:
+    """The closed-form inverse of the nominal PI operator, with its play states batched over
+    ``num_envs`` envs (module docstring): ``apply(w)`` is the voltage V with ``H[V] = w``."""
+
+    def __init__(self, nominal: PiezoNominal, num_envs: int) -> None:
+        r, w = np.asarray(nominal.hyst_r, float), np.asarray(nominal.hyst_w, float)
+        self.p0, self.r, self.w = pi_inverse(nominal.hyst_p0, r, w)
+        self.num_envs = num_envs
+        # the plant's start: H driven from its virgin state to v_mid along the virgin branch
+        v = nominal.v_mid
+        self.w_start = nominal.hyst_p0 * v + float(np.dot(w, np.maximum(v - r, np.minimum(
+            v + r, 0.0))))
+        self._y_start = np.maximum(self.w_start - self.r, np.minimum(self.w_start + self.r, 0.0))
+        self.y = np.tile(self._y_start, (num_envs, 1))
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        self.y[as_mask(mask, self.num_envs)] = self._y_start
+
+    def apply(self, w: np.ndarray) -> np.ndarray:
+        w = np.asarray(w, dtype=np.float64)[:, None]
+        self.y = np.maximum(w - self.r, np.minimum(w + self.r, self.y))
+        return self.p0 * w[:, 0] + np.sum(self.y * self.w, axis=1)  # row by row: batch-exact
+
+
+@dataclass(frozen=True)
+class InvPIDParams:
+    """The inverse-hysteresis PID (module docstring). ``kp`` [1] and ``ki`` [1/s] are the shares
+    of the position error corrected per step and per second, ``kd`` [s] the velocity-error gain,
+    all over the nominal gain d_eff; ``g_F`` [1] the force-limit loop's share per step."""
+
+    kp: float = 0.2
+    ki: float = 300.0
+    kd: float = 0.0
+    g_F: float = 0.3
+    feedforward: bool = True
+    compensate: bool = True
+    contact_threshold: float = 0.0
+
+    def __post_init__(self) -> None:
+        require(self, nonnegative=("kp", "ki", "kd", "g_F", "contact_threshold"))
+
+
+@dataclass
+class PiezoInvPID:
+    """Inverse-hysteresis feed-forward plus PID with a force-limit loop (batched over envs).
+
+    ``compensate=False`` drops the inverse (``V_cmd = w``), ``feedforward=False`` the
+    ``x_t / d_eff`` term: the ablations of the tests.
+    """
+
+    nominal: PiezoNominal
+    num_envs: int = 1
+    params: InvPIDParams = field(default_factory=InvPIDParams)
+    task: str = "piezo"
+
+    def __post_init__(self) -> None:
+        n = self.num_envs
+        self.inverse = InverseHysteresis(self.nominal, n)
+        self.integral = np.zeros(n)   # [m]
+        self.x_off = np.zeros(n)      # [m]
+        self.w = np.zeros(n)          # [V] (equivalent volts)
+        self.volt = np.zeros(n)       # [V]
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        m = as_mask(mask, self.num_envs)
+        self.integral[m] = self.x_off[m] = self.w[m] = self.volt[m] = 0.0
+        self.inverse.reset(m)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        p, nom = self.params, self.nominal
+        s = decode_observation(obs)
+        T, d = nom.control_dt, nom.d_eff
+        limit = (s["limit"] > 0.5) & (s["f_env"] > p.contact_threshold)
+        x_off = self.x_off + p.g_F * (s["f_env"] - s["f_ref"]) / nom.k_load
+        self.x_off = np.where(limit, np.maximum(x_off, 0.0), 0.0)
+        x_t = s["x_ref"] - self.x_off
+        e = x_t - s["x"]
+        # anti-windup: the integral's own share of w stays within the amplifier range
+        span = (nom.v_max - nom.v_min) * d
+        self.integral = np.clip(self.integral + p.ki * T * e, -span, span)
+        fb = p.kp * e + self.integral + p.kd * s["e_v"]
+        ff = x_t if p.feedforward else nom.v_mid * d
+        w = np.clip((ff + fb) / d, nom.v_min, nom.v_max)
+        volt = self.inverse.apply(w) if p.compensate else w
+        self.w, self.volt = w, np.clip(volt, nom.v_min, nom.v_max)
+        return ((self.volt - nom.v_mid) / nom.u_max)[:, None]
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        return {"w": self.w.copy(), "x_off": self.x_off.copy()}
+
+
+@dataclass
+class PiezoInvSMC(PiezoSMC):
+    """The SMC behind the nominal inverse hysteresis: ``V_cmd = H^-1[w_0 + u]`` with u the
+    SMC's own output (module docstring). Schedulable like :class:`PiezoSMC` (the schedule acts
+    on the SMC; the inverse is fixed)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.inverse = InverseHysteresis(self.nominal, self.num_envs)
+        self.volt = np.full(self.num_envs, self.nominal.v_mid)
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        super().reset(mask)
+        self.inverse.reset(as_mask(mask, self.num_envs))
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        nom = self.nominal
+        w = self.inverse.w_start + super().act(obs)[:, 0] * nom.u_max
+        self.volt = np.clip(self.inverse.apply(w), nom.v_min, nom.v_max)
+        return ((self.volt - nom.v_mid) / nom.u_max)[:, None]

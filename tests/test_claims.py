@@ -1,9 +1,10 @@
-"""The paper's claims as measurements (agents/claims.py): Fig. 3, Fig. 7, the boundary layer's
-order in the sample time (Sec. 2.3) and the error dynamics with Psi = D sigma (Sec. 2.4).
+"""The paper's claims as measurements (agents/claims.py): Fig. 3, Fig. 5, Fig. 7, the boundary
+layer's order in the sample time (Sec. 2.3) and the error dynamics with Psi = D sigma (Sec. 2.4).
 
 Each claim must be able to fail: the shipped controllers hold (Sec. 2.3: only if D ∝ 1/T) and
 deliberately broken ones, run through the same function, do not. Episodes are short (Fig. 3:
-1 s; Sec. 2.3: T = 1e-4..1e-3 s) except the benchmark's own Fig. 3 row."""
+1 s; Fig. 5: 5 s, one switch; Sec. 2.3: T = 1e-4..1e-3 s) except the benchmark's own Fig. 3 and
+Fig. 5 rows."""
 
 from __future__ import annotations
 
@@ -18,12 +19,16 @@ from smc_gym.agents.claims.paper import (
     CLAIM_FUNCTIONS,
     ED_TOL,
     FIG3_TRACK_RMSE,
+    FIG5_FORCE,
+    FIG5_POS,
+    FIG5_TRANSITION,
     PLOTTERS,
     SLOPE_TOL_RELAY,
     SLOPE_TOL_SMC,
     boundary_layer,
     error_dynamics,
     fig3,
+    fig5,
     fig7,
     plot_boundary_layer,
     plot_error_dynamics,
@@ -38,6 +43,8 @@ T_TEST = (1e-4, 2e-4, 5e-4, 1e-3)
 FIG3_SHORT = 1.0
 #: the shipped SMC with its gain cut to a tenth (lam 0.3 -> 0.03)
 GAIN_CUT = {"lam": 0.03}
+#: Fig. 5 episodes of the verdict tests [s]: the first switch of the reference, at about 3 s
+FIG5_SHORT = 5.0
 
 
 def row_keys_ok(r: dict) -> None:
@@ -265,6 +272,50 @@ def test_fig3_short_episodes_keep_the_shipped_verdict():
     assert r["env_overrides"] == {"time_limit": FIG3_SHORT}
 
 
+# --- Fig. 5 (Sec. 3.2, the PZT experiment) -------------------------------------------------
+
+@pytest.mark.slow  # the claim's full runs (one period each); the short tests keep its verdict
+def test_fig5_shipped_smc_holds_on_the_benchmark_runs():
+    r = fig5()
+    assert r["verdict"] == "holds" and r["holds"] is True, r["failed_checks"]
+    assert len(r["checks"]) == 8 and r["failed_checks"] == []
+    for key, f_r in (("paper", 11.5), ("paper-limit21.5", 21.5)):
+        run = r["runs"][key]
+        assert run["F_r"] == f_r and len(run["switches"]) == 2  # out of and back into force
+        assert run["pos_rms"] <= FIG5_POS and run["force_rms"] <= FIG5_FORCE
+        assert run["transition_max"] <= FIG5_TRANSITION
+    row_keys_ok(r)
+    assert set(r["plots"]) == {"fig5_paper.png", "fig5_paper-limit21.5.png"}
+
+
+@pytest.mark.parametrize(("controller", "overrides", "must_fail"), [
+    ("zero", None, ["paper: position RMS", "paper: force RMS", "paper: transitions",
+                    "paper-limit21.5: transitions"]),
+    ("smc", {"eta_F": 0.0}, ["paper: force RMS", "paper: transitions",
+                             "paper-limit21.5: force RMS"]),       # the force loop off
+    ("smc", {"lam": 0.02}, ["paper: position RMS", "paper-limit21.5: position RMS"]),  # slow
+    ("smc", {"D_F": 190.0}, ["paper: force RMS", "paper: transitions"]),  # slow force loop
+], ids=["zero", "no-force-loop", "slow-position-loop", "slow-force-loop"])
+def test_broken_controllers_do_not_hold_fig5(controller, overrides, must_fail):
+    r = fig5(controller, overrides, time_limit=FIG5_SHORT)
+    assert r["verdict"] == "does not hold" and r["holds"] is False
+    assert set(must_fail) <= set(r["failed_checks"]), r["failed_checks"]
+    row_keys_ok(r)
+
+
+@pytest.mark.parametrize("controller", ["smc", "smc-paper", "pi-pid"])
+def test_fig5_short_episodes_hold_for_the_working_controllers(controller):
+    r = fig5(controller, time_limit=FIG5_SHORT)
+    assert r["holds"] is True, r["failed_checks"]
+    assert all(len(run["switches"]) == 1 for run in r["runs"].values())
+    assert r["env_overrides"] == {"time_limit": FIG5_SHORT}
+
+
+def test_fig5_without_a_switch_does_not_hold():
+    r = fig5(time_limit=1.0)  # the reference stays in force tracking: no transition to judge
+    assert "paper: transitions" in r["failed_checks"] and not r["holds"]
+
+
 # --- Fig. 7 (Sec. 3.4) ---------------------------------------------------------------------
 
 def test_fig7_shipped_smc_holds():
@@ -295,7 +346,7 @@ def test_degraded_bilateral_controllers_do_not_hold_fig7(controller, overrides, 
 def test_claim_functions_check_the_shipped_controllers_by_default():
     import inspect
 
-    assert set(CLAIM_FUNCTIONS) == {"fig3", "fig7", "sec2.3", "sec2.4"} == set(PLOTTERS)
+    assert set(CLAIM_FUNCTIONS) == {"fig3", "fig5", "fig7", "sec2.3", "sec2.4"} == set(PLOTTERS)
     for fn in CLAIM_FUNCTIONS.values():
         params = list(inspect.signature(fn).parameters.values())
         assert params[0].name == "controller" and params[0].default == "smc"
@@ -312,7 +363,11 @@ def test_plots_are_valid_pngs(layer, errdyn, tmp_path):
     r = fig7("smc", {"lam_F": 0.05}, time_limit=1.0)  # a figure of the controller checked
     PLOTTERS["fig7"](r, tmp_path / "fig7.png", "steel")
     assert (tmp_path / "fig7.png").read_bytes()[:8] == PNG_SIGNATURE
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["errdyn.png", "fig7.png", "layer.png"]
+    r = fig5("smc", time_limit=3.5)  # one switch, at about 3 s
+    PLOTTERS["fig5"](r, tmp_path / "fig5.png", "paper-limit21.5")
+    assert (tmp_path / "fig5.png").read_bytes()[:8] == PNG_SIGNATURE
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["errdyn.png", "fig5.png", "fig7.png",
+                                                          "layer.png"]
 
 
 # --- bad input -----------------------------------------------------------------------------
@@ -361,7 +416,7 @@ def test_error_dynamics_bad_input(kwargs, needle):
     assert "\n" not in str(exc.value)
 
 
-@pytest.mark.parametrize("fn", [fig3, fig7])
+@pytest.mark.parametrize("fn", [fig3, fig5, fig7])
 @pytest.mark.parametrize(("kwargs", "needle", "exc_type"), [
     ({"controller": "nope"}, "unknown", ConfigError),
     ({"controller_overrides": {"nope": 1}}, "nope", ConfigError),

@@ -10,7 +10,18 @@ from scipy import stats
 from smc_gym.agents.core.rollout import rollout_batched, run_episode
 from smc_gym.baselines import CONTROLLERS, Schedulable, make_controller
 from smc_gym.baselines.contact import ContactSMC
-from smc_gym.baselines.piezo import PAPER, REFERENCE, PiezoSMC, deadbeat_gain
+from smc_gym.baselines.piezo import (
+    INVHYST,
+    PAPER,
+    REFERENCE,
+    InverseHysteresis,
+    InvPIDParams,
+    PiezoInvPID,
+    PiezoSMC,
+    deadbeat_gain,
+)
+from smc_gym.config import ConfigError
+from smc_gym.piezo import pi_apply
 from smc_gym.piezo.params import PiezoNominal, PiezoParams
 from smc_gym.tasks import TASK_SPECS
 
@@ -157,3 +168,126 @@ def test_ranking_by_return_agrees_with_ranking_by_cost():
     rho = stats.spearmanr(returns, [-c for c in costs]).statistic
     print(list(zip([n for n, _ in panel], returns, costs)))
     assert rho >= 0.9
+
+
+# --- inverse-hysteresis compensation (pi-pid, smc-invhyst) ------------------------------------
+
+#: the nominal model of the default plant: hysteresis width 0.12, shape 0 (what every scenario's
+#: controllers are built with, whatever hysteresis an episode samples)
+NOMINAL = PiezoNominal.from_params(PiezoParams())
+#: open loop: no feedback, no force loop, only the feed-forward x_ref / d_eff
+OPEN_LOOP = {"kp": 0.0, "ki": 0.0, "g_F": 0.0}
+#: the load cell and creep off, the gain at its nominal value: what is left is the hysteresis
+HYSTERESIS_ONLY = {"load_cell": False, "creep": 0.0, "gain_scale": 1.0}
+
+
+def open_loop(compensate: bool):
+    """The open-loop feed-forward with or without the inverse of the nominal operator, built on
+    the default nominal model even where an episode's overrides change the true hysteresis."""
+    params = InvPIDParams(**OPEN_LOOP, compensate=compensate)
+    return lambda nominal, n: PiezoInvPID(nominal=NOMINAL, num_envs=n, params=params)
+
+
+def open_loop_rmse(compensate, scenario, seeds, env):
+    return np.array([t.metrics()["track_rmse"] for t in rollout_batched(
+        "piezo", open_loop(compensate), scenario, seeds, env)])
+
+
+def test_the_inverse_is_the_exact_inverse_of_the_nominal_operator_from_the_start_state():
+    inv = InverseHysteresis(NOMINAL, 2)
+    r, w = np.array(NOMINAL.hyst_r), np.array(NOMINAL.hyst_w)
+    # the plant's start: the plays on the virgin branch up to v_mid; then any path
+    rng = np.random.default_rng(0)
+    path = np.concatenate([np.linspace(0, NOMINAL.v_mid, 61),
+                           np.clip(NOMINAL.v_mid + np.cumsum(rng.normal(0, 4, 500)), 0, 150)])
+    h = pi_apply(NOMINAL.hyst_p0, r, w, path)
+    assert inv.w_start == pytest.approx(h[60])
+    volts = np.array([inv.apply(np.array([hk, hk]))[0] for hk in h[61:]])
+    assert np.max(np.abs(volts - path[61:])) < 1e-9
+    inv.reset(np.array([True, False]))
+    assert np.array_equal(inv.y[0], inv._y_start) and not np.array_equal(inv.y[1], inv._y_start)
+
+
+def test_the_inverse_linearises_the_nominal_plant():
+    # open loop, hysteresis only: with the nominal hysteresis the feed-forward through the
+    # inverse follows x_ref to the sensor's noise; without it the loop's width shows
+    env = {**HYSTERESIS_ONLY}
+    with_inv = open_loop_rmse(True, "nominal", [0], env)[0]
+    without = open_loop_rmse(False, "nominal", [0], env)[0]
+    print(f"open loop, nominal hysteresis: {with_inv * 1e9:.1f} nm with the inverse, "
+          f"{without * 1e9:.1f} nm without")
+    assert with_inv < 2e-9 and without > 500e-9   # measured 0.4 nm and 757 nm
+
+
+@pytest.mark.parametrize(("width", "shape", "lo", "hi"), [
+    (0.04, 0.0, 0.0, 0.6),    # a third of the nominal width: over-compensated, worse (0.32x)
+    (0.08, -1.5, 1.5, 4.0),   # measured 2.3x
+    (0.12, -1.5, 2.5, 8.0),   # the nominal width, another shape: 4.4x
+    (0.16, 0.0, 1.8, 5.0),    # 2.6x
+    (0.20, 1.0, 1.1, 3.0),    # 1.5x
+])
+def test_the_inverse_helps_most_at_the_nominal_hysteresis(width, shape, lo, hi):
+    env = {**HYSTERESIS_ONLY, "hyst_width": width, "hyst_shape": shape}
+    gain = (open_loop_rmse(False, "nominal", [0], env) / open_loop_rmse(True, "nominal", [0],
+                                                                           env))[0]
+    print(f"width {width}, shape {shape}: open-loop error / {gain:.2f} with the inverse")
+    assert lo < gain < hi
+
+
+def test_the_inverse_on_the_training_and_held_out_hysteresis():
+    # every episode samples its own width and shape (randomized: 0.08-0.16; heldout 0.04-0.2);
+    # the inverse is the nominal one. Measured on 32 episodes: randomized, the open-loop error
+    # divided by 4.0 (median; 0.35 at worst: an episode far from the nominal shape), heldout 2.1
+    # (0.53 at worst)
+    seeds = list(range(32))
+    for scenario, median_lo, worst_lo in (("randomized", 2.5, 0.25), ("heldout", 1.4, 0.35)):
+        gain = (open_loop_rmse(False, scenario, seeds, HYSTERESIS_ONLY)
+                / open_loop_rmse(True, scenario, seeds, HYSTERESIS_ONLY))
+        print(f"{scenario}: median {np.median(gain):.2f}, worst {gain.min():.2f}, "
+              f"{np.mean(gain > 1):.0%} of the episodes better with the inverse")
+        assert np.median(gain) > median_lo and gain.min() > worst_lo
+        assert np.mean(gain > 1) >= 0.75
+
+
+def test_inverse_hysteresis_controllers_are_registered_batched_and_reset_per_env():
+    assert {"pi-pid", "smc-invhyst"} <= set(CONTROLLERS["piezo"])
+    assert isinstance(make_controller("piezo", "smc-invhyst", NOMINAL), PiezoSMC)
+    assert make_controller("piezo", "smc-invhyst", NOMINAL).params.lam == INVHYST.lam == 0.2
+    env = gym.make_vec("smc_gym/Piezo1D-v0", num_envs=3, scenario="randomized")
+    for name in ("pi-pid", "smc-invhyst"):
+        ctrl = make_controller("piezo", name, NOMINAL, num_envs=3)
+        singles = [make_controller("piezo", name, NOMINAL) for _ in range(3)]
+        obs, _ = env.reset(seed=1)
+        for _ in range(40):
+            a = ctrl.act(obs)
+            b = np.concatenate([c.act(obs[i:i + 1]) for i, c in enumerate(singles)])
+            assert np.array_equal(a, b) and np.all(np.abs(a) <= 1.0)
+            obs = env.step(a.astype(np.float32))[0]
+        state = ctrl.inverse.y.copy()
+        ctrl.reset(np.array([False, True, False]))
+        assert np.array_equal(ctrl.inverse.y[[0, 2]], state[[0, 2]])
+        assert np.array_equal(ctrl.inverse.y[1], ctrl.inverse._y_start)
+        fresh = make_controller("piezo", name, NOMINAL, num_envs=3)
+        obs0 = env.reset(seed=5)[0]
+        ctrl.reset()
+        assert np.array_equal(ctrl.act(obs0), fresh.act(obs0))
+
+
+@pytest.mark.parametrize("field,value", [("kp", -0.1), ("ki", -1.0), ("g_F", -0.5)])
+def test_the_pid_rejects_negative_gains(field, value):
+    with pytest.raises(ConfigError, match=field) as exc:
+        make_controller("piezo", "pi-pid", NOMINAL, **{field: value})
+    assert "\n" not in str(exc.value)
+
+
+def test_pi_pid_beats_the_reference_smc_and_smc_invhyst_is_close_to_it():
+    # 16 training-distribution episodes (seeds 100..115, not the benchmark's): the measured
+    # ordering, asserted loosely. pi-pid's force-limit loop corrects a share of the force
+    # error every step; the SMC's force loop lags the moving reference by 0.5-1 N.
+    seeds = list(range(100, 116))
+    cost = {name: np.array([t.metrics()["cost"] for t in rollout_batched(
+        "piezo", name, "randomized", seeds)]) for name in ("smc", "pi-pid", "smc-invhyst")}
+    score = {k: float(np.exp(np.mean(np.log(cost["smc"] / v)))) for k, v in cost.items()}
+    print(score)
+    assert score["pi-pid"] > 2.0          # measured 4.7 on 32 episodes
+    assert 0.8 < score["smc-invhyst"] < 1.25  # measured 0.99

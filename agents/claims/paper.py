@@ -1,4 +1,4 @@
-"""The paper's claims as measurements: Fig. 3, Fig. 7 and two analytic claims of Sec. 2.
+"""The paper's claims as measurements: Fig. 3, Fig. 5, Fig. 7 and two analytic claims of Sec. 2.
 
 Each measurement is a pure function that runs short episodes of the env's physics with the
 ``baselines`` controllers (nothing re-implemented; the metrics are those of
@@ -13,7 +13,7 @@ Every claim function takes the controller it checks as its first argument (a nam
 second
 (what ``--set controller.X=`` sets), so a deliberately broken controller runs through the same
 check; ``tests/test_claims.py`` runs the shipped SMC and broken ones through each. A claim
-``holds`` only if every part of it holds; ``checks`` (Fig. 3, Fig. 7) lists each judged
+``holds`` only if every part of it holds; ``checks`` (Figs. 3, 5, 7) lists each judged
 quantity with its bound and ``failed_checks`` the ones that failed.
 
 Notation: the code's sliding function (``baselines/contact.py``) is
@@ -188,6 +188,49 @@ Does not hold (the margins above): the gain cut to a tenth (tracking), the force
 (``eta_F`` = 0: exceedance), the relay (tracking, exceedance, u_hf, no compliance), the
 paper's constants (tracking, exceedance, and the deficit at 12 N), ``alpha`` = 1 (deficit,
 tracking, u_hf).
+
+5. Fig. 5: position and force tracking of the PZT stack (Sec. 3.2, the experiment)
+----------------------------------------------------------------------------------
+What the paper shows: a PSt150/5/60 stack on an SVR150/3 amplifier pressing a load cell, with
+``sigma = C dx + dx' - theta_dF``, C = 800, D = 2500, D_F = 1900, eta_F = 0.25; "the position
+reference is x_r = 20 + cos(0.5t) micrometers and the force reference is either 11,5 or 21,5 N.
+The transitions from position tracking to force tracking and vice versa are clearly shown in
+figures. In all situations systems behaves as predicted." Neither the figure nor a plant model
+is in the text we have; the plant is the piezo task's (``smc_gym.piezo``, docs/piezo.md), the
+load cell at 19.5 um inside the reference's 19-21 um so both references bind every period.
+Runs (:data:`FIG5_RUNS`, seed 0, one period of 12.566 s at the paper's T = 1e-4 s):
+``paper`` (F_r = 11.5 N) and ``paper-limit21.5``. Where tracking x_r would press more than F_r
+(``k_load (x_r - x_load) > F_r``, the true parameters) the stack should track the force, and
+the position elsewhere (free, or in contact below F_r); the reference passes between the two
+twice a period. Settling windows of :data:`FIG5_SETTLE` = 0.5 s after the start (the episode
+starts at rest at 60 V, pressing 40 N) and after every switch of the reference are not judged
+for the RMS values. Checks:
+
+* every run finishes without failure;
+* position tracking: RMS(x_r - x) over the position-tracking samples (free, and in contact
+  below F_r) <= :data:`FIG5_POS` = 50 nm, 2.5 % of the reference's 2 um peak to peak (a gap
+  a printed figure on a 19-21 um axis would begin to show). In contact the stack works against
+  the load cell's stiffness and its loop is slower than in free motion. Measured: the shipped
+  ``smc`` 8 nm free and 32 nm in contact at both references, ``smc-paper`` 3 and 10 nm,
+  ``pi-pid`` 0.4 and 2.4 nm; the position loop at a sixth (``lam`` = 0.05) and a fifteenth
+  (0.02) of its gain 72-180 and 190-350 nm, ``zero`` 0.7-1.4 um;
+* force tracking: RMS(f_env - F_r) over the force-tracking samples <= :data:`FIG5_FORCE` =
+  1 N, 9 % of 11.5 N and 5 % of 21.5 N (a line width or two on a 0-30 N axis). Measured:
+  ``smc`` 0.58 and 0.41 N (margin 1.7x; its force loop lags the moving reference by 0.5-1 N
+  on the way), ``pi-pid`` 0.004 N; the force loop off (``eta_F`` = 0) 13 and 6 N, at a tenth
+  of its rate (``D_F`` = 190) 5.0 and 2.9 N, the slow position loop 1.8-2.8 and 0.9-1.7 N,
+  ``zero`` 10.7 N at 11.5 N (0.71 N at 21.5 N: at mid-range the stack happens to press about
+  22 N);
+* the transitions ("clearly shown"): the largest |f_env - f*| within 0.5 s either side of every
+  switch of the reference <= :data:`FIG5_TRANSITION` = 2 N, with ``f* = min(F_r, k_load (x_r -
+  x_load)^+)`` the force ideal tracking presses (``f_star`` of the env): the force leaves F_r
+  when and as x_r asks and meets F_r without overshoot. Measured: ``smc`` 1.0 and 0.8 N (margin
+  2x), ``pi-pid`` 0.06 N; the force loop off 5.6 and 4.1 N (it presses on past F_r), at a tenth
+  of its rate 6.6 and 3.6 N, the slow position loop 4.0-8.8 N, ``zero`` 15.7 and 5.1 N. A run
+  without a switch fails this check (nothing to judge).
+
+Does not hold: ``zero`` (position, force at 11.5 N, transitions), the force loop off (force,
+transitions), the slow position loop (position, force, transitions).
 
 4. Fig. 7: transparency of the bilateral system (Sec. 3.4)
 ----------------------------------------------------------
@@ -1063,6 +1106,161 @@ def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
             "plots": {f"fig7_{k}.png": f"fig7:{k}" for k in runs}}
 
 
+# --- Fig. 5 (Sec. 3.2, the PZT experiment) -------------------------------------------------
+
+#: the task of Fig. 5 (paper Sec. 3.2's experiment) and its runs: (key, scenario, label)
+FIG5_TASK = "piezo"
+FIG5_RUNS = (("paper", "paper", "force reference F_r = 11.5 N"),
+             ("paper-limit21.5", "paper-limit21.5", "force reference F_r = 21.5 N"))
+#: Fig. 5 targets (module docstring, "Fig. 5"): position RMS [m] where x_r is tracked, force
+#: RMS [N] where F_r is, both after the settling windows [s] from the start and every switch
+FIG5_POS = 50e-9
+FIG5_FORCE = 1.0
+FIG5_SETTLE = 0.5
+#: the transitions: the largest |f_env - f*| [N] within FIG5_SETTLE of every switch of the
+#: reference, f* = min(F_r, k_load (x_r - x_load)^+) the force that tracking would press
+FIG5_TRANSITION = 2.0
+
+
+def fig5_analysis(traj: Trajectory) -> dict[str, Any]:
+    """Fig. 5's quantities of one piezo episode (module docstring, "Fig. 5"): where the
+    reference asks for force tracking, its switches, the RMS position and force errors over the
+    judged samples and the largest force error in the transition windows."""
+    s, p = traj.signals, traj.meta["params"]
+    t, f_ref = s["t"], float(p["force_limit"])
+    wants_force = p["k_load"] * (s["x_ref"] - p["x_load"]) > f_ref
+    switches = [float(t[k + 1]) for k in np.flatnonzero(np.diff(wants_force.astype(int)))]
+    settled = t >= FIG5_SETTLE
+    window = np.zeros(t.shape, dtype=bool)
+    for ts in switches:
+        settled &= ~((t >= ts) & (t < ts + FIG5_SETTLE))
+        window |= (t >= ts - FIG5_SETTLE) & (t < ts + FIG5_SETTLE)
+    pos = (s["x_ref"] - s["x"])[~wants_force & settled]
+    force = (s["f_env"] - f_ref)[wants_force & settled]
+    dev = np.abs(s["f_env"] - s["f_star"])[window]
+    return {"F_r": f_ref, "switches": switches, "pos_rms": _rms(pos), "force_rms": _rms(force),
+            "transition_max": float(dev.max()) if dev.size else None,
+            "wants_force": wants_force}
+
+
+def _rms(a: np.ndarray) -> float | None:
+    return float(np.sqrt(np.mean(a * a))) if a.size else None
+
+
+def _fig5_run(controller: str, scenario: str, ov: Mapping[str, Any], seed: int,
+              env: Mapping[str, Any] | None) -> Trajectory:
+    return run_episode(FIG5_TASK, controller, scenario, seed, dict(env or {}) or None,
+                       dict(ov) or None)
+
+
+def fig5(controller: str = "smc", controller_overrides: Mapping[str, Any] | None = None, *,
+         time_limit: float | None = None, seed: int = FIG_SEED) -> dict[str, Any]:
+    """Fig. 5 (Sec. 3.2, the PZT experiment): the stack tracks x_r = 20 + cos(0.5 t) um away
+    from the load cell and the force F_r = 11.5 or 21.5 N where x_r would press more, passing
+    between the two where the reference does; ``holds`` only if every check passes.
+
+    ``controller``: a piezo controller of ``smc_gym.baselines.CONTROLLERS`` (default the shipped
+    ``smc``); ``controller_overrides``: its fields; ``time_limit`` [s]: episode length (default
+    the scenarios' one period, 12.566 s; a shorter one sees fewer switches, and the
+    transition check asks for those it sees). Targets and their source in the module docstring
+    ("Fig. 5").
+    """
+    ov = _overrides(controller_overrides)
+    env = _time_limit(time_limit)
+    runs: dict[str, dict[str, Any]] = {}
+    checks: list[dict[str, Any]] = []
+    for key, scenario, label in FIG5_RUNS:
+        tr = _fig5_run(controller, scenario, ov, seed, env)
+        m = tr.metrics()
+        a = fig5_analysis(tr)
+        run = {"label": label, "scenario": scenario, "failed": bool(m["failed"]),
+               "failure": str(tr.meta["failure"]),
+               **{k: a[k] for k in ("F_r", "switches", "pos_rms", "force_rms",
+                                    "transition_max")},
+               **{k: m[k] for k in ("track_rmse", "force_exceed_rms", "force_deficit_rms",
+                                    "u_hf")}}
+        runs[key] = run
+        checks.append({"name": f"{key}: finished without failure", "value": None,
+                       "bound": None, "unit": "", "ok": not run["failed"],
+                       "why": run["failure"]})
+        checks.append(_check(f"{key}: position RMS", a["pos_rms"], FIG5_POS, "m"))
+        checks.append(_check(f"{key}: force RMS", a["force_rms"], FIG5_FORCE, "N"))
+        checks.append({**_check(f"{key}: transitions", a["transition_max"], FIG5_TRANSITION,
+                                "N"),
+                       "why": f"largest |f_env - f*| within {FIG5_SETTLE:g} s of the "
+                              f"{len(a['switches'])} switches of the reference"})
+    failed = [c["name"] for c in checks if not c["ok"]]
+    holds = not failed
+    verdict = "holds" if holds else "does not hold"
+
+    def num(v: float | None, scale: float, fmt: str) -> str:
+        return "n/a" if v is None else format(v * scale, fmt)
+
+    measured = (f"{verdict}: " + "; ".join(
+        f"F_r = {r['F_r']:g} N: position RMS {num(r['pos_rms'], 1e9, '.3g')} nm (target "
+        f"{1e9 * FIG5_POS:g}), force RMS {num(r['force_rms'], 1, '.3g')} N (target "
+        f"{FIG5_FORCE:g}), largest force error at the {len(r['switches'])} transitions "
+        f"{num(r['transition_max'], 1, '.3g')} N (target {FIG5_TRANSITION:g})"
+        for r in runs.values()) + (f"; fails: {', '.join(failed)}" if failed else ""))
+    label = _ctrl_label(controller, ov)
+    length = "one period (12.566 s)" if not env else f"{env['time_limit']:g} s"
+    return {"claim": "The SMC with the force loop tracks the position reference x_r = 20 + "
+                     "cos(0.5 t) um and the force references 11.5 and 21.5 N on the PZT stack "
+                     "with its hysteresis, with the transitions from position to force "
+                     "tracking and back.",
+            "where": "Sec. 3.2, Figs. 4-5", "measured": measured, "holds": bool(holds),
+            "verdict": verdict,
+            "conditions": f"{label}, seed {seed}, T = 1e-4 s, {length}; the plant of "
+                          f"smc_gym.piezo (docs/piezo.md); targets in "
+                          f"agents/claims/paper.py, Fig. 5",
+            **_record(controller, ov, seed, env, checks, failed, runs),
+            "plots": {f"fig5_{k}.png": f"fig5:{k}" for k in runs}}
+
+
+def plot_fig5(traj: Trajectory, analysis: Mapping[str, Any], title: str) -> Any:
+    """Position and force against their references, the force-tracking intervals of the
+    reference shaded, its switches dashed, the force f* that tracking would press dotted."""
+    from matplotlib.figure import Figure
+
+    s, um = traj.signals, 1e6
+    t = s["t"]
+    fig = Figure(figsize=(9, 6), layout="constrained")
+    ax = fig.subplots(2, 1, sharex=True)
+    ax[0].plot(t, s["x_ref"] * um, "--", color="k", lw=1, label="x_r = 20 + cos(0.5 t)")
+    ax[0].plot(t, s["x"] * um, color="tab:blue", lw=1, label="x")
+    ax[0].axhline(traj.meta["params"]["x_load"] * um, color="0.5", lw=0.8,
+                  label="load-cell surface")
+    ax[0].set_ylabel("position [um]")
+    ax[1].plot(t, s["f_star"], ":", color="tab:green", lw=1.2,
+               label="f* = min(F_r, k_load (x_r - x_load)+)")
+    ax[1].plot(t, s["f_env"], color="tab:red", lw=1, label="f_env (load cell)")
+    ax[1].axhline(analysis["F_r"], ls="--", color="k", lw=1, label=f"F_r = {analysis['F_r']:g} N")
+    ax[1].set_ylabel("force [N]")
+    ax[1].set_xlabel("time [s]")
+    wf = np.asarray(analysis["wants_force"], dtype=bool)
+    for a in ax:
+        a.fill_between(t, 0, 1, where=wf, color="tab:orange", alpha=0.12,
+                       transform=a.get_xaxis_transform(), label="force tracking (reference)")
+        for k, ts in enumerate(analysis["switches"]):
+            a.axvline(ts, color="tab:orange", ls="--", lw=1,
+                      label="switch of the reference" if k == 0 else None)
+        a.grid(alpha=0.3)
+        a.legend(loc="upper right", fontsize=7)
+    ax[0].set_title(title, fontsize=10)
+    return fig
+
+
+def _plot_fig5(result: dict[str, Any], path: str | Path, key: str) -> None:
+    r = result["runs"][key]
+    tr = _fig5_run(result.get("controller", "smc"), r["scenario"],
+                   result.get("controller_overrides") or {}, result.get("seed", FIG_SEED),
+                   result.get("env_overrides"))
+    who = _ctrl_label(result.get("controller", "smc"), result.get("controller_overrides") or {})
+    title = (f"Fig. 5, {r['label']}: {who}, seed {result.get('seed', FIG_SEED)}: "
+             f"{result.get('verdict')}")
+    _save(plot_fig5(tr, fig5_analysis(tr), title), path)
+
+
 def _plot_fig3(result: dict[str, Any], path: str | Path, key: str) -> None:
     from smc_gym.agents.core.plots import save_plot
 
@@ -1083,13 +1281,15 @@ def _plot_fig7(result: dict[str, Any], path: str | Path, key: str) -> None:
 #: ``smc-gym benchmark`` claims by name (configs/benchmark/paper.yaml); each called with no
 #: arguments checks the shipped controller, and takes the controller to check as its first
 CLAIM_FUNCTIONS: dict[str, Callable[..., dict[str, Any]]] = {
-    "fig3": fig3, "fig7": fig7, "sec2.3": boundary_layer, "sec2.4": error_dynamics}
+    "fig3": fig3, "fig5": fig5, "fig7": fig7, "sec2.3": boundary_layer,
+    "sec2.4": error_dynamics}
 #: plot specs ``name[:arg]`` of a claim's ``plots`` -> ``fn(result, path, arg)``
 PLOTTERS: dict[str, Callable[..., None]] = {
-    "fig3": _plot_fig3, "fig7": _plot_fig7,
+    "fig3": _plot_fig3, "fig5": _plot_fig5, "fig7": _plot_fig7,
     "sec2.3": lambda r, p, _: plot_boundary_layer(r, p),
     "sec2.4": lambda r, p, _: plot_error_dynamics(r, p)}
 
 
 __all__ = ["BL_T_VALUES", "BL_WINDOW", "CLAIM_FUNCTIONS", "PLOTTERS", "boundary_layer",
-           "error_dynamics", "fig3", "fig7", "plot_boundary_layer", "plot_error_dynamics"]
+           "error_dynamics", "fig3", "fig5", "fig5_analysis", "fig7", "plot_boundary_layer",
+           "plot_error_dynamics", "plot_fig5"]
