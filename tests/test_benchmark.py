@@ -545,7 +545,7 @@ def test_paper_config_loads():
     cfg = load_config(REPO / "configs/benchmark/paper.yaml")
     assert cfg["name"] == "paper" and cfg["reference"] == "smc" and cfg["episodes"] == 10
     assert set(cfg["claims"]) == set(benchmark.CLAIMS)
-    assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral"}
+    assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral", "piezo"}
 
 
 def test_quick_config_loads_and_its_shipped_agents_exist():
@@ -559,7 +559,7 @@ def test_quick_config_loads_and_its_shipped_agents_exist():
     for e in agents:
         (stratum,) = e["strata"]
         assert Path(stratum["ref"]).parent == SHIPPED_DIR and stratum["seed"] == 1
-    assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral"}
+    assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral", "piezo"}
 
 
 def test_shipped_benchmark_configs_load_by_name_from_anywhere(tmp_path, monkeypatch):

@@ -50,7 +50,7 @@ SHIPPED_DIR = Path(__file__).resolve().parent.parent / "shipped"
 #: the shipped benchmark configs (``configs/benchmark/*.yaml``, also inside the installed
 #: package), so ``smc-gym benchmark quick`` works without a clone
 BENCHMARKS_DIR = Path(__file__).resolve().parent / "configs"
-CLAIMS = ("fig3", "fig7", "sec2.3", "sec2.4")
+CLAIMS = ("fig3", "fig5", "fig7", "sec2.3", "sec2.4")
 MIN_EPISODES = 10
 
 _env = {"type": "object"}

@@ -1,10 +1,11 @@
-# Baselines and the shipped agents on both tasks, no training: the README's results table.
+# Baselines and the shipped agents on the three tasks, no training: the README's results table.
 #   smc-gym benchmark configs/benchmark/quick.yaml --jobs 2
 name: quick
 description: >
   The analytic baselines and the agents shipped with smc-gym (trained with the configs in
-  configs/train, training seed 1), on both tasks, 100 evaluation seeds per suite, against the
-  tuned SMC on the same seeds.
+  configs/train, training seed 1), on the three tasks, 100 evaluation seeds per suite, against
+  the tuned SMC on the same seeds; on the piezo task the paper's SMC, the SMC tuned with
+  600 CPU-s and the inverse-hysteresis baselines against the reference SMC.
 reference: smc
 episodes: 100
 entries:
@@ -13,6 +14,10 @@ entries:
   - baseline: dob
   - baseline: smc-sponge
   - baseline: force-reflect
+  - baseline: smc-paper
+    task: piezo
+  - baseline: pi-pid
+  - baseline: smc-invhyst
   - agent: contact_ppo
   - agent: contact_residual_ppo
   - agent: contact_residual_ppo_delay
@@ -29,6 +34,9 @@ suites:
   - {task: bilateral, scenario: steel}
   - {task: bilateral, scenario: randomized}
   - {task: bilateral, scenario: heldout}
+  - {task: piezo, scenario: nominal}
+  - {task: piezo, scenario: randomized}
+  - {task: piezo, scenario: heldout}
 # sweeps take the suites' 100 episodes per point: at 20 the intervals were wider and some
 # verdicts changed (measured in docs/benchmark.md#what-it-costs)
 sweeps:

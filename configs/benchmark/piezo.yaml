@@ -1,0 +1,30 @@
+# The piezo task (paper Sec. 3.2's PZT experiment, docs/piezo.md): the paper's SMC, the shipped
+# reference `smc`, the SMC's gains tuned by `smc-gym tune configs/tune/piezo_smc.yaml` with
+# 600 CPU-s, the inverse-hysteresis baselines (pi-pid as shipped and tuned with the same budget,
+# smc-invhyst), and three learned entries trained here with five training seeds each: pure PPO,
+# residual PPO on `smc`, and the gain-scheduled hybrid whose PPO settings got the same 600 CPU-s
+# (configs/tune/piezo_scheduled.yaml).
+#   flock /tmp/train.lock smc-gym benchmark configs/benchmark/piezo.yaml --jobs 1
+name: piezo
+description: >
+  The PZT stack with hysteresis (Sec. 3.2, Figs. 4-5): the paper's SMC, the reference SMC, the
+  SMC tuned with 600 CPU-s, inverse-hysteresis feed-forward with a PID (shipped and tuned with
+  600 CPU-s) or with the SMC, and pure, residual and tuned gain-scheduled PPO with five
+  training seeds each, on the nominal plant, the training distribution and the held-out set.
+reference: smc
+episodes: 100
+timeseries: false
+entries:
+  - baseline: smc-paper
+  - baseline: pi-pid
+  - baseline: smc-invhyst
+  - train: configs/train/piezo_ppo.yaml
+    seeds: [1, 2, 3, 4, 5]
+    label: ppo
+  - train: configs/train/piezo_residual_ppo.yaml
+    seeds: [1, 2, 3, 4, 5]
+    label: residual-ppo
+suites:
+  - {task: piezo, scenario: nominal}
+  - {task: piezo, scenario: randomized}
+  - {task: piezo, scenario: heldout}
