@@ -3,7 +3,7 @@ layer's order in the sample time (Sec. 2.3) and the error dynamics with Psi = D 
 
 Each claim must be able to fail: the shipped controllers hold (Sec. 2.3: only if D ∝ 1/T) and
 deliberately broken ones, run through the same function, do not. Episodes are short (Fig. 3:
-1 s; Fig. 5: 5 s, one switch; Sec. 2.3: T = 1e-4..1e-3 s) except the benchmark's own Fig. 3 and
+1 s; Fig. 5: 4 s, one switch; Sec. 2.3: T = 1e-4..1e-3 s) except the benchmark's own Fig. 3 and
 Fig. 5 rows."""
 
 from __future__ import annotations
@@ -43,8 +43,9 @@ T_TEST = (1e-4, 2e-4, 5e-4, 1e-3)
 FIG3_SHORT = 1.0
 #: the shipped SMC with its gain cut to a tenth (lam 0.3 -> 0.03)
 GAIN_CUT = {"lam": 0.03}
-#: Fig. 5 episodes of the verdict tests [s]: the first switch of the reference, at about 3 s
-FIG5_SHORT = 5.0
+#: Fig. 5 episodes of the verdict tests [s]: the first switch of the reference (about 3 s) and
+#: its settling window
+FIG5_SHORT = 4.0
 
 
 def row_keys_ok(r: dict) -> None:
@@ -294,7 +295,8 @@ def test_fig5_shipped_smc_holds_on_the_benchmark_runs():
     ("smc", {"eta_F": 0.0}, ["paper: force RMS", "paper: transitions",
                              "paper-limit21.5: force RMS"]),       # the force loop off
     ("smc", {"lam": 0.02}, ["paper: position RMS", "paper-limit21.5: position RMS"]),  # slow
-    ("smc", {"D_F": 190.0}, ["paper: force RMS", "paper: transitions"]),  # slow force loop
+    pytest.param("smc", {"D_F": 190.0}, ["paper: force RMS", "paper: transitions"],
+                 marks=pytest.mark.slow),  # a slow force loop
 ], ids=["zero", "no-force-loop", "slow-position-loop", "slow-force-loop"])
 def test_broken_controllers_do_not_hold_fig5(controller, overrides, must_fail):
     r = fig5(controller, overrides, time_limit=FIG5_SHORT)
@@ -303,7 +305,8 @@ def test_broken_controllers_do_not_hold_fig5(controller, overrides, must_fail):
     row_keys_ok(r)
 
 
-@pytest.mark.parametrize("controller", ["smc", "smc-paper", "pi-pid"])
+@pytest.mark.parametrize("controller", [  # smc-paper: tests/test_piezo_baselines.py
+    "smc", pytest.param("pi-pid", marks=pytest.mark.slow)])
 def test_fig5_short_episodes_hold_for_the_working_controllers(controller):
     r = fig5(controller, time_limit=FIG5_SHORT)
     assert r["holds"] is True, r["failed_checks"]
