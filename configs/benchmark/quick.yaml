@@ -16,6 +16,15 @@ entries:
   - baseline: force-reflect
   - baseline: smc-paper
     task: piezo
+  - baseline: smc
+    task: piezo
+    label: smc-tuned
+    set:
+      - controller.C=2976.7894635123016
+      - controller.D=9851.720896804942
+      - controller.lam=0.112047117833446
+      - controller.D_F=7388.742471956251
+      - controller.eta_F=9.970266206889185e-07
   - baseline: pi-pid
   - baseline: smc-invhyst
   - agent: contact_ppo
