@@ -203,7 +203,7 @@ Runs (:data:`FIG5_RUNS`, seed 0, one period of 12.566 s at the paper's T = 1e-4 
 (``k_load (x_r - x_load) > F_r``, the true parameters) the stack should track the force, and
 the position elsewhere (free, or in contact below F_r); the reference passes between the two
 twice a period. Settling windows of :data:`FIG5_SETTLE` = 0.5 s after the start (the episode
-starts at rest at 60 V, pressing 40 N) and after every switch of the reference are not judged
+starts at rest at 60 V, pressing 22 N) and after every switch of the reference are not judged
 for the RMS values. Checks:
 
 * every run finishes without failure;
