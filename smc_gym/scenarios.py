@@ -392,7 +392,9 @@ def check_training_env(registry: ScenarioRegistry, scenario: str,
     sc = check_training_scenario(registry, scenario)
     overrides = dict(overrides or {})
     params = sc.base(overrides)  # names, types and values of the overrides
-    held = set(heldout_fields(registry))
+    # the episode length is not an effect: a heldout scenario that pins its own window (piezo's
+    # 4 s) leaves training free to set another
+    held = set(heldout_fields(registry)) - {"time_limit"}
     for name in overrides:
         if name not in held:
             continue
