@@ -545,6 +545,11 @@ def test_paper_config_loads():
     cfg = load_config(REPO / "configs/benchmark/paper.yaml")
     assert cfg["name"] == "paper" and cfg["reference"] == "smc" and cfg["episodes"] == 10
     assert set(cfg["claims"]) == set(benchmark.CLAIMS)
+    # the schema's names (kept literal so the config loads without importing the claims) are
+    # the claim module's registry
+    from smc_gym.agents.claims.paper import CLAIM_FUNCTIONS
+
+    assert benchmark.CLAIMS == tuple(CLAIM_FUNCTIONS)
     assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral", "piezo"}
 
 

@@ -50,6 +50,8 @@ SHIPPED_DIR = Path(__file__).resolve().parent.parent / "shipped"
 #: the shipped benchmark configs (``configs/benchmark/*.yaml``, also inside the installed
 #: package), so ``smc-gym benchmark quick`` works without a clone
 BENCHMARKS_DIR = Path(__file__).resolve().parent / "configs"
+#: the claims of ``smc_gym.agents.claims.paper.CLAIM_FUNCTIONS`` (literal so that loading a config
+#: does not import the claims; tests/test_benchmark.py holds the two equal)
 CLAIMS = ("fig3", "fig5", "fig7", "sec2.3", "sec2.4")
 MIN_EPISODES = 10
 
