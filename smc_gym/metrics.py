@@ -210,8 +210,28 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     ``cost`` (and count them with ``failed``), not by their error metrics.
     """
     t = np.asarray(traj["t"], dtype=np.float64)
-    f_env, f_ref = np.asarray(traj["f_env"]), np.asarray(traj["f_ref"])
+    f_env = np.asarray(traj["f_env"])
     u = np.asarray(traj["u"])
+    out = contact_error_metrics(traj, dt, u, obstacle)
+    contact = f_env > 0.0
+    out["sat_frac"] = saturation_fraction(u, u_max)
+    out["u_rms"] = rms(u)
+    out["contact_frac"] = float(contact.mean()) if contact.size else 0.0
+    s = CONTACT_COST_SCALES
+    cost = ((out["track_rmse"] or 0.0) / s["track_rmse"] + out["force_rms"] / s["force_rms"]
+            + out["u_tv"] / s["u_tv"])
+    out["cost"] = episode_cost(cost, failed, t.size, max_steps)
+    out["failed"] = float(failed)
+    return out
+
+
+def contact_error_metrics(traj: Mapping[str, np.ndarray], dt: float, u: np.ndarray,
+                          obstacle: bool) -> dict[str, float | None]:
+    """The tracking, force-limit, impact and command-activity metrics of
+    :func:`contact_metrics` (its docstring defines them), for every task whose episode has
+    the contact task's signals: the contact and the piezo task."""
+    t = np.asarray(traj["t"], dtype=np.float64)
+    f_env, f_ref = np.asarray(traj["f_env"]), np.asarray(traj["f_ref"])
     e_pos, exceed, deficit = contact_errors(traj, obstacle)
     contact = f_env > 0.0
     scored = t >= T_SETTLE
@@ -236,18 +256,10 @@ def contact_metrics(traj: Mapping[str, np.ndarray], dt: float, u_max: float,
     out["impact_peak"] = float(f_env[window].max()) if window.any() else 0.0
     out["u_tv"] = total_variation_rate(u, dt)
     out["u_hf"] = high_frequency_share(u, dt)
-    out["sat_frac"] = saturation_fraction(u, u_max)
-    out["u_rms"] = rms(u)
-    out["contact_frac"] = float(contact.mean()) if contact.size else 0.0
-    s = CONTACT_COST_SCALES
-    cost = ((out["track_rmse"] or 0.0) / s["track_rmse"] + out["force_rms"] / s["force_rms"]
-            + out["u_tv"] / s["u_tv"])
-    out["cost"] = _episode_cost(cost, failed, t.size, max_steps)
-    out["failed"] = float(failed)
     return out
 
 
-def _episode_cost(raw: float, failed: bool, n_samples: int, max_steps: int | None) -> float:
+def episode_cost(raw: float, failed: bool, n_samples: int, max_steps: int | None) -> float:
     if failed:
         return failure_cost(n_samples, n_samples if max_steps is None else max_steps)
     return bounded_cost(float(raw))
@@ -337,6 +349,6 @@ def bilateral_metrics(traj: Mapping[str, np.ndarray], dt: float, alpha: float, b
     s = BILATERAL_COST_SCALES
     raw = (out["pos_nrmse"] / s["pos_nrmse"] + out["force_nrmse"] / s["force_nrmse"]
            + (out["u_tv_m"] + out["u_tv_s"]) / s["u_tv"])
-    out["cost"] = _episode_cost(raw, failed, x_m.size, max_steps)
+    out["cost"] = episode_cost(raw, failed, x_m.size, max_steps)
     out["failed"] = float(failed)
     return out

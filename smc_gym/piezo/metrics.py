@@ -13,15 +13,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from smc_gym.metrics import (
-    T_SETTLE,
-    _episode_cost,
-    contact_errors,
-    high_frequency_share,
-    onset_window_mask,
-    rms,
-    total_variation_rate,
-)
+from smc_gym.metrics import contact_error_metrics, episode_cost, rms
 
 #: Normalisers of the piezo cost [m, N, V/s].
 PIEZO_COST_SCALES = {"track_rmse": 1e-7, "force_rms": 1.0, "u_tv": 1e4}
@@ -48,32 +40,10 @@ def piezo_metrics(traj: Mapping[str, np.ndarray], dt: float, v_mid: float, v_hal
       u_tv / 1e4 V/s; a failed episode costs :func:`smc_gym.metrics.failure_cost` of its length.
     """
     t = np.asarray(traj["t"], dtype=np.float64)
-    f_env, f_ref = np.asarray(traj["f_env"]), np.asarray(traj["f_ref"])
+    f_env = np.asarray(traj["f_env"])
     u = np.asarray(traj["u"], dtype=np.float64)
-    e_pos, exceed, deficit = contact_errors(traj, load_cell)
+    out = contact_error_metrics(traj, dt, u, load_cell)
     contact = f_env > 0.0
-    scored = t >= T_SETTLE
-    limited = np.isfinite(f_ref)
-    out: dict[str, float | None] = {}
-    if scored.any():
-        out["track_rmse"] = rms(e_pos[scored])
-        out["track_max"] = float(np.abs(e_pos[scored]).max())
-    else:
-        out["track_rmse"] = out["track_max"] = None
-    if limited.any():
-        sel = contact & limited
-        out["force_exceed_rms"] = rms(exceed[sel])
-        out["force_exceed_max"] = float(exceed.max())
-        inside = sel & scored & (np.asarray(traj["x_ref"]) > np.asarray(traj["x_env"]))
-        out["force_deficit_rms"] = rms(deficit[inside]) if load_cell else 0.0
-        out["force_rms"] = rms((exceed + deficit)[limited])
-    else:
-        out["force_exceed_rms"] = out["force_exceed_max"] = out["force_deficit_rms"] = None
-        out["force_rms"] = 0.0
-    window = onset_window_mask(t, f_env)
-    out["impact_peak"] = float(f_env[window].max()) if window.any() else 0.0
-    out["u_tv"] = total_variation_rate(u, dt)
-    out["u_hf"] = high_frequency_share(u, dt)
     out["sat_frac"] = (float(np.mean(np.abs(u - v_mid) >= v_half * (1.0 - 1e-9)))
                        if u.size else 0.0)
     out["u_rms"] = rms(u)
@@ -81,6 +51,6 @@ def piezo_metrics(traj: Mapping[str, np.ndarray], dt: float, v_mid: float, v_hal
     s = PIEZO_COST_SCALES
     raw = ((out["track_rmse"] or 0.0) / s["track_rmse"] + out["force_rms"] / s["force_rms"]
            + out["u_tv"] / s["u_tv"])
-    out["cost"] = _episode_cost(raw, failed, t.size, max_steps)
+    out["cost"] = episode_cost(raw, failed, t.size, max_steps)
     out["failed"] = float(failed)
     return out
