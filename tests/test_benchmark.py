@@ -327,6 +327,69 @@ def test_rerun_resumes_from_the_cells_and_recomputes_exactly_a_deleted_one(tmp_p
     assert json.loads(victim.read_text())["ok"] is True
 
 
+def test_a_stored_cell_of_other_code_is_recomputed_not_reused(tmp_path, monkeypatch):
+    """A physics or controller change gives new episodes: the cells it touched must not be read
+    back as if nothing had changed."""
+    from smc_gym.agents.core import rollout
+
+    cfg = load_config(_config(tmp_path, TINY))
+    out = tmp_path / "out"
+    run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
+    calls: list[dict] = []
+    real = benchmark.run_cell
+    monkeypatch.setattr(benchmark, "run_cell", lambda cell: calls.append(cell) or real(cell))
+    run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
+    assert calls == []
+    monkeypatch.setattr(rollout, "code_version", lambda *a, **k: "0123456789abcdef")
+    run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
+    assert len(calls) == len(eval_cells(cfg)) == 2
+    assert {c["version"] for c in calls} == {"0123456789abcdef"}
+
+
+def test_a_run_folders_cells_follow_its_model_files(tmp_path):
+    run = tmp_path / "contact_ppo"
+    shutil.copytree(SHIPPED_DIR / "contact_ppo", run)
+    before = benchmark._ref_versions([str(run), "smc"])
+    assert before[str(run)] != before["smc"]
+    assert benchmark._ref_versions([str(run)]) == {str(run): before[str(run)]}  # stable
+    (run / "best_vecnormalize.pkl").write_bytes((run / "best_vecnormalize.pkl").read_bytes()
+                                                + b"\0")  # a retrained run: other files
+    assert benchmark._ref_versions([str(run)])[str(run)] != before[str(run)]
+
+
+def _finished_run(tmp_path: Path, code: str | None) -> dict:
+    """A train cell and a run folder that looks finished with its config, trained by ``code``."""
+    from smc_gym.agents.learning import config as train_config
+
+    conf = str(REPO / "configs" / "train" / "contact_residual_ppo.yaml")
+    sets = ["train.total_timesteps=4096", "train.seed=1"]
+    run_dir = tmp_path / "runs" / "contact_residual_ppo" / "1"
+    run_dir.mkdir(parents=True)
+    (run_dir / "config.yaml").write_text(yaml.safe_dump(train_config.load(conf, sets)))
+    (run_dir / "model.zip").write_bytes(b"")
+    (run_dir / "compute.json").write_text('{"env_steps": 4096}')
+    (run_dir / "versions.json").write_text(json.dumps({} if code is None else {"code": code}))
+    return {"kind": "train", "run_dir": str(run_dir), "config": conf, "set": sets}
+
+
+@pytest.mark.parametrize("code", ["0000000000000000", None])
+def test_a_finished_run_trained_by_other_code_is_refused_unless_kept(tmp_path, code):
+    cell = _finished_run(tmp_path, code)
+    with pytest.raises(ConfigError, match="trained by other code .*--keep-runs") as err:
+        benchmark._train_cell(cell)
+    assert "\n" not in str(err.value)
+    kept = benchmark._train_cell({**cell, "keep_runs": True})
+    assert kept["reused"] and ("code 0000000000000000" if code else "no code version") in \
+        kept["stale"]
+
+
+def test_a_finished_run_of_todays_code_is_reused_silently(tmp_path):
+    from smc_gym.agents.learning.policy import learning_code_version
+
+    kept = benchmark._train_cell(_finished_run(tmp_path, learning_code_version()))
+    assert kept["reused"] and kept["stale"] == ""
+
+
 def test_fresh_recomputes_every_cell(tmp_path):
     config, out = _config(tmp_path, TINY), tmp_path / "out"
     assert _cli(config, out, "--no-plots") == 0

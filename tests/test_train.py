@@ -17,6 +17,7 @@ import yaml
 
 from smc_gym.agents.core.rollout import rollout_batched
 from smc_gym.agents.learning import config as train_config
+from smc_gym.agents.learning.policy import learning_code_version
 from smc_gym.agents.learning.refs import controller_factory
 from smc_gym.agents.learning.train import (
     final_evaluation,
@@ -71,6 +72,9 @@ def test_every_shipped_config_trains_end_to_end(path, tmp_path):
     s = ev["scenarios"][cfg["scenario"]]
     assert np.isfinite(s["metrics"]["cost"]["mean"]) and s["episodes"] == 3
     assert yaml.safe_load((run_dir / "config.yaml").read_text()) == cfg
+    # the digest a benchmark checks before reusing the run (tests/test_benchmark.py)
+    assert json.loads((run_dir / "versions.json").read_text())["code"] == \
+        learning_code_version()
     if importlib.util.find_spec("tensorboard"):  # in the dev extra
         assert list((run_dir / "tb").rglob("events.out.tfevents.*")), "no TensorBoard log"
 

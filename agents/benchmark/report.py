@@ -308,6 +308,12 @@ def markdown(result: Mapping[str, Any]) -> str:
         lines += ["## Failed cells", ""]
         lines += [f"- `{f['key']}`: {f['error']}" for f in result["failed_cells"]]
         lines.append("")
+    if result.get("stale_runs"):
+        lines += ["## Runs trained by other code", "",
+                  "Scored as they are (`--keep-runs`); today's code might train them otherwise:",
+                  ""]
+        lines += [f"- `{r['run_dir']}`: {r['why']}" for r in result["stale_runs"]]
+        lines.append("")
     if result.get("plots"):
         lines += ["## Plots", ""] + [f"- [{p}](plots/{p})" for p in result["plots"]] + [""]
     return "\n".join(lines)

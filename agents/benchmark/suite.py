@@ -35,7 +35,7 @@ import json
 import os
 import time
 import traceback
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -365,8 +365,11 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
 # --- cells ---------------------------------------------------------------------------------------
 
 def cell_key(cell: Mapping[str, Any]) -> str:
-    """A stable name for a cell: a hash of what it computes."""
-    blob = json.dumps(cell, sort_keys=True, default=str).encode()
+    """A stable name for a cell: a hash of what it computes. Its ``version`` (the code and
+    model it depends on) is not part of the name: a stored cell of another version has the
+    same name and is computed again (:class:`CellStore` compares the whole cell)."""
+    what = {k: v for k, v in cell.items() if k != "version"}
+    blob = json.dumps(what, sort_keys=True, default=str).encode()
     return f"{cell['kind']}-{hashlib.sha256(blob).hexdigest()[:16]}"
 
 
@@ -403,12 +406,51 @@ def eval_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
                     out.append({"kind": "eval", "task": sw["task"], "ref": s["ref"],
                                 "scenario": sw["scenario"], "env": {**sw["env"], sw["field"]: v},
                                 "seeds": list(eval_seeds(sw["episodes"])), **over})
+    version = _ref_versions({c["ref"] for c in out})
+    for c in out:
+        c["version"] = version[c["ref"]]
     unique = {cell_key(c): c for c in out}
     return list(unique.values())
 
 
+def _ref_versions(refs: Iterable[str]) -> dict[str, str]:
+    """Each reference's version (what its episodes depend on): the code for a baseline; the
+    learning code too for an outside policy (whose content its pin holds); the learning code
+    and the model files for a run folder (``smc_gym.agents.learning.policy.run_version``). A
+    stored cell of another version is computed again, so a retrained run or changed code is
+    never scored from an old cell."""
+    from smc_gym.agents.core.rollout import code_version
+    from smc_gym.agents.learning.refs import reference_kind
+
+    agents = Path(__file__).resolve().parent.parent
+    kinds = {r: _kind_or_missing(r, reference_kind) for r in refs}
+    out, code, learning = {}, code_version(), None
+    for r, kind in kinds.items():
+        if kind == "baseline":
+            out[r] = code
+        elif kind == "run":
+            from smc_gym.agents.learning.policy import learning_code_version, run_version
+
+            learning = learning or learning_code_version()
+            out[r] = run_version(r, learning)
+        else:  # an outside policy (pinned by content), or a run folder not trained yet
+            out[r] = code_version(agents / "core", agents / "learning")
+    return out
+
+
+def _kind_or_missing(ref: str, reference_kind: Any) -> str:
+    try:
+        return reference_kind(ref)
+    except ConfigError:
+        return "missing"  # a training that failed: its cells fail with its error
+
+
 def claim_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
-    return [{"kind": "claim", "claim": c} for c in cfg["claims"]]
+    from smc_gym.agents.core.rollout import code_version
+
+    agents = Path(__file__).resolve().parent.parent
+    code = code_version(agents / "core", agents / "claims")
+    return [{"kind": "claim", "claim": c, "version": code} for c in cfg["claims"]]
 
 
 def run_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
@@ -457,7 +499,12 @@ def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
         if old != cfg:
             raise ConfigError(f"run folder {str(run_dir)!r} holds a run with another config; "
                               f"move it away to retrain")
-        return {"run_dir": str(run_dir), "reused": True,
+        stale = trained_by_other_code(run_dir)
+        if stale and not cell.get("keep_runs"):
+            raise ConfigError(f"run folder {str(run_dir)!r} was trained by other code "
+                              f"({stale}); move it away to retrain, or pass --keep-runs to "
+                              f"score it as it is")
+        return {"run_dir": str(run_dir), "reused": True, "stale": stale,
                 "compute": json.loads((run_dir / "compute.json").read_text())}
     resume = (run_dir / "checkpoint" / "state.json").is_file()
     command = f"smc-gym benchmark (train {cell['config']} {' '.join(cell['set'])})"
@@ -465,6 +512,22 @@ def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
                     progress=False)
     final_evaluation(cfg, run_dir, progress=False)
     return {"run_dir": str(run_dir), "reused": False, "compute": compute}
+
+
+def trained_by_other_code(run_dir: Path) -> str:
+    """Why the code that trained ``run_dir`` is not today's (its ``versions.json`` records the
+    digest of :func:`smc_gym.agents.learning.policy.learning_code_version`), or ``""``."""
+    from smc_gym.agents.learning.policy import learning_code_version
+
+    try:
+        recorded = json.loads((run_dir / "versions.json").read_text()).get("code")
+    except (OSError, ValueError, AttributeError):
+        recorded = None
+    now = learning_code_version()
+    if recorded == now:
+        return ""
+    return (f"code {recorded}, today {now}" if recorded else
+            f"it records no code version; today {now}")
 
 
 def _claim_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
@@ -769,21 +832,29 @@ def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path
 
 
 def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, command: str = "",
-                  progress: bool = True, plots: bool = True) -> dict[str, Any]:
-    """Train what is missing, evaluate every cell, score, and write ``out_dir``."""
+                  progress: bool = True, plots: bool = True, keep_runs: bool = False
+                  ) -> dict[str, Any]:
+    """Train what is missing, evaluate every cell, score, and write ``out_dir``.
+
+    A finished run folder of the same config is reused if today's code trained it; one that
+    other code trained is refused, or with ``keep_runs`` scored as it is and listed in the
+    results (``stale_runs``)."""
     import datetime
     import shutil
 
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = CellStore(out_dir)
-    trains = train_cells(cfg)
-    failed = []
+    trains = [{**c, "keep_runs": True} if keep_runs else c for c in train_cells(cfg)]
+    failed, stale = [], []
     if trains:  # run folders are their own cache: a finished run with the same config is reused
         for cell, res in executor.map(run_cell, trains) if not progress else _bar(
                 executor.map(run_cell, trains), len(trains), "train"):
             if not res["ok"]:
                 failed.append({"key": cell_key(cell), "cell": cell, "error": res["error"]})
+            elif res["result"].get("stale"):
+                stale.append({"run_dir": res["result"]["run_dir"],
+                              "why": res["result"]["stale"]})
     outputs = run_cells(eval_cells(cfg) + claim_cells(cfg), store, executor, progress,
                         desc=f"benchmark {cfg['name']}")
     failed += [{"key": k, "cell": o["cell"], "error": o["error"]} for k, o in outputs.items()
@@ -798,7 +869,7 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
         "schema_version": SCHEMA_VERSION, "name": cfg["name"], "command": command,
         "created": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "machine": _machine(), "versions": _versions(), "config": cfg, **agg,
-        "claims": claims, "failed_cells": failed}
+        "claims": claims, "failed_cells": failed, "stale_runs": stale}
     from smc_gym.agents.benchmark import report
 
     learning = learning_curves(cfg, out_dir)

@@ -6,8 +6,10 @@
     smc-gym benchmark configs/benchmark/full.yaml --executor ray --address auto
 
 Writes ``<--out-dir>/<name>/`` (``results.json``, ``results.csv``, ``results.md``, ``plots/``,
-``cells/``) and prints ``results.md``. A rerun resumes from the finished cells; a failed cell is
-reported and the others finish (exit code 1 if any failed). See ``smc_gym.agents.benchmark.suite``.
+``cells/``) and prints ``results.md``. A rerun resumes from the finished cells whose code and
+model have not changed; a failed cell is reported and the others finish (exit code 1 if any
+failed). A run folder that other code trained is refused unless ``--keep-runs``. See
+``smc_gym.agents.benchmark.suite``.
 """
 
 from __future__ import annotations
@@ -45,6 +47,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="parent of the run folders trained on demand (runs)")
     p.add_argument("--fresh", action="store_true",
                    help="recompute every evaluation cell instead of resuming")
+    p.add_argument("--keep-runs", action="store_true",
+                   help="score run folders that other code trained as they are (listed in the "
+                        "results) instead of refusing them")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
 
@@ -63,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
         shutil.rmtree(out / "cells")
     executor = make_executor(args.executor, args.jobs, args.address)
     result = run_benchmark(cfg, out, executor, command=args.command,
-                           progress=not args.quiet, plots=not args.no_plots)
+                           progress=not args.quiet, plots=not args.no_plots,
+                           keep_runs=args.keep_runs)
     if not args.quiet:
         print((out / "results.md").read_text())
     print(f"wrote {out}/results.json, results.csv, results.md"

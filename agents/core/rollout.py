@@ -14,7 +14,7 @@ import dataclasses
 import json
 import shlex
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -246,23 +246,26 @@ def load_npz(path: Path) -> Trajectory:
     return Trajectory(signals, meta)
 
 
-def code_version() -> str:
+def code_version(*extra: Path, extra_versions: Mapping[str, str] | None = None) -> str:
     """A digest of the code a baseline's episodes depend on (the physics, envs and metrics of
     ``smc_gym`` and the controllers of ``smc_gym.baselines``, plus the versions of the
-    libraries that compute them): equal digests give equal episodes on equal seeds."""
+    libraries that compute them): equal digests give equal episodes on equal seeds.
+
+    ``extra`` source folders and ``extra_versions`` widen it to what else a result depends on
+    (a trained policy's: ``smc_gym.agents.learning.policy.learning_code_version``)."""
     import hashlib
 
     import smc_gym.baselines as baselines_pkg
 
     h = hashlib.sha256()
-    for root in (Path(smc_gym.__file__).parent, Path(baselines_pkg.__file__).parent):
-        for path in sorted(root.rglob("*.py")):
+    for root in (Path(smc_gym.__file__).parent, Path(baselines_pkg.__file__).parent, *extra):
+        for path in sorted(Path(root).rglob("*.py")):
             rel = path.relative_to(root).parts
             if root.name == "smc_gym" and rel[0] in ("agents", "baselines"):
                 continue  # installed inside smc_gym: agents is the caller, baselines comes next
-            h.update(path.relative_to(root.parent).as_posix().encode())
+            h.update(path.relative_to(Path(root).parent).as_posix().encode())
             h.update(path.read_bytes())
-    h.update(json.dumps(versions(), sort_keys=True).encode())
+    h.update(json.dumps({**versions(), **(extra_versions or {})}, sort_keys=True).encode())
     return h.hexdigest()[:16]
 
 

@@ -23,6 +23,38 @@ BEST_MODEL = "best_model.zip"
 NORM = "vecnormalize.pkl"
 BEST_NORM = "best_vecnormalize.pkl"
 CONFIG = "config.yaml"
+#: the files a trained policy's episodes depend on, besides the code
+POLICY_FILES = (CONFIG, BEST_MODEL, BEST_NORM, MODEL, NORM)
+
+
+def learning_code_version() -> str:
+    """The digest of the code a trained policy's episodes and training depend on: the
+    physics, envs, metrics and controllers of ``code_version``, the rollout and learning code
+    (``smc_gym.agents.core``, ``smc_gym.agents.learning``) and the versions of torch and
+    stable-baselines3. A run folder records it (``versions.json``, ``code``)."""
+    import stable_baselines3
+    import torch
+
+    from smc_gym.agents.core.rollout import code_version
+
+    agents = Path(__file__).resolve().parent.parent
+    return code_version(agents / "core", agents / "learning", extra_versions={
+        "torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__})
+
+
+def run_version(run_dir: str | Path, code: str | None = None) -> str:
+    """What a run folder's episodes depend on, as one digest: :func:`learning_code_version`
+    (or ``code``, computed once by a caller) and the content of its config and model files. A
+    stored result with another version is computed again, not reused."""
+    import hashlib
+
+    h = hashlib.sha256((code or learning_code_version()).encode())
+    for name in POLICY_FILES:
+        f = Path(run_dir) / name
+        if f.is_file():
+            h.update(f"{name}:".encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
 
 
 class PolicyController:

@@ -50,7 +50,15 @@ from smc_gym.agents.core.seeds import (
 )
 from smc_gym.agents.core.stats import mean_log_cost, summarize
 from smc_gym.agents.learning.config import ON_POLICY
-from smc_gym.agents.learning.policy import BEST_MODEL, BEST_NORM, CONFIG, MODEL, NORM, algo_class
+from smc_gym.agents.learning.policy import (
+    BEST_MODEL,
+    BEST_NORM,
+    CONFIG,
+    MODEL,
+    NORM,
+    algo_class,
+    learning_code_version,
+)
 from smc_gym.agents.learning.refs import fixed_factory, policy_factory
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
@@ -316,7 +324,8 @@ def prepare_run_dir(cfg: dict[str, Any], run_dir: Path, command: str, force: boo
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(run_dir / CONFIG, yaml.safe_dump(cfg, sort_keys=False))
     atomic_write_text(run_dir / "command.txt", command + "\n")
-    write_json(run_dir / "versions.json", training_versions())
+    # the code digest lets a benchmark refuse to reuse a run that other code trained
+    write_json(run_dir / "versions.json", {**training_versions(), "code": learning_code_version()})
 
 
 def training_versions() -> dict[str, str]:

@@ -1,0 +1,17 @@
+# Pure TD3 on contact `nominal` with the budget pure PPO's study had (contact_ppo.yaml, 1200
+# CPU-s). Trials train 300k steps (the shipped 1M-step run cost 522 CPU-s) and are pruned at the
+# validations of 100k and 200k; the exploration noise and the sub-envs (gradient steps per
+# sample) are the settings the shipped run did not vary.
+name: contact_td3
+task: contact
+scenario: nominal
+train: configs/train/contact_td3.yaml
+set: ["train.total_timesteps=300000", "train.checkpoint_freq=0"]
+space:
+  algo.learning_rate: {low: 1.0e-4, high: 3.0e-3, log: true}
+  algo.action_noise_std: {low: 0.03, high: 0.5, log: true}
+  algo.gamma: {choices: [0.98, 0.99, 0.995]}
+  train.num_envs: {choices: [4, 16, 32]}
+budget: {cpu_seconds: 1200}
+validation: {episodes: 4}
+seed: 0
