@@ -40,3 +40,23 @@ def test_every_relative_link_in_the_docs_resolves() -> None:
     broken = [f"{md.relative_to(REPO)} -> {t}" for md in _tracked_markdown()
               for t in relative_links(md.read_text()) if not (md.parent / t).exists()]
     assert not broken, "links to files that are not in the repository: " + "; ".join(broken)
+
+
+def test_a_published_report_links_its_own_copied_plots(tmp_path):
+    from scripts.publish_results import publish
+
+    res = tmp_path / "results" / "demo"
+    (res / "plots").mkdir(parents=True)
+    (res / "plots" / "scores_contact.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+    (res / "results.md").write_text("# Benchmark `demo`\n\n## Plots\n\n"
+                                    "- [scores_contact.png](plots/scores_contact.png)\n")
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "demo").mkdir()
+    (docs / "demo" / "stale.png").write_bytes(b"old")  # an earlier publication's plot
+    out = publish(res, docs)
+    assert out == docs / "demo.md"
+    assert relative_links(out.read_text()) == ["demo/scores_contact.png"]
+    assert sorted(p.name for p in (docs / "demo").iterdir()) == ["scores_contact.png"]
+    with pytest.raises(SystemExit, match="results.md does not exist"):
+        publish(tmp_path / "nothing", docs)

@@ -12,12 +12,12 @@ entries:
   task: bilateral
   label: smc-tuned-randomized
   set:
-  - controller.C_x=61.452687619272965
-  - controller.D_x=117.9500724567481
-  - controller.lam_x=0.2504190993464258
-  - controller.Q_m=160.62585296649033
-  - controller.D_F=91.07951982077718
-  - controller.lam_F=0.3370773311098219
+  - controller.C_x=63.67062809845528
+  - controller.D_x=72.23375971098132
+  - controller.lam_x=0.33800632146817833
+  - controller.Q_m=310.87481758419773
+  - controller.D_F=110.1265061235392
+  - controller.lam_F=0.4526104043452378
 - train: configs/train/bilateral_scheduled_ppo_tuned.yaml
   seeds:
   - 1
