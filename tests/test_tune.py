@@ -169,6 +169,24 @@ def test_a_learner_is_tuned_through_its_train_config(tmp_path):
     assert best["algo"]["learning_rate"] == res["best"]["params"]["algo.learning_rate"]
 
 
+def test_a_learner_trial_longer_than_the_budget_is_cut_at_a_validation(tmp_path):
+    """The budget binds the learner's side too: a trial that would run past it stops at its
+    next validation instead of overrunning by a whole trial."""
+    cfg = tune.resolve({
+        "name": "cut", "task": "contact", "scenario": "randomized",
+        "train": "configs/train/contact_residual_ppo.yaml", "env": {"time_limit": 0.3},
+        "set": ["train.total_timesteps=200000", "train.num_envs=8", "algo.n_steps=256",
+                "eval.validation_freq=2048", "eval.validation_episodes=4"],
+        "space": {"algo.learning_rate": {"low": 1e-5, "high": 1e-3, "log": True}},
+        "budget": {"cpu_seconds": 3}})
+    res = tune.run(cfg, tmp_path / "cut", progress=False)
+    (trial,) = res["trials"]
+    assert trial["state"] == "PRUNED" and trial["stopped_by_budget"] is True
+    assert trial["env_steps"] < 200000
+    # cut within one validation interval (2048 steps) of the budget, not after the trial
+    assert 3 <= res["spent"]["cpu_seconds"] < 30
+
+
 def test_every_shipped_tune_config_resolves_and_none_tunes_on_heldout():
     from pathlib import Path
 

@@ -37,7 +37,9 @@ validations are the pruning rungs; its value is its best validation (the model t
 
 The budget is CPU-seconds of the trials themselves (``time.process_time`` of the process that
 ran each), summed over finished and pruned trials, so a tuned SMC and a tuned learner can be
-given the same budget and say so; ``result.json`` records it with every trial. The study lives
+given the same budget and say so. A learner's trial that reaches the end of the budget is cut
+at its next validation (pruned, ``stopped_by_budget``), so a study overruns its budget by at
+most one validation interval; ``result.json`` records it with every trial. The study lives
 in a journal file (``study.log``): re-running the command resumes it until the budget is spent,
 and each trial's sample depends only on the trials before it and its number (the sampler is
 re-seeded per trial), so a resumed study equals an uninterrupted one. ``--jobs N`` runs N
@@ -310,7 +312,11 @@ def _missed(cfg: Mapping[str, Any], c: Mapping[str, Any], seed: int,
 
 
 def _train_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any],
-                 out_dir: Path) -> float:
+                 out_dir: Path, left: float = math.inf) -> float:
+    """Train one trial; pruned at a validation when the pruner says so, or when the trial has
+    spent the ``left`` CPU-seconds of the study's budget (a trial longer than what is left
+    would otherwise overrun the budget by up to a whole trial; now by at most one validation
+    interval). A trial cut by the budget is pruned, with ``stopped_by_budget`` recorded."""
     import optuna
 
     from smc_gym.agents.learning.train import train
@@ -318,11 +324,15 @@ def _train_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any],
     run = _train_config(cfg, point)
     run_dir = out_dir / "trials" / f"{trial.number:04d}"
     best = [math.inf]
+    t0 = time.process_time()
 
     def on_validation(steps: int, costs: list[float]) -> bool:
         value = mean_log_cost(costs)
         best[0] = min(best[0], value)
         trial.report(best[0], steps)
+        if time.process_time() - t0 >= left:
+            trial.set_user_attr("stopped_by_budget", True)
+            return True
         return trial.should_prune()
 
     compute = train(run, run_dir, command=f"smc-gym tune (trial {trial.number})",
@@ -420,7 +430,8 @@ def _worker(job: Mapping[str, Any]) -> int:
             point = _suggest(trial, cfg["space"])
             if "controller" in cfg:
                 return _controller_trial(trial, cfg, point)
-            return _train_trial(trial, cfg, point, out_dir)
+            left = budget["cpu_seconds"] - spent(trial.study)[0]
+            return _train_trial(trial, cfg, point, out_dir, left)
         finally:
             trial.set_user_attr("cpu_seconds", time.process_time() - t0)
 

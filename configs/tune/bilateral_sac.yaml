@@ -10,7 +10,7 @@ space:
   algo.learning_rate: {low: 1.0e-4, high: 1.0e-3, log: true}
   algo.ent_coef: {choices: [auto, auto_0.1, auto_0.01]}
   algo.gamma: {choices: [0.98, 0.99, 0.995]}
-  train.num_envs: {choices: [4, 16, 32]}
+  train.num_envs: {choices: [16, 32, 64]}
 budget: {cpu_seconds: 600}
 validation: {episodes: 16}
 seed: 0

@@ -3,7 +3,8 @@
 # learned nothing by 300k steps from SB3's default entropy start and had a validation cost of
 # 126.6 at 300k from a start of 0.01 (docs/training.md), so trials train 300k steps and are
 # pruned at the validations of 100k and 200k. The number of sub-envs sets the gradient steps per
-# sample (one per step of the vector env), the trade between CPU and sample efficiency.
+# sample (one per step of the vector env), the trade between CPU and sample efficiency; at 4
+# sub-envs one 100k-step stretch cost 405 CPU-s, a third of the budget, so 16 is the fewest.
 name: contact_sac
 task: contact
 scenario: nominal
@@ -13,7 +14,7 @@ space:
   algo.learning_rate: {low: 1.0e-4, high: 1.0e-3, log: true}
   algo.ent_coef: {choices: [auto_0.001, auto_0.01, auto_0.1]}
   algo.gamma: {choices: [0.98, 0.99, 0.995]}
-  train.num_envs: {choices: [4, 16, 32]}
+  train.num_envs: {choices: [16, 32, 64]}
 budget: {cpu_seconds: 1200}
 # nominal samples nothing: every validation episode is the same one
 validation: {episodes: 4}

@@ -11,7 +11,7 @@ space:
   algo.learning_rate: {low: 1.0e-4, high: 3.0e-3, log: true}
   algo.action_noise_std: {low: 0.03, high: 0.5, log: true}
   algo.gamma: {choices: [0.98, 0.99, 0.995]}
-  train.num_envs: {choices: [4, 16, 32]}
+  train.num_envs: {choices: [16, 32, 64]}
 budget: {cpu_seconds: 1200}
 validation: {episodes: 4}
 seed: 0
