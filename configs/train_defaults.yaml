@@ -26,6 +26,10 @@ common:
     reward: true
     clip_obs: 10.0
     clip_reward: 10.0
+    # each reward bounded below at -step_cost_max / (1 - gamma) before normalisation, so that
+    # the failure step's huge cost does not set the reward scale for the rest of training
+    # (smc_gym.agents.learning.sb3_vec.RewardFloor; docs/training.md#the-reward-floor)
+    reward_floor: false
   residual:
     enabled: false
     base: smc

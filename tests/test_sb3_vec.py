@@ -180,3 +180,39 @@ def test_seeding_reproduces_and_bad_input_raises():
     assert run(4).tobytes() != run(5).tobytes()
     with pytest.raises(ValueError, match="VectorEnv"):
         SB3VecEnv(gym.make(ENV_ID))  # type: ignore[arg-type]
+
+
+# --- the reward floor ----------------------------------------------------------------------------
+
+def test_the_discounted_floor_is_the_worst_discounted_rest_of_an_episode():
+    from smc_gym.agents.learning.sb3_vec import discounted_floor
+
+    assert discounted_floor(100.0, 0.99) == pytest.approx(-1.0e4)
+    # no stretch of steps at the per-step bound costs more, however long, so failing at the
+    # floor never pays under the discount
+    worst_rest = -100.0 * sum(0.99 ** i for i in range(100_000))
+    assert worst_rest >= discounted_floor(100.0, 0.99)
+    with pytest.raises(ValueError, match="gamma"):
+        discounted_floor(100.0, 1.0)
+
+
+def test_a_failure_is_floored_for_the_learner_and_recorded_in_full_by_the_monitor():
+    from smc_gym.agents.learning import config as train_config
+    from smc_gym.agents.learning.train import make_train_env
+
+    def drive_into_a_failure(floor: bool):
+        cfg = train_config.load("configs/train/contact_ppo.yaml", [
+            "train.num_envs=2", f"normalize.reward_floor={str(floor).lower()}"])
+        env, _ = make_train_env(cfg)
+        env.reset()
+        for _ in range(2000):  # full reverse thrust leaves the workspace within 0.1 s
+            _, _, dones, infos = env.step(np.full((2, 1), -1.0, dtype=np.float32))
+            if dones.all():
+                return env.get_original_reward(), infos
+        raise AssertionError("no failure")
+
+    floored, infos = drive_into_a_failure(True)
+    assert np.all(floored == np.float32(-1.0e4))  # -step_cost_max / (1 - gamma)
+    assert all(i["episode"]["r"] < -3e5 for i in infos)  # the env's own return, unfloored
+    raw, _ = drive_into_a_failure(False)
+    assert np.all(raw < -3e5)

@@ -143,6 +143,7 @@ SCHEMA: dict[str, Any] = {
             "obs": {"type": "boolean"}, "reward": {"type": "boolean"},
             "clip_obs": {"type": "number", "exclusiveMinimum": 0},
             "clip_reward": {"type": "number", "exclusiveMinimum": 0},
+            "reward_floor": {"type": "boolean"},
         }},
         "residual": {"type": "object", "additionalProperties": False, "properties": {
             "enabled": {"type": "boolean"}, "base": {"type": "string"},

@@ -32,6 +32,7 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvIndices,
     VecEnvObs,
     VecEnvStepReturn,
+    VecEnvWrapper,
 )
 
 
@@ -204,3 +205,40 @@ def _unbatch(infos: dict[str, Any], i: int) -> dict[str, Any]:
             item = value[i]
             out[key] = item.item() if isinstance(item, np.generic) else item
     return out
+
+
+class RewardFloor(VecEnvWrapper):
+    """Each reward bounded below at ``floor`` (``train.py`` puts it between ``VecMonitor``,
+    which records the env's own returns, and ``VecNormalize``).
+
+    Why: an env's failure step costs the worst return of the rest of the episode plus a whole
+    episode's (``-step_cost_max (2 max_steps - k + 1)``, -4e5 on contact), so that failing never
+    pays. ``VecNormalize`` divides rewards by a running standard deviation of the return over
+    the whole of training; the failures of the first random episodes inflate it for good (the
+    shipped contact_ppo's: 5260, against about 1 for the tracking errors PPO must resolve), and
+    the fine tracking signal drowns in the value function's error. With ``floor = -step_cost_max
+    / (1 - gamma)``, the discounted return of the costliest possible rest of an episode, a
+    failure still never pays under the discounted objective the learner maximises, and the
+    reward scale stays that of ordinary steps.
+    """
+
+    def __init__(self, venv: VecEnv, floor: float) -> None:
+        if not np.isfinite(floor):
+            raise ValueError(f"the reward floor must be finite, got {floor}")
+        super().__init__(venv)
+        self.floor = float(floor)
+
+    def reset(self) -> VecEnvObs:
+        return self.venv.reset()
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        return obs, np.maximum(rewards, np.float32(self.floor)), dones, infos
+
+
+def discounted_floor(step_cost_max: float, gamma: float) -> float:
+    """``-step_cost_max / (1 - gamma)``: no discounted return of the rest of an episode is
+    lower, so a failure bounded at it still never pays."""
+    if not 0 <= gamma < 1:
+        raise ValueError(f"gamma must be in [0, 1), got {gamma}")
+    return -float(step_cost_max) / (1.0 - gamma)

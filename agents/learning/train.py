@@ -151,6 +151,11 @@ def make_train_env(cfg: dict[str, Any], norm_path: Path | None = None):
     mon = VecMonitor(sb3)
     nm = cfg["normalize"]
     gamma = cfg["algo"].get("gamma", 0.99)
+    if nm.get("reward_floor"):
+        from smc_gym.agents.learning.sb3_vec import RewardFloor, discounted_floor
+
+        cost_max = cfg["env"].get("step_cost_max", spec.params_cls.step_cost_max)
+        mon = RewardFloor(mon, discounted_floor(cost_max, gamma))
     if norm_path is not None and norm_path.exists():
         env = VecNormalize.load(str(norm_path), mon)
         env.training = True

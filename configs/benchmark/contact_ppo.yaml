@@ -1,14 +1,16 @@
-# Pure PPO on contact `nominal` against the SMC: the tuned settings (configs/tune/contact_ppo.yaml,
-# 1200 CPU-s) trained for 10 CPU-minutes, with its learning curve.
+# Pure PPO on contact `nominal` against the SMC, with the reward floor, five training seeds, and
+# its learning curve. The same config without the floor (contact_ppo.yaml, seeds 1-5) is a row of
+# configs/benchmark/full.yaml.
 #   smc-gym benchmark configs/benchmark/contact_ppo.yaml --jobs 1
 name: contact_ppo
 description: >
-  Pure PPO on contact nominal, settings tuned by smc-gym tune (1200 CPU-s of 2M-step trials),
-  trained for the target's budget of 10 CPU-minutes, against the SMC on the same seeds.
+  Pure PPO on contact nominal with the reward floor (contact_ppo.yaml's settings and 6M steps),
+  five training seeds, against the SMC on the same seeds.
 episodes: 100
 timeseries: true
 entries:
-  - {train: ../train/contact_ppo_tuned.yaml, seeds: [1], label: ppo-tuned}
+  - {train: ../train/contact_ppo_floor.yaml, seeds: [1, 2, 3, 4, 5], label: ppo-floor}
 suites:
   - {task: contact, scenario: nominal}
+  - {task: contact, scenario: randomized}
   - {task: contact, scenario: heldout}

@@ -5,11 +5,14 @@
 # pruned at the validations of 100k and 200k. The number of sub-envs sets the gradient steps per
 # sample (one per step of the vector env), the trade between CPU and sample efficiency; at 4
 # sub-envs one 100k-step stretch cost 405 CPU-s, a third of the budget, so 16 is the fewest.
+# Trials bound the failure step's reward (normalize.reward_floor), as pure PPO's run with the
+# floor does (configs/train/contact_ppo_floor.yaml): without it the failures of the first random
+# episodes set the reward scale for the rest of training.
 name: contact_sac
 task: contact
 scenario: nominal
 train: configs/train/contact_sac.yaml
-set: ["train.total_timesteps=300000", "train.checkpoint_freq=0"]
+set: ["train.total_timesteps=300000", "train.checkpoint_freq=0", "normalize.reward_floor=true"]
 space:
   algo.learning_rate: {low: 1.0e-4, high: 1.0e-3, log: true}
   algo.ent_coef: {choices: [auto_0.001, auto_0.01, auto_0.1]}

@@ -2,11 +2,12 @@
 # CPU-s). Trials train 300k steps (the shipped 1M-step run cost 522 CPU-s) and are pruned at the
 # validations of 100k and 200k; the exploration noise and the sub-envs (gradient steps per
 # sample) are the settings the shipped run did not vary.
+# Trials bound the failure step's reward (normalize.reward_floor), as contact_sac.yaml does.
 name: contact_td3
 task: contact
 scenario: nominal
 train: configs/train/contact_td3.yaml
-set: ["train.total_timesteps=300000", "train.checkpoint_freq=0"]
+set: ["train.total_timesteps=300000", "train.checkpoint_freq=0", "normalize.reward_floor=true"]
 space:
   algo.learning_rate: {low: 1.0e-4, high: 3.0e-3, log: true}
   algo.action_noise_std: {low: 0.03, high: 0.5, log: true}
