@@ -4,7 +4,7 @@
 # trained here with five training seeds each: pure PPO, residual PPO on `smc`, and the
 # gain-scheduled hybrid whose PPO settings got the same 600 CPU-s
 # (configs/tune/piezo_scheduled.yaml).
-#   flock /tmp/train.lock smc-gym benchmark configs/benchmark/piezo.yaml --jobs 1
+#   smc-gym benchmark configs/benchmark/piezo.yaml --jobs 1
 name: piezo
 description: >
   The PZT stack with hysteresis (Sec. 3.2, Figs. 4-5): the paper's SMC, the reference SMC, the
