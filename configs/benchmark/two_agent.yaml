@@ -15,7 +15,7 @@ entries:
   - baseline: smc-sponge
   - {agent: bilateral_two_agent_shared_ppo, label: shared}
   - {agent: bilateral_two_agent_independent_ppo, label: independent}
-  - {agent: bilateral_two_agent_independent_ppo_tuned, label: independent (tuned, reward floor)}
+  - {agent: bilateral_two_agent_independent_ppo_tuned, label: "independent, tuned, reward floor"}
   - {agent: bilateral_learned_slave_smc_master, label: learned slave + SMC master}
   - {agent: bilateral_learned_master_smc_slave, label: learned master + SMC slave}
   - {agent: bilateral_ppo, label: single-agent PPO}
