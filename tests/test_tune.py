@@ -154,15 +154,20 @@ def test_cli_tune_writes_the_study_and_refuses_bad_input(tmp_path, capsys, monke
     assert "another config" in capsys.readouterr().err
 
 
+def _learner(name: str, steps: int, episodes: int, budget: dict) -> dict:
+    """A tiny residual-PPO study on short contact episodes, validated every 2048 steps."""
+    return tune.resolve({
+        "name": name, "task": "contact", "scenario": "randomized",
+        "train": "configs/train/contact_residual_ppo.yaml", "env": {"time_limit": 0.3},
+        "set": [f"train.total_timesteps={steps}", "train.num_envs=8", "algo.n_steps=256",
+                "eval.validation_freq=2048", f"eval.validation_episodes={episodes}"],
+        "space": {"algo.learning_rate": {"low": 1e-5, "high": 1e-3, "log": True}},
+        "budget": budget})
+
+
 @pytest.mark.slow
 def test_a_learner_is_tuned_through_its_train_config(tmp_path):
-    cfg = tune.resolve({
-        "name": "learner", "task": "contact", "scenario": "randomized",
-        "train": "configs/train/contact_residual_ppo.yaml", "env": {"time_limit": 0.3},
-        "set": ["train.total_timesteps=4096", "train.num_envs=8", "algo.n_steps=256",
-                "eval.validation_freq=2048", "eval.validation_episodes=8"],
-        "space": {"algo.learning_rate": {"low": 1e-5, "high": 1e-3, "log": True}},
-        "budget": {"cpu_seconds": 1000, "trials": 2}})
+    cfg = _learner("learner", 4096, 8, {"cpu_seconds": 1000, "trials": 2})
     res = tune.run(cfg, tmp_path / "learner", progress=False)
     assert res["complete"] >= 1
     best = yaml.safe_load((tmp_path / "learner" / "best.yaml").read_text())
@@ -172,13 +177,7 @@ def test_a_learner_is_tuned_through_its_train_config(tmp_path):
 def test_a_learner_trial_longer_than_the_budget_is_cut_at_a_validation(tmp_path):
     """The budget binds the learner's side too: a trial that would run past it stops at its
     next validation instead of overrunning by a whole trial."""
-    cfg = tune.resolve({
-        "name": "cut", "task": "contact", "scenario": "randomized",
-        "train": "configs/train/contact_residual_ppo.yaml", "env": {"time_limit": 0.3},
-        "set": ["train.total_timesteps=200000", "train.num_envs=8", "algo.n_steps=256",
-                "eval.validation_freq=2048", "eval.validation_episodes=4"],
-        "space": {"algo.learning_rate": {"low": 1e-5, "high": 1e-3, "log": True}},
-        "budget": {"cpu_seconds": 3}})
+    cfg = _learner("cut", 200000, 4, {"cpu_seconds": 3})
     res = tune.run(cfg, tmp_path / "cut", progress=False)
     (trial,) = res["trials"]
     assert trial["state"] == "PRUNED" and trial["stopped_by_budget"] is True
