@@ -423,9 +423,12 @@ def _ref_versions(refs: Iterable[str]) -> dict[str, str]:
     from smc_gym.agents.learning.refs import reference_kind
 
     agents = Path(__file__).resolve().parent.parent
-    kinds = {r: _kind_or_missing(r, reference_kind) for r in refs}
     out, code, learning = {}, code_version(), None
-    for r, kind in kinds.items():
+    for r in refs:
+        try:
+            kind = reference_kind(r)
+        except ConfigError:
+            kind = "missing"  # a training that failed: its cells fail with its error
         if kind == "baseline":
             out[r] = code
         elif kind == "run":
@@ -436,13 +439,6 @@ def _ref_versions(refs: Iterable[str]) -> dict[str, str]:
         else:  # an outside policy (pinned by content), or a run folder not trained yet
             out[r] = code_version(agents / "core", agents / "learning")
     return out
-
-
-def _kind_or_missing(ref: str, reference_kind: Any) -> str:
-    try:
-        return reference_kind(ref)
-    except ConfigError:
-        return "missing"  # a training that failed: its cells fail with its error
 
 
 def claim_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
