@@ -32,14 +32,18 @@ def learning_code_version() -> str:
     physics, envs, metrics and controllers of ``code_version``, the rollout and learning code
     (``smc_gym.agents.core``, ``smc_gym.agents.learning``) and the versions of torch and
     stable-baselines3. A run folder records it (``versions.json``, ``code``)."""
-    import stable_baselines3
-    import torch
-
     from smc_gym.agents.core.rollout import code_version
 
     agents = Path(__file__).resolve().parent.parent
-    return code_version(agents / "core", agents / "learning", extra_versions={
-        "torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__})
+    return code_version(agents / "core", agents / "learning", extra_versions=learning_versions())
+
+
+def learning_versions() -> dict[str, str]:
+    """The versions of the learning libraries a run depends on (torch, stable-baselines3)."""
+    import stable_baselines3
+    import torch
+
+    return {"torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__}
 
 
 def run_version(run_dir: str | Path, code: str | None = None) -> str:

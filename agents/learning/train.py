@@ -58,6 +58,7 @@ from smc_gym.agents.learning.policy import (
     NORM,
     algo_class,
     learning_code_version,
+    learning_versions,
 )
 from smc_gym.agents.learning.refs import fixed_factory, policy_factory
 from smc_gym.config import ConfigError
@@ -330,15 +331,8 @@ def prepare_run_dir(cfg: dict[str, Any], run_dir: Path, command: str, force: boo
     atomic_write_text(run_dir / CONFIG, yaml.safe_dump(cfg, sort_keys=False))
     atomic_write_text(run_dir / "command.txt", command + "\n")
     # the code digest lets a benchmark refuse to reuse a run that other code trained
-    write_json(run_dir / "versions.json", {**training_versions(), "code": learning_code_version()})
-
-
-def training_versions() -> dict[str, str]:
-    import stable_baselines3
-    import torch
-
-    return {**versions(), "torch": torch.__version__, "stable_baselines3":
-            stable_baselines3.__version__}
+    write_json(run_dir / "versions.json", {**versions(), **learning_versions(),
+                                           "code": learning_code_version()})
 
 
 def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = False,
