@@ -22,7 +22,13 @@ def test_agents_are_shipped_and_small():
         assert (d / "best_model.zip").stat().st_size < 1_000_000, name
 
 
-@pytest.mark.parametrize("name", AGENTS)
+#: the bilateral agents' 100 recorded episodes take about 20 s each: they run with the slow tests
+#: (CI runs those too), the contact agents' in the default run
+REPRODUCED = [pytest.param(n, marks=() if n.startswith("contact") else pytest.mark.slow)
+              for n in AGENTS]
+
+
+@pytest.mark.parametrize("name", REPRODUCED)
 def test_shipped_agent_reproduces_its_recorded_score(name):
     d = SHIPPED_DIR / name
     score = json.loads((d / "score.json").read_text())
