@@ -4,10 +4,11 @@
     python -m scripts.ship_agents --rescore          # re-measure score.json of every shipped
                                                      # agent (after a change of the metrics)
 
-Each run's best model (by validation cost) goes to ``agents/shipped/<config name>/`` with its
-resolved config, command, versions, compute and ``eval.json``, plus ``score.json``: the agent's
-metrics on 100 evaluation seeds of its training scenario, measured now, which
-``tests/test_shipped.py`` reproduces. ``smc-gym benchmark`` refers to them as ``agent: <name>``.
+Each run's best model (by validation cost) goes to ``agents/shipped/<config name>/<training seed>/``
+with its resolved config, command, versions, compute and ``eval.json``, plus ``score.json``: the
+run's metrics on 100 evaluation seeds of its training scenario, measured now, which
+``tests/test_shipped.py`` reproduces. ``smc-gym benchmark`` refers to an agent as ``agent: <name>``
+(every shipped training seed, or the ones its ``seeds`` name).
 
 A shipped folder names no path of the machine it was trained on: the command's ``--runs-dir``
 becomes ``runs``, paths inside the repository become relative, and the model forgets its
@@ -21,7 +22,7 @@ import re
 import shutil
 from pathlib import Path
 
-from smc_gym.agents.benchmark.suite import SHIPPED_DIR
+from smc_gym.agents.benchmark.suite import SHIPPED_DIR, shipped_agents, shipped_runs
 from smc_gym.agents.core.io import strict_json
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.core.seeds import eval_seeds
@@ -37,7 +38,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 def ship(run_dir: Path) -> Path:
     cfg = read_run_config(run_dir)
-    dest = SHIPPED_DIR / cfg["name"]
+    dest = SHIPPED_DIR / cfg["name"] / str(cfg["train"]["seed"])
     tmp = dest.with_name(dest.name + ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
@@ -83,11 +84,10 @@ def main(argv: list[str] | None = None) -> None:
                     help="re-measure score.json of every shipped agent")
     args = ap.parse_args(argv)
     if args.rescore:
-        from smc_gym.agents.benchmark.suite import shipped_agents
-
         for name in shipped_agents():
-            write_score(SHIPPED_DIR / name)
-            print(f"re-scored {name}")
+            for run in shipped_runs(name):
+                write_score(run)
+                print(f"re-scored {name}/{run.name}")
     elif not args.runs:
         ap.error("give run folders to ship, or --rescore")
     for run in args.runs:

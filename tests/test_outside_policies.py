@@ -529,7 +529,7 @@ def test_a_pinned_file_that_changed_is_refused(pd_files, tmp_path):
 
 def test_a_baseline_name_wins_over_a_folder_written_as_a_path(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    shutil.copytree(SHIPPED_DIR / "contact_ppo", tmp_path / "smc")  # a run folder named smc
+    shutil.copytree(SHIPPED_DIR / "contact_ppo" / "1", tmp_path / "smc")  # a run folder named smc
     (tmp_path / "pd").mkdir()  # a folder that is not a run folder
     assert reference_kind("smc") == "baseline" and reference_kind("./smc") == "run"
     assert controller_factory("smc", "contact")[1] == "smc"
@@ -611,7 +611,7 @@ def test_an_sb3_policy_traced_with_its_vecnormalize_is_the_run_folder_bit_for_bi
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
 
-    run_dir = SHIPPED_DIR / "contact_ppo"
+    run_dir = SHIPPED_DIR / "contact_ppo" / "1"
     model = PPO.load(run_dir / "best_model.zip", device="cpu")
 
     class Mean(torch.nn.Module):

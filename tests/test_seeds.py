@@ -307,11 +307,12 @@ def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
 
 
 def test_shipped_agents_are_marked_on_their_training_scenario():
-    from smc_gym.agents.benchmark.suite import SHIPPED_DIR, _in_distribution, shipped_agents
+    from smc_gym.agents.benchmark.suite import _in_distribution, shipped_agents, shipped_runs
 
     for name in shipped_agents():
-        cfg = yaml.safe_load((SHIPPED_DIR / name / "config.yaml").read_text())
-        entry = {"kind": "agent", "strata": [{"ref": str(SHIPPED_DIR / name)}]}
+        runs = shipped_runs(name)
+        cfg = yaml.safe_load((runs[0] / "config.yaml").read_text())
+        entry = {"kind": "agent", "strata": [{"ref": str(r)} for r in runs]}
         own = {"task": cfg["task"], "scenario": cfg["scenario"], "env": {}}
         assert _in_distribution(entry, own) is True, name
         assert _in_distribution(entry, {**own, "scenario": HELDOUT}) is False, name

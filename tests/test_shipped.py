@@ -1,4 +1,5 @@
-"""Every agent shipped in the package loads and reproduces its recorded score."""
+"""Every agent shipped in the package loads and reproduces its recorded score, for each of its
+training seeds; a benchmark entry ``agent: <name>`` pools them."""
 
 from __future__ import annotations
 
@@ -6,32 +7,61 @@ import json
 
 import pytest
 
-from smc_gym.agents.benchmark.suite import SHIPPED_DIR, shipped_agents
+from smc_gym.agents.benchmark.suite import load_config, shipped_agents, shipped_runs
 from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.learning.policy import read_run_config
 from smc_gym.agents.learning.refs import run_factory
+from smc_gym.config import ConfigError
 
 AGENTS = shipped_agents()
+RUNS = [run for name in AGENTS for run in shipped_runs(name)]
+
+
+def _marks(run):
+    # a run's 100 recorded episodes take 10-40 s: the contact agents' seed 1 reproduces in the
+    # default run, every other seed with the slow tests (CI runs those too)
+    return () if run.parent.name.startswith("contact") and run.name == "1" else pytest.mark.slow
 
 
 def test_agents_are_shipped_and_small():
     assert len(AGENTS) >= 5
     for name in AGENTS:
-        d = SHIPPED_DIR / name
-        for f in ("config.yaml", "command.txt", "best_model.zip", "score.json", "compute.json"):
-            assert (d / f).is_file(), (name, f)
-        assert (d / "best_model.zip").stat().st_size < 1_000_000, name
+        runs = shipped_runs(name)
+        assert runs[0].name == "1", name  # training seed 1 is always there
+        for d in runs:
+            for f in ("config.yaml", "command.txt", "best_model.zip", "score.json",
+                      "compute.json"):
+                assert (d / f).is_file(), (name, d.name, f)
+            assert (d / "best_model.zip").stat().st_size < 1_000_000, (name, d.name)
+            assert read_run_config(d)["train"]["seed"] == int(d.name), (name, d.name)
 
 
-#: the bilateral agents' 100 recorded episodes take about 20 s each: they run with the slow tests
-#: (CI runs those too), the contact agents' in the default run
-REPRODUCED = [pytest.param(n, marks=() if n.startswith("contact") else pytest.mark.slow)
-              for n in AGENTS]
-
-
-@pytest.mark.parametrize("name", REPRODUCED)
-def test_shipped_agent_reproduces_its_recorded_score(name):
-    d = SHIPPED_DIR / name
-    score = json.loads((d / "score.json").read_text())
-    task, factory, _ = run_factory(d)
+@pytest.mark.parametrize("run", [pytest.param(r, marks=_marks(r)) for r in RUNS],
+                         ids=[f"{r.parent.name}/{r.name}" for r in RUNS])
+def test_every_shipped_seed_reproduces_its_recorded_score(run):
+    # all 100 episodes, batched as recorded: a closed loop amplifies the policy's rounding, and a
+    # batch of another size rounds differently (up to 1e-4 of a residual's cost, measured)
+    score = json.loads((run / "score.json").read_text())
+    task, factory, _ = run_factory(run)
     rows = evaluate_batched(task, factory, score["scenario"], score["seeds"])
     assert [m["cost"] for m in rows] == pytest.approx(score["cost"], rel=1e-9)
+
+
+def _entry(tmp_path, **entry):
+    cfg = tmp_path / "b.yaml"
+    cfg.write_text(json.dumps({"name": "b", "entries": [entry],
+                               "suites": [{"task": "contact", "scenario": "nominal"}]}))
+    return load_config(cfg, runs_dir=tmp_path)["entries"][0]
+
+
+def test_an_agent_entry_pools_every_shipped_seed_or_the_ones_it_names(tmp_path):
+    runs = shipped_runs("contact_ppo")
+    entry = _entry(tmp_path, agent="contact_ppo")
+    assert [s["seed"] for s in entry["strata"]] == [int(r.name) for r in runs]
+    assert [s["ref"] for s in entry["strata"]] == [str(r) for r in runs]
+    assert [s["seed"] for s in _entry(tmp_path, agent="contact_ppo", seeds=[1])["strata"]] == [1]
+    with pytest.raises(ConfigError, match=r"entries\[0\]: shipped agent 'contact_ppo' has no "
+                                          r"training seed 99; accepted: 1"):
+        _entry(tmp_path, agent="contact_ppo", seeds=[99])
+    with pytest.raises(ConfigError, match="seeds apply to train and agent entries only"):
+        _entry(tmp_path, baseline="smc", seeds=[1])

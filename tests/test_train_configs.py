@@ -76,15 +76,16 @@ def test_resolving_a_resolved_config_gives_it_back(path):
 
 
 def test_shipped_agents_record_what_their_config_resolves_to():
-    shipped = sorted(p.parent.name for p in SHIPPED_DIR.glob("*/config.yaml"))
-    assert len(shipped) >= 5
-    for name in shipped:
+    # every shipped training seed is its config with only train.seed changed, in its seed's folder
+    shipped = sorted(SHIPPED_DIR.glob("*/*/config.yaml"))
+    assert len({p.parent.parent.name for p in shipped}) >= 5
+    for written in shipped:
+        run, name = written.parent, written.parent.parent.name
         path = ROOT / "configs" / "train" / f"{name}.yaml"
         assert path.is_file(), name
-        recorded = read_run_config(SHIPPED_DIR / name)
-        cfg = train_config.load(path)
-        assert recorded == cfg, name
-        assert (SHIPPED_DIR / name / "config.yaml").read_text() == _as_written(cfg), name
+        cfg = train_config.load(path, [f"train.seed={run.name}"])
+        assert read_run_config(run) == cfg, (name, run.name)
+        assert written.read_text() == _as_written(cfg), (name, run.name)
 
 
 def test_layers_later_wins_and_the_algorithm_picks_its_block():

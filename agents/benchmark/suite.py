@@ -120,11 +120,21 @@ def _validate(raw: Any) -> None:
 
 
 def shipped_agents() -> list[str]:
-    """Names of the agents shipped inside the package (``agents/shipped/<name>/``)."""
+    """Names of the agents shipped inside the package (``agents/shipped/<name>/<seed>/``)."""
     if not SHIPPED_DIR.is_dir():
         return []
-    return sorted(p.name for p in SHIPPED_DIR.iterdir()
-                  if (p / "config.yaml").is_file() and not p.name.endswith(".tmp"))
+    return sorted(p.name for p in SHIPPED_DIR.iterdir() if p.is_dir() and shipped_runs(p.name))
+
+
+def shipped_runs(name: str) -> list[Path]:
+    """The run folders of a shipped agent, one per training seed (``agents/shipped/<name>/
+    <seed>/``), in seed order."""
+    root = SHIPPED_DIR / name
+    if not root.is_dir():
+        return []
+    return sorted((p for p in root.iterdir()
+                   if p.name.isdigit() and (p / "config.yaml").is_file()),
+                  key=lambda p: int(p.name))
 
 
 def _resolve_path(ref: str, base: Path) -> Path:
@@ -147,8 +157,8 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
         raise ConfigError(f"{where}: give exactly one of baseline, agent, run, train, policy; "
                           f"got {', '.join(kinds) or 'none'}")
     kind = kinds[0]
-    if kind != "train" and "seeds" in raw:
-        raise ConfigError(f"{where}: seeds apply to train entries only")
+    if kind not in ("train", "agent") and "seeds" in raw:
+        raise ConfigError(f"{where}: seeds apply to train and agent entries only")
     if kind not in ("train", "baseline") and "set" in raw:
         raise ConfigError(f"{where}: set applies to train entries (config keys) and baseline "
                           f"entries (controller.<field>=value) only")
@@ -182,9 +192,15 @@ def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[s
         if name not in shipped_agents():
             raise ConfigError(f"{where}: unknown shipped agent {name!r}; accepted: "
                               f"{', '.join(shipped_agents()) or 'none shipped'}")
-        cfg = read_run_config(SHIPPED_DIR / name)
+        runs = {read_run_config(p)["train"]["seed"]: p for p in shipped_runs(name)}
+        seeds = raw.get("seeds", sorted(runs))
+        missing = [s for s in seeds if s not in runs]
+        if missing:
+            raise ConfigError(f"{where}: shipped agent {name!r} has no training seed "
+                              f"{missing[0]}; accepted: {', '.join(map(str, sorted(runs)))}")
+        cfg = read_run_config(runs[seeds[0]])
         return {"label": raw.get("label", name), "kind": kind, "tasks": [cfg["task"]],
-                "strata": [{"ref": str(SHIPPED_DIR / name), "seed": cfg["train"]["seed"]}]}
+                "strata": [{"ref": str(runs[s]), "seed": s} for s in seeds]}
     if kind == "run":
         refs = raw["run"] if isinstance(raw["run"], list) else [raw["run"]]
         strata, tasks, names = [], set(), set()
