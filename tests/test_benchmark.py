@@ -23,6 +23,7 @@ from smc_gym.agents.benchmark.suite import (
     load_config,
     resolve,
     run_benchmark,
+    shipped_runs,
 )
 from smc_gym.agents.cli import main
 from smc_gym.agents.core.executors import LocalExecutor
@@ -199,7 +200,7 @@ def test_an_entry_labelled_like_the_reference_is_an_error_or_evaluated():
     except ConfigError as exc:
         assert "smc" in str(exc)
         return
-    assert str(SHIPPED_DIR / "contact_ppo") in {c["ref"] for c in eval_cells(cfg)}
+    assert str(SHIPPED_DIR / "contact_ppo" / "1") in {c["ref"] for c in eval_cells(cfg)}
 
 
 # --- a tiny benchmark ----------------------------------------------------------------------------
@@ -348,7 +349,7 @@ def test_a_stored_cell_of_other_code_is_recomputed_not_reused(tmp_path, monkeypa
 
 def test_a_run_folders_cells_follow_its_model_files(tmp_path):
     run = tmp_path / "contact_ppo"
-    shutil.copytree(SHIPPED_DIR / "contact_ppo", run)
+    shutil.copytree(SHIPPED_DIR / "contact_ppo" / "1", run)
     before = benchmark._ref_versions([str(run), "smc"])
     assert before[str(run)] != before["smc"]
     assert benchmark._ref_versions([str(run)]) == {str(run): before[str(run)]}  # stable
@@ -416,7 +417,7 @@ def test_a_cell_file_that_is_not_an_object_is_recomputed(tmp_path, text):
 
 def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, capsys):
     run_dir = tmp_path / "broken_run"
-    shutil.copytree(SHIPPED_DIR / "contact_ppo", run_dir)
+    shutil.copytree(SHIPPED_DIR / "contact_ppo" / "1", run_dir)
     (run_dir / "best_model.zip").write_bytes(b"this is not a zip file")
     raw = {**copy.deepcopy(TINY), "entries": [{"baseline": "pd"},
                                               {"run": str(run_dir), "label": "broken"}]}
@@ -441,7 +442,7 @@ def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, capsys):
     cells = _cells(out, "tiny")
     assert len(cells) == 2 and failed["key"] not in cells  # the failure is not cached
 
-    shutil.copy(SHIPPED_DIR / "contact_ppo" / "best_model.zip", run_dir / "best_model.zip")
+    shutil.copy(SHIPPED_DIR / "contact_ppo" / "1" / "best_model.zip", run_dir / "best_model.zip")
     assert _cli(config, out, "--no-plots") == 0
     res2 = _results(out, "tiny")
     assert res2["failed_cells"] == [] and _row(res2, "broken", "randomized")["n_episodes"] == 10
@@ -619,14 +620,16 @@ def test_paper_config_loads():
 def test_quick_config_loads_and_its_shipped_agents_exist():
     quick = REPO / "configs/benchmark/quick.yaml"
     names = _shipped_names(quick)
-    assert names and [n for n in names if not (SHIPPED_DIR / n / "config.yaml").is_file()] == []
+    assert names and [n for n in names if not shipped_runs(n)] == []
     cfg = load_config(quick)
     assert cfg["name"] == "quick" and cfg["episodes"] == 100
     agents = [e for e in cfg["entries"] if e["kind"] == "agent"]
     assert [e["label"] for e in agents] == names
-    for e in agents:
-        (stratum,) = e["strata"]
-        assert Path(stratum["ref"]).parent == SHIPPED_DIR and stratum["seed"] == 1
+    for e in agents:  # every shipped training seed, one stratum each
+        runs = shipped_runs(e["label"])
+        assert [s["ref"] for s in e["strata"]] == [str(r) for r in runs]
+        assert [s["seed"] for s in e["strata"]] == [int(r.name) for r in runs]
+        assert {Path(s["ref"]).parent.parent for s in e["strata"]} == {SHIPPED_DIR}
     assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral", "piezo"}
 
 

@@ -356,6 +356,7 @@ def test_claim_functions_check_the_shipped_controllers_by_default():
         assert params[1].name == "controller_overrides" and params[1].default is None
 
 
+@pytest.mark.slow  # about 20 s of fig5 and fig7 episodes
 def test_plots_are_valid_pngs(layer, errdyn, tmp_path):
     for plot, result, name in ((plot_boundary_layer, layer, "layer.png"),
                                (plot_error_dynamics, errdyn, "errdyn.png")):

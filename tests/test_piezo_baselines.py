@@ -60,6 +60,7 @@ def meets_fig5(traj, switches: int = 2) -> bool:
             and not traj.meta["failure"])
 
 
+@pytest.mark.slow  # 12.6 s of 10 kHz control each, about 20 s; the reference smc's run by default
 @pytest.mark.parametrize("scenario", ["paper", "paper-limit21.5"])
 def test_the_papers_smc_tracks_position_and_both_force_references(scenario):
     traj = run_episode("piezo", "smc-paper", scenario, 0)

@@ -30,7 +30,14 @@ def _attacks(task):
     return dict(bilateral_attacks.ATTACKS)
 
 
-@pytest.fixture(scope="module", params=[(t, s) for t, scs in SCENARIOS.items() for s in scs],
+#: a bilateral panel takes about 17 s: sponge runs by default, steel and randomized with the slow
+#: tests (CI runs those too)
+SLOW = {("bilateral", "steel"), ("bilateral", "randomized")}
+
+
+@pytest.fixture(scope="module",
+                params=[pytest.param((t, s), marks=pytest.mark.slow if (t, s) in SLOW else ())
+                        for t, scs in SCENARIOS.items() for s in scs],
                 ids=lambda ts: f"{ts[0]}-{ts[1]}")
 def panel_run(request):
     task, scenario = request.param

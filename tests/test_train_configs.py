@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 import yaml
 
-from smc_gym.agents.benchmark.suite import SHIPPED_DIR
+from smc_gym.agents.benchmark.suite import shipped_agents, shipped_runs
 from smc_gym.agents.cli import main
 from smc_gym.agents.learning import config as train_config
 from smc_gym.agents.learning.policy import read_run_config
@@ -77,10 +77,10 @@ def test_resolving_a_resolved_config_gives_it_back(path):
 
 def test_shipped_agents_record_what_their_config_resolves_to():
     # every shipped training seed is its config with only train.seed changed, in its seed's folder
-    shipped = sorted(SHIPPED_DIR.glob("*/*/config.yaml"))
-    assert len({p.parent.parent.name for p in shipped}) >= 5
-    for written in shipped:
-        run, name = written.parent, written.parent.parent.name
+    runs = [run for name in shipped_agents() for run in shipped_runs(name)]
+    assert len(shipped_agents()) >= 5
+    for run in runs:
+        written, name = run / "config.yaml", run.parent.name
         path = ROOT / "configs" / "train" / f"{name}.yaml"
         assert path.is_file(), name
         cfg = train_config.load(path, [f"train.seed={run.name}"])
