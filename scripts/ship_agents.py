@@ -5,10 +5,10 @@
                                                      # agent (after a change of the metrics)
 
 Each run's best model (by validation cost) goes to ``agents/shipped/<config name>/<training seed>/``
-with its resolved config, command, versions, compute and ``eval.json``, plus ``score.json``: the
-run's metrics on 100 evaluation seeds of its training scenario, measured now, which
-``tests/test_shipped.py`` reproduces. ``smc-gym benchmark`` refers to an agent as ``agent: <name>``
-(every shipped training seed, or the ones its ``seeds`` name).
+with its resolved config, command, versions, compute, ``eval.json`` and ``progress.csv`` (its
+validation curve), plus ``score.json``: the run's metrics on 100 evaluation seeds of its training
+scenario, measured now, which ``tests/test_shipped.py`` reproduces. ``smc-gym benchmark`` refers
+to an agent as ``agent: <name>`` (every shipped training seed, or the ones its ``seeds`` name).
 
 A shipped folder names no path of the machine it was trained on: the command's ``--runs-dir``
 becomes ``runs``, paths inside the repository become relative, and the model forgets its
@@ -30,8 +30,10 @@ from smc_gym.agents.core.stats import summarize
 from smc_gym.agents.learning.policy import BEST_MODEL, BEST_NORM, read_run_config
 from smc_gym.agents.learning.refs import run_factory
 
+#: progress.csv carries the run's validation curve, so a benchmark of the shipped agents plots
+#: their learning curves (the training seeds as a band) and what parity cost
 FILES = ("config.yaml", "command.txt", "versions.json", "compute.json", "eval.json",
-         BEST_MODEL, BEST_NORM)
+         "progress.csv", BEST_MODEL, BEST_NORM)
 EPISODES = 100
 REPO = Path(__file__).resolve().parents[1]
 

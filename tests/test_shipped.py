@@ -65,3 +65,18 @@ def test_an_agent_entry_pools_every_shipped_seed_or_the_ones_it_names(tmp_path):
         _entry(tmp_path, agent="contact_ppo", seeds=[99])
     with pytest.raises(ConfigError, match="seeds apply to train and agent entries only"):
         _entry(tmp_path, baseline="smc", seeds=[1])
+
+
+def test_an_agent_entry_has_the_learning_curve_of_every_shipped_seed(tmp_path):
+    from smc_gym.agents.benchmark.suite import learning_curves, resolve
+
+    name = "contact_residual_ppo"
+    cfg = resolve({"name": "b", "entries": [{"agent": name}],
+                   "suites": [{"task": "contact", "scenario": "nominal"}]})
+    (c,) = learning_curves(cfg, tmp_path)
+    runs = [r for r in shipped_runs(name) if (r / "progress.csv").is_file()]
+    assert len(runs) == len(shipped_runs(name)) and len(c["curves"]) == len(runs)
+    assert c["label"] == name and set(c["levels"]) == {"smc"}
+    # the first validation is the untrained hybrid, the SMC itself, on the same seeds
+    assert all(cv["steps"][0] == 0 for cv in c["curves"])
+    assert all(cv["cost"][0] == pytest.approx(c["levels"]["smc"], rel=1e-9) for cv in c["curves"])

@@ -896,7 +896,7 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
     return result
 
 
-LEARNED_KINDS = ("train", "run")
+LEARNED_KINDS = ("train", "run", "agent")
 
 
 def learning_curves(cfg: Mapping[str, Any], out_dir: Path) -> list[dict[str, Any]]:
