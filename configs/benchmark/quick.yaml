@@ -3,7 +3,7 @@
 name: quick
 description: >
   The analytic baselines and the agents shipped with smc-gym (trained with the configs in
-  configs/train, training seed 1), on the three tasks, 100 evaluation seeds per suite, against
+  configs/train; each agent pools the training seeds it ships, 1-5 for most), on the three tasks, 100 evaluation seeds per suite, against
   the tuned SMC on the same seeds; on the piezo task the paper's SMC, the SMC tuned with
   600 CPU-s and the inverse-hysteresis baselines against the reference SMC.
 reference: smc

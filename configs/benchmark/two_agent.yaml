@@ -6,7 +6,7 @@ description: >
   The shipped two-agent runs (shared policy, independent policies with the first settings and
   with the settings tuned with 600 CPU-s and the reward floor, a learned slave with the SMC
   master, a learned master with the SMC slave) and single-agent PPO on both actuators, each
-  trained for 6M simulated steps on sponge (training seed 1), and the SMC re-tuned for sponge
+  trained for 6M simulated steps on sponge (each pooling the training seeds it ships), and the SMC re-tuned for sponge
   (smc-sponge, training seeds), scored against the bilateral SMC
   on 100 evaluation seeds of sponge, steel and randomized.
 reference: smc
