@@ -1,0 +1,45 @@
+scenario: randomized
+env: {}
+algo:
+  name: td3
+  learning_rate: 0.001
+  buffer_size: 1000000
+  learning_starts: 10000
+  batch_size: 256
+  train_freq: 1
+  gradient_steps: 1
+  action_noise_std: 0.1
+  gamma: 0.99
+  policy_kwargs:
+    net_arch:
+    - 256
+    - 256
+train:
+  total_timesteps: 500000
+  num_envs: 16
+  seed: 1
+  torch_threads: 1
+  checkpoint_freq: 250000
+normalize:
+  obs: true
+  reward: true
+  clip_obs: 10.0
+  clip_reward: 10.0
+  reward_floor: false
+residual:
+  enabled: false
+  base: smc
+  authority: 0.2
+  integrate: own
+  side: both
+team:
+  mode: none
+  fixed: smc
+eval:
+  validation_episodes: 16
+  validation_freq: 100000
+  final_episodes: 100
+  final_scenarios:
+  - heldout
+name: piezo_td3
+task: piezo
