@@ -1,7 +1,7 @@
 # Pure SAC on bilateral `sponge`, 600 CPU-s (the budget of the bilateral studies,
 # bilateral_smc.yaml and bilateral_scheduled.yaml). The shipped 1M-step run cost 744 CPU-s and
 # learned partly (cost 68 against PPO's 6.1), so trials train 300k steps, pruned at 100k and 200k.
-# Run: docs/training.md#pure-sac-and-td3-on-contact-tuned.
+# Run: docs/training.md#pure-sac-and-td3-tuned.
 name: bilateral_sac
 task: bilateral
 scenario: sponge

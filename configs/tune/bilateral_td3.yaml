@@ -1,7 +1,7 @@
 # Pure TD3 on bilateral `sponge`, 600 CPU-s (the budget of the bilateral studies). The shipped
 # 1M-step run did not learn (the slave never reached the wall), nor did noise 0.3 in a probe;
 # trials train 300k steps, pruned at 100k and 200k.
-# Run: docs/training.md#pure-sac-and-td3-on-contact-tuned.
+# Run: docs/training.md#pure-sac-and-td3-tuned.
 name: bilateral_td3
 task: bilateral
 scenario: sponge

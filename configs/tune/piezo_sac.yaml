@@ -1,7 +1,7 @@
 # Pure SAC on the piezo task (randomized), 600 CPU-s: the budget of the piezo SMC study
 # (piezo_smc.yaml) and of the other learner studies. Trials train 300k steps, pruned at the
 # validations of 100k and 200k, with the reward floor, the search of contact_sac.yaml and
-# bilateral_sac.yaml. Measured: docs/training.md#pure-sac-and-td3-on-contact-tuned.
+# bilateral_sac.yaml. Measured: docs/training.md#pure-sac-and-td3-tuned.
 name: piezo_sac
 task: piezo
 scenario: randomized

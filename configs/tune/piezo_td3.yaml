@@ -1,7 +1,7 @@
 # Pure TD3 on the piezo task (randomized), 600 CPU-s: the budget of the piezo SMC study
 # (piezo_smc.yaml) and of the other learner studies. Trials train 300k steps, pruned at the
 # validations of 100k and 200k, with the reward floor, the search of contact_td3.yaml and
-# bilateral_td3.yaml. Measured: docs/training.md#pure-sac-and-td3-on-contact-tuned.
+# bilateral_td3.yaml. Measured: docs/training.md#pure-sac-and-td3-tuned.
 name: piezo_td3
 task: piezo
 scenario: randomized
