@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from smc_gym.agents.benchmark.suite import load_config, shipped_agents, shipped_runs
+from smc_gym.agents.benchmark.suite import resolve, shipped_agents, shipped_runs
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.learning.policy import read_run_config
 from smc_gym.agents.learning.refs import run_factory
@@ -47,32 +47,33 @@ def test_every_shipped_seed_reproduces_its_recorded_score(run):
     assert [m["cost"] for m in rows] == pytest.approx(score["cost"], rel=1e-9)
 
 
-def _entry(tmp_path, **entry):
-    cfg = tmp_path / "b.yaml"
-    cfg.write_text(json.dumps({"name": "b", "entries": [entry],
-                               "suites": [{"task": "contact", "scenario": "nominal"}]}))
-    return load_config(cfg, runs_dir=tmp_path)["entries"][0]
+def _config(**entry):
+    return resolve({"name": "b", "entries": [entry],
+                    "suites": [{"task": "contact", "scenario": "nominal"}]})
 
 
-def test_an_agent_entry_pools_every_shipped_seed_or_the_ones_it_names(tmp_path):
+def _entry(**entry):
+    return _config(**entry)["entries"][0]
+
+
+def test_an_agent_entry_pools_every_shipped_seed_or_the_ones_it_names():
     runs = shipped_runs("contact_ppo")
-    entry = _entry(tmp_path, agent="contact_ppo")
+    entry = _entry(agent="contact_ppo")
     assert [s["seed"] for s in entry["strata"]] == [int(r.name) for r in runs]
     assert [s["ref"] for s in entry["strata"]] == [str(r) for r in runs]
-    assert [s["seed"] for s in _entry(tmp_path, agent="contact_ppo", seeds=[1])["strata"]] == [1]
+    assert [s["seed"] for s in _entry(agent="contact_ppo", seeds=[1])["strata"]] == [1]
     with pytest.raises(ConfigError, match=r"entries\[0\]: shipped agent 'contact_ppo' has no "
                                           r"training seed 99; accepted: 1"):
-        _entry(tmp_path, agent="contact_ppo", seeds=[99])
+        _entry(agent="contact_ppo", seeds=[99])
     with pytest.raises(ConfigError, match="seeds apply to train and agent entries only"):
-        _entry(tmp_path, baseline="smc", seeds=[1])
+        _entry(baseline="smc", seeds=[1])
 
 
 def test_an_agent_entry_has_the_learning_curve_of_every_shipped_seed(tmp_path):
-    from smc_gym.agents.benchmark.suite import learning_curves, resolve
+    from smc_gym.agents.benchmark.suite import learning_curves
 
     name = "contact_residual_ppo"
-    cfg = resolve({"name": "b", "entries": [{"agent": name}],
-                   "suites": [{"task": "contact", "scenario": "nominal"}]})
+    cfg = _config(agent=name)
     (c,) = learning_curves(cfg, tmp_path)
     runs = [r for r in shipped_runs(name) if (r / "progress.csv").is_file()]
     assert len(runs) == len(shipped_runs(name)) and len(c["curves"]) == len(runs)
