@@ -23,14 +23,15 @@ demo: setup
 paper: setup
 	$(VENV)/bin/smc-gym benchmark configs/benchmark/paper.yaml --jobs 2
 
+# on every core (pytest-xdist); `pytest -q` alone runs the same tests in one process
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
 
 test-slow: setup
-	$(PY) -m pytest -q -m slow --durations=5
+	$(PY) -m pytest -q -n auto -m slow --durations=5
 
 test-all: setup
-	$(PY) -m pytest -q -m "slow or not slow"
+	$(PY) -m pytest -q -n auto -m "slow or not slow"
 
 lint: setup
 	$(VENV)/bin/ruff check .
