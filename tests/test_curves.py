@@ -9,6 +9,7 @@ import yaml
 
 from smc_gym.agents.benchmark.curves import (
     entry_curves,
+    last_half_trend,
     on_grid,
     plot_learning_curves,
     read_curve,
@@ -45,6 +46,41 @@ def test_the_grid_is_a_step_function_up_to_where_every_seed_has_data():
     assert costs.tolist() == [[5, 5, 4], [6, 6, 2]]
 
 
+def test_a_falling_curve_settles_and_a_rising_one_does_not():
+    falling = last_half_trend(_curve([80, 40, 20, 10, 8, 7, 6.5, 6, 5.8, 5.5]))
+    assert falling["tau"] == pytest.approx(-1.0) and falling["p_rise"] > 0.5
+    assert falling["max_rise"] == 0.0 and falling["points"] == 5
+    # a model that got worse after its best: a significant rise, measured from the best so far
+    rising = last_half_trend(_curve([9, 5, 3, 2, 2.2, 2.6, 3.0, 3.5, 4.0, 4.4]))
+    assert rising["tau"] > 0.9 and rising["p_rise"] < 0.05
+    assert rising["max_rise"] == pytest.approx(1.2)
+
+
+def test_a_swinging_curve_shows_its_swing_whatever_its_trend():
+    # the unconverged two-agent pair: validation cost between 62 and 6200, no trend to speak of
+    swing = last_half_trend(_curve([900, 62, 6200, 62, 6200, 62, 6200, 62, 6200, 62]))
+    assert swing["p_rise"] > 0.05
+    assert swing["max_rise"] == pytest.approx(99.0)
+
+
+def test_a_flat_or_short_curve_gives_no_nan():
+    flat = last_half_trend(_curve([5.0] * 8))
+    assert flat == {"tau": 0.0, "p_rise": 1.0, "max_rise": 0.0, "points": 4}
+    assert last_half_trend(_curve([9, 8, 7, 6, 5, 4])) is None
+
+
+def test_the_report_says_which_seeds_still_rise():
+    from smc_gym.agents.benchmark.report import _trend_lines
+
+    good = _curve([80, 40, 20, 10, 8, 7, 6.5, 6, 5.8, 5.5])
+    bad = _curve([9, 5, 3, 2, 2.2, 2.6, 3.0, 3.5, 4.0, 4.4])
+    lines = _trend_lines([{"task": "contact", "label": "x",
+                           "trend": [last_half_trend(good), last_half_trend(bad), None]}])
+    (row,) = [line for line in lines if line.startswith("| contact")]
+    assert row == "| contact | `x` | 2 | -1.00, +1.00 | 1 of 2 | 120% |"
+    assert _trend_lines([{"task": "contact", "label": "x", "trend": [None]}]) == []
+
+
 def test_a_run_folders_curve_and_levels_on_its_validation_seeds(tmp_path, monkeypatch):
     from smc_gym.agents.core import rollout
     from smc_gym.agents.core.seeds import validation_seeds
@@ -71,6 +107,7 @@ def test_a_run_folders_curve_and_levels_on_its_validation_seeds(tmp_path, monkey
     want = np.exp(np.mean(np.log([m["cost"] for m in real(
         "contact", "smc", "randomized-delay", validation_seeds(4), {"time_limit": 0.2})])))
     assert c["levels"]["smc"] == pytest.approx(want, rel=1e-12)
+    assert c["trend"] == [None]  # two validations say nothing about settling
     assert entry_curves({"label": "x", "strata": [{"ref": str(tmp_path / "none")}]},
                         "contact", ["smc"], None) is None
     plot_learning_curves("x", c["curves"], c["levels"], tmp_path / "p.png")

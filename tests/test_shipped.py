@@ -81,3 +81,6 @@ def test_an_agent_entry_has_the_learning_curve_of_every_shipped_seed(tmp_path):
     # the first validation is the untrained hybrid, the SMC itself, on the same seeds
     assert all(cv["steps"][0] == 0 for cv in c["curves"])
     assert all(cv["cost"][0] == pytest.approx(c["levels"]["smc"], rel=1e-9) for cv in c["curves"])
+    # every seed validated often enough to say whether its training settled
+    assert len(c["trend"]) == len(runs) and all(t is not None for t in c["trend"])
+    assert all(t["max_rise"] >= 0 and -1 <= t["tau"] <= 1 for t in c["trend"])

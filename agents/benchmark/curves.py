@@ -9,6 +9,9 @@ band, against env steps and against CPU-seconds (each seed's own clock, on a com
 at or below the baseline's validation cost) and when it first beats it significantly (every
 seed's validation cost below the baseline's, which for 5 seeds is a one-sided sign test at
 p = 1/32; with fewer seeds it is not reported). A learner that never gets there says so.
+:func:`last_half_trend` says whether training settled: over the last half of each seed's
+validations, whether the cost still rises (Kendall's tau, one-sided) and how far it ever rose
+above the best so far.
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ from smc_gym.agents.core.stats import mean_log_cost
 
 #: the fewest training seeds for "significantly better" (sign test, p = 1/32 < 0.05)
 MIN_SEEDS_SIGNIFICANT = 5
+#: the fewest validations in a last half for a trend test (Kendall's tau on fewer says nothing)
+MIN_TREND_POINTS = 4
 
 
 def read_curve(run_dir: str | Path) -> dict[str, np.ndarray] | None:
@@ -74,6 +79,32 @@ def time_to(curves: Sequence[Mapping[str, np.ndarray]], level: float) -> dict[st
         else None
     return {"level": float(level), "parity": parity, "better_all_seeds": better,
             "seeds": len(curves), "validations": int(n)}
+
+
+def last_half_trend(curve: Mapping[str, np.ndarray]) -> dict[str, Any] | None:
+    """Over the last half of one run's validations (by count): Kendall's tau of cost against
+    steps, the one-sided p-value of a rising trend (scipy), and ``max_rise``, the largest cost
+    in that half above the best validation so far (the first half included), as a ratio minus
+    one (0 for a curve that never rises). ``None`` with fewer than :data:`MIN_TREND_POINTS`
+    validations in the half.
+
+    A curve that falls or settles has tau <= 0 and a small ``max_rise``; one that swings, as
+    an unconverged two-agent pair does (62 to 6200), has a ``max_rise`` of orders of magnitude
+    whatever its tau. A constant curve has no trend: tau 0, p 1."""
+    from scipy.stats import kendalltau
+
+    cost = np.asarray(curve["cost"], float)
+    half = cost[len(cost) // 2:]
+    steps = np.asarray(curve["steps"], float)[len(cost) // 2:]
+    if half.size < MIN_TREND_POINTS:
+        return None
+    best = np.minimum.accumulate(cost)[len(cost) // 2:]
+    max_rise = float((half / best - 1.0).max())
+    if np.ptp(half) == 0.0:
+        return {"tau": 0.0, "p_rise": 1.0, "max_rise": max_rise, "points": int(half.size)}
+    res = kendalltau(steps, half, alternative="greater")
+    return {"tau": float(res.statistic), "p_rise": float(res.pvalue), "max_rise": max_rise,
+            "points": int(half.size)}
 
 
 def plot_learning_curves(label: str, curves: Sequence[Mapping[str, np.ndarray]],
@@ -130,4 +161,5 @@ def entry_curves(entry: Mapping[str, Any], task: str,
         levels[label] = float(np.exp(mean_log_cost([m["cost"] for m in ms])))
     return {"label": entry["label"], "curves": curves, "levels": levels,
             "times": {b: time_to(curves, v) for b, v in levels.items()},
+            "trend": [last_half_trend(c) for c in curves],
             "scenario": cfg["scenario"]}

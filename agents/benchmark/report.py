@@ -344,6 +344,28 @@ def _learning_lines(learning: Sequence[Mapping[str, Any]]) -> list[str]:
             better = "–" if t["seeds"] < 5 else _when(t["better_all_seeds"])
             lines.append(f"| {c['task']} | `{c['label']}` | `{c['scenario']}` | {t['seeds']} | "
                          f"`{b}` | {_fmt(t['level'])} | {_when(t['parity'])} | {better} |")
+    return lines + [""] + _trend_lines(learning)
+
+
+def _trend_lines(learning: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Whether each learned entry's training settled: the last half of each seed's curve."""
+    rows = [c for c in learning if any(t is not None for t in c.get("trend", []))]
+    if not rows:
+        return []
+    lines = ["Did training settle? Over the last half of each training seed's validations: "
+             "Kendall's tau of cost against steps (below 0: still falling), the seeds whose "
+             "cost still rises (one-sided p < 0.05), and the largest cost there above the best "
+             "validation so far. Seeds with fewer than 4 validations in their last half are left "
+             "out.", "",
+             "| task | learned entry | seeds | Kendall's tau per seed | still rising | "
+             "largest rise above the best so far |", "|---" * 6 + "|"]
+    for c in rows:
+        ts = [t for t in c["trend"] if t is not None]
+        taus = ", ".join(f"{t['tau']:+.2f}" for t in ts)
+        rising = sum(t["p_rise"] < 0.05 for t in ts)
+        rise = max(t["max_rise"] for t in ts)
+        lines.append(f"| {c['task']} | `{c['label']}` | {len(ts)} | {taus} | {rising} of "
+                     f"{len(ts)} | {rise:.0%} |")
     return lines + [""]
 
 
