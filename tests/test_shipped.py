@@ -34,6 +34,8 @@ def test_agents_are_shipped_and_small():
                 assert (d / f).is_file(), (name, d.name, f)
             assert (d / "best_model.zip").stat().st_size < 1_000_000, (name, d.name)
             assert read_run_config(d)["train"]["seed"] == int(d.name), (name, d.name)
+        # nothing else: a half-shipped folder (``<seed>.tmp``) would ship in the package
+        assert {p.name for p in runs[0].parent.iterdir()} == {d.name for d in runs}, name
 
 
 @pytest.mark.parametrize("run", [pytest.param(r, marks=_marks(r)) for r in RUNS],
