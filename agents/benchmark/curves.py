@@ -94,11 +94,11 @@ def last_half_trend(curve: Mapping[str, np.ndarray]) -> dict[str, Any] | None:
     from scipy.stats import kendalltau
 
     cost = np.asarray(curve["cost"], float)
-    half = cost[len(cost) // 2:]
-    steps = np.asarray(curve["steps"], float)[len(cost) // 2:]
+    k = len(cost) // 2
+    half, steps = cost[k:], np.asarray(curve["steps"], float)[k:]
     if half.size < MIN_TREND_POINTS:
         return None
-    best = np.minimum.accumulate(cost)[len(cost) // 2:]
+    best = np.minimum.accumulate(cost)[k:]
     max_rise = float((half / best - 1.0).max())
     if np.ptp(half) == 0.0:
         return {"tau": 0.0, "p_rise": 1.0, "max_rise": max_rise, "points": int(half.size)}

@@ -349,14 +349,16 @@ def _learning_lines(learning: Sequence[Mapping[str, Any]]) -> list[str]:
 
 def _trend_lines(learning: Sequence[Mapping[str, Any]]) -> list[str]:
     """Whether each learned entry's training settled: the last half of each seed's curve."""
+    from smc_gym.agents.benchmark.curves import MIN_TREND_POINTS
+
     rows = [c for c in learning if any(t is not None for t in c.get("trend", []))]
     if not rows:
         return []
     lines = ["Did training settle? Over the last half of each training seed's validations: "
              "Kendall's tau of cost against steps (below 0: still falling), the seeds whose "
              "cost still rises (one-sided p < 0.05), and the largest cost there above the best "
-             "validation so far. Seeds with fewer than 4 validations in their last half are left "
-             "out.", "",
+             f"validation so far. Seeds with fewer than {MIN_TREND_POINTS} validations in their "
+             "last half are left out.", "",
              "| task | learned entry | seeds | Kendall's tau per seed | still rising | "
              "largest rise above the best so far |", "|---" * 6 + "|"]
     for c in rows:
