@@ -1028,7 +1028,7 @@ def fig3(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
             "verdict": verdict,
             "conditions": f"{label}, seed {seed}, T = 1e-4 s, "
                           f"{'2 s' if not env else format(env['time_limit'], 'g') + ' s'};"
-                          f" targets from Sec. 3.2 and eq. 8 (agents/claims.py, Fig. 3)",
+                          f" targets from Sec. 3.2 and eq. 8 (agents/claims/paper.py, Fig. 3)",
             **_record(controller, ov, seed, env, checks, failed, runs),
             "plots": {f"fig3_{k}.png": f"fig3:{k}" for k in runs if runs[k]["ran"]}}
 
@@ -1101,7 +1101,7 @@ def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
             "verdict": verdict,
             "conditions": f"{label}, seed {seed}, control_dt = 1 ms; pos_rmse over the "
                           f"commanded travel alpha x_w + op_depth, force_rmse over k_h "
-                          f"|op_depth| (agents/claims.py, Fig. 7)",
+                          f"|op_depth| (agents/claims/paper.py, Fig. 7)",
             **_record(controller, ov, seed, env, checks, failed, runs),
             "plots": {f"fig7_{k}.png": f"fig7:{k}" for k in runs}}
 
