@@ -15,7 +15,9 @@ only; fewer than ``MIN_TRAINING_SEEDS`` marked). A suite with one distinct episo
 with no interval. A ``†`` marks a suite the entry's training distribution covers (row key
 ``in_distribution``). The best ``better`` cell per column is in bold. Under each table: how many
 comparisons it makes, the Holm statement, and the cells per verdict. Then the key raw metrics,
-the compute of the learned entries, the degradation sweeps (geometric-mean score with its
+the compute of the learned entries, the head-to-head tables against the config's ``rivals``
+(the same cell, scored as cost_rival / cost_entry, one Holm family per task), the degradation
+sweeps (geometric-mean score with its
 interval and verdict per value, one Holm family per sweep) and the paper's claims, each claim
 one row: claim, where in the paper, measured, holds or not.
 """
@@ -162,16 +164,20 @@ def headline(r: Mapping[str, Any]) -> str:
             f"{verdict} · {seeds_text(r)}")
 
 
-def _family_lines(family: Mapping[str, Any], ref: str) -> list[str]:
+def _family_lines(family: Mapping[str, Any], ref: str, heads: bool = False) -> list[str]:
+    """The Holm statement under a table; ``heads``: a head-to-head table, where each cell is
+    tested against its own rival (``ref`` is then the words for it)."""
     m = family["comparisons"]
     alpha, effect = family["alpha"], family["min_effect"]
-    text = (f"{m} comparison{'s' if m != 1 else ''} against `{ref}` in this table (the "
-            f"reference's own row and the n = 1 cells are not tested). Holm's step-down "
+    against = ref if heads else f"`{ref}`"
+    untested = "the n = 1 cells" if heads else "the reference's own row and the n = 1 cells"
+    text = (f"{m} comparison{'s' if m != 1 else ''} against {against} in this table "
+            f"({untested} are not tested). Holm's step-down "
             f"correction holds the family-wise error of the {m} at {alpha * 100:g} %: `better` "
             f"and `worse` need a Holm-adjusted p < {alpha:g} and a geometric-mean ratio of at "
             f"least {1 + effect:g} or at most 1/{1 + effect:g} (the minimum effect, "
-            f"{effect * 100:g} %); an entry that fails on a seed where `{ref}` does not is "
-            f"`worse` whatever its score.")
+            f"{effect * 100:g} %); an entry that fails on a seed where {against} does not "
+            f"is `worse` whatever its score.")
     if m and family.get("p_floor") is not None and m * family["p_floor"] >= alpha:
         text += (f" With {m} comparisons no cell can pass: the bootstrap's smallest p-value is "
                  f"{family['p_floor']:.2g}; raise n_resamples.")
@@ -274,6 +280,7 @@ def markdown(result: Mapping[str, Any]) -> str:
                              f"{_fmt(c['seconds'] / c['runs'])} | "
                              f"{_fmt(c['cpu_seconds'] / c['runs'])} | {per} |")
         lines.append("")
+    lines += _rival_lines(result.get("rivals", []), result.get("rival_tables", {}))
     for sw in result["sweeps"]:
         extra = ", ".join(f"{k} = {v}" for k, v in sw.get("env", {}).items())
         lines += [f"## Degradation: {sw['task']} `{sw['scenario']}`, `{sw['field']}`"
@@ -317,6 +324,42 @@ def markdown(result: Mapping[str, Any]) -> str:
     if result.get("plots"):
         lines += ["## Plots", ""] + [f"- [{p}](plots/{p})" for p in result["plots"]] + [""]
     return "\n".join(lines)
+
+
+def _rival_lines(rivals: Sequence[Mapping[str, Any]],
+                 tables: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """Per task: every learned entry against every rival, head to head on the same seeds."""
+    lines: list[str] = []
+    for task, rows in _by_task(rivals).items():
+        suites = _order([r["suite"] for r in rows])
+        names = _order([r["reference"] for r in rows])
+        cell = {(r["entry"], r["reference"], r["suite"]): r for r in rows}
+        lines += [f"## {task}: head to head against {', '.join(f'`{n}`' for n in names)}", "",
+                  "Score = geometric mean of cost_rival / cost_entry on the same evaluation "
+                  "seeds (above 1: the learned entry is cheaper than that rival).", "",
+                  "| entry | against | " + " | ".join(f"`{s}`" for s in suites) + " |",
+                  "|---" * (len(suites) + 2) + "|"]
+        for e in _order([r["entry"] for r in rows]):
+            for n in names:
+                out = [f"`{e}`", f"`{n}`"]
+                for s in suites:
+                    r = cell.get((e, n, s))
+                    if r is None:
+                        out.append("")
+                    elif "score" not in r:
+                        out.append(_cell("failed: " + "; ".join(r.get("errors", []))[:80]))
+                    else:
+                        out.append(_cell(headline(r)))
+                lines.append("| " + " | ".join(out) + " |")
+        lines.append("")
+        family = tables.get(task)
+        if family is not None:
+            lines += _family_lines(family, "its rival", heads=True) + [""]
+        for n in names:
+            lines += _verdict_lines([r for r in rows if r["reference"] == n], n,
+                                    lambda r: f"`{r['entry']}` on `{r['suite']}`")
+        lines.append("")
+    return lines
 
 
 def _when(t: Mapping[str, Any] | None) -> str:

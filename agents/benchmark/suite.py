@@ -22,7 +22,8 @@ reproduce. Reading order of a run:
    95 %
    paired bootstrap interval, two-level over training seeds; share of seeds won; failures and
    the ratio of mean costs), and makes each table (a task's suites, a sweep) one Holm family
-   for the verdicts better / worse / no difference / n = 1;
+   for the verdicts better / worse / no difference / n = 1; :func:`rival_rows` scores every
+   learned entry against each of the config's ``rivals`` the same way, one family per task;
 4. :mod:`smc_gym.agents.benchmark.report` writes ``results.json``, ``results.csv``, ``results.md``
 and the plots.
 """
@@ -35,7 +36,7 @@ import json
 import os
 import time
 import traceback
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -102,10 +103,14 @@ SCHEMA: dict[str, Any] = {
         "sweeps": {"type": "array", "items": _SWEEP},
         "claims": {"type": "array", "items": {"enum": list(CLAIMS)}, "uniqueItems": True},
         "timeseries": {"type": "boolean"},
+        # labels of baseline entries (a re-tuned SMC, say) that every learned entry is also
+        # tested against head to head, on the same seeds
+        "rivals": {"type": "array", "items": {"type": "string", "minLength": 1},
+                   "uniqueItems": True},
     },
 }
 DEFAULTS = {"description": "", "reference": "smc", "episodes": 100, "suites": [], "sweeps": [],
-            "claims": [], "timeseries": True}
+            "claims": [], "timeseries": True, "rivals": []}
 
 
 # --- config --------------------------------------------------------------------------------------
@@ -374,8 +379,23 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
     if len(set(labels)) != len(labels):
         dup = next(x for x in labels if labels.count(x) > 1)
         raise ConfigError(f"entries: two entries are labelled {dup!r}; give one a label")
+    _check_rivals(cfg["rivals"], entries, cfg["reference"])
     cfg.update(suites=suites, sweeps=sweeps, entries=entries)
     return cfg
+
+
+def _check_rivals(rivals: Sequence[str], entries: Sequence[Mapping[str, Any]],
+                  reference: str) -> None:
+    """A rival is the label of a baseline entry other than the reference."""
+    baselines = [e["label"] for e in entries
+                 if e["kind"] == "baseline" and e["label"] != reference]
+    for i, r in enumerate(rivals):
+        if r == reference:
+            raise ConfigError(f"rivals[{i}]: {r!r} is the reference, which every entry is "
+                              f"scored against already; name another baseline entry")
+        if r not in baselines:
+            raise ConfigError(f"rivals[{i}]: {r!r} is not the label of a baseline entry; "
+                              f"accepted: {', '.join(baselines) or 'none (add one to entries)'}")
 
 
 # --- cells ---------------------------------------------------------------------------------------
@@ -623,15 +643,19 @@ def _eval_key(task: str, ref: str, scenario: str, env: Mapping[str, Any],
 
 
 def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapping[str, Any],
-                 task: str, scenario: str, env: Mapping[str, Any], n: int) -> dict[str, Any]:
+                 task: str, scenario: str, env: Mapping[str, Any], n: int,
+                 against: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """One entry on one suite (or sweep point): pooled metrics and the score against the
     reference on the same seeds, across the entry's strata (a family of one test until
-    :func:`aggregate` makes the table's family)."""
+    :func:`aggregate` makes the table's family); against the baseline stratum ``against``
+    (a rival) instead of the reference if given."""
     from smc_gym.agents.core.seeds import eval_seeds
     from smc_gym.agents.core.stats import compare, describe
 
     seeds = list(eval_seeds(n))
-    ref_out = outputs.get(_eval_key(task, cfg["reference"], scenario, env, seeds))
+    base = against or {"ref": cfg["reference"]}
+    ref_out = outputs.get(_eval_key(task, base["ref"], scenario, env, seeds,
+                                    base.get("controller")))
     strata, errors = [], []
     for s in entry["strata"]:
         o = outputs.get(_eval_key(task, s["ref"], scenario, env, seeds, s.get("controller")))
@@ -652,7 +676,8 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
     block["failures"] = int(sum(m["failed"] for m in pooled))
     ref_cost = [m["cost"] for m in ref_rows]
     ref_failed = [float(m["failed"]) for m in ref_rows]
-    is_reference = entry["kind"] == "baseline" and entry["strata"][0]["ref"] == cfg["reference"] \
+    is_reference = against is None and entry["kind"] == "baseline" \
+        and entry["strata"][0]["ref"] == cfg["reference"] \
         and not entry["strata"][0].get("controller")
     block["score"] = compare([[m["cost"] for m in rows] for rows in strata],
                              [ref_cost] * len(strata),
@@ -761,7 +786,41 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
                 if sc is not None:
                     p.update({k: sc[k] for k in SWEEP_SCORE_KEYS})
         sweeps.append({**sw, "curves": curves, "family": family})
-    return {"rows": rows, "tables": tables, "sweeps": sweeps}
+    rivals, rival_tables = rival_rows(cfg, outputs)
+    return {"rows": rows, "tables": tables, "sweeps": sweeps, "rivals": rivals,
+            "rival_tables": rival_tables}
+
+
+def rival_rows(cfg: Mapping[str, Any], outputs: Mapping[str, Any]
+               ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """Every learned entry against every rival (``cfg["rivals"]``: baseline entries such as an
+    SMC re-tuned on the entry's training distribution), head to head on the same seeds of each
+    suite both are scored on: the score is cost_rival / cost_entry, with the statistics of the
+    main tables. Each task's rival comparisons are one Holm family of their own."""
+    from smc_gym.agents.core.stats import apply_holm
+
+    by_label = {e["label"]: e for e in cfg["entries"]}
+    out = []
+    for name in cfg["rivals"]:
+        rival = by_label[name]
+        (stratum,) = rival["strata"]
+        for e in cfg["entries"]:
+            if e["kind"] == "baseline":
+                continue
+            for suite in cfg["suites"]:
+                if suite["task"] not in e["tasks"] or suite["task"] not in rival["tasks"]:
+                    continue
+                block = _score_block(cfg, outputs, e, suite["task"], suite["scenario"],
+                                     suite["env"], suite["episodes"], against=stratum)
+                out.append({"task": suite["task"], "suite": suite["name"],
+                            "scenario": suite["scenario"], "entry": e["label"],
+                            "kind": e["kind"], "reference": name,
+                            "training_seeds": [s["seed"] for s in e["strata"]],
+                            **{k: block[k] for k in ("n_strata", "n_episodes", "errors")},
+                            **({"score": block["score"]} if "score" in block else {})})
+    tables = {task: apply_holm([r["score"] for r in out if r["task"] == task and "score" in r])
+              for task in dict.fromkeys(r["task"] for r in out)}
+    return out, tables
 
 
 # --- the run -------------------------------------------------------------------------------------

@@ -6,6 +6,9 @@ description: 'Bilateral, both sides tuned with the same budget on randomized: th
   budget, five training seeds; the SMC re-tuned for sponge alone (smc-sponge).'
 episodes: 100
 timeseries: false
+rivals:
+- smc-tuned-randomized
+- smc-sponge
 entries:
 - baseline: smc-sponge
 - baseline: smc

@@ -5,6 +5,9 @@ description: 'Measurement delay (contact): the SMC, the SMC re-tuned on a 48-can
   the residual hybrid trained with delay, one seed.'
 episodes: 100
 timeseries: false
+rivals:
+- smc-delay
+- smc-tuned-delay
 entries:
 - baseline: smc-delay
 - baseline: smc

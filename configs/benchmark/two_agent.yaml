@@ -23,3 +23,5 @@ suites:
   - {task: bilateral, scenario: steel}
   - {task: bilateral, scenario: randomized}
 timeseries: true
+# every learned entry also head to head against the SMC re-tuned for sponge
+rivals: [smc-sponge]
