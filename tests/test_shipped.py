@@ -38,6 +38,19 @@ def test_agents_are_shipped_and_small():
         assert {p.name for p in runs[0].parent.iterdir()} == {d.name for d in runs}, name
 
 
+def test_every_shipped_agent_pools_five_training_seeds_of_one_code():
+    """A method claim needs MIN_TRAINING_SEEDS training seeds, and a pool of seeds trained by
+    different code would mix two methods."""
+    from smc_gym.agents.core.stats import MIN_TRAINING_SEEDS
+
+    want = [str(s) for s in range(1, MIN_TRAINING_SEEDS + 1)]
+    for name in AGENTS:
+        runs = shipped_runs(name)
+        assert [d.name for d in runs] == want, name
+        codes = {json.loads((d / "versions.json").read_text())["code"] for d in runs}
+        assert len(codes) == 1, (name, codes)
+
+
 @pytest.mark.parametrize("run", [pytest.param(r, marks=_marks(r)) for r in RUNS],
                          ids=[f"{r.parent.name}/{r.name}" for r in RUNS])
 def test_every_shipped_seed_reproduces_its_recorded_score(run):
