@@ -1,8 +1,9 @@
 name: delay
 description: 'Measurement delay (contact): the SMC, the SMC re-tuned on a 48-candidate
   grid (smc-delay), the SMC''s gains tuned by smc-gym tune with 600 CPU-s, and the
-  gain-scheduled hybrid whose PPO settings got the same 600 CPU-s, five training seeds;
-  the residual hybrid trained with delay, one seed.'
+  gain-scheduled hybrid whose PPO settings got the same 600 CPU-s, five training seeds,
+  without and with an observation history in its search (the last 4 observations and actions,
+  chosen by a second 600 CPU-s study); the residual hybrid trained with delay, one seed.'
 episodes: 100
 timeseries: false
 rivals:
@@ -25,6 +26,14 @@ entries:
   - 4
   - 5
   label: scheduled-ppo-tuned
+- train: configs/train/contact_scheduled_ppo_delay_memory_tuned.yaml
+  seeds:
+  - 1
+  - 2
+  - 3
+  - 4
+  - 5
+  label: scheduled-ppo-memory-tuned
 - train: configs/train/contact_residual_ppo_delay.yaml
   seeds:
   - 1
