@@ -3,7 +3,8 @@ description: 'Measurement delay (contact): the SMC, the SMC re-tuned on a 48-can
   grid (smc-delay), the SMC''s gains tuned by smc-gym tune with 600 CPU-s, and the
   gain-scheduled hybrid whose PPO settings got the same 600 CPU-s, five training seeds,
   without and with an observation history in its search (the last 4 observations and actions,
-  chosen by a second 600 CPU-s study); the residual hybrid trained with delay, one seed.'
+  chosen by a second 600 CPU-s study) and with a recurrent policy (RecurrentPPO, chosen by a
+  third); the residual hybrid trained with delay, one seed.'
 episodes: 100
 timeseries: false
 rivals:
@@ -34,6 +35,14 @@ entries:
   - 4
   - 5
   label: scheduled-ppo-memory-tuned
+- train: configs/train/contact_scheduled_recurrent_ppo_delay_tuned.yaml
+  seeds:
+  - 1
+  - 2
+  - 3
+  - 4
+  - 5
+  label: scheduled-recurrent-ppo-tuned
 - train: configs/train/contact_residual_ppo_delay.yaml
   seeds:
   - 1
