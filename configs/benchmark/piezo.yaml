@@ -14,6 +14,8 @@ description: >
 reference: smc
 episodes: 100
 timeseries: false
+# every learned entry also head to head against the SMC's gains tuned with the learners' budget
+rivals: [smc-tuned]
 entries:
   - baseline: smc-paper
   - baseline: pi-pid
