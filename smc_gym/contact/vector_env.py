@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from typing import Any
 
-from gymnasium.vector import AutoresetMode
+from gymnasium.vector import AutoresetMode, VectorEnv
 
 from smc_gym.contact.env import Contact1DEnv
 from smc_gym.vector import SimVectorEnv
 
 
-class Contact1DVectorEnv(SimVectorEnv):
+# VectorEnv again among the direct bases (the MRO is unchanged: SimVectorEnv already derives
+# from it): skrl's wrap_env(env, wrapper="auto") looks for a gymnasium class among
+# type(env).__bases__ and type(env.unwrapped).__bases__ only, not the whole MRO.
+class Contact1DVectorEnv(SimVectorEnv, VectorEnv):
     """``num_envs`` copies of ``smc_gym/Contact1D-v0`` stepped in one call of the physics kernel.
 
     ## Description

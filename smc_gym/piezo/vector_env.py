@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from typing import Any
 
-from gymnasium.vector import AutoresetMode
+from gymnasium.vector import AutoresetMode, VectorEnv
 
 from smc_gym.piezo.env import Piezo1DEnv
 from smc_gym.vector import SimVectorEnv
 
 
-class Piezo1DVectorEnv(SimVectorEnv):
+# VectorEnv again among the direct bases (the MRO is unchanged: SimVectorEnv already derives
+# from it): skrl's wrap_env(env, wrapper="auto") looks for a gymnasium class among
+# type(env).__bases__ and type(env.unwrapped).__bases__ only, not the whole MRO.
+class Piezo1DVectorEnv(SimVectorEnv, VectorEnv):
     """``num_envs`` copies of ``smc_gym/Piezo1D-v0`` stepped in one call of the physics kernel.
 
     The task, observation, action, reward and episode end are those of
