@@ -11,7 +11,16 @@ This is the only package of ``smc_gym`` that imports ``pettingzoo``.
 
 from __future__ import annotations
 
-import pettingzoo
+try:
+    import pettingzoo
+except ModuleNotFoundError as exc:
+    if exc.name != "pettingzoo":
+        raise
+    # a ModuleNotFoundError still (an ImportError) naming pettingzoo, so code that maps a
+    # missing module to its extra (the smc-gym CLI) keeps working
+    raise ModuleNotFoundError(
+        'smc_gym.pz needs PettingZoo, which is not installed; install the marl extra: '
+        'pip install "smc-gym[marl]"', name="pettingzoo") from None
 
 from smc_gym.pz import bilateral_v0
 
