@@ -431,7 +431,8 @@ def _bad_case(d: Path, case: str) -> tuple[str, str]:
         needle = "p.yaml' does not exist; a policy file needs a sidecar"
     elif case == "sidecar-unknown-key":
         sidecar["obs_mean"] = [0.0] * 11
-        needle = "unknown key 'obs_mean'; accepted: description, obs_norm, output"
+        needle = ("unknown key 'obs_mean' (did you mean 'obs_norm'?); accepted: description, "
+                  "obs_norm, output")
     elif case == "sidecar-no-output":
         del sidecar["output"]
         needle = "'output' is a required property"

@@ -63,7 +63,7 @@ import numpy as np
 import yaml
 
 from smc_gym.baselines.protocol import Controller, as_mask
-from smc_gym.config import ConfigError
+from smc_gym.config import ConfigError, suggest
 from smc_gym.tasks import TASK_SPECS
 
 #: file suffix -> format
@@ -101,10 +101,19 @@ class OutsidePolicyError(ConfigError):
     accepts (the message is one line)."""
 
 
+#: a line that already names its exception (``RuntimeError: mat1 and mat2 ...``): TorchScript
+#: puts the original error's own type and message on the last line of the one it raises
+_NAMED_LINE = re.compile(r"(?:[A-Za-z_][\w.]*\.)?[A-Za-z_]\w*(?:Error|Exception|Warning): ")
+
+
 def _brief(exc: BaseException) -> str:
-    """One line of an exception: the last non-empty line (TorchScript puts the cause last)."""
+    """One line of an exception: the last non-empty line (TorchScript puts the cause last),
+    prefixed with the exception's type unless the line names one already."""
     lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
-    return f"{type(exc).__name__}: {lines[-1]}" if lines else type(exc).__name__
+    if not lines:
+        return type(exc).__name__
+    last = lines[-1]
+    return last if _NAMED_LINE.match(last) else f"{type(exc).__name__}: {last}"
 
 
 @cache
@@ -285,12 +294,40 @@ def _import(module: str, ref: str) -> Any:
         if exc.name and module.startswith(exc.name):
             raise OutsidePolicyError(f"{ref!r}: cannot import module {exc.name!r} (not on "
                                      f"sys.path nor in the working directory {cwd!r})"
-                                     ) from None
+                                     f"{_moved_hint(module, exc.name, ref)}") from None
         raise OutsidePolicyError(f"{ref!r}: importing module {module!r} raised "
                                  f"{_brief(exc)}") from None
     except Exception as exc:
         raise OutsidePolicyError(f"{ref!r}: importing module {module!r} raised "
                                  f"{_brief(exc)}") from None
+
+
+#: top-level packages of smc-gym before they moved under ``smc_gym`` (``import baselines``,
+#: ``from agents.learning import ...``); smc-gym installs no package of these names
+MOVED = ("baselines", "agents")
+
+
+def _moved_hint(module: str, missing: str, ref: str) -> str:
+    """``; baselines/ and agents/ install as smc_gym.baselines and smc_gym.agents: write
+    'smc_gym.baselines.contact:...'`` for a reference in the old names, else ``""``.
+
+    Only when the old top-level package itself is missing, or the new name exists: a user's
+    own ``agents`` package that lacks a submodule gets the plain error."""
+    root = module.partition(".")[0]
+    if root not in MOVED:
+        return ""
+    new_module = f"smc_gym.{module}"
+    try:
+        exists = importlib.util.find_spec(new_module) is not None
+    except (ImportError, ValueError):
+        exists = False
+    if missing != root and not exists:
+        return ""
+    moved = (f"; smc-gym's {root}/ installs as smc_gym.{root} (the old top-level name "
+             f"{root!r} is gone)")
+    if exists:
+        return f"{moved}: write {'smc_gym.' + split_pin(ref)[0]!r}"
+    return f"{moved}, but there is no module {new_module!r} either"
 
 
 def resolve_callable(ref: str) -> tuple[Callable[..., Any], list[Path]]:
@@ -463,9 +500,10 @@ def _schema_error(raw: Any, where: str) -> None:
     at = f"{key}: " if key else ""
     if e.validator == "additionalProperties":
         accepted = sorted(e.schema.get("properties", {}))
-        extra = sorted(set(e.instance) - set(accepted))[0]
-        msg = f"unknown key {f'{key}.{extra}' if key else extra!r}; accepted: " \
-              f"{', '.join(accepted)}"
+        extra = sorted(set(e.instance) - set(accepted), key=str)[0]
+        name = f"{key}.{extra}" if key else str(extra)
+        hint = suggest(name, [f"{key}.{a}" if key else a for a in accepted])
+        msg = f"unknown key {name!r}{hint}; accepted: {', '.join(accepted)}"
     elif e.validator == "enum":
         msg = f"{at}{e.instance!r} is not accepted; accepted: " \
               f"{', '.join(map(str, e.validator_value))}"
@@ -666,8 +704,13 @@ class _Onnx:
             self.session = ort.InferenceSession(str(path), opts,
                                                 providers=["CPUExecutionProvider"])
         except Exception as exc:
+            hint = ""
+            if "external data" in str(exc).lower():
+                hint = (f"; the graph keeps its weights in a separate file (torch.onnx.export "
+                        f"writes {path.name + '.data'!r}): keep it beside the model under the "
+                        f"name it was written with")
             raise OutsidePolicyError(f"cannot load ONNX file {str(path)!r}: {_brief(exc)}"
-                                     ) from None
+                                     f"{hint}") from None
         inputs, outputs = self.session.get_inputs(), self.session.get_outputs()
         where = f"ONNX file {str(path)!r}"
         if len(inputs) != 1 + n_state:
@@ -727,9 +770,10 @@ class FilePolicyController:
             raise
         except Exception as exc:
             raise OutsidePolicyError(
-                f"{self.policy.label} failed on observations of shape {z.shape} at "
-                f"{_step_text(int(self._steps.max(initial=0)), self.control_dt)}: "
-                f"{_brief(exc)}") from None
+                f"{self.policy.label} failed at "
+                f"{_step_text(int(self._steps.max(initial=0)), self.control_dt)} on "
+                f"observations of shape {z.shape}: {_brief(exc)}; a {self.task} policy takes "
+                f"float32 observations of shape (batch, {self.obs_dim})") from None
         output = self.policy.sidecar.output
         a = check_actions(raw, self.policy.label, self.num_envs, self.act_dim, self._steps,
                           self.control_dt, bounded=output == "action")
