@@ -84,9 +84,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"smc-gym: error: {where}{exc.strerror or one_line(exc)}", file=sys.stderr)
         return EXIT_FAILURE
     except Exception as exc:
-        message = missing_extra(exc) if isinstance(exc, ModuleNotFoundError) else None
+        message = (missing_extra(exc, f"the {args.verb} command")
+                   if isinstance(exc, ModuleNotFoundError) else None)
         if message is not None:  # an optional dependency, not a bug
-            print(f"smc-gym: error: {args.verb} {message}", file=sys.stderr)
+            print(f"smc-gym: error: {message}", file=sys.stderr)
             return EXIT_USAGE
         traceback.print_exc()
         print(f"smc-gym: internal error: {type(exc).__name__}: {one_line(exc)}\n"

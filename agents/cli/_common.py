@@ -22,16 +22,82 @@ EXTRAS = {"torch": "rl", "stable_baselines3": "rl", "sb3_contrib": "rl", "pettin
           "onnxscript": "onnx-export"}
 
 
-def missing_extra(exc: ModuleNotFoundError) -> str | None:
-    """The one-line message for an optional dependency that is not installed, or ``None`` if
-    ``exc`` is about another module (which would be a bug)."""
+def missing_extra(exc: ModuleNotFoundError, what: str = "this command") -> str | None:
+    """The one-line message for an optional dependency that is not installed (``what``: who
+    needs it, e.g. ``the train command``), or ``None`` if ``exc`` is about another module
+    (which would be a bug)."""
     root = (exc.name or "").partition(".")[0]
     extra = EXTRAS.get(root)
     if extra is None:
         return None
     hint = ' (install the CPU build first: pip install "torch==2.13.0")' if extra == "rl" else ""
-    return (f"this needs {root}, which is not installed; install the {extra!r} extra: "
+    return (f"{what} needs {root}, which is not installed; install the {extra} extra: "
             f'pip install "smc-gym[{extra}]"{hint}')
+
+
+#: The unit of every episode metric, by name (SI; ``1`` a dimensionless ratio or share, ``-`` a
+#: flag; ``{u}`` the task's actuator command unit, :func:`command_unit`). The metric functions
+#: (``smc_gym.metrics``, ``smc_gym.piezo.metrics``) state units in their docstrings only and
+#: ``smc_gym.tasks.TaskSpec`` has no field for them, so the command line keeps this one table,
+#: by metric name as the tasks share names and units; a test checks that every metric each
+#: task reports is in it.
+METRIC_UNITS: dict[str, str] = {
+    # tracking and force errors
+    "track_rmse": "m", "track_max": "m", "pos_rmse": "m", "pos_nrmse": "1", "force_nrmse": "1",
+    "force_exceed_rms": "N", "force_exceed_max": "N", "force_deficit_rms": "N",
+    "force_rms": "N", "force_rmse": "N", "free_force_rms": "N", "impact_peak": "N",
+    "impact_force_err": "N", "passivity_min": "J",
+    # the actuator command
+    "u_tv": "{u}/s", "u_tv_m": "{u}/s", "u_tv_s": "{u}/s", "u_rms": "{u}", "u_hf": "1",
+    "sat_frac": "1", "sat_frac_m": "1", "sat_frac_s": "1",
+    # the episode
+    "contact_frac": "1", "cost": "1", "failed": "-",
+}
+
+
+def command_unit(task: str) -> str:
+    """The unit of ``task``'s actuator command: the unit of the actuator limit its nominal model
+    carries, the first field of ``TaskSpec.nominal_cls`` with a ``max`` in its name that is an
+    env parameter with a unit (``u_max`` in ``unit``, ``f_max_m`` in N, ``v_max`` in V)."""
+    import dataclasses
+
+    from smc_gym.tasks import TASK_SPECS
+
+    spec = TASK_SPECS[task]
+    units = {f.name: f.metadata.get("unit", "") for f in dataclasses.fields(spec.params_cls)}
+    for f in dataclasses.fields(spec.nominal_cls):
+        if "max" in f.name.split("_") and units.get(f.name):
+            return units[f.name]
+    return "command unit"
+
+
+def metric_unit(task: str, metric: str) -> str:
+    """The unit of ``metric`` of ``task`` (:data:`METRIC_UNITS`; ``""`` if it has none listed,
+    e.g. a controller's own diagnostic)."""
+    unit = METRIC_UNITS.get(metric, "")
+    return unit.replace("{u}", command_unit(task)) if "{u}" in unit else unit
+
+
+def failure_text(failure: str, t_end: float | None = None) -> str:
+    """``FAILED at t = 0.231 s: left the workspace |x| > x_limit`` (``""`` for no failure)."""
+    if not failure:
+        return ""
+    at = f" at t = {t_end:.4g} s" if t_end is not None else ""
+    return f"FAILED{at}: {failure}"
+
+
+def failure_summary(failures: Iterable[tuple[int, str]], limit: int = 3) -> str:
+    """What failed, by kind, from ``(seed, failure)`` pairs of the failed episodes:
+    ``left the workspace |x| > x_limit (seeds 1000003, 1000007), non-finite state (seed 9)``."""
+    by_kind: dict[str, list[int]] = {}
+    for seed, failure in failures:
+        by_kind.setdefault(failure or "unnamed failure", []).append(int(seed))
+    parts = []
+    for kind, seeds in by_kind.items():
+        shown = ", ".join(str(s) for s in seeds[:limit])
+        more = f" and {len(seeds) - limit} more" if len(seeds) > limit else ""
+        parts.append(f"{kind} (seed{'s' if len(seeds) > 1 else ''} {shown}{more})")
+    return ", ".join(parts)
 
 
 class UsageError(Exception):
@@ -204,6 +270,7 @@ def format_table(rows: list[dict[str, Any]], columns: list[str]) -> str:
     return "\n".join([line, sep, *body])
 
 
-__all__ = ["EXIT_FAILURE", "EXIT_OK", "EXIT_USAGE", "ConfigError", "OutputError", "Parser",
-           "StagedOutputs", "UsageError", "check_env_keys", "format_table", "output_dir",
+__all__ = ["EXIT_FAILURE", "EXIT_OK", "EXIT_USAGE", "METRIC_UNITS", "ConfigError", "OutputError",
+           "Parser", "StagedOutputs", "UsageError", "check_env_keys", "command_unit",
+           "failure_summary", "failure_text", "format_table", "metric_unit", "output_dir",
            "output_path", "overrides", "seed_arg"]

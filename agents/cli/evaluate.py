@@ -23,7 +23,9 @@ from smc_gym.agents.cli._common import (
     StagedOutputs,
     UsageError,
     check_env_keys,
+    failure_summary,
     format_table,
+    metric_unit,
     output_path,
     overrides,
 )
@@ -90,10 +92,13 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(strict_json(summary))
         return 0
-    rows = [{"metric": k, **v} for k, v in summary["metrics"].items()]
+    rows = [{"metric": k, **v, "unit": metric_unit(task, k)}
+            for k, v in summary["metrics"].items()]
+    failed = [(t.meta["seed"], t.meta["failure"]) for t in trajs if t.meta["failure"]]
+    what = f": {failure_summary(failed)}" if failed else ""
     print(f"{label} on {task}/{scenario}: {summary['episodes']} episodes (evaluation seeds "
-          f"{seeds[0]}..{seeds[-1]}), {summary['failures']} failures")
-    print(format_table(rows, ["metric", "mean", "iqm", "min", "max", "n"]))
+          f"{seeds[0]}..{seeds[-1]}), {summary['failures']} failures{what}")
+    print(format_table(rows, ["metric", "mean", "iqm", "min", "max", "n", "unit"]))
     if ref is not None:
         r = summary["reference_cost"]
         print(f"SMC on the same seeds: cost mean {r['mean']:.4g}, IQM {r['iqm']:.4g}; "
@@ -123,8 +128,9 @@ def score_line(sc: dict) -> str:
     """The benchmark's headline figures of one comparison, as one line."""
     ci = sc["score_ci"]
     interval = f" [{ci[0]:.4g}, {ci[1]:.4g}]" if ci else " (n = 1, no interval)"
-    return (f"geometric mean {sc['score_geomean']:.4g}{interval}, won {sc['p_improve']:.2f} of "
-            f"{sc['distinct_episodes']} distinct episodes, {sc['failures']} failures "
+    return (f"geometric mean {sc['score_geomean']:.4g}{interval}, share of seeds won "
+            f"{sc['p_improve']:.4g} ({sc['wins']} won, {sc['ties']} tied of "
+            f"{sc['distinct_episodes']} distinct episodes), {sc['failures']} failures "
             f"({sc['failures_reference']} for the SMC), mean-ratio {sc['mean_ratio']:.4g}: "
             f"{sc['verdict']}" + (f" ({sc['interval_covers']})" if sc["interval_covers"] else ""))
 

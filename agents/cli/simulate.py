@@ -8,7 +8,9 @@ import argparse
 from smc_gym.agents.cli._common import (
     StagedOutputs,
     check_env_keys,
+    failure_text,
     format_table,
+    metric_unit,
     output_path,
     overrides,
     seed_arg,
@@ -65,11 +67,21 @@ def run(args: argparse.Namespace) -> None:
                            "scenario": scenario_name, "controller": args.controller,
                            "seed": args.seed}))
     else:
+        failed = failure_text(traj.meta["failure"], _end_time(traj))
         print(f"{args.task} / {scenario_name} / {args.controller} / seed {args.seed}"
-              + (f"  FAILED: {traj.meta['failure']}" if traj.meta["failure"] else ""))
-        print(format_table([{"metric": k, "value": v} for k, v in m.items()],
-                           ["metric", "value"]))
+              + (f"  {failed}" if failed else ""))
+        print(format_table([{"metric": k, "value": v, "unit": metric_unit(args.task, k)}
+                            for k, v in m.items()], ["metric", "value", "unit"]))
+        if failed:
+            print("the metrics cover the samples before the failure; the cost includes the "
+                  "failure's penalty")
         for what, p in (("trajectory", out), ("plot", plot)):
             if p:
                 print(f"wrote {what} {p}")
 
+
+
+def _end_time(traj) -> float | None:
+    """The time of an episode's last recorded sample [s] (where a failed one ended)."""
+    t = traj.signals.get("t")
+    return float(t[-1]) if t is not None and len(t) else None
