@@ -33,8 +33,8 @@ KINDS = {
     "integration": ["test_bad_inputs.py", "test_benchmark.py", "test_bilateral_cli.py",
                     "test_bilateral_gaming.py", "test_claims.py", "test_cli.py",
                     "test_contact_gaming.py", "test_golden.py", "test_outside_policies.py",
-                    "test_reward_mirrors_cost.py", "test_rivals.py", "test_shipped.py",
-                    "test_tune.py"],
+                    "test_reward_mirrors_cost.py", "test_rivals.py", "test_rough_edges.py",
+                    "test_shipped.py", "test_tune.py"],
 }
 _KIND_OF = {name: kind for kind, names in KINDS.items() for name in names}
 
