@@ -38,3 +38,9 @@ lint: setup
 
 clean:
 	rm -rf $(VENV) demo results .pytest_cache
+
+# build the sdist and the wheel, check the wheel holds the source tree, install it into fresh
+# venvs outside the checkout and run it there (scripts/wheel_smoke.sh; CI runs it too)
+.PHONY: wheel-check
+wheel-check:
+	PYTHON=$(PYTHON) bash scripts/wheel_smoke.sh
