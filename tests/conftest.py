@@ -24,7 +24,7 @@ KINDS = {
              "test_contact_baselines.py", "test_contact_env.py", "test_contact_physics.py",
              "test_conventions.py", "test_curves.py", "test_docs.py", "test_evaluate.py",
              "test_history.py",
-             "test_layout.py", "test_metrics.py", "test_piezo_baselines.py",
+             "test_layout.py", "test_metrics.py", "test_packaging.py", "test_piezo_baselines.py",
              "test_piezo_env.py", "test_piezo_physics.py", "test_pz_bilateral.py",
              "test_scheduled.py", "test_scenarios_sampling.py", "test_seeds.py", "test_stats.py",
              "test_train_configs.py", "test_vector_env.py"],
