@@ -216,6 +216,9 @@ class SimVectorEnv(SubEnvAttributes, VectorEnv):
         self._no_clip = np.zeros(n, dtype=np.bool_)
         self._float_keys = (*self.signals, *(key for key, _ in self._reward_keys))
         self._started = False
+        #: ``False``: ``step`` returns an empty ``info`` and builds none (an evaluation engine
+        #: that reads the true signals from ``sim.sig``, smc_gym.agents.core.rollout)
+        self.step_info = True
 
     # -- what a task provides -------------------------------------------------------------------
     def _draw(self, rng: np.random.Generator) -> tuple[Any, int]:
@@ -342,7 +345,8 @@ class SimVectorEnv(SubEnvAttributes, VectorEnv):
             self._pending = terminated | truncated
         else:
             self._pending = ended
-        infos.update(self._infos(clipped))
+        if self.step_info:
+            infos.update(self._infos(clipped))
         return sim.obs.copy(), rewards, terminated, truncated, infos
 
     def render(self) -> tuple[np.ndarray, ...] | None:

@@ -290,13 +290,13 @@ def test_rerun_resumes_from_the_cells_and_recomputes_exactly_a_deleted_one(tmp_p
                                                                          monkeypatch):
     cfg = load_config(_config(tmp_path, TWO_SUITES))
     calls: list[dict] = []
-    real = benchmark.run_cell
+    real = benchmark.run_group
 
-    def counting(cell):
-        calls.append(cell)
-        return real(cell)
+    def counting(cells):  # cells run in groups, one rollout each (test_eval_engine.py)
+        calls.extend(cells)
+        return real(cells)
 
-    monkeypatch.setattr(benchmark, "run_cell", counting)
+    monkeypatch.setattr(benchmark, "run_group", counting)
     out = tmp_path / "out"
 
     def run() -> dict:
@@ -337,8 +337,8 @@ def test_a_stored_cell_of_other_code_is_recomputed_not_reused(tmp_path, monkeypa
     out = tmp_path / "out"
     run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
     calls: list[dict] = []
-    real = benchmark.run_cell
-    monkeypatch.setattr(benchmark, "run_cell", lambda cell: calls.append(cell) or real(cell))
+    real = benchmark.run_group
+    monkeypatch.setattr(benchmark, "run_group", lambda cells: calls.extend(cells) or real(cells))
     run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
     assert calls == []
     monkeypatch.setattr(rollout, "code_version", lambda *a, **k: "0123456789abcdef")
@@ -556,7 +556,7 @@ def test_a_sweep_takes_the_configs_episodes_by_default():
     for episodes in (10, 40):
         cfg = resolve({**copy.deepcopy(TINY), "episodes": episodes, "sweeps": [sweep]})
         assert cfg["sweeps"][0]["episodes"] == episodes
-    assert {sw["episodes"] for sw in load_config(REPO / "configs/benchmark/quick.yaml")[
+    assert {sw["episodes"] for sw in load_config(REPO / "configs/benchmark/sweeps.yaml")[
         "sweeps"]} == {100}
 
 

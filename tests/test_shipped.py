@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from smc_gym.agents.benchmark.suite import resolve, shipped_agents, shipped_runs
@@ -54,12 +55,18 @@ def test_every_shipped_agent_pools_five_training_seeds_of_one_code():
 @pytest.mark.parametrize("run", [pytest.param(r, marks=_marks(r)) for r in RUNS],
                          ids=[f"{r.parent.name}/{r.name}" for r in RUNS])
 def test_every_shipped_seed_reproduces_its_recorded_score(run):
-    # all 100 episodes, batched as recorded: a closed loop amplifies the policy's rounding, and a
-    # batch of another size rounds differently (up to 1e-4 of a residual's cost, measured)
+    # all 100 episodes, batched as recorded. On the CPU that recorded them the costs are equal
+    # bit for bit; on another, torch's CPU kernels (MKL's sgemm, ATen's vectorised tanh) round
+    # some actions differently and the closed loop amplifies it: on an AVX-512 Xeon against the
+    # recording machine, contact_ppo/1 moved by 5e-9 of its cost, contact_residual_ppo/1 by up
+    # to 1.3 % on one episode and 1.5e-4 in the mean log cost. The check is what a verdict can
+    # see: every episode within 5 %, the mean log cost within a tenth of the 1 % minimum effect.
     score = json.loads((run / "score.json").read_text())
     task, factory, _ = run_factory(run)
     rows = evaluate_batched(task, factory, score["scenario"], score["seeds"])
-    assert [m["cost"] for m in rows] == pytest.approx(score["cost"], rel=1e-9)
+    log_ratio = np.log(np.array([m["cost"] for m in rows]) / np.array(score["cost"]))
+    assert np.abs(log_ratio).max() < 0.05, np.abs(log_ratio).max()
+    assert abs(log_ratio.mean()) < 1e-3, log_ratio.mean()
 
 
 def _config(**entry):

@@ -498,6 +498,75 @@ def run_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
                 "traceback": traceback.format_exc(), "seconds": time.perf_counter() - t0}
 
 
+#: rows of one lockstep rollout of evaluation cells (:func:`group_cells`): five suites of 100
+#: episodes, the size of a chunk of ``rollout_batched``
+GROUP_ROWS = 512
+
+
+def group_cells(cells: Sequence[Mapping[str, Any]]) -> list[list[dict[str, Any]]]:
+    """The cells in groups that one lockstep rollout computes
+    (``smc_gym.agents.core.rollout.evaluate_group``): evaluation cells of one reference (a
+    baseline or a run folder, whose rows are independent), task, controller overrides and
+    version, at most :data:`GROUP_ROWS` episodes a group; every other cell alone. A group's
+    cells are each what they would be alone, bit for bit (``tests/test_eval_engine.py``); a
+    group only loads the policy once and runs one forward pass per step for all its suites."""
+    from smc_gym.agents.learning.refs import reference_kind
+
+    groups: dict[str, list[list[dict[str, Any]]]] = {}
+    out: list[list[dict[str, Any]]] = []
+    for c in cells:
+        kind = None
+        if c["kind"] == "eval":
+            try:
+                kind = reference_kind(c["ref"])
+            except ConfigError:
+                kind = None
+        if kind not in ("baseline", "run"):
+            out.append([dict(c)])
+            continue
+        key = json.dumps([c["task"], c["ref"], c.get("controller"), c["version"]],
+                         sort_keys=True, default=str)
+        chunks = groups.setdefault(key, [[]])
+        if chunks[-1] and sum(len(x["seeds"]) for x in chunks[-1]) + len(c["seeds"]) > GROUP_ROWS:
+            chunks.append([])
+        chunks[-1].append(dict(c))
+    for chunks in groups.values():
+        out.extend(chunks)
+    return out
+
+
+def run_group(cells: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """:func:`run_cell` of every cell of a group of :func:`group_cells`, in one rollout. Never
+    raises: a failure is every cell's ``{"error": ...}``."""
+    if len(cells) == 1 or cells[0]["kind"] != "eval":
+        return [run_cell(c) for c in cells]
+    t0 = time.perf_counter()
+    try:
+        rows = _eval_group(cells)
+    except Exception as exc:  # reported with each of its cells; the benchmark goes on
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        err = {"ok": False, "error": f"{type(exc).__name__}: {msg}",
+               "traceback": traceback.format_exc()}
+        return [{**err, "seconds": (time.perf_counter() - t0) / len(cells)} for _ in cells]
+    # a group's time is shared by its cells in proportion to their episodes
+    total = sum(len(c["seeds"]) for c in cells)
+    dt = time.perf_counter() - t0
+    return [{"ok": True, "result": {"metrics": r}, "seconds": dt * len(c["seeds"]) / total}
+            for c, r in zip(cells, rows)]
+
+
+def _eval_group(cells: Sequence[Mapping[str, Any]]) -> list[list[dict[str, Any]]]:
+    from smc_gym.agents.core.rollout import evaluate_group
+    from smc_gym.agents.learning.refs import controller_factory
+
+    _torch_one_thread()
+    first = cells[0]
+    task, controller, _ = controller_factory(first["ref"], task=first["task"])
+    return evaluate_group(task, controller,
+                          [(c["scenario"], c["env"], c["seeds"]) for c in cells],
+                          controller_overrides=first.get("controller"))
+
+
 def _torch_one_thread() -> None:
     try:
         import torch
@@ -616,15 +685,16 @@ def run_cells(cells: list[dict[str, Any]], store: CellStore, executor: Any,
 
         bar = tqdm(total=len(cells), initial=len(cells) - len(todo), desc=desc, unit="cell",
                    dynamic_ncols=True)
-    for cell, result in executor.map(run_cell, todo):
-        key = cell_key(cell)
-        if result["ok"]:
-            store.put(cell, result)
-        out[key] = {"cell": cell, **result}
-        if bar is not None:
-            bar.update(1)
-            if not result["ok"]:
-                bar.write(f"cell {key} failed: {result['error']}")
+    for group, results in executor.map(run_group, group_cells(todo)):
+        for cell, result in zip(group, results):
+            key = cell_key(cell)
+            if result["ok"]:
+                store.put(cell, result)
+            out[key] = {"cell": cell, **result}
+            if bar is not None:
+                bar.update(1)
+                if not result["ok"]:
+                    bar.write(f"cell {key} failed: {result['error']}")
     if bar is not None:
         bar.close()
     return out

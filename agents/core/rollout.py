@@ -97,104 +97,169 @@ def _nominal(venv: gym.vector.VectorEnv) -> Any:
     return base.nominal if hasattr(base, "nominal") else base.get_attr("nominal")[0]
 
 
+#: one rollout job: (scenario, env_overrides, seeds)
+Job = tuple[str, dict[str, Any], list[int]]
+
+
 def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: Sequence[int],
                     env_overrides: dict[str, Any] | None = None,
                     controller_overrides: dict[str, Any] | None = None,
                     batch_size: int = 512, progress: bool = False,
-                    observer: Any = None) -> list[Trajectory]:
+                    observer: Any = None, diagnostics: bool = True) -> list[Trajectory]:
     """One episode per seed, ``batch_size`` episodes per vectorised rollout.
 
     Sub-env ``i`` of a batch is reset with ``seeds[i]``; an episode's record stops at its own
     end (``terminated`` or ``truncated``), while the batch runs until every episode has ended.
-    ``meta["return"]`` is the episode's sum of the env's rewards.
+    ``meta["return"]`` is the episode's sum of the env's rewards. ``diagnostics=False`` leaves
+    out the controller's diagnostics (``sigma``, ...), which no metric reads.
 
     ``observer``, if given, sees what the env reports and no controller does:
     ``observer.reset(venv, info)`` after each batch's reset and ``observer.step(info)`` after
     every step (the test suite's red-team attacks read the true state through it; the
     benchmark never passes one).
     """
-    spec = TASK_SPECS[check_choice("task", task, TASK_SPECS)]
-    spec.scenarios.get(scenario).base(env_overrides or {})
+    seeds = _check_seeds(seeds)
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise ValueError(f"batch_size must be an int >= 1, got {batch_size!r}")
-    seeds = _check_seeds(seeds)
     chunks = [seeds[i:i + batch_size] for i in range(0, len(seeds), batch_size)]
     if progress:
         from tqdm import tqdm
 
         chunks = tqdm(chunks, desc=f"evaluate {controller_label(controller)} on {scenario}",
-                      unit="batch",
-                      leave=False)
+                      unit="batch", leave=False)
     out: list[Trajectory] = []
     for chunk in chunks:
-        out.extend(_rollout_chunk(task, controller, scenario, chunk, dict(env_overrides or {}),
-                                  dict(controller_overrides or {}), observer))
+        (trajs,) = rollout_group(task, controller, [(scenario, dict(env_overrides or {}), chunk)],
+                                 controller_overrides, observer, diagnostics)
+        out.extend(trajs)
     return out
 
 
-def _rollout_chunk(task: str, controller: ControllerRef, scenario: str, seeds: list[int],
-                   env_overrides: dict[str, Any],
-                   controller_overrides: dict[str, Any], observer: Any = None
-                   ) -> list[Trajectory]:
-    spec = TASK_SPECS[task]
-    n = len(seeds)
-    venv = gym.make_vec(spec.env_id, num_envs=n, scenario=scenario, **env_overrides)
-    nominal = _nominal(venv)
-    ctrl = build_controller(task, controller, nominal, n, controller_overrides)
-    obs, info = venv.reset(seed=seeds)
-    params = _per_env(venv, "params")  # frozen dataclasses: safe to keep across autoresets
-    failure_names = _per_env(venv, "failures")[0]  # info["failure"] is a code, index into these
-    if observer is not None:
-        observer.reset(venv, info)
-    ctrl.reset()
-    act_shape = venv.action_space.shape
-    ended = np.zeros(n, dtype=bool)
-    length = np.zeros(n, dtype=np.int64)
-    returns = np.zeros(n)
-    failure = [""] * n
-    rows: dict[str, list[np.ndarray]] = {k: [] for k in spec.signals}
-    diag_rows: dict[str, list[np.ndarray]] = {}
+def rollout_group(task: str, controller: ControllerRef, jobs: Sequence[Job],
+                  controller_overrides: dict[str, Any] | None = None, observer: Any = None,
+                  diagnostics: bool = True) -> list[list[Trajectory]]:
+    """The episodes of several jobs ``(scenario, env_overrides, seeds)`` of one controller on
+    one task, one vector env per job, stepped in lockstep: the episodes of each job are those
+    :func:`rollout_batched` gives for it alone, bit for bit.
+
+    When the jobs share the nominal model, one controller serves the rows of all of them, so
+    a learned policy runs one forward pass per step for every job at once (what a cell of a
+    few hundred episodes costs is then set by the physics). This needs a controller whose
+    rows are independent, as every baseline, run folder and hybrid of smc-gym is; the
+    benchmark groups only those. The true signals are read from the simulator into arrays
+    allocated once (the vector envs build no ``info``), except with an ``observer`` (one job
+    only), which sees every step's ``info``.
+    """
+    spec = TASK_SPECS[check_choice("task", task, TASK_SPECS)]
+    if not jobs:
+        raise ValueError("rollout_group needs at least one (scenario, env_overrides, seeds) job")
+    jobs = [(sc, dict(env or {}), _check_seeds(seeds)) for sc, env, seeds in jobs]
+    for sc, env, _ in jobs:
+        spec.scenarios.get(sc).base(env)
+    if observer is not None and len(jobs) != 1:
+        raise ValueError("an observer watches the rollout of one job")
+    over = dict(controller_overrides or {})
+    venvs = [gym.make_vec(spec.env_id, num_envs=len(seeds), scenario=sc, **env)
+             for sc, env, seeds in jobs]
+    try:
+        return _rollout_jobs(spec, controller, jobs, venvs, over, observer, diagnostics)
+    finally:
+        for v in venvs:
+            v.close()
+
+
+def _rollout_jobs(spec: Any, controller: ControllerRef, jobs: list[Job],
+                  venvs: list[gym.vector.VectorEnv], over: dict[str, Any], observer: Any,
+                  diagnostics: bool) -> list[list[Trajectory]]:
+    task = spec.name
+    bases = [v.unwrapped for v in venvs]
+    sizes = [len(seeds) for _, _, seeds in jobs]
+    edges = np.cumsum([0, *sizes])
+    nominals = [_nominal(v) for v in venvs]
+    shared = all(nom == nominals[0] for nom in nominals[1:])
+    if shared:
+        ctrls = [build_controller(task, controller, nominals[0], int(edges[-1]), over)]
+    else:
+        ctrls = [build_controller(task, controller, nom, n, over)
+                 for nom, n in zip(nominals, sizes)]
+    obs, params, failure_names, horizon = [], [], [], []
+    for venv, base, (_, _, seeds) in zip(venvs, bases, jobs):
+        o, info = venv.reset(seed=seeds)
+        if observer is not None:
+            observer.reset(venv, info)
+        else:
+            base.step_info = False
+        obs.append(o)
+        params.append(_per_env(venv, "params"))  # frozen dataclasses: safe across autoresets
+        failure_names.append(_per_env(venv, "failures")[0])
+        horizon.append(max(int(getattr(p, "max_steps", 0)) for p in params[-1]))
+    for c in ctrls:
+        c.reset()
+    act_shape = [v.action_space.shape for v in venvs]
+    n_sig = len(spec.signals)
+    # one row per step of every episode, allocated once (an episode lasts its parameters'
+    # max_steps; the record grows only where a task's episodes do not say how long they are)
+    rec = [np.empty((max(h, 1), n, n_sig)) for h, n in zip(horizon, sizes)]
+    ended = [np.zeros(n, dtype=bool) for n in sizes]
+    length = [np.zeros(n, dtype=np.int64) for n in sizes]
+    returns = [np.zeros(n) for n in sizes]
+    failure = [[""] * n for n in sizes]
+    diag_rows: list[dict[str, list[np.ndarray]]] = [{} for _ in jobs]
     step = 0
-    while not ended.all():
-        action = ctrl.act(obs)
-        if controller_overrides and not np.isfinite(action).all():
+    while not all(e.all() for e in ended):
+        if shared:
+            o_all = obs[0] if len(obs) == 1 else np.concatenate(obs)
+            a_all = ctrls[0].act(o_all)
+            actions = [a_all[edges[j]:edges[j + 1]] for j in range(len(jobs))]
+            diags = ctrls[0].diagnostics() if diagnostics else {}
+            diag = [{k: v[edges[j]:edges[j + 1]] for k, v in diags.items()}
+                    for j in range(len(jobs))]
+        else:
+            actions = [c.act(o) for c, o in zip(ctrls, obs)]
+            diag = [c.diagnostics() if diagnostics else {} for c in ctrls]
+        if over and not all(np.isfinite(a).all() for a in actions):
             # the tuned presets are tested; a user's gains that overflow are a usage error
             raise ConfigError(
                 f"controller {controller_label(controller)!r} with controller overrides "
-                f"{_brief(controller_overrides)} gave a non-finite action at t = "
-                f"{step * nominal.control_dt:g} s; choose other controller.<field> values")
-        for k, v in ctrl.diagnostics().items():
-            diag_rows.setdefault(k, []).append(np.array(v, copy=True))
-        obs, reward, terminated, truncated, info = venv.step(
-            np.asarray(action, dtype=np.float32).reshape(act_shape))
-        if observer is not None:
-            observer.step(info)
-        returns += np.where(ended, 0.0, reward)
+                f"{_brief(over)} gave a non-finite action at t = "
+                f"{step * nominals[0].control_dt:g} s; choose other controller.<field> values")
+        for j, (venv, base) in enumerate(zip(venvs, bases)):
+            if ended[j].all():
+                continue  # its episodes are over; its rows of a shared controller idle
+            for k, v in diag[j].items():
+                diag_rows[j].setdefault(k, []).append(np.array(v, copy=True))
+            obs[j], reward, terminated, truncated, info = venv.step(
+                np.asarray(actions[j], dtype=np.float32).reshape(act_shape[j]))
+            if observer is not None:
+                observer.step(info)
+            returns[j] += np.where(ended[j], 0.0, reward)
+            if step >= rec[j].shape[0]:
+                rec[j] = np.concatenate([rec[j], np.empty_like(rec[j])])
+            rec[j][step] = base.sim.sig
+            new = (terminated | truncated) & ~ended[j]
+            if new.any():
+                length[j][new] = step + 1
+                for i in np.flatnonzero(new & terminated):
+                    failure[j][i] = str(failure_names[j][int(base.sim.failure[i])])
+                ended[j] |= new
         step += 1
-        for k in spec.signals:
-            rows[k].append(np.array(info[k], dtype=np.float64))
-        new = (terminated | truncated) & ~ended
-        if new.any():
-            length[new] = step
-            for i in np.flatnonzero(new & terminated):
-                failure[i] = str(failure_names[int(info["failure"][i])])
-            ended |= new
-    venv.close()
-    signals = {k: np.stack(v) for k, v in rows.items()}
-    diag = {k: np.stack(v) for k, v in diag_rows.items()}
-    meta_common = {"task": task, "controller": controller_label(controller),
-                   "scenario": scenario,
-                   "env_overrides": env_overrides, "controller_overrides": controller_overrides,
-                   "nominal": dataclasses.asdict(nominal), "versions": versions()}
-    trajs = []
-    for i, seed in enumerate(seeds):
-        L = int(length[i])
-        sig = {k: signals[k][:L, i].copy() for k in spec.signals}
-        sig.update({k: diag[k][:L, i].copy() for k in diag})
-        meta = {**meta_common, "seed": seed, "failure": failure[i], "return": float(returns[i]),
-                "params": jsonable(dataclasses.asdict(params[i]))}
-        trajs.append(Trajectory(sig, meta))
-    return trajs
+    out = []
+    for j, (scenario, env, seeds) in enumerate(jobs):
+        diag = {k: np.stack(v) for k, v in diag_rows[j].items()}
+        meta_common = {"task": task, "controller": controller_label(controller),
+                       "scenario": scenario, "env_overrides": env, "controller_overrides": over,
+                       "nominal": dataclasses.asdict(nominals[j]), "versions": versions()}
+        trajs = []
+        for i, seed in enumerate(seeds):
+            L = int(length[j][i])
+            sig = {k: rec[j][:L, i, c].copy() for c, k in enumerate(spec.signals)}
+            sig.update({k: diag[k][:L, i].copy() for k in diag})
+            meta = {**meta_common, "seed": seed, "failure": failure[j][i],
+                    "return": float(returns[j][i]),
+                    "params": jsonable(dataclasses.asdict(params[j][i]))}
+            trajs.append(Trajectory(sig, meta))
+        out.append(trajs)
+    return out
 
 
 def evaluate_batched(task: str, controller: ControllerRef, scenario: str, seeds: Sequence[int],
@@ -206,8 +271,17 @@ def evaluate_batched(task: str, controller: ControllerRef, scenario: str, seeds:
     Each dict is the task's metrics (``Trajectory.metrics``) plus ``"seed"``.
     """
     trajs = rollout_batched(task, controller, scenario, seeds, env_overrides,
-                            controller_overrides, batch_size, progress)
+                            controller_overrides, batch_size, progress, diagnostics=False)
     return [{"seed": t.meta["seed"], **t.metrics()} for t in trajs]
+
+
+def evaluate_group(task: str, controller: ControllerRef, jobs: Sequence[Job],
+                   controller_overrides: dict[str, Any] | None = None
+                   ) -> list[list[dict[str, Any]]]:
+    """:func:`evaluate_batched` of every job of :func:`rollout_group`, in one lockstep
+    rollout: the same metrics, bit for bit, as each job evaluated alone."""
+    groups = rollout_group(task, controller, jobs, controller_overrides, diagnostics=False)
+    return [[{"seed": t.meta["seed"], **t.metrics()} for t in trajs] for trajs in groups]
 
 
 def run_episode(task: str, controller: ControllerRef, scenario: str, seed: int,

@@ -61,6 +61,111 @@ def run_version(run_dir: str | Path, code: str | None = None) -> str:
     return h.hexdigest()[:16]
 
 
+def _plain_actor(policy: Any) -> list[Any] | None:
+    """The actor of an SB3 MLP policy (flatten, then Linear and Tanh/ReLU layers, then the
+    action layer) as the torch functions its modules' ``forward`` call, in order; ``None`` for
+    anything else. Calling the functions skips ``nn.Module.__call__`` (hooks, dispatch), which
+    costs more than a 64-unit layer on a few hundred rows; the arithmetic is the same calls."""
+    import functools
+
+    import torch
+    from gymnasium import spaces
+    from stable_baselines3.common.preprocessing import is_image_space
+    from stable_baselines3.common.torch_layers import FlattenExtractor, MlpExtractor
+    from torch import nn
+
+    fe, mlp = policy.pi_features_extractor, policy.mlp_extractor
+    if not (isinstance(policy.observation_space, spaces.Box)
+            and not is_image_space(policy.observation_space)
+            and type(fe) is FlattenExtractor and type(fe.flatten) is nn.Flatten
+            and type(mlp) is MlpExtractor and type(mlp.policy_net) is nn.Sequential
+            and type(policy.action_net) is nn.Linear):
+        return None
+    if fe._forward_hooks or fe._forward_pre_hooks:
+        return None
+    out = [functools.partial(torch.flatten, start_dim=fe.flatten.start_dim,
+                             end_dim=fe.flatten.end_dim)]
+    for m in [*mlp.policy_net, policy.action_net]:
+        if m._forward_hooks or m._forward_pre_hooks:
+            return None
+        if type(m) is nn.Linear:
+            out.append(functools.partial(torch.nn.functional.linear, weight=m.weight,
+                                         bias=m.bias))
+        elif type(m) is nn.Tanh:
+            out.append(torch.tanh)
+        elif type(m) is nn.ReLU and not m.inplace:
+            out.append(torch.relu)
+        else:
+            return None
+    return out
+
+
+class DeterministicPredictor:
+    """``policy.predict(obs, deterministic=True)[0]`` of an SB3 policy for a batch of
+    observations, bit for bit, without the per-call work that does not change the result.
+
+    ``BasePolicy.predict`` switches every module to evaluation mode on each call (a walk over
+    the module tree), checks the observation's shape and builds an action distribution only to
+    take its mode. Here the mode switch happens only when something switched the policy back
+    to training mode (SB3's ``train`` does, between validations), the batch shape is the
+    caller's, and a Gaussian actor-critic policy (PPO's, A2C's) returns its mean action
+    directly: ``action_net(mlp_extractor.forward_actor(features))``, which is what
+    ``DiagGaussianDistribution.mode()`` returns. Other policies go through their own
+    ``_predict``. The output is post-processed as ``predict`` does (unscaled if squashed,
+    else clipped to the action space). ``tests/test_eval_engine.py`` holds the equality.
+    """
+
+    def __init__(self, policy: Any) -> None:
+        from gymnasium import spaces
+        from stable_baselines3.common.distributions import DiagGaussianDistribution
+        from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+
+        self.policy = policy
+        self.act_shape = tuple(policy.action_space.shape)
+        self.obs_shape = tuple(policy.observation_space.shape)
+        box = isinstance(policy.action_space, spaces.Box)
+        self.squash = box and bool(policy.squash_output)
+        self.bounds = ((policy.action_space.low, policy.action_space.high)
+                       if box and not self.squash else None)
+        cls = type(policy)
+        gaussian_mean = (isinstance(policy, ActorCriticPolicy)
+                         and cls._predict is ActorCriticPolicy._predict
+                         and cls.get_distribution is ActorCriticPolicy.get_distribution
+                         and type(policy.action_dist) is DiagGaussianDistribution
+                         and not policy.use_sde)
+        layers = _plain_actor(policy) if gaussian_mean else None
+        if layers is not None:
+            def forward(obs):
+                x = obs.float()  # preprocess_obs of a Box that is not an image
+                for f in layers:
+                    x = f(x)
+                return x
+        elif gaussian_mean:
+            def forward(obs):
+                features = BasePolicy.extract_features(policy, obs, policy.pi_features_extractor)
+                return policy.action_net(policy.mlp_extractor.forward_actor(features))
+        else:
+            def forward(obs):
+                return policy._predict(obs, deterministic=True)
+        self._forward = forward
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        import torch
+
+        policy = self.policy
+        if policy.training:
+            policy.set_training_mode(False)
+        obs = np.asarray(obs).reshape((-1, *self.obs_shape))
+        with torch.no_grad():
+            actions = self._forward(torch.as_tensor(obs, device=policy.device))
+        actions = actions.cpu().numpy().reshape((-1, *self.act_shape))
+        if self.squash:
+            return policy.unscale_action(actions)
+        if self.bounds is not None:
+            return np.clip(actions, *self.bounds)
+        return actions
+
+
 class PolicyController:
     """``act(obs)`` = clip(policy(normalise(obs)), -1, 1), batched over ``num_envs``."""
 
@@ -77,6 +182,7 @@ class PolicyController:
         self._history: Any = None
         self._last: np.ndarray | None = None
         self._fresh = np.ones(num_envs, dtype=bool)
+        self._predict: DeterministicPredictor | None = None
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         """The rows of ``mask`` start a new episode at their next observation: a new
@@ -112,7 +218,9 @@ class PolicyController:
                                                      deterministic=True)
             self._starts = np.zeros(self.num_envs, dtype=bool)
         else:
-            action, _ = self.model.predict(o, deterministic=True)
+            if self._predict is None:
+                self._predict = DeterministicPredictor(self.model.policy)
+            action = self._predict(o)
         action = np.asarray(action, dtype=np.float64).reshape(o.shape[0], -1)
         if not np.all(np.isfinite(action)):
             raise FloatingPointError("the policy produced a non-finite action; the model or "

@@ -1,4 +1,5 @@
-# Baselines and the shipped agents on the three tasks, no training: the README's results table.
+# Baselines and the shipped agents on the three tasks, no training: the README's results table
+# (`make demo`). The degradation sweeps of the same entries are configs/benchmark/sweeps.yaml.
 #   smc-gym benchmark configs/benchmark/quick.yaml --jobs 2
 name: quick
 description: >
@@ -46,15 +47,4 @@ suites:
   - {task: piezo, scenario: nominal}
   - {task: piezo, scenario: randomized}
   - {task: piezo, scenario: heldout}
-# sweeps take the suites' 100 episodes per point: at 20 the intervals were wider and some
-# verdicts changed (measured in docs/benchmark.md#what-it-costs)
-sweeps:
-  - {task: contact, scenario: randomized, field: mass_scale, values: [0.6, 0.8, 1.0, 1.2, 1.6, 2.0],
-     train_range: [0.8, 1.2]}
-  - {task: contact, scenario: randomized, field: delay_steps, values: [0, 1, 2, 3, 4],
-     train_range: [0, 0]}
-  - {task: bilateral, scenario: randomized, field: k_e, values: [200.0, 1000.0, 10000.0, 1.0e+5,
-     1.0e+6, 3.0e+6], train_range: [500.0, 1.0e+6]}
-  - {task: bilateral, scenario: randomized, field: delay_steps, values: [0, 1, 2, 4, 8],
-     train_range: [0, 0]}
 timeseries: true

@@ -1,0 +1,1 @@
+../../../configs/benchmark/sweeps.yaml
