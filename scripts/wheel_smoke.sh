@@ -18,6 +18,7 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PYTHON=${PYTHON:-python3}
 TORCH=${TORCH:-torch==2.13.0}
+TORCH_INDEX=${TORCH_INDEX:-https://download.pytorch.org/whl/cpu}
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/smc-gym-wheel.XXXXXX")
 case "$WORK/" in
   "$ROOT"/*) echo "wheel smoke: the temporary folder $WORK is inside the checkout" >&2; exit 1 ;;
@@ -75,7 +76,7 @@ install() {  # install VENV EXTRAS
   "$PYTHON" -m venv "$venv"
   # --no-compile: byte-compiling all of torch took longer than installing it (71 s against 27 s
   # for both steps); what runs is compiled on import
-  { "$venv/bin/python" -m pip install --no-compile "$TORCH" \
+  { "$venv/bin/python" -m pip install --no-compile "$TORCH" --index-url "$TORCH_INDEX" \
       && "$venv/bin/python" -m pip install --no-compile "$WHEEL[$extras]"; } > "$log" 2>&1 \
     || { tail -40 "$log"; return 1; }
   "$venv/bin/python" -m pip check

@@ -59,8 +59,10 @@ def _results(out: Path, name: str) -> dict:
 
 
 def _cells(out: Path, name: str) -> dict[str, dict]:
-    """The stored cells by file stem: ``{"cell": ..., "ok": ..., "result": {"metrics": ...}}``."""
-    return {p.stem: json.loads(p.read_text()) for p in (out / name / "cells").glob("*.json")}
+    """The stored evaluation cells by file stem: ``{"cell": ..., "ok": ..., "result":
+    {"metrics": ...}}`` (the learning curves' baseline levels are stored beside them)."""
+    return {p.stem: json.loads(p.read_text()) for p in (out / name / "cells").glob("*.json")
+            if not p.stem.startswith("level-")}
 
 
 def _row(result: dict, entry: str, suite: str) -> dict:

@@ -291,7 +291,8 @@ def test_a_missing_extra_is_named_in_a_sentence(monkeypatch, capsys, tmp_path):
     exc = ModuleNotFoundError("No module named 'torch'", name="torch")
     assert missing_extra(exc, "the train command") == (
         'the train command needs torch, which is not installed; install the rl extra: '
-        'pip install "smc-gym[rl]" (install the CPU build first: pip install "torch==2.13.0")')
+        'pip install "smc-gym[rl]" (the CPU build of torch first: pip install "torch<2.14" '
+        '--index-url https://download.pytorch.org/whl/cpu)')
     monkeypatch.setitem(sys.modules, "optuna", None)
     (tmp_path / "t.yaml").write_text("name: x\n")
     err = one_line_exit_2(capsys, ["tune", str(tmp_path / "t.yaml")],

@@ -134,6 +134,25 @@ def plot_learning_curves(label: str, curves: Sequence[Mapping[str, np.ndarray]],
     save_figure(fig, path)
 
 
+def level_jobs(cfg: Mapping[str, Any],
+               baselines: Sequence[str | tuple[str, str, Mapping[str, Any]]],
+               cache_dir: Path | None) -> list[tuple[str, dict[str, Any]]]:
+    """``(label, evaluate_reference keyword arguments)`` of each baseline level of a run
+    config's curves: its validation seeds, scenario and env overrides (the benchmark computes
+    them in its worker pool first; :func:`entry_curves` then reads them from ``cache_dir``)."""
+    from smc_gym.agents.core.seeds import validation_seeds
+
+    seeds = [int(s) for s in validation_seeds(cfg["eval"]["validation_episodes"])]
+    out = []
+    for b in baselines:
+        label, name, over = (b, b, None) if isinstance(b, str) else b
+        out.append((label, {"task": cfg["task"], "controller": name, "scenario": cfg["scenario"],
+                            "seeds": seeds, "env_overrides": dict(cfg["env"]),
+                            "cache_dir": None if cache_dir is None else str(cache_dir),
+                            "controller_overrides": dict(over) if over else None}))
+    return out
+
+
 def entry_curves(entry: Mapping[str, Any], task: str,
                  baselines: Sequence[str | tuple[str, str, Mapping[str, Any]]],
                  cache_dir: Path | None) -> dict[str, Any] | None:
@@ -141,7 +160,6 @@ def entry_curves(entry: Mapping[str, Any], task: str,
     runs have no recorded validation). The levels are each baseline's geometric-mean cost on the
     runs' validation seeds, scenario and env overrides (all seeds of an entry share them)."""
     from smc_gym.agents.core.rollout import evaluate_reference
-    from smc_gym.agents.core.seeds import validation_seeds
     from smc_gym.agents.learning.policy import read_run_config
 
     curves, cfg = [], None
@@ -152,12 +170,9 @@ def entry_curves(entry: Mapping[str, Any], task: str,
             cfg = cfg or read_run_config(s["ref"])
     if not curves or cfg is None or cfg["task"] != task:
         return None
-    seeds = validation_seeds(cfg["eval"]["validation_episodes"])
     levels = {}
-    for b in baselines:
-        label, name, over = (b, b, None) if isinstance(b, str) else b
-        ms = evaluate_reference(task, name, cfg["scenario"], seeds, cfg["env"], cache_dir,
-                                controller_overrides=dict(over) if over else None)
+    for label, job in level_jobs(cfg, baselines, cache_dir):
+        ms = evaluate_reference(**job)
         levels[label] = float(np.exp(mean_log_cost([m["cost"] for m in ms])))
     return {"label": entry["label"], "curves": curves, "levels": levels,
             "times": {b: time_to(curves, v) for b, v in levels.items()},

@@ -535,6 +535,20 @@ def group_cells(cells: Sequence[Mapping[str, Any]]) -> list[list[dict[str, Any]]
     return out
 
 
+def _group_cost(cells: Sequence[Mapping[str, Any]]) -> float:
+    """Physics substeps of a group's episodes (what its cost scales with); 0 where unknown."""
+    total = 0.0
+    for c in cells:
+        if c["kind"] != "eval":
+            continue
+        try:
+            p = TASK_SPECS[c["task"]].scenarios.get(c["scenario"]).base(c["env"])
+            total += len(c["seeds"]) * p.max_steps * p.n_substeps
+        except Exception:  # a cell that will fail: it reports its own error when it runs
+            continue
+    return total
+
+
 def run_group(cells: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """:func:`run_cell` of every cell of a group of :func:`group_cells`, in one rollout. Never
     raises: a failure is every cell's ``{"error": ...}``."""
@@ -638,7 +652,8 @@ def _claim_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
 
 
 _CELL_KINDS: dict[str, Callable[[Mapping[str, Any]], dict[str, Any]]] = {
-    "eval": _eval_cell, "train": _train_cell, "claim": _claim_cell}
+    "eval": _eval_cell, "train": _train_cell, "claim": _claim_cell,
+    "level": lambda cell: _level_cell(cell)}
 
 
 class CellStore:
@@ -685,7 +700,9 @@ def run_cells(cells: list[dict[str, Any]], store: CellStore, executor: Any,
 
         bar = tqdm(total=len(cells), initial=len(cells) - len(todo), desc=desc, unit="cell",
                    dynamic_ncols=True)
-    for group, results in executor.map(run_group, group_cells(todo)):
+    # the longest first, so that no long group is left running alone at the end
+    groups = sorted(group_cells(todo), key=_group_cost, reverse=True)
+    for group, results in executor.map(run_group, groups):
         for cell, result in zip(group, results):
             key = cell_key(cell)
             if result["ok"]:
@@ -915,51 +932,86 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def _timeseries(cfg: Mapping[str, Any], agg: Mapping[str, Any], plots: Path) -> list[str]:
+def _timeseries_jobs(cfg: Mapping[str, Any], agg: Mapping[str, Any], plots: Path
+                     ) -> list[dict[str, Any]]:
     """The reference against the best learned entry, on the first evaluation seed of each suite
-    where a learned entry was scored (paper Fig. 3 / Fig. 7 style)."""
-    from smc_gym.agents.benchmark.plots import plot_overlay
-    from smc_gym.agents.core.rollout import rollout_batched
+    where a learned entry was scored (paper Fig. 3 / Fig. 7 style): one plot job a suite."""
     from smc_gym.agents.core.seeds import EVAL_SEEDS
-    from smc_gym.agents.learning.refs import controller_factory
 
     learned = {e["label"]: e for e in cfg["entries"] if e["kind"] != "baseline"}
-    names = []
+    jobs = []
     for suite in cfg["suites"]:
         rows = [r for r in agg["rows"] if r["task"] == suite["task"]
                 and r["suite"] == suite["name"] and r["entry"] in learned and "score" in r]
         if not rows:
             continue
         best = max(rows, key=lambda r: r["score"]["score_geomean"])
-        entry = learned[best["entry"]]
-        seed = [EVAL_SEEDS[0]]
-        _, factory, _ = controller_factory(entry["strata"][0]["ref"], task=suite["task"])
-        trajs = [rollout_batched(suite["task"], cfg["reference"], suite["scenario"], seed,
-                                 env_overrides=suite["env"])[0],
-                 rollout_batched(suite["task"], factory, suite["scenario"], seed,
-                                 env_overrides=suite["env"])[0]]
-        trajs[1].meta["controller"] = best["entry"]
-        name = f"timeseries_{suite['task']}_{suite['name']}.png"
-        plot_overlay(trajs, plots / name)
-        names.append(name)
-    return names
+        jobs.append({"plot": "timeseries", "task": suite["task"], "reference": cfg["reference"],
+                     "ref": learned[best["entry"]]["strata"][0]["ref"], "label": best["entry"],
+                     "scenario": suite["scenario"], "env": suite["env"],
+                     "seed": int(EVAL_SEEDS[0]),
+                     "path": str(plots / f"timeseries_{suite['task']}_{suite['name']}.png")})
+    return jobs
 
 
-def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path) -> list[str]:
+def draw(job: Mapping[str, Any]) -> str:
+    """Draw one plot job of :func:`write_plots` (in a worker of the benchmark's pool); the
+    file's name."""
     from smc_gym.agents.benchmark import plots as pl
 
+    kind, path = job["plot"], Path(job["path"])
+    if kind == "scores":
+        pl.plot_scores(job["rows"], job["task"], path)
+    elif kind == "profiles":
+        pl.plot_profiles(job["rows"], job["task"], path)
+    elif kind == "degradation":
+        pl.plot_degradation(job["sweep"], path)
+    elif kind == "learning":
+        from smc_gym.agents.benchmark.curves import plot_learning_curves
+
+        plot_learning_curves(job["label"], job["curves"], job["levels"], path)
+    elif kind == "timeseries":
+        from smc_gym.agents.core.rollout import rollout_batched
+        from smc_gym.agents.learning.refs import controller_factory
+
+        _torch_one_thread()
+        _, factory, _ = controller_factory(job["ref"], task=job["task"])
+        trajs = [rollout_batched(job["task"], c, job["scenario"], [job["seed"]],
+                                 env_overrides=job["env"])[0]
+                 for c in (job["reference"], factory)]
+        trajs[1].meta["controller"] = job["label"]
+        pl.plot_overlay(trajs, path)
+    else:
+        raise ValueError(f"unknown plot job {kind!r}")
+    return path.name
+
+
+def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path,
+                learning: Sequence[Mapping[str, Any]] = (), executor: Any = None) -> list[str]:
+    """Every plot of a result: the score intervals and profiles of each task, the sweeps'
+    degradation curves, the claims' figures, the time series and the learning curves. The
+    plots are independent jobs, drawn on ``executor`` (the benchmark's pool) when given."""
     d = out_dir / "plots"
     d.mkdir(parents=True, exist_ok=True)
-    names = []
+    jobs: list[dict[str, Any]] = []
     for task in dict.fromkeys(r["task"] for r in result["rows"]):
         if any("score" in r for r in result["rows"] if r["task"] == task):
-            pl.plot_scores(result["rows"], task, d / f"scores_{task}.png")
-            pl.plot_profiles(result["rows"], task, d / f"profiles_{task}.png")
-            names += [f"scores_{task}.png", f"profiles_{task}.png"]
-    for sw in result["sweeps"]:
-        name = f"degradation_{sw['id']}.png"
-        pl.plot_degradation(sw, d / name)
-        names.append(name)
+            rows = [r for r in result["rows"] if r["task"] == task]
+            jobs += [{"plot": k, "rows": rows, "task": task, "path": str(d / f"{k}_{task}.png")}
+                     for k in ("scores", "profiles")]
+    jobs += [{"plot": "degradation", "sweep": sw, "path": str(d / f"degradation_{sw['id']}.png")}
+             for sw in result["sweeps"]]
+    if cfg.get("timeseries"):
+        jobs += _timeseries_jobs(cfg, result, d)
+    for c in learning:
+        name = f"learning_{c['task']}_{c['label']}.png".replace("/", "_")
+        jobs.append({"plot": "learning", "label": c["label"], "curves": c["curves"],
+                     "levels": c["levels"], "path": str(d / name)})
+    if executor is None or len(jobs) < 2:
+        drawn = {job["path"]: draw(job) for job in jobs}
+    else:
+        drawn = {job["path"]: name for job, name in executor.map(draw, jobs)}
+    names = [drawn[job["path"]] for job in jobs if job["plot"] != "learning"]
     for c in result.get("claims", []):
         for name, spec in c.get("plots", {}).items():
             from smc_gym.agents.claims import paper as claims
@@ -967,9 +1019,7 @@ def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path
             fn, _, arg = spec.partition(":")
             claims.PLOTTERS[fn](c, d / name, arg)
             names.append(name)
-    if cfg.get("timeseries"):
-        names += _timeseries(cfg, result, d)
-    return names
+    return names + [drawn[job["path"]] for job in jobs if job["plot"] == "learning"]
 
 
 def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, command: str = "",
@@ -996,8 +1046,9 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
             elif res["result"].get("stale"):
                 stale.append({"run_dir": res["result"]["run_dir"],
                               "why": res["result"]["stale"]})
-    outputs = run_cells(eval_cells(cfg) + claim_cells(cfg), store, executor, progress,
-                        desc=f"benchmark {cfg['name']}")
+    levels = level_cells(cfg, out_dir)
+    outputs = run_cells(eval_cells(cfg) + claim_cells(cfg) + levels, store, executor,
+                        progress, desc=f"benchmark {cfg['name']}")
     failed += [{"key": k, "cell": o["cell"], "error": o["error"]} for k, o in outputs.items()
                if not o.get("ok")]
     agg = aggregate(cfg, outputs)
@@ -1018,8 +1069,7 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
     if plots:
         if (out_dir / "plots").is_dir():
             shutil.rmtree(out_dir / "plots")
-        result["plots"] = write_plots(cfg, result, out_dir)
-        result["plots"] += write_learning_plots(learning, out_dir / "plots")
+        result["plots"] = write_plots(cfg, result, out_dir, learning, executor)
     result["seconds"] = time.perf_counter() - t0
     report.write_all(out_dir, result)
     return result
@@ -1035,6 +1085,15 @@ def learning_curves(cfg: Mapping[str, Any], out_dir: Path) -> list[dict[str, Any
     from smc_gym.agents.benchmark.curves import entry_curves
 
     out = []
+    for e, task, lines in _curve_lines(cfg):
+        c = entry_curves(e, task, lines, out_dir / "cells" / "reference")
+        if c is not None:
+            out.append({"task": task, **c})
+    return out
+
+
+def _curve_lines(cfg: Mapping[str, Any]) -> Iterable[tuple[Mapping[str, Any], str, list[Any]]]:
+    """(learned entry, task, the baselines drawn as lines on its learning curves)."""
     for e in cfg["entries"]:
         if e["kind"] not in LEARNED_KINDS:
             continue
@@ -1044,22 +1103,35 @@ def learning_curves(cfg: Mapping[str, Any], out_dir: Path) -> list[dict[str, Any
                 s = b["strata"][0]
                 if b["kind"] == "baseline" and task in b["tasks"] and b["label"] not in lines:
                     lines.append((b["label"], s["ref"], s.get("controller") or {}))
-            c = entry_curves(e, task, lines, out_dir / "cells" / "reference")
-            if c is not None:
-                out.append({"task": task, **c})
-    return out
+            yield e, task, lines
 
 
-def write_learning_plots(learning: list[dict[str, Any]], plots: Path) -> list[str]:
-    from smc_gym.agents.benchmark.curves import plot_learning_curves
+def level_cells(cfg: Mapping[str, Any], out_dir: Path) -> list[dict[str, Any]]:
+    """The baselines' levels on the learning curves' validation seeds as cells, so the worker
+    pool computes them beside the evaluation cells and :func:`learning_curves` reads them from
+    their cache (``cells/reference``) instead of evaluating them one after another."""
+    from smc_gym.agents.benchmark.curves import level_jobs, read_curve
+    from smc_gym.agents.learning.policy import read_run_config
 
-    plots.mkdir(parents=True, exist_ok=True)
-    names = []
-    for c in learning:
-        name = f"learning_{c['task']}_{c['label']}.png".replace("/", "_")
-        plot_learning_curves(c["label"], c["curves"], c["levels"], plots / name)
-        names.append(name)
-    return names
+    cells = {}
+    for e, task, lines in _curve_lines(cfg):
+        runs = [s["ref"] for s in e["strata"] if read_curve(s["ref"]) is not None]
+        if not runs:
+            continue
+        run_cfg = read_run_config(runs[0])
+        if run_cfg["task"] != task:
+            continue
+        for _, job in level_jobs(run_cfg, lines, out_dir / "cells" / "reference"):
+            cell = {"kind": "level", **job}
+            cells[cell_key(cell)] = cell
+    return list(cells.values())
+
+
+def _level_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
+    from smc_gym.agents.core.rollout import evaluate_reference
+
+    job = {k: v for k, v in cell.items() if k != "kind"}
+    return {"episodes": len(evaluate_reference(**job))}
 
 
 def _bar(it, total: int, desc: str):

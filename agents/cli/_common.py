@@ -30,7 +30,8 @@ def missing_extra(exc: ModuleNotFoundError, what: str = "this command") -> str |
     extra = EXTRAS.get(root)
     if extra is None:
         return None
-    hint = ' (install the CPU build first: pip install "torch==2.13.0")' if extra == "rl" else ""
+    hint = (' (the CPU build of torch first: pip install "torch<2.14" --index-url '
+            'https://download.pytorch.org/whl/cpu)' if extra == "rl" else "")
     return (f"{what} needs {root}, which is not installed; install the {extra} extra: "
             f'pip install "smc-gym[{extra}]"{hint}')
 

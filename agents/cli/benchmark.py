@@ -15,11 +15,14 @@ failed). A run folder that other code trained is refused unless ``--keep-runs``.
 from __future__ import annotations
 
 import argparse
+import os
+import time
 from pathlib import Path
 
 from smc_gym.agents.cli._common import UsageError
 
 HELP = "benchmark learned controllers against the SMC (configs/benchmark/*.yaml)"
+_IMPORTED = time.time()
 
 
 def _jobs(text: str) -> int:
@@ -31,6 +34,33 @@ def _jobs(text: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"--jobs must be an integer >= 1, got {text!r}")
     return n
+
+
+def _cost_line(jobs: int) -> str:
+    """What this command took: wall time since the interpreter started, the CPU seconds of this
+    process and its finished workers, and the machine's load (other work sharing the cores
+    makes the wall time longer than the work)."""
+    import resource
+
+    wall = time.time() - _started()
+    cpu = sum(resource.getrusage(who).ru_utime + resource.getrusage(who).ru_stime
+              for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return (f"benchmark took {wall:.0f} s wall time ({cpu:.0f} CPU-s, {jobs} jobs, "
+            f"{os.cpu_count()} cores, load average {load:.2f} at the end)")
+
+
+def _started() -> float:
+    """When this process started (from /proc where there is one, else the import of this
+    module)."""
+    try:
+        with open(f"/proc/{os.getpid()}/stat") as f:
+            ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/stat") as f:
+            boot = next(int(line.split()[1]) for line in f if line.startswith("btime"))
+        return boot + ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, StopIteration, AttributeError):
+        return _IMPORTED
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -75,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {out}/results.json, results.csv, results.md"
           + (f" and {len(result.get('plots', []))} plots" if result.get("plots") else "")
           + f" in {result['seconds']:.0f} s")
+    print(_cost_line(args.jobs))
     if result["failed_cells"]:
         print(f"smc-gym: {len(result['failed_cells'])} cells failed; see results.md")
         return 1
