@@ -7,6 +7,7 @@ so a new task is one package under ``smc_gym`` and one entry here (plus its cont
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -154,3 +155,35 @@ TASK_SPECS: dict[str, TaskSpec] = {
         demo_title="The paper's SMC on the PZT stack (Sec. 3.2, Figs. 4-5; seed 0, one period "
                    "of x_r = 20 + cos(0.5 t) um, control_dt = 1 ms)"),
 }
+
+
+def compile_kernels() -> float:
+    """Compile every task's physics and metric kernels, or load them from numba's cache (the
+    ``__pycache__`` folders beside the source), and return the seconds it took.
+
+    The kernels are ``@njit(cache=True)``: the first process that runs them compiles them
+    (about 12 CPU-s for the three tasks) and writes the cache; later ones load it in a fraction
+    of a second. ``make setup`` calls this once, so the workers of a first benchmark do not each
+    compile the same code."""
+    import time
+
+    import gymnasium as gym
+
+    t0 = time.perf_counter()
+    for spec in TASK_SPECS.values():
+        env = gym.make(spec.env_id, scenario=spec.default_scenario)
+        _, info = env.reset(seed=0)
+        rows = {k: [] for k in spec.signals}
+        for _ in range(3):
+            _, _, _, _, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+            for k in spec.signals:
+                rows[k].append(info[k])
+        params = env.unwrapped.params
+        env.close()
+        signals = {k: np.asarray(v, dtype=np.float64) for k, v in rows.items()}
+        spec.score(signals, dataclasses.asdict(params), False)
+        vec = gym.make_vec(spec.env_id, num_envs=2, scenario=spec.default_scenario)
+        vec.reset(seed=0)
+        vec.step(np.zeros(vec.action_space.shape, dtype=np.float32))
+        vec.close()
+    return time.perf_counter() - t0

@@ -97,9 +97,13 @@ def run(args: argparse.Namespace) -> int:
     if args.fresh and (out / "cells").is_dir():
         shutil.rmtree(out / "cells")
     executor = make_executor(args.executor, args.jobs, args.address)
-    result = run_benchmark(cfg, out, executor, command=args.command,
-                           progress=not args.quiet, plots=not args.no_plots,
-                           keep_runs=args.keep_runs)
+    try:
+        result = run_benchmark(cfg, out, executor, command=args.command,
+                               progress=not args.quiet, plots=not args.no_plots,
+                               keep_runs=args.keep_runs)
+    finally:
+        if hasattr(executor, "close"):
+            executor.close()  # the workers' CPU time counts once they have exited
     if not args.quiet:
         print((out / "results.md").read_text())
     print(f"wrote {out}/results.json, results.csv, results.md"

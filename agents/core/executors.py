@@ -20,26 +20,48 @@ Cell = dict[str, Any]
 
 
 class LocalExecutor:
-    """``jobs`` worker processes (``spawn``: a fresh interpreter each, so no torch or numba
-    state is inherited); ``jobs == 1`` runs the cells in this process, one after another."""
+    """``jobs`` worker processes (``spawn``: fresh interpreters, so no torch or numba state of
+    the caller is inherited), started at the first ``map`` and kept for the later ones (a
+    benchmark's training, evaluation and plot jobs share them: a worker's start-up, importing
+    torch and loading the compiled kernels, is paid once); ``jobs == 1`` runs the cells in
+    this process, one after another. Every job sets what it depends on itself (seeds, one
+    torch thread), so a reused worker gives the numbers of a fresh one."""
 
     def __init__(self, jobs: int = 1) -> None:
         if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
             raise ConfigError(f"--jobs must be an integer >= 1, got {jobs!r}")
         self.jobs = jobs
+        self._pool: ProcessPoolExecutor | None = None
 
     def map(self, fn: Callable[[Cell], Any], cells: list[Cell]) -> Iterator[tuple[Cell, Any]]:
         if self.jobs == 1 or len(cells) <= 1:
             for c in cells:
                 yield c, fn(c)
             return
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=self.jobs, mp_context=ctx) as pool:
-            pending = {pool.submit(fn, c): c for c in cells}
+        if self._pool is None:
+            ctx = multiprocessing.get_context("spawn")
+            self._pool = ProcessPoolExecutor(max_workers=self.jobs, mp_context=ctx)
+        try:
+            pending = {self._pool.submit(fn, c): c for c in cells}
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in done:
                     yield pending.pop(fut), fut.result()
+        except BaseException:
+            self.close()  # an interrupted map leaves no job running behind the caller's back
+            raise
+
+    def close(self) -> None:
+        """Stop the worker processes (a later ``map`` starts new ones)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self) -> LocalExecutor:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 class RayExecutor:
