@@ -61,6 +61,10 @@ def test_every_shipped_config_trains_end_to_end(path, tmp_path):
     run_dir = run_dir_for(cfg, tmp_path)
     compute = train(cfg, run_dir, command="pytest", progress=False)
     assert compute["env_steps"] >= 2048
+    # validation's part of the run is recorded (a smoke run validates at least twice)
+    assert 0 < compute["validation_cpu_seconds"] < compute["cpu_seconds"]
+    assert compute["validation_share"] == pytest.approx(
+        compute["validation_cpu_seconds"] / compute["cpu_seconds"])
     for f in ("config.yaml", "command.txt", "versions.json", "model.zip", "vecnormalize.pkl",
               "best_model.zip", "progress.csv", "compute.json", "checkpoint/state.json"):
         assert (run_dir / f).is_file(), f

@@ -381,11 +381,14 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     val_freq, ckpt_freq = cfg["eval"]["validation_freq"], cfg["train"]["checkpoint_freq"]
     t_wall, t_cpu = time.perf_counter(), time.process_time()
     base = dict(state)
+    validating = [0.0]  # CPU-s of this process's validations
 
     def elapsed() -> dict[str, float]:
         return {"seconds": base["seconds"] + time.perf_counter() - t_wall,
                 "cpu_seconds": base["cpu_seconds"] + time.process_time() - t_cpu,
-                "env_seconds": base["env_seconds"] + timer.seconds}
+                "env_seconds": base["env_seconds"] + timer.seconds,
+                "validation_cpu_seconds": base.get("validation_cpu_seconds", 0.0)
+                + validating[0]}
 
     def checkpoint() -> None:
         ckpt.mkdir(exist_ok=True)
@@ -404,7 +407,9 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
                    desc=f"train {cfg['name']}/{cfg['train']['seed']}", dynamic_ncols=True)
     def validation(row: dict[str, Any]) -> bool:
         """Validate into ``row``; keep the model if best; True if ``on_validation`` stops."""
+        t0 = time.process_time()
         val = validate(cfg, model, env)
+        validating[0] += time.process_time() - t0
         costs = val.pop("val_costs")
         row.update(val)
         state["last_validation"] = int(model.num_timesteps)
@@ -456,6 +461,9 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     compute = {"env_steps": int(model.num_timesteps),
                "sim_steps": int(model.num_timesteps) // rows_per_sim_step(cfg), **elapsed(),
                "env_share": elapsed()["env_seconds"] / max(elapsed()["seconds"], 1e-9),
+               # the evaluation engine's part of the run (design goal: at most 10 %)
+               "validation_share": (elapsed()["validation_cpu_seconds"]
+                                    / max(elapsed()["cpu_seconds"], 1e-9)),
                "torch_threads": cfg["train"]["torch_threads"], "cpu_count": os.cpu_count(),
                "best_val_cost": state["best_val_cost"], "best_steps": state["best_steps"],
                "stopped": stopped}

@@ -2,10 +2,10 @@
 #   smc-gym benchmark configs/benchmark/sweeps.yaml --jobs 2
 name: sweeps
 description: >
-  The analytic baselines and the agents shipped with smc-gym (trained with the configs in
-  configs/train; each agent pools the training seeds it ships, 1-5 for most), on the three tasks, 100 evaluation seeds per suite, against
-  the tuned SMC on the same seeds; on the piezo task the paper's SMC, the SMC tuned with
-  600 CPU-s and the inverse-hysteresis baselines against the reference SMC.
+  The contact and bilateral entries of quick.yaml (the analytic baselines and the shipped
+  agents, each pooling the training seeds it ships) under one parameter at a time: mass scale
+  and measurement delay on contact, wall stiffness and channel delay on bilateral, 100
+  evaluation seeds per point, against the tuned SMC on the same seeds.
 reference: smc
 episodes: 100
 entries:
@@ -14,19 +14,6 @@ entries:
   - baseline: dob
   - baseline: smc-sponge
   - baseline: force-reflect
-  - baseline: smc-paper
-    task: piezo
-  - baseline: smc
-    task: piezo
-    label: smc-tuned
-    set:
-      - controller.C=2976.7894635123016
-      - controller.D=9851.720896804942
-      - controller.lam=0.112047117833446
-      - controller.D_F=7388.742471956251
-      - controller.eta_F=9.970266206889185e-07
-  - baseline: pi-pid
-  - baseline: smc-invhyst
   - agent: contact_ppo
   - agent: contact_residual_ppo
   - agent: contact_residual_ppo_delay
