@@ -127,7 +127,8 @@ def test_the_defaults_are_one_file_linked_into_the_package():
     link = ROOT / "agents" / "learning" / "train_defaults.yaml"
     assert link.is_symlink() and link.resolve() == DEFAULTS_FILE.resolve()
     pyproject = (ROOT / "pyproject.toml").read_text()
-    assert '"learning/train_defaults.yaml"' in pyproject  # package data of smc_gym.agents
+    # package data of smc_gym.agents.learning (the wheel holds a copy)
+    assert '"smc_gym.agents.learning" = ["train_defaults.yaml"]' in pyproject
     assert not hasattr(train_config, "DEFAULTS")  # no second copy in code
 
 

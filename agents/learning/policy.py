@@ -166,6 +166,17 @@ class DeterministicPredictor:
         return actions
 
 
+def _predictor(model: Any) -> Any:
+    """``obs -> action`` of a model: :class:`DeterministicPredictor` of an SB3 policy, else the
+    model's own ``predict(obs, deterministic=True)`` (any object with SB3's ``predict``)."""
+    from stable_baselines3.common.policies import BasePolicy
+
+    policy = getattr(model, "policy", None)
+    if isinstance(policy, BasePolicy):
+        return DeterministicPredictor(policy)
+    return lambda obs: model.predict(obs, deterministic=True)[0]
+
+
 class PolicyController:
     """``act(obs)`` = clip(policy(normalise(obs)), -1, 1), batched over ``num_envs``."""
 
@@ -182,7 +193,7 @@ class PolicyController:
         self._history: Any = None
         self._last: np.ndarray | None = None
         self._fresh = np.ones(num_envs, dtype=bool)
-        self._predict: DeterministicPredictor | None = None
+        self._predict: Any = None
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         """The rows of ``mask`` start a new episode at their next observation: a new
@@ -219,7 +230,7 @@ class PolicyController:
             self._starts = np.zeros(self.num_envs, dtype=bool)
         else:
             if self._predict is None:
-                self._predict = DeterministicPredictor(self.model.policy)
+                self._predict = _predictor(self.model)
             action = self._predict(o)
         action = np.asarray(action, dtype=np.float64).reshape(o.shape[0], -1)
         if not np.all(np.isfinite(action)):

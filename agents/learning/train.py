@@ -458,12 +458,13 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     _save_model(model, run_dir / MODEL)
     _save_norm(env, run_dir / NORM)
     env.close()
+    spent = elapsed()
     compute = {"env_steps": int(model.num_timesteps),
-               "sim_steps": int(model.num_timesteps) // rows_per_sim_step(cfg), **elapsed(),
-               "env_share": elapsed()["env_seconds"] / max(elapsed()["seconds"], 1e-9),
+               "sim_steps": int(model.num_timesteps) // rows_per_sim_step(cfg), **spent,
+               "env_share": spent["env_seconds"] / max(spent["seconds"], 1e-9),
                # the evaluation engine's part of the run (design goal: at most 10 %)
-               "validation_share": (elapsed()["validation_cpu_seconds"]
-                                    / max(elapsed()["cpu_seconds"], 1e-9)),
+               "validation_share": (spent["validation_cpu_seconds"]
+                                    / max(spent["cpu_seconds"], 1e-9)),
                "torch_threads": cfg["train"]["torch_threads"], "cpu_count": os.cpu_count(),
                "best_val_cost": state["best_val_cost"], "best_steps": state["best_steps"],
                "stopped": stopped}
