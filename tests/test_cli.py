@@ -8,15 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import run_cli
+from in_process import run
 
-from smc_gym.agents.cli import main
 from smc_gym.agents.core.rollout import load_npz
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_list_shows_tasks_scenarios_and_controllers(capsys):

@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from in_process import one_line_exit_2, run
 
 from smc_gym.agents.benchmark.suite import SHIPPED_DIR, resolve
-from smc_gym.agents.cli import main
 from smc_gym.agents.core.rollout import rollout_batched
 from smc_gym.agents.learning import outside
 from smc_gym.agents.learning.refs import controller_factory, reference_kind
@@ -124,18 +124,6 @@ def in_tmp(tmp_path, monkeypatch):
         sys.modules.pop(name, None)
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def one_line_exit_2(capsys, argv, needle):
-    code, out, err = run(capsys, *argv)
-    assert code == 2, err
-    assert needle in err, err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
-    return err
 
 
 # --- module:callable -----------------------------------------------------------------------------

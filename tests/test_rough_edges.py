@@ -13,8 +13,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, VectorEnv
+from in_process import one_line_exit_2, run
 
-from smc_gym.agents.cli import main
 from smc_gym.agents.cli._common import (
     METRIC_UNITS,
     failure_summary,
@@ -37,18 +37,6 @@ SHORT = {"time_limit": 0.3}
 TASKS = list(TASK_SPECS)
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def one_line_exit_2(capsys, argv, needle):
-    code, out, err = run(capsys, *argv)
-    assert code == 2, err
-    assert needle in err, err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
-    return err
 
 
 # --- TorchRL and skrl on the native vector envs ----------------------------------------------
