@@ -65,7 +65,7 @@ def _started() -> float:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help="benchmark config: a YAML file (configs/benchmark/*.yaml) or "
-                                  "a shipped one by name (quick, paper, two_agent, full)")
+                                  "a shipped one by name (quick, sweeps, paper, two_agent, full)")
     p.add_argument("--jobs", type=_jobs, default=1, help="worker processes (default 1)")
     p.add_argument("--executor", choices=("local", "ray"), default="local",
                    help="local process pool (default) or a Ray cluster")
