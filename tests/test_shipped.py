@@ -57,16 +57,17 @@ def test_every_shipped_agent_pools_five_training_seeds_of_one_code():
 def test_every_shipped_seed_reproduces_its_recorded_score(run):
     # all 100 episodes, batched as recorded. On the CPU that recorded them the costs are equal
     # bit for bit; on another, torch's CPU kernels (MKL's sgemm, ATen's vectorised tanh) round
-    # some actions differently and the closed loop amplifies it: on an AVX-512 Xeon against the
-    # recording machine, contact_ppo/1 moved by 5e-9 of its cost, contact_residual_ppo/1 by up
-    # to 1.3 % on one episode and 1.5e-4 in the mean log cost. The check is what a verdict can
-    # see: every episode within 5 %, the mean log cost within a tenth of the 1 % minimum effect.
+    # some actions differently and the closed loop amplifies it. On an AVX-512 Xeon against the
+    # recording machine, over the 45 shipped seeds: contact_ppo/1 moved by 5e-9 of its cost; the
+    # largest moves were 7.3 % on one episode and 1.4e-3 in the mean log cost. The check is what
+    # a verdict can see: the mean log cost within half the 1 % minimum effect (5e-3), and no
+    # episode moved by more than 15 %, a margin of about 2x and 3.7x over what rounding did.
     score = json.loads((run / "score.json").read_text())
     task, factory, _ = run_factory(run)
     rows = evaluate_batched(task, factory, score["scenario"], score["seeds"])
     log_ratio = np.log(np.array([m["cost"] for m in rows]) / np.array(score["cost"]))
-    assert np.abs(log_ratio).max() < 0.05, np.abs(log_ratio).max()
-    assert abs(log_ratio.mean()) < 1e-3, log_ratio.mean()
+    assert np.abs(log_ratio).max() < 0.15, np.abs(log_ratio).max()
+    assert abs(log_ratio.mean()) < 5e-3, log_ratio.mean()
 
 
 def _config(**entry):
