@@ -22,7 +22,8 @@ so that a native vector env is a drop-in replacement for ``SyncVectorEnv`` of th
 * **info**: the single env's keys (``SimEnv.info_keys``, the same at every step and at reset) as
   arrays of shape ``(num_envs,)``, each with its boolean mask ``info["_key"]`` saying which
   sub-envs report it (``VectorEnv._add_info``'s layout): every sub-env on a step, the reset
-  ones on a ``reset`` with a ``reset_mask``.
+  ones on a ``reset`` with a ``reset_mask``. ``step_info = False`` makes ``step`` skip building
+  them (an evaluation engine that reads ``sim.sig`` itself; ``smc_gym.agents.core.rollout``).
 * **sub-env attributes**: ``get_attr(name)``, ``call(name, *args, **kwargs)`` and
   ``set_attr(name, values)`` as ``SyncVectorEnv`` answers them from its env objects
   (:class:`SubEnvAttributes`).

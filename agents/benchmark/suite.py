@@ -493,9 +493,14 @@ def run_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
         out = _CELL_KINDS[cell["kind"]](cell)
         return {"ok": True, "result": out, "seconds": time.perf_counter() - t0}
     except Exception as exc:  # reported in the results with its cell; the benchmark goes on
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        return {"ok": False, "error": f"{type(exc).__name__}: {msg}",
-                "traceback": traceback.format_exc(), "seconds": time.perf_counter() - t0}
+        return {**_failure(exc), "seconds": time.perf_counter() - t0}
+
+
+def _failure(exc: Exception) -> dict[str, Any]:
+    """A failed cell's record: its error in one line (type and first line) and the traceback."""
+    msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    return {"ok": False, "error": f"{type(exc).__name__}: {msg}",
+            "traceback": traceback.format_exc()}
 
 
 #: rows of one lockstep rollout of evaluation cells (:func:`group_cells`): five suites of 100
@@ -558,9 +563,7 @@ def run_group(cells: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     try:
         rows = _eval_group(cells)
     except Exception as exc:  # reported with each of its cells; the benchmark goes on
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        err = {"ok": False, "error": f"{type(exc).__name__}: {msg}",
-               "traceback": traceback.format_exc()}
+        err = _failure(exc)
         return [{**err, "seconds": (time.perf_counter() - t0) / len(cells)} for _ in cells]
     # a group's time is shared by its cells in proportion to their episodes
     total = sum(len(c["seeds"]) for c in cells)
