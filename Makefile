@@ -19,8 +19,8 @@ $(VENV)/.installed-demo: pyproject.toml
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "$(TORCH)" --index-url $(TORCH_INDEX)
 	$(PY) -m pip install -q -e ".[rl]"
-	@# numba compiles the physics once here (its cache), not in every benchmark worker
-	$(PY) -c "from smc_gym.tasks import compile_kernels as c; print(f'kernels compiled in {c():.0f} s')"
+	@# numba compiles the physics and the SMCs once here (its cache), not in every benchmark worker
+	$(PY) -c "from smc_gym.tasks import compile_kernels as c; from smc_gym.baselines import compile_kernels as b; print(f'kernels compiled in {c() + b():.0f} s')"
 	touch $@
 
 # everything the tests use (every extra and the dev tools) on top

@@ -86,4 +86,27 @@ def make_controller(task: str, name: str, nominal: Any, num_envs: int = 1,
     return spec.cls(nominal=nominal, num_envs=num_envs, params=params)
 
 
-__all__ = ["CONTROLLERS", "Controller", "ControllerSpec", "Schedulable", "make_controller"]
+def compile_kernels() -> float:
+    """Compile the controllers' ``@njit(cache=True)`` laws (the SMCs), or load them from
+    numba's cache, and return the seconds it took: one step of every controller on every task,
+    as :func:`smc_gym.tasks.compile_kernels` does for the physics (``make setup`` runs both)."""
+    import time
+
+    import gymnasium as gym
+
+    from smc_gym.tasks import TASK_SPECS
+
+    t0 = time.perf_counter()
+    for task, table in CONTROLLERS.items():
+        env = gym.make(TASK_SPECS[task].env_id, scenario=TASK_SPECS[task].default_scenario)
+        obs, _ = env.reset(seed=0)
+        for name in table:
+            ctrl = make_controller(task, name, env.unwrapped.nominal, 1)
+            ctrl.reset()
+            ctrl.act(obs[None, :])
+        env.close()
+    return time.perf_counter() - t0
+
+
+__all__ = ["CONTROLLERS", "Controller", "ControllerSpec", "Schedulable", "compile_kernels",
+           "make_controller"]

@@ -67,9 +67,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
+from smc_gym.baselines.contact import _clip
 from smc_gym.baselines.protocol import as_mask, check_scales
-from smc_gym.bilateral import SIDE_OBS_DIM, BilateralNominal, decode_side
+from smc_gym.bilateral import SIDE_OBS_DIM, SIDE_OBS_SCALE, BilateralNominal, decode_side
 from smc_gym.params_base import require
 
 SIDES = ("master", "slave")
@@ -164,6 +166,46 @@ def _check_side(side: str) -> None:
         raise ValueError(f"side must be one of {', '.join(SIDES)}, got {side!r}")
 
 
+@njit(cache=True)
+def smc_side_step(obs, obs_scale, master, scales, Q_x, C_x, D_x, lam_x, Q_m, D_F, lam_F,
+                  rho_F, mass, f_max, T, integrate_applied, f, sigma_x, sigma_F, fresh, out):
+    """One step of :class:`SMCSide` for every row of one side's observation ``obs`` (float64,
+    the layout of ``SIDE_OBS_FIELDS``), in place: eqs. 16-18 in their discrete eq. 6 form (the
+    module docstring), the gains scaled per env by ``scales`` (columns as
+    ``SMCSide.SCHEDULED``) and each channel decoded with its scale ``obs_scale``
+    (``SIDE_OBS_SCALE``). Writes ``f, sigma_x, sigma_F, fresh`` and ``out[i] = f / f_max``;
+    the same float operations in the same order as the array expressions it replaces."""
+    for i in range(obs.shape[0]):
+        own_x, own_v, own_f = (obs[i, 0] * obs_scale[0], obs[i, 1] * obs_scale[1],
+                               obs[i, 2] * obs_scale[2])
+        rem_x, rem_v, rem_f = (obs[i, 3] * obs_scale[3], obs[i, 4] * obs_scale[4],
+                               obs[i, 5] * obs_scale[5])
+        a, b = obs[i, 6] * obs_scale[6], obs[i, 7] * obs_scale[7]
+        if master:
+            x_m, v_m, f_h, x_s, v_s, f_e = own_x, own_v, own_f, rem_x, rem_v, rem_f
+        else:
+            x_m, v_m, f_h, x_s, v_s, f_e = rem_x, rem_v, rem_f, own_x, own_v, own_f
+        s_x = Q_x * (v_m - a * v_s) + (C_x * scales[i, 0]) * (x_m - a * x_s)
+        s_F = f_h - b * f_e
+        # first step of an episode: no previous sample, so sigma(k-1) = sigma(k)
+        sx_prev = s_x if fresh[i] else sigma_x[i]
+        sf_prev = s_F if fresh[i] else sigma_F[i]
+        d_fx = -((lam_x * scales[i, 2]) / T) * ((1.0 + (D_x * scales[i, 1]) * T) * s_x
+                                                  - sx_prev)                    # eq. 6, x
+        d_fF = ((lam_F * scales[i, 5]) / T) * ((1.0 + (D_F * scales[i, 4]) * T) * s_F
+                                                 - sf_prev)                     # eq. 6, F
+        q_m = (Q_m * scales[i, 3]) * (a + rho_F * b) / (0.5 * (a + b) * (1.0 + rho_F))
+        if master:                                                              # eq. 18
+            d_f = mass / (a + b) * (b * d_fx / Q_x + a * d_fF / q_m)
+        else:
+            d_f = mass / (a + b) * (d_fF / q_m - d_fx / Q_x)
+        f_prev = obs[i, 8] * obs_scale[8] * f_max if integrate_applied else f[i]
+        f_new = _clip(f_prev + d_f, -f_max, f_max)
+        f[i], sigma_x[i], sigma_F[i] = f_new, s_x, s_F
+        fresh[i] = False
+        out[i, 0] = f_new / f_max
+
+
 @dataclass
 class SMCSide:
     """One half (master or slave) of the bilateral SMC: acts on one side's observation (N, 9).
@@ -207,14 +249,6 @@ class SMCSide:
         self._fresh[m] = True
         self._scales[m] = 1.0
 
-    def manifolds(self, s: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """sigma_x [m/s] and sigma_F [N] of eq. 16 (our reading) from this side's view."""
-        p = self.params
-        a = s["alpha"]
-        sigma_x = p.Q_x * (s["v_m"] - a * s["v_s"]) + self._gain("C_x") * (s["x_m"] - a * s["x_s"])
-        sigma_F = s["f_h"] - s["beta"] * s["f_e"]
-        return sigma_x, sigma_F
-
     def q_m(self, alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
         """Q_m scheduled with the scalings: ``Q_m (alpha + rho_F beta) / ((alpha + beta)
         (1 + rho_F) / 2)``, equal to ``Q_m`` at alpha = beta."""
@@ -222,27 +256,17 @@ class SMCSide:
         return self._gain("Q_m") * (alpha + r * beta) / (0.5 * (alpha + beta) * (1.0 + r))
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        p, T = self.params, self.nominal.control_dt
-        own = decode_side(obs)
-        s = _view(self.side, own)
-        sigma_x, sigma_F = self.manifolds(s)
-        # First step of an episode: no previous sample, so sigma(k-1) = sigma(k).
-        sx_prev = np.where(self._fresh, sigma_x, self.sigma_x)
-        sf_prev = np.where(self._fresh, sigma_F, self.sigma_F)
-        lam_x, D_x, lam_F, D_F = (self._gain(k) for k in ("lam_x", "D_x", "lam_F", "D_F"))
-        d_fx = -(lam_x / T) * ((1.0 + D_x * T) * sigma_x - sx_prev)   # eq. 6, channel x
-        d_fF = (lam_F / T) * ((1.0 + D_F * T) * sigma_F - sf_prev)    # eq. 6, channel F
-        a, b = s["alpha"], s["beta"]
-        Q_m = self.q_m(a, b)
-        if self.side == "master":                                          # eq. 18
-            d_f = self.mass / (a + b) * (b * d_fx / p.Q_x + a * d_fF / Q_m)
-        else:
-            d_f = self.mass / (a + b) * (d_fF / Q_m - d_fx / p.Q_x)
-        f_prev = own["prev_action"] * self.f_max if p.integrate_applied else self.f
-        f = np.clip(f_prev + d_f, -self.f_max, self.f_max)
-        self.f, self.sigma_x, self.sigma_F = f, sigma_x, sigma_F
-        self._fresh[:] = False
-        return (f / self.f_max)[:, None]
+        p = self.params
+        obs = np.asarray(obs, dtype=np.float64)
+        if obs.ndim != 2 or obs.shape != (self.num_envs, SIDE_OBS_DIM):
+            raise ValueError(f"obs must have shape ({self.num_envs}, {SIDE_OBS_DIM}), got "
+                             f"{obs.shape}")
+        out = np.empty((self.num_envs, 1))
+        smc_side_step(obs, SIDE_OBS_SCALE, self.side == "master", self._scales, p.Q_x, p.C_x,
+                      p.D_x, p.lam_x, p.Q_m, p.D_F, p.lam_F, p.rho_F, self.mass, self.f_max,
+                      self.nominal.control_dt, p.integrate_applied, self.f, self.sigma_x,
+                      self.sigma_F, self._fresh, out)
+        return out
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         return {"sigma_x": self.sigma_x.copy(), "sigma_F": self.sigma_F.copy()}

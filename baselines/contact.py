@@ -53,10 +53,83 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from smc_gym.baselines.protocol import as_mask, check_scales
-from smc_gym.contact import ContactNominal, decode_observation
+from smc_gym.contact import OBS_FIELDS, ContactNominal, decode_observation
 from smc_gym.params_base import require
+
+# --- the compiled law -----------------------------------------------------------------------
+
+#: the observation channels :func:`smc_step` reads, in the order of its ``cols`` argument
+SMC_INPUTS = ("x", "v", "x_ref", "v_ref", "f_env", "f_ref", "limit", "prev_action")
+
+
+def input_columns(fields: tuple[tuple[str, float], ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Column and scale of each of :data:`SMC_INPUTS` in an observation layout ``fields``
+    ((name, scale) pairs: the contact task's ``OBS_FIELDS``, or another task's with the same
+    names)."""
+    names = [name for name, _ in fields]
+    cols = np.array([names.index(n) for n in SMC_INPUTS], dtype=np.int64)
+    return cols, np.array([fields[c][1] for c in cols], dtype=np.float64)
+
+
+@njit(cache=True)
+def _maximum(a, b):
+    """np.maximum of two floats: NaN if either is NaN, else the larger (``a`` on a tie)."""
+    if a != a or b != b:
+        return np.nan
+    return a if a >= b else b
+
+
+@njit(cache=True)
+def _clip(x, lo, hi):
+    """np.clip of a float: NaN stays NaN."""
+    if x != x:
+        return x
+    if x < lo:
+        return lo
+    if x > hi:
+        return hi
+    return x
+
+
+@njit(cache=True)
+def smc_step(obs, cols, scales, C, eta, eta_F, a, a_F, alpha, theta_max, contact_threshold,
+             sigma_cap, u_max, integrate_applied, u, sigma, theta, sigma_F, fresh,
+             interacting, out):
+    """One step of :class:`ContactSMC` for every row of ``obs`` (float64), in place: the law
+    of the module docstring with the per-env gains ``C, eta, eta_F`` and factors ``a = 1 + D T``,
+    ``a_F = 1 + D_F T``; writes the state ``u, sigma, theta, sigma_F, fresh, interacting`` and
+    the action ``out[i] = u / u_max``. The same float operations in the same order as the
+    array expressions it replaces, so its actions are theirs bit for bit."""
+    for i in range(obs.shape[0]):
+        x = obs[i, cols[0]] * scales[0]
+        v = obs[i, cols[1]] * scales[1]
+        x_ref = obs[i, cols[2]] * scales[2]
+        v_ref = obs[i, cols[3]] * scales[3]
+        f_env = obs[i, cols[4]] * scales[4]
+        f_ref = obs[i, cols[5]] * scales[5]
+        limit = (obs[i, cols[6]] * scales[6] > 0.5) and (f_env > contact_threshold)
+        # the force loop acts only during interaction (Sec. 3.1), restarting from
+        # sigma_F(k-1) = sigma_F(k); the first step of an episode has no previous sample
+        s_F = f_env - f_ref if limit else 0.0
+        s_F_prev = s_F if (fresh[i] or not interacting[i]) else sigma_F[i]
+        th = theta[i] + eta_F[i] * (a_F[i] * s_F - s_F_prev)
+        sigma_x = C[i] * (x_ref - x) + (v_ref - v) - alpha * f_env
+        if limit:
+            lo = _maximum(0.0, sigma_x - sigma_cap) if sigma_cap > 0 else 0.0
+            th = _clip(_maximum(th, lo), 0.0, theta_max)
+        else:
+            th = 0.0
+        s = sigma_x - th
+        s_prev = s if fresh[i] else sigma[i]
+        u_prev = obs[i, cols[7]] * scales[7] * u_max if integrate_applied else u[i]
+        u_new = _clip(u_prev + eta[i] * (a[i] * s - s_prev), -u_max, u_max)
+        u[i], sigma[i], theta[i], sigma_F[i] = u_new, s, th, s_F
+        interacting[i] = limit
+        fresh[i] = False
+        out[i, 0] = u_new / u_max
 
 
 @dataclass(frozen=True)
@@ -134,9 +207,12 @@ class ContactSMC:
     #: observation -> SI signals by name; a task whose observation has the same names at other
     #: scales (the piezo task) reuses this law with its own decoder
     decode = staticmethod(decode_observation)
+    #: the layout ``decode`` reads: (name, scale) of every observation channel
+    obs_fields = OBS_FIELDS
 
     def __post_init__(self) -> None:
         p, T = self.params, self.nominal.control_dt
+        self._inputs = input_columns(self.obs_fields)
         self.eta = p.eta if p.eta > 0 else p.lam * self.nominal.m0 / (T * self.nominal.kt0)
         n = self.num_envs
         self._scales = np.ones((n, len(self.SCHEDULED)))
@@ -171,31 +247,16 @@ class ContactSMC:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         p = self.params
-        s = self.decode(obs)
-        # The force loop acts only during interaction (Sec. 3.1: theta = 0 when the systems are
-        # not in interaction); a threshold keeps sensor noise from faking an interaction.
-        limit = (s["limit"] > 0.5) & (s["f_env"] > p.contact_threshold)
-        sigma_F = np.where(limit, s["f_env"] - s["f_ref"], 0.0)
-        # First step of an episode: no previous sample, so take sigma(k-1) = sigma(k).
-        sigma_F_prev = np.where(self._fresh | ~self._interacting, sigma_F, self.sigma_F)
-        theta = self.theta + self._eta_F * (self._a_F * sigma_F - sigma_F_prev)
-        sigma_x = self._C * (s["x_ref"] - s["x"]) + (s["v_ref"] - s["v"]) - p.alpha * s["f_env"]
-        lo = 0.0
-        if p.sigma_cap > 0:
-            # Anti-windup of the reference modification: while pressing on the obstacle under a
-            # limit, theta keeps sigma near the manifold instead of letting the blocked position
-            # error drive sigma (and u) deep into saturation; an exceedance is then met at once.
-            lo = np.where(limit, np.maximum(0.0, sigma_x - p.sigma_cap), 0.0)
-        theta = np.where(limit, np.clip(np.maximum(theta, lo), 0.0, p.theta_max), 0.0)
-        sigma = sigma_x - theta
-        sigma_prev = np.where(self._fresh, sigma, self.sigma)
-        u_max = self.nominal.u_max
-        u_prev = s["prev_action"] * u_max if p.integrate_applied else self.u
-        u = np.clip(u_prev + self._eta * (self._a * sigma - sigma_prev), -u_max, u_max)
-        self.u, self.sigma, self.theta, self.sigma_F = u, sigma, theta, sigma_F
-        self._interacting = limit
-        self._fresh[:] = False
-        return (u / u_max)[:, None]
+        obs = np.asarray(obs, dtype=np.float64)
+        if obs.ndim != 2 or obs.shape[0] != self.num_envs:
+            raise ValueError(f"obs must have shape ({self.num_envs}, obs_dim), got {obs.shape}")
+        out = np.empty((self.num_envs, 1))
+        cols, scales = self._inputs
+        smc_step(obs, cols, scales, self._C, self._eta, self._eta_F, self._a, self._a_F,
+                 p.alpha, p.theta_max, p.contact_threshold, p.sigma_cap, self.nominal.u_max,
+                 p.integrate_applied, self.u, self.sigma, self.theta, self.sigma_F,
+                 self._fresh, self._interacting, out)
+        return out
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         return {"sigma": self.sigma.copy(), "theta": self.theta.copy()}

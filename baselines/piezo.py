@@ -96,7 +96,7 @@ import numpy as np
 from smc_gym.baselines.contact import ContactSMC, ContactZero, SMCParams, ZeroParams
 from smc_gym.baselines.protocol import as_mask
 from smc_gym.params_base import require
-from smc_gym.piezo import PiezoNominal, decode_observation, pi_inverse
+from smc_gym.piezo import OBS_FIELDS, PiezoNominal, decode_observation, pi_inverse
 
 
 def deadbeat_gain(nominal: PiezoNominal, C: float) -> float:
@@ -134,6 +134,7 @@ class PiezoSMC(ContactSMC):
     params: SMCParams = field(default_factory=lambda: PAPER)
     task: str = "piezo"
     decode = staticmethod(decode_observation)
+    obs_fields = OBS_FIELDS
 
     def __post_init__(self) -> None:
         p = self.params

@@ -236,9 +236,61 @@ class BatchSim:
         self.reset_kernel(self.P, idx, self.state, self.k, self.key, self.buf, self.prev_action,
                           self.control_dt, self.sig, self.obs)
 
-    def step(self, action: np.ndarray) -> None:
+    @classmethod
+    def concatenate(cls, sims: Sequence[BatchSim]) -> BatchSim:
+        """One simulator holding copies of the envs of ``sims`` (in order), as they are now.
+
+        ``sims`` must be of one task and share ``control_dt`` and ``n_substeps``; the channel
+        buffer takes the deepest ``max_delay``. Every row evolves as it would in its own
+        simulator, bit for bit: rows never interact, and a deeper ring buffer reads the same
+        measurements (a slot is read at most ``delay < depth`` steps after it was written).
+        Only right after a reset (every slot of a row holding its first measurement, as
+        :func:`fill_past` leaves it) can a row move to a deeper buffer; this is checked.
+        """
+        if not sims:
+            raise ValueError("concatenate needs at least one simulator")
+        first = sims[0]
+        for s in sims:
+            if type(s) is not type(first):
+                raise ValueError(f"simulators of one task only, got {type(first).__name__} "
+                                 f"and {type(s).__name__}")
+            if (s.control_dt, s.n_substeps) != (first.control_dt, first.n_substeps):
+                raise ValueError("simulators to concatenate must share control_dt and "
+                                 f"n_substeps, got {(first.control_dt, first.n_substeps)} and "
+                                 f"{(s.control_dt, s.n_substeps)}")
+        max_delay = max(s.max_delay for s in sims)
+        out = type(first)(sum(s.num_envs for s in sims), first.control_dt, first.n_substeps,
+                          max_delay)
+        rows = 0
+        for s in sims:
+            r = slice(rows, rows + s.num_envs)
+            for name in ("P", "state", "k", "key", "prev_action", "sig", "obs", "reward",
+                         "failure"):
+                getattr(out, name)[r] = getattr(s, name)
+            if s.max_delay == max_delay:
+                out.buf[r] = s.buf
+            else:
+                if (s.k != 0).any() or not (s.buf == s.buf[:, :1]).all():
+                    raise ValueError("a simulator with a shallower channel buffer can join a "
+                                     "deeper one only right after a reset")
+                out.buf[r] = s.buf[:, :1]
+            rows += s.num_envs
+        return out
+
+    def step(self, action: np.ndarray, rows: int | None = None) -> None:
         """Advance all envs by one control interval; ``action`` in [-1, 1], shape ``(num_envs,)``
-        for one actuator, ``(num_envs, ACT_DIM)`` for more."""
-        self.step_kernel(self.P, action, self.state, self.k, self.key, self.buf,
-                         self.prev_action, self.control_dt, self.n_substeps, self.sig, self.obs,
-                         self.reward, self.failure)
+        for one actuator, ``(num_envs, ACT_DIM)`` for more. ``rows = n``: only the first ``n``
+        envs (``action`` then has ``n`` rows); the others stay as they are."""
+        if rows is None or rows == self.num_envs:
+            self.step_kernel(self.P, action, self.state, self.k, self.key, self.buf,
+                             self.prev_action, self.control_dt, self.n_substeps, self.sig,
+                             self.obs, self.reward, self.failure)
+            return
+        n = int(rows)
+        if not 0 <= n <= self.num_envs or len(action) != n:
+            raise ValueError(f"rows must be in [0, {self.num_envs}] with one action per row, got "
+                             f"rows={rows!r} and {len(action)} actions")
+        # leading rows of C-ordered arrays: contiguous views, the kernel's own signature
+        self.step_kernel(self.P[:n], action, self.state[:n], self.k[:n], self.key[:n],
+                         self.buf[:n], self.prev_action[:n], self.control_dt, self.n_substeps,
+                         self.sig[:n], self.obs[:n], self.reward[:n], self.failure[:n])

@@ -229,6 +229,11 @@ class SimVectorEnv(SubEnvAttributes, VectorEnv):
     def _episode_steps(self, params: Any) -> int:
         return int(params.max_steps)
 
+    def episode_steps(self) -> np.ndarray:
+        """The number of steps of every sub-env's current episode (truncated when its step
+        counter reaches it), a copy."""
+        return self._max_steps.copy()
+
     # -- seeding --------------------------------------------------------------------------------
     @property
     def np_random(self) -> tuple[np.random.Generator, ...]:  # type: ignore[override]

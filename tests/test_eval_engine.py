@@ -160,3 +160,27 @@ def test_an_observer_watches_one_job_only():
     with pytest.raises(ValueError, match="one job"):
         rollout_group("contact", "smc", [("randomized", {}, SEEDS), ("heldout", {}, SEEDS)],
                       observer=object())
+
+
+def test_jobs_of_other_lengths_delays_and_control_intervals_give_their_own_episodes():
+    """One group whose jobs differ in episode length (the shorter stop being stepped), in
+    channel delay (a deeper shared buffer) and in control interval (run apart): each job's
+    episodes are those it gives alone, failures included."""
+    jobs = [("randomized-delay", {"time_limit": 0.8}, SEEDS),
+            ("nominal", {"time_limit": 0.3}, SEEDS[:5]),
+            ("randomized", {"time_limit": 0.5, "control_dt": 2e-3}, SEEDS[5:12]),
+            ("heldout", {"time_limit": 0.6}, SEEDS[3:9])]
+    fast = evaluate_group("contact", "smc", jobs)
+    alone = [plain_metrics("contact", "smc", sc, seeds, env) for sc, env, seeds in jobs]
+    assert strict_json(fast) == strict_json(alone)
+    # a controller that fails some episodes early: their ends are recorded where they fail
+    pytest.importorskip("stable_baselines3")
+    from smc_gym.agents.learning.refs import run_factory
+
+    _, factory, _ = run_factory(shipped_runs("contact_ppo")[0])
+    over = [("heldout", {"time_limit": 0.8, "x_limit": 0.02}, SEEDS),
+            ("randomized", {"time_limit": 0.4}, SEEDS[2:18])]  # MKL: >= 16 rows alone
+    fast = evaluate_group("contact", factory, over)
+    assert any(m["failed"] for m in fast[0])
+    alone = [plain_metrics("contact", factory, sc, seeds, env) for sc, env, seeds in over]
+    assert strict_json(fast) == strict_json(alone)

@@ -192,3 +192,49 @@ def test_make_vec_returns_native_env_and_render():
     vec.reset(seed=0)
     frames = vec.render()
     assert len(frames) == 2 and frames[0].shape == (120, 400, 3)
+
+
+def test_joined_simulators_step_each_row_as_its_own_simulator_does():
+    from smc_gym.kernel import BatchSim
+
+    def sims():
+        out = []
+        for sc, n in (("randomized-delay", 3), ("nominal", 2)):
+            v = gym.make_vec("smc_gym/Contact1D-v0", num_envs=n, scenario=sc)
+            v.reset(seed=list(range(n)))
+            out.append(v.unwrapped.sim)
+        return out
+
+    apart, joined = sims(), BatchSim.concatenate(sims())
+    assert joined.max_delay == max(s.max_delay for s in apart)
+    rng = np.random.default_rng(1)
+    for k in range(60):
+        a = rng.uniform(-1, 1, 5)
+        rows = 5 if k < 40 else 3  # then only the first simulator's rows
+        joined.step(a[:rows], rows)
+        apart[0].step(a[:3])
+        if k < 40:
+            apart[1].step(a[3:])
+    for name in ("state", "sig", "obs", "reward", "k"):
+        assert getattr(joined, name).tobytes() == np.concatenate(
+            [getattr(s, name) for s in apart]).tobytes(), name
+
+
+def test_joining_simulators_refuses_what_would_change_their_rows():
+    from smc_gym.bilateral.sim import BilateralSim
+    from smc_gym.contact.sim import ContactSim
+    from smc_gym.kernel import BatchSim
+
+    a, b = ContactSim(2, 1e-3, 10, 0), ContactSim(2, 2e-3, 10, 0)
+    with pytest.raises(ValueError, match="must share control_dt and n_substeps"):
+        BatchSim.concatenate([a, b])
+    with pytest.raises(ValueError, match="of one task only"):
+        BatchSim.concatenate([a, BilateralSim(2, 1e-3, 10, 0)])
+    with pytest.raises(ValueError, match="at least one"):
+        BatchSim.concatenate([])
+    shallow, deep = ContactSim(1, 1e-3, 10, 0), ContactSim(1, 1e-3, 10, 3)
+    shallow.k[:] = 5  # mid-episode: its ring buffer cannot be re-laid
+    with pytest.raises(ValueError, match="only right after a reset"):
+        BatchSim.concatenate([deep, shallow])
+    with pytest.raises(ValueError, match="one action per row"):
+        a.step(np.zeros(2), 1)

@@ -101,6 +101,21 @@ def _nominal(venv: gym.vector.VectorEnv) -> Any:
 Job = tuple[str, dict[str, Any], list[int]]
 
 
+def _chunks(seeds: Sequence[int], batch_size: int, progress: bool, controller: ControllerRef,
+            scenario: str) -> Any:
+    """The seeds in rollouts of at most ``batch_size`` episodes (a progress bar over them)."""
+    seeds = _check_seeds(seeds)
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+        raise ValueError(f"batch_size must be an int >= 1, got {batch_size!r}")
+    chunks = [seeds[i:i + batch_size] for i in range(0, len(seeds), batch_size)]
+    if progress:
+        from tqdm import tqdm
+
+        chunks = tqdm(chunks, desc=f"evaluate {controller_label(controller)} on {scenario}",
+                      unit="batch", leave=False)
+    return chunks
+
+
 def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: Sequence[int],
                     env_overrides: dict[str, Any] | None = None,
                     controller_overrides: dict[str, Any] | None = None,
@@ -118,15 +133,7 @@ def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: 
     every step (the test suite's red-team attacks read the true state through it; the
     benchmark never passes one).
     """
-    seeds = _check_seeds(seeds)
-    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
-        raise ValueError(f"batch_size must be an int >= 1, got {batch_size!r}")
-    chunks = [seeds[i:i + batch_size] for i in range(0, len(seeds), batch_size)]
-    if progress:
-        from tqdm import tqdm
-
-        chunks = tqdm(chunks, desc=f"evaluate {controller_label(controller)} on {scenario}",
-                      unit="batch", leave=False)
+    chunks = _chunks(seeds, batch_size, progress, controller, scenario)
     out: list[Trajectory] = []
     for chunk in chunks:
         (trajs,) = rollout_group(task, controller, [(scenario, dict(env_overrides or {}), chunk)],
@@ -137,18 +144,23 @@ def rollout_batched(task: str, controller: ControllerRef, scenario: str, seeds: 
 
 def rollout_group(task: str, controller: ControllerRef, jobs: Sequence[Job],
                   controller_overrides: dict[str, Any] | None = None, observer: Any = None,
-                  diagnostics: bool = True) -> list[list[Trajectory]]:
+                  diagnostics: bool = True, scoring: bool = False) -> list[list[Trajectory]]:
     """The episodes of several jobs ``(scenario, env_overrides, seeds)`` of one controller on
-    one task, one vector env per job, stepped in lockstep: the episodes of each job are those
-    :func:`rollout_batched` gives for it alone, bit for bit.
+    one task, stepped in lockstep: the episodes of each job are those :func:`rollout_batched`
+    gives for it alone, bit for bit.
 
-    When the jobs share the nominal model, one controller serves the rows of all of them, so
-    a learned policy runs one forward pass per step for every job at once (what a cell of a
-    few hundred episodes costs is then set by the physics). This needs a controller whose
-    rows are independent, as every baseline, run folder and hybrid of smc-gym is; the
-    benchmark groups only those. The true signals are read from the simulator into arrays
-    allocated once (the vector envs build no ``info``), except with an ``observer`` (one job
-    only), which sees every step's ``info``.
+    Each job's episodes are drawn by its own native vector env (its seeding and its
+    parameters); their simulators are then joined into one (:class:`_Lockstep`), so that a step
+    of every job is one call of the compiled kernel and the true signals go from the simulator
+    into arrays allocated once. When the jobs share the nominal model, one controller serves
+    the rows of all of them, so a learned policy runs one forward pass per step for every job
+    at once. This needs a controller whose rows are independent, as every baseline, run folder
+    and hybrid of smc-gym is; the benchmark groups only those. An ``observer`` (one job only)
+    sees every step's ``info``, so that job is stepped through its vector env.
+
+    ``scoring=True`` is for trajectories that are scored and dropped (:func:`evaluate_group`):
+    ``meta["params"]`` is then the parameters' fields as they are (what the metrics read), not
+    their JSON-ready copy, which costs more than scoring a short episode.
     """
     spec = TASK_SPECS[check_choice("task", task, TASK_SPECS)]
     if not jobs:
@@ -162,101 +174,192 @@ def rollout_group(task: str, controller: ControllerRef, jobs: Sequence[Job],
     venvs = [gym.make_vec(spec.env_id, num_envs=len(seeds), scenario=sc, **env)
              for sc, env, seeds in jobs]
     try:
-        return _rollout_jobs(spec, controller, jobs, venvs, over, observer, diagnostics)
+        # one simulator needs one control interval: jobs that differ in it run one after another
+        by_dt: dict[tuple[float, int], list[int]] = {}
+        for j, v in enumerate(venvs):
+            sim = v.unwrapped.sim
+            by_dt.setdefault((sim.control_dt, sim.n_substeps), []).append(j)
+        out: list[list[Trajectory]] = [[] for _ in jobs]
+        for members in by_dt.values():
+            part = _rollout_jobs(spec, controller, [jobs[j] for j in members],
+                                 [venvs[j] for j in members], over, observer, diagnostics,
+                                 scoring)
+            for j, trajs in zip(members, part):
+                out[j] = trajs
+        return out
     finally:
         for v in venvs:
             v.close()
 
 
+class _Lockstep:
+    """The simulators of a rollout's native vector envs joined into one
+    (:meth:`smc_gym.kernel.BatchSim.concatenate`) and stepped as
+    :meth:`smc_gym.vector.SimVectorEnv.step` steps them, without what an evaluation does not
+    read (its ``info``, its autoreset).
+
+    Its rows evolve as in their own vector env, bit for bit: the action is cast to float32 (what
+    the vector env is handed), checked finite and clipped to [-1, 1], and an episode ends where
+    the vector env's does (a failure code, or ``k`` reaching the episode's ``max_steps``). The
+    jobs' rows are ordered by their horizon, longest first, so that once a job's episodes are
+    all over its rows are no longer stepped (the kernel runs on the rows still going, a prefix).
+    A row whose episode has ended is held at action 0 and never read again (the vector env
+    would have reset it; rows never interact).
+    """
+
+    def __init__(self, venvs: Sequence[Any], horizon: Sequence[int]) -> None:
+        bases = [v.unwrapped for v in venvs]
+        # longest first (a horizon of 0: episodes that do not say how long they are, kept on)
+        self.order = sorted(range(len(bases)), key=lambda j: -(horizon[j] or np.inf))
+        self.sim = type(bases[0].sim).concatenate([bases[j].sim for j in self.order])
+        self.rows = [slice(0, 0)] * len(bases)
+        at = 0
+        for j in self.order:
+            self.rows[j] = slice(at, at + bases[j].num_envs)
+            at += bases[j].num_envs
+        self.n = at
+        self.horizon = np.array([horizon[j] or np.iinfo(np.int64).max for j in self.order])
+        self.ends = np.cumsum([bases[j].num_envs for j in self.order])
+        self.max_steps = np.concatenate([bases[j].episode_steps() for j in self.order])
+        self.reward_column = bases[0].reward_column
+        self.act_dim = int(np.prod(bases[0].single_action_space.shape))
+        self._action = np.zeros_like(self.sim.prev_action)
+
+    def observations(self) -> np.ndarray:
+        return self.sim.obs.copy()
+
+    def step(self, action: np.ndarray, ended: np.ndarray, step: int):
+        """One control step of the rows still going; (reward, signals, failure codes,
+        terminated, truncated) of every row (the rows no longer stepped: as they were)."""
+        going = int((self.horizon > step).sum())  # jobs whose episodes may still run
+        n = int(self.ends[going - 1])
+        a = np.array(action, dtype=np.float32).reshape(self.n, self.act_dim)
+        a[ended] = 0.0
+        bad = ~np.isfinite(a[:n]).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"action of sub-env {i} must be finite, got {a[i].tolist()}")
+        out = self._action[:n]
+        np.clip(a[:n, 0] if out.ndim == 1 else a[:n], -1.0, 1.0, out=out)
+        self.sim.step(out, n)
+        sim = self.sim
+        reward = sim.reward if self.reward_column is None else sim.reward[:, self.reward_column]
+        terminated = sim.failure != 0
+        truncated = ~terminated & (sim.k >= self.max_steps)
+        return reward, sim.sig, sim.failure, terminated, truncated
+
+
+class _Observed:
+    """One job stepped through its vector env, every step's ``info`` shown to ``observer``."""
+
+    def __init__(self, venv: Any, observer: Any) -> None:
+        self.venv, self.observer = venv, observer
+        self.base = venv.unwrapped
+        self.rows = [slice(0, venv.num_envs)]
+        self.shape = venv.action_space.shape
+        self._obs = None
+
+    def reset(self, obs: np.ndarray) -> None:
+        self._obs = obs
+
+    def observations(self) -> np.ndarray:
+        return self._obs
+
+    def step(self, action: np.ndarray, ended: np.ndarray, step: int):
+        self._obs, reward, terminated, truncated, info = self.venv.step(
+            np.asarray(action, dtype=np.float32).reshape(self.shape))
+        self.observer.step(info)
+        return reward, self.base.sim.sig, self.base.sim.failure, terminated, truncated
+
+
 def _rollout_jobs(spec: Any, controller: ControllerRef, jobs: list[Job],
                   venvs: list[gym.vector.VectorEnv], over: dict[str, Any], observer: Any,
-                  diagnostics: bool) -> list[list[Trajectory]]:
+                  diagnostics: bool, scoring: bool) -> list[list[Trajectory]]:
     task = spec.name
-    bases = [v.unwrapped for v in venvs]
-    sizes = [len(seeds) for _, _, seeds in jobs]
-    edges = np.cumsum([0, *sizes])
     nominals = [_nominal(v) for v in venvs]
     shared = all(nom == nominals[0] for nom in nominals[1:])
-    if shared:
-        ctrls = [build_controller(task, controller, nominals[0], int(edges[-1]), over)]
-    else:
-        ctrls = [build_controller(task, controller, nom, n, over)
-                 for nom, n in zip(nominals, sizes)]
-    obs, params, failure_names, horizon = [], [], [], []
-    for venv, base, (_, _, seeds) in zip(venvs, bases, jobs):
+    params, failure_names, horizon, first_obs = [], [], [], []
+    for venv, (_, _, seeds) in zip(venvs, jobs):
         o, info = venv.reset(seed=seeds)
         if observer is not None:
             observer.reset(venv, info)
-        else:
-            base.step_info = False
-        obs.append(o)
+        first_obs.append(o)
         params.append(_per_env(venv, "params"))  # frozen dataclasses: safe across autoresets
         failure_names.append(_per_env(venv, "failures")[0])
         horizon.append(max(int(getattr(p, "max_steps", 0)) for p in params[-1]))
-    for c in ctrls:
+    if observer is None:
+        run: Any = _Lockstep(venvs, horizon)
+    else:
+        run = _Observed(venvs[0], observer)
+        run.reset(first_obs[0])
+    rows, n = run.rows, sum(len(s) for _, _, s in jobs)
+    if shared:
+        ctrls = [(build_controller(task, controller, nominals[0], n, over), slice(0, n))]
+    else:
+        ctrls = [(build_controller(task, controller, nom, len(seeds), over), r)
+                 for nom, (_, _, seeds), r in zip(nominals, jobs, rows)]
+    for c, _ in ctrls:
         c.reset()
-    act_shape = [v.action_space.shape for v in venvs]
     n_sig = len(spec.signals)
     # one row per step of every episode, allocated once (an episode lasts its parameters'
     # max_steps; the record grows only where a task's episodes do not say how long they are)
-    rec = [np.empty((max(h, 1), n, n_sig)) for h, n in zip(horizon, sizes)]
-    ended = [np.zeros(n, dtype=bool) for n in sizes]
-    length = [np.zeros(n, dtype=np.int64) for n in sizes]
-    returns = [np.zeros(n) for n in sizes]
-    failure = [[""] * n for n in sizes]
-    diag_rows: list[dict[str, list[np.ndarray]]] = [{} for _ in jobs]
+    rec = np.empty((max(max(horizon), 1), n, n_sig))
+    ended = np.zeros(n, dtype=bool)
+    length = np.zeros(n, dtype=np.int64)
+    returns = np.zeros(n)
+    codes = np.zeros(n, dtype=np.int64)
+    diag_rows: dict[str, list[np.ndarray]] = {}
+    action = None
     step = 0
-    while not all(e.all() for e in ended):
+    while not ended.all():
+        obs = run.observations()
         if shared:
-            o_all = obs[0] if len(obs) == 1 else np.concatenate(obs)
-            a_all = ctrls[0].act(o_all)
-            actions = [a_all[edges[j]:edges[j + 1]] for j in range(len(jobs))]
-            diags = ctrls[0].diagnostics() if diagnostics else {}
-            diag = [{k: v[edges[j]:edges[j + 1]] for k, v in diags.items()}
-                    for j in range(len(jobs))]
+            c = ctrls[0][0]
+            action = c.act(obs)
+            diags = c.diagnostics() if diagnostics else {}
         else:
-            actions = [c.act(o) for c, o in zip(ctrls, obs)]
-            diag = [c.diagnostics() if diagnostics else {} for c in ctrls]
-        if over and not all(np.isfinite(a).all() for a in actions):
+            parts = [(c.act(obs[r]), c.diagnostics() if diagnostics else {}) for c, r in ctrls]
+            order = np.argsort([r.start for _, r in ctrls])  # rows in the simulator's order
+            action = np.concatenate([np.asarray(parts[i][0], dtype=np.float64).reshape(
+                ctrls[i][1].stop - ctrls[i][1].start, -1) for i in order])
+            diags = {k: np.concatenate([parts[i][1][k] for i in order]) for k in parts[0][1]}
+        if over and not np.isfinite(action).all():
             # the tuned presets are tested; a user's gains that overflow are a usage error
             raise ConfigError(
                 f"controller {controller_label(controller)!r} with controller overrides "
                 f"{_brief(over)} gave a non-finite action at t = "
                 f"{step * nominals[0].control_dt:g} s; choose other controller.<field> values")
-        for j, (venv, base) in enumerate(zip(venvs, bases)):
-            if ended[j].all():
-                continue  # its episodes are over; its rows of a shared controller idle
-            for k, v in diag[j].items():
-                diag_rows[j].setdefault(k, []).append(np.array(v, copy=True))
-            obs[j], reward, terminated, truncated, info = venv.step(
-                np.asarray(actions[j], dtype=np.float32).reshape(act_shape[j]))
-            if observer is not None:
-                observer.step(info)
-            returns[j] += np.where(ended[j], 0.0, reward)
-            if step >= rec[j].shape[0]:
-                rec[j] = np.concatenate([rec[j], np.empty_like(rec[j])])
-            rec[j][step] = base.sim.sig
-            new = (terminated | truncated) & ~ended[j]
-            if new.any():
-                length[j][new] = step + 1
-                for i in np.flatnonzero(new & terminated):
-                    failure[j][i] = str(failure_names[j][int(base.sim.failure[i])])
-                ended[j] |= new
+        for k, v in diags.items():
+            diag_rows.setdefault(k, []).append(np.array(v, copy=True))
+        reward, sig, code, terminated, truncated = run.step(action, ended, step)
+        returns += np.where(ended, 0.0, reward)
+        if step >= rec.shape[0]:
+            rec = np.concatenate([rec, np.empty_like(rec)])
+        rec[step] = sig
+        new = (terminated | truncated) & ~ended
+        if new.any():
+            length[new] = step + 1
+            failed = new & terminated
+            codes[failed] = code[failed]
+            ended |= new
         step += 1
+    diag = {k: np.stack(v) for k, v in diag_rows.items()}
     out = []
     for j, (scenario, env, seeds) in enumerate(jobs):
-        diag = {k: np.stack(v) for k, v in diag_rows[j].items()}
         meta_common = {"task": task, "controller": controller_label(controller),
                        "scenario": scenario, "env_overrides": env, "controller_overrides": over,
                        "nominal": dataclasses.asdict(nominals[j]), "versions": versions()}
         trajs = []
         for i, seed in enumerate(seeds):
-            L = int(length[j][i])
-            sig = {k: rec[j][:L, i, c].copy() for c, k in enumerate(spec.signals)}
-            sig.update({k: diag[k][:L, i].copy() for k in diag})
-            meta = {**meta_common, "seed": seed, "failure": failure[j][i],
-                    "return": float(returns[j][i]),
-                    "params": jsonable(dataclasses.asdict(params[j][i]))}
+            row = rows[j].start + i
+            L = int(length[row])
+            sig = {k: rec[:L, row, c].copy() for c, k in enumerate(spec.signals)}
+            sig.update({k: diag[k][:L, row].copy() for k in diag})
+            meta = {**meta_common, "seed": seed,
+                    "failure": str(failure_names[j][int(codes[row])]) if codes[row] else "",
+                    "return": float(returns[row]),
+                    "params": _fields(params[j][i]) if scoring
+                    else jsonable(dataclasses.asdict(params[j][i]))}
             trajs.append(Trajectory(sig, meta))
         out.append(trajs)
     return out
@@ -270,9 +373,13 @@ def evaluate_batched(task: str, controller: ControllerRef, scenario: str, seeds:
 
     Each dict is the task's metrics (``Trajectory.metrics``) plus ``"seed"``.
     """
-    trajs = rollout_batched(task, controller, scenario, seeds, env_overrides,
-                            controller_overrides, batch_size, progress, diagnostics=False)
-    return [{"seed": t.meta["seed"], **t.metrics()} for t in trajs]
+    chunks = _chunks(seeds, batch_size, progress, controller, scenario)
+    out: list[dict[str, Any]] = []
+    for chunk in chunks:
+        (metrics,) = evaluate_group(task, controller, [(scenario, env_overrides or {}, chunk)],
+                                    controller_overrides)
+        out.extend(metrics)
+    return out
 
 
 def evaluate_group(task: str, controller: ControllerRef, jobs: Sequence[Job],
@@ -280,7 +387,8 @@ def evaluate_group(task: str, controller: ControllerRef, jobs: Sequence[Job],
                    ) -> list[list[dict[str, Any]]]:
     """:func:`evaluate_batched` of every job of :func:`rollout_group`, in one lockstep
     rollout: the same metrics, bit for bit, as each job evaluated alone."""
-    groups = rollout_group(task, controller, jobs, controller_overrides, diagnostics=False)
+    groups = rollout_group(task, controller, jobs, controller_overrides, diagnostics=False,
+                           scoring=True)
     return [[{"seed": t.meta["seed"], **t.metrics()} for t in trajs] for trajs in groups]
 
 
@@ -295,6 +403,12 @@ def run_episode(task: str, controller: ControllerRef, scenario: str, seed: int,
     """
     return rollout_batched(task, controller, scenario, [seed], env_overrides,
                            controller_overrides)[0]
+
+
+def _fields(params: Any) -> dict[str, Any]:
+    """A parameter dataclass's fields by name, not copied (:func:`dataclasses.asdict` deep-copies
+    every value)."""
+    return {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
 
 
 def _brief(d: dict[str, Any]) -> str:
