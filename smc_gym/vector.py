@@ -22,8 +22,7 @@ so that a native vector env is a drop-in replacement for ``SyncVectorEnv`` of th
 * **info**: the single env's keys (``SimEnv.info_keys``, the same at every step and at reset) as
   arrays of shape ``(num_envs,)``, each with its boolean mask ``info["_key"]`` saying which
   sub-envs report it (``VectorEnv._add_info``'s layout): every sub-env on a step, the reset
-  ones on a ``reset`` with a ``reset_mask``. ``step_info = False`` makes ``step`` skip building
-  them (an evaluation engine that reads ``sim.sig`` itself; ``smc_gym.agents.core.rollout``).
+  ones on a ``reset`` with a ``reset_mask``.
 * **sub-env attributes**: ``get_attr(name)``, ``call(name, *args, **kwargs)`` and
   ``set_attr(name, values)`` as ``SyncVectorEnv`` answers them from its env objects
   (:class:`SubEnvAttributes`).
@@ -217,9 +216,6 @@ class SimVectorEnv(SubEnvAttributes, VectorEnv):
         self._no_clip = np.zeros(n, dtype=np.bool_)
         self._float_keys = (*self.signals, *(key for key, _ in self._reward_keys))
         self._started = False
-        #: ``False``: ``step`` returns an empty ``info`` and builds none (an evaluation engine
-        #: that reads the true signals from ``sim.sig``, smc_gym.agents.core.rollout)
-        self.step_info = True
 
     # -- what a task provides -------------------------------------------------------------------
     def _draw(self, rng: np.random.Generator) -> tuple[Any, int]:
@@ -351,8 +347,7 @@ class SimVectorEnv(SubEnvAttributes, VectorEnv):
             self._pending = terminated | truncated
         else:
             self._pending = ended
-        if self.step_info:
-            infos.update(self._infos(clipped))
+        infos.update(self._infos(clipped))
         return sim.obs.copy(), rewards, terminated, truncated, infos
 
     def render(self) -> tuple[np.ndarray, ...] | None:

@@ -245,8 +245,9 @@ def test_tiny_benchmark_scores_match_the_stored_cells(tmp_path, capsys):
     assert sc["failures"] == row["failures"] == 0 and sc["failures_entry_only"] == 0
     assert sc["deterministic"] is False and sc["distinct_episodes"] == 10
     assert sc["interval_covers"] == "evaluation noise only"
-    # one comparison in the table (the reference's own row is not one)
-    assert res["tables"]["contact"]["comparisons"] == sc["comparisons"] == 1
+    # one comparison in the table (the reference's own row is not one), the report's only one
+    assert res["tables"]["contact"]["table_comparisons"] == sc["comparisons"] == 1
+    assert res["family"]["comparisons"] == 1
     assert sc["p_holm"] == sc["p_value"] and sc["verdict"] in ("better", "worse",
                                                                 "no difference")
     assert row["metrics"]["cost"]["mean"] == pytest.approx(pd.mean(), rel=1e-12)
@@ -270,8 +271,9 @@ def test_tiny_benchmark_scores_match_the_stored_cells(tmp_path, capsys):
 
     md = (out / "tiny" / "results.md").read_text()
     assert md.startswith("# Benchmark `tiny`")
+    wrecks = f"wrecks {sc['wrecks']} · " if sc["wrecks"] else ""
     assert (f"{sc['score_geomean']:.3f} [{lo:.3f}, {hi:.3f}] · won {sc['wins']}/10 · fail 0 · "
-            f"mean-ratio {sc['mean_ratio']:.3g} · {sc['verdict']} · baseline: evaluation noise "
+            f"{wrecks}tail {sc['tail_ratio']:.3g} · {sc['verdict']} · baseline: evaluation noise "
             f"only") in md
     assert "| `smc` | 1.000 · reference · fail 0 |" in md
     assert "1 comparison against `smc` in this table" in md and "Holm" in md
@@ -429,15 +431,19 @@ def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, capsys):
     assert "1 cells failed" in capsys.readouterr().out
     res = _results(out, "tiny")
     broken = _row(res, "broken", "randomized")
-    assert "score" not in broken and broken["n_episodes"] == 0
+    # an evaluation that raised is failed on every episode, named, and worse than the SMC
+    assert broken["n_episodes"] == 10 and broken["failures"] == 10
+    assert broken["score"]["verdict"] == "worse"
+    assert broken["score"]["failures_entry_only"] == 10
     assert len(broken["errors"]) == 1 and "best_model.zip" in broken["errors"][0]
+    assert "counted as failed on every episode" in broken["errors"][0]
     assert _row(res, "pd", "randomized")["score"]["score_geomean"] > 0
     assert _row(res, "smc", "randomized")["score"]["score_geomean"] == 1.0
     (failed,) = res["failed_cells"]
-    assert failed["cell"]["ref"] == str(run_dir) and failed["error"] == broken["errors"][0]
+    assert failed["cell"]["ref"] == str(run_dir) and failed["error"] in broken["errors"][0]
     md = (out / "tiny" / "results.md").read_text()
     assert "## Failed cells" in md and f"- `{failed['key']}`: " in md
-    assert "| `broken` | failed: " in md
+    assert "fail 10 (1 evaluation raised)" in md
     with (out / "tiny" / "results.csv").open() as f:
         errors = {t["entry"]: t["errors"] for t in csv.DictReader(f)}
     assert errors["pd"] == "" and "best_model.zip" in errors["broken"]
@@ -449,15 +455,14 @@ def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, capsys):
     res2 = _results(out, "tiny")
     assert res2["failed_cells"] == [] and _row(res2, "broken", "randomized")["n_episodes"] == 10
     assert _row(res2, "broken", "randomized")["score"]["score_geomean"] > 0
-    # pd's own numbers are unchanged; its Holm family grew from 1 comparison to 2
+    # pd's own numbers are unchanged; the crashed run's cell was already in its Holm family
     family_keys = ("p_holm", "comparisons", "verdict", "verdict_reason")
     before, after = _row(res, "pd", "randomized"), _row(res2, "pd", "randomized")
     assert {k: v for k, v in after.items() if k != "score"} == {
         k: v for k, v in before.items() if k != "score"}
     assert {k: v for k, v in after["score"].items() if k not in family_keys} == {
         k: v for k, v in before["score"].items() if k not in family_keys}
-    assert (before["score"]["comparisons"], after["score"]["comparisons"]) == (1, 2)
-    assert after["score"]["p_holm"] >= before["score"]["p_holm"]
+    assert (before["score"]["comparisons"], after["score"]["comparisons"]) == (2, 2)
     assert failed["key"] in _cells(out, "tiny")
 
 
@@ -513,12 +518,13 @@ def test_degradation_sweep_has_one_curve_per_entry_and_one_point_per_value(two_s
                                                    rel=1e-12)
         lo, hi = p["score_ci"]  # every point has its interval
         assert lo < p["score_geomean"] < hi
-        assert p["comparisons"] == 2  # the sweep's two pd points are one Holm family
-    assert sw["family"]["comparisons"] == 2 and sw["family"]["correction"] == "holm"
+        # the sweep's two pd points are in the report's one Holm family, with its suites' cell
+        assert p["comparisons"] == res["family"]["comparisons"] == 3
+    assert sw["family"]["table_comparisons"] == 2 and sw["family"]["correction"] == "holm"
     md = (out / "two" / "results.md").read_text()
     assert "## Degradation: contact `randomized`, `mass_scale`" in md
     assert "| entry | 0.8 | 1.6 |" in md and "| `smc` | 1.000 | 1.000 |" in md
-    assert "2 comparisons against `smc` in this table" in md
+    assert "2 comparisons against `smc` in this table, 3 in the whole report" in md
 
 
 def test_a_suite_that_samples_nothing_is_one_episode(two_suites):
@@ -531,8 +537,8 @@ def test_a_suite_that_samples_nothing_is_one_episode(two_suites):
     assert sc["deterministic"] is True and sc["distinct_episodes"] == 1
     assert sc["score_ci"] is None and sc["p_value"] is None and sc["verdict"] == "n = 1"
     assert sc["wins"] in (0, 1)
-    # the table's family holds the randomized suite only
-    assert res["tables"]["contact"]["comparisons"] == 1
+    # the table tests the randomized suite only
+    assert res["tables"]["contact"]["table_comparisons"] == 1
     md = (out / "two" / "results.md").read_text()
     assert f"{sc['score_geomean']:.3f} · n = 1, no interval · won {sc['wins']}/1 · " in md
     assert "One distinct episode (n = 1, not tested) against `smc`: `pd` on `nominal`." in md

@@ -86,12 +86,14 @@ def test_the_head_to_head_score_is_the_cost_ratio_on_the_same_seeds(bench):
     assert np.isfinite(r["score"]["p_value"])
 
 
-def test_each_task_is_one_holm_family_of_the_tested_cells(bench):
+def test_the_head_to_head_cells_are_in_the_reports_one_holm_family(bench):
     _, res = bench
     tested = [r for r in res["rivals"] if r["score"]["verdict"] != "n = 1"]
     assert len(tested) == 2  # nominal samples nothing: one episode, not tested
-    assert res["rival_tables"]["contact"]["comparisons"] == 2
-    assert {r["score"]["comparisons"] for r in tested} == {2}
+    assert res["rival_tables"]["contact"]["table_comparisons"] == 2
+    whole = res["family"]["comparisons"]
+    assert whole == 2 + res["tables"]["contact"]["table_comparisons"]
+    assert {r["score"]["comparisons"] for r in tested} == {whole}
 
 
 def test_results_md_has_the_head_to_head_table(bench):

@@ -51,19 +51,21 @@ def test_log_ratios_scores_and_win_shares_by_hand():
 
 
 def test_compare_by_hand():
-    # SMC costs 2 everywhere; the entry costs 1 on 6 seeds (ratio 2) and 4 on 4 (ratio 1/2).
-    entry = [1.0] * 6 + [4.0] * 4
-    smc = [2.0] * 10
+    # the SMC costs 2 and 4 on alternate seeds; the entry costs half the SMC's on 6 seeds
+    # (ratio 2) and twice on 4 (ratio 1/2)
+    smc = np.array([2.0, 4.0] * 5)
+    entry = np.concatenate([smc[:6] / 2.0, smc[6:] * 2.0])
     result = stats.compare([entry], [smc], n_resamples=FEW)
     # mean log-ratio (6 log 2 - 4 log 2) / 10 = 0.2 log 2 -> geometric mean 2 ** 0.2
     assert result["score_geomean"] == pytest.approx(2 ** 0.2, rel=1e-14)
     assert result["log_ratio_mean"] == pytest.approx(0.2 * math.log(2), rel=1e-14)
     assert (result["wins"], result["ties"], result["p_improve"]) == (6, 0, 0.6)
-    # the tail: mean SMC cost 2 over mean entry cost (6 + 16) / 10 = 2.2 -> 0.909, below 1
+    # the mean costs: 3 for the SMC, (9 + 24) / 10 = 3.3 for the entry -> 0.909, below 1
     # where the geometric mean is above: the entry's bad seeds are expensive
-    assert result["mean_ratio"] == pytest.approx(2 / 2.2, rel=1e-14)
-    # worst decile of 10 episodes: the single largest cost
-    assert (result["cost_worst_decile"], result["cost_worst_decile_reference"]) == (4.0, 2.0)
+    assert result["mean_ratio"] == pytest.approx(3 / 3.3, rel=1e-14)
+    # worst decile (the tail) of 10 episodes: the single largest cost of each side
+    assert (result["cost_worst_decile"], result["cost_worst_decile_reference"]) == (8.0, 4.0)
+    assert result["tail_ratio"] == 0.5 and result["wrecks"] == 0
     assert (result["n_strata"], result["n_episodes"], result["distinct_episodes"]) == (1, 10, 10)
     assert result["deterministic"] is False and result["failures"] is None
     assert result["interval_covers"] == "evaluation noise only"
@@ -167,7 +169,8 @@ def test_an_entry_that_fails_where_the_smc_does_not_is_never_better(rng):
     failed, smc_failed = np.zeros(100), np.zeros(100)
     failed[10] = 1.0
     without_flags = stats.compare([entry], [smc])
-    assert without_flags["verdict"] == "better"  # the score alone
+    assert without_flags["score_ci"][0] > 1.5  # the typical score alone is far better
+    assert without_flags["verdict"] == stats.BETTER_WORSE_TAIL  # the tail sees the episode
     result = stats.compare([entry], [smc], entry_failed=[failed], smc_failed=[smc_failed])
     assert result["verdict"] == "worse" and "fails on 1 episode" in result["verdict_reason"]
     stats.apply_holm([result])
@@ -245,15 +248,17 @@ def test_method_claim_needs_five_training_seeds(rng):
 
 def test_many_comparisons_need_holm_and_the_minimum_effect(rng):
     smc = lognormal_costs(rng, 100)
-    # a 0.5 % gain on every seed is significant but below the 1 % minimum effect
+    # a 0.5 % gain on every seed is certain, but below the 1 % margin the test is against
     tiny = stats.compare([smc / 1.005], [smc])
-    assert tiny["p_value"] < 0.05 and tiny["verdict"] == "no difference"
-    assert "below 1%" in tiny["verdict_reason"]
+    assert tiny["score_ci"][0] > 1.004
+    assert tiny["p_value"] == 1.0 and tiny["verdict"] == "no difference"
+    assert "1% margin" in tiny["verdict_reason"]
     # a clear 20 % gain passes Holm over 48 comparisons; a borderline one does not
     clear = stats.compare([smc / 1.2], [smc])
     noise = rng.lognormal(0.0, 0.25, 100)
     borderline = stats.compare([smc * noise / noise.mean() / 1.05], [smc])
-    assert borderline["p_value"] < 0.05 and borderline["verdict"] == "better"  # alone
+    # alone (the noise spreads its costs, so its tail is worse than the SMC's)
+    assert borderline["p_value"] < 0.05 and borderline["verdict"] == stats.BETTER_WORSE_TAIL
     nulls = [stats.compare([lognormal_costs(rng, 100)], [lognormal_costs(rng, 100)],
                            n_resamples=FEW) for _ in range(46)]
     family = stats.apply_holm([clear, borderline, *nulls])
@@ -287,7 +292,8 @@ def test_one_stratum_interval_is_scipys_paired_percentile_bootstrap(rng):
                                      rng=np.random.default_rng(5))
     ci = expected.confidence_interval
     assert result["score_ci"] == [math.exp(ci.low), math.exp(ci.high)]
-    assert result["p_value"] == stats.bootstrap_p_value(expected.bootstrap_distribution)
+    assert result["p_value"] == stats.margin_p_value(expected.bootstrap_distribution,
+                                                     math.log1p(stats.MIN_EFFECT))
     # pairing: the share won is resampled on the same episode indices (same seed, same n)
     picks = np.random.default_rng(5).integers(0, 30, (FEW, 30))
     shares = ((entry < smc)[picks]).mean(axis=1)
@@ -325,7 +331,39 @@ def test_two_level_bootstrap_matches_a_brute_force_loop(rng):
     np.testing.assert_allclose(result["score_ci"], [math.exp(low), math.exp(high)], rtol=1e-12)
     np.testing.assert_allclose(result["p_improve_ci"],
                                np.quantile(expected[1], [0.025, 0.975]), rtol=1e-12)
-    assert result["p_value"] == stats.bootstrap_p_value(expected[0])
+    assert result["p_value"] == stats.margin_p_value(expected[0], math.log1p(stats.MIN_EFFECT))
+
+
+def test_crossed_bootstrap_matches_a_brute_force_loop(rng):
+    """Strata on the same evaluation seeds: each resample draws the training seeds, then one
+    set of evaluation seeds shared by all of them (one row of uniforms per resample)."""
+    n_resamples, seed, n = 300, 4, 8
+    smc = lognormal_costs(rng, n)
+    entry = [smc * rng.lognormal(0.0, 0.3, n) for _ in range(3)]
+    d = [np.log(smc) - np.log(e) for e in entry]
+    draw = np.random.default_rng(seed)
+    strata = draw.integers(0, 3, (n_resamples, 3))
+    expected = np.empty(n_resamples)
+    for b in range(n_resamples):
+        picks = np.floor(draw.random(n) * n).astype(int)
+        expected[b] = np.mean([d[k][picks].mean() for k in strata[b]])
+    ours = stats.two_level_bootstrap([x[None, :] for x in d], n_resamples=n_resamples,
+                                     seed=seed, crossed=True)
+    np.testing.assert_allclose(ours[0], expected, rtol=1e-12, atol=1e-15)
+    raises_one_line("one size", stats.two_level_bootstrap, [np.ones((1, 3)), np.ones((1, 4))],
+                    crossed=True)
+
+
+def test_copies_of_one_training_seed_do_not_narrow_the_crossed_interval(rng):
+    """Five copies of one seed are one seed: the crossed interval is that seed's, and the
+    seed-level test has nothing to test (no spread between seeds)."""
+    smc = lognormal_costs(rng, 100)
+    entry = smc * rng.lognormal(-0.05, 0.3, 100)
+    one = stats.compare([entry], [smc])
+    five = stats.compare([entry] * 5, [smc] * 5)
+    width = [math.log(r["score_ci"][1] / r["score_ci"][0]) for r in (one, five)]
+    assert width[1] == pytest.approx(width[0], rel=0.1)  # nested gave width[0] / sqrt(5)
+    assert five["seed_p"] == 1.0 and five["seed_ci"] is None
 
 
 def test_same_input_same_result_bit_for_bit(rng):
@@ -396,17 +434,30 @@ def test_mismatched_strata_rejected():
                     [[1.0, 2.0], [1.0]])
 
 
-@pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, np.inf])
-def test_non_positive_or_non_finite_costs_rejected(bad):
+@pytest.mark.parametrize("bad", [-1.0, np.nan, np.inf])
+def test_negative_or_non_finite_costs_rejected(bad):
     entry = [[1.0] * 6, [1.0] * 6]
     entry[1][4] = bad
     smc = [[2.0] * 6, [2.0] * 6]
-    message = raises_one_line("entry cost must be finite and > 0", stats.compare, entry, smc)
+    message = raises_one_line("entry cost must be finite and >= 0", stats.compare, entry, smc)
     assert "stratum 1 episode 4" in message
-    raises_one_line("SMC cost must be finite and > 0", stats.compare, smc, entry)
-    raises_one_line("finite and > 0", stats.scores, entry[1], smc[1])
-    raises_one_line("finite and > 0", stats.log_ratios, entry[1], smc[1])
-    raises_one_line("finite and > 0", stats.paired_bootstrap, entry[1], smc[1])
+    raises_one_line("SMC cost must be finite and >= 0", stats.compare, smc, entry)
+    raises_one_line("finite and >= 0", stats.scores, entry[1], smc[1])
+    raises_one_line("finite and >= 0", stats.log_ratios, entry[1], smc[1])
+    raises_one_line("finite and >= 0", stats.paired_bootstrap, entry[1], smc[1])
+
+
+def test_a_cost_of_zero_is_the_floor_and_ties_there_are_ties(rng):
+    """A piezo episode with nothing to do scores exactly 0 for a parked controller; compared
+    at the floor it neither raises nor wins by an infinite ratio."""
+    smc = lognormal_costs(rng, 100)
+    entry = smc.copy()
+    entry[:2] = 0.0
+    result = stats.compare([entry], [smc])
+    assert math.isfinite(result["score_geomean"]) and result["wins"] == 2
+    both = stats.compare([np.r_[0.0, 0.0, smc[2:]]], [np.r_[0.0, 0.0, smc[2:]]])
+    assert both["ties"] == 100 and both["score_geomean"] == 1.0
+    assert stats.mean_log_cost([0.0, 1.0]) == pytest.approx(math.log(stats.COST_FLOOR) / 2)
 
 
 def test_bad_failure_flags_rejected():
@@ -432,3 +483,87 @@ def test_other_bad_input_rejected():
     raises_one_line("alpha", stats.apply_holm, [], alpha=0.0)
     raises_one_line("non-empty finite", stats.bootstrap_p_value, [])
     raises_one_line("shape", stats.two_level_bootstrap, [np.ones((2, 3)), np.ones((1, 3))])
+
+
+# --- constructed cases a verdict must not be fooled by ----------------------------------------
+
+
+def test_a_better_geometric_mean_with_one_wreck_at_the_ceiling_is_not_better(rng):
+    smc = lognormal_costs(rng, 100)
+    entry = smc / 1.3
+    entry[7] = 1000.0  # the cost ceiling of a surviving episode
+    result = stats.compare([entry], [smc])
+    assert result["score_ci"][0] > 1.0 and result["p_value"] < 0.05  # typical: better
+    assert result["verdict"] == stats.BETTER_WORSE_TAIL
+    assert result["wrecks"] == 1 and result["tail_ratio"] < 0.5
+    assert "tail ratio" in result["verdict_reason"]
+    # without the wreck it is better, its tail too
+    entry[7] = smc[7] / 1.3
+    clean = stats.compare([entry], [smc])
+    assert clean["verdict"] == "better" and clean["tail_ratio_ci"][0] > 1.0
+
+
+def test_chattering_on_a_tenth_of_the_seeds_is_not_better(rng):
+    """2.3x better on 91 seeds, about 190 on the 9 where the SMC costs 2.45: the mean cost is
+    tens of times the SMC's."""
+    smc = np.full(100, 2.45) * rng.lognormal(0.0, 0.1, 100)
+    entry = smc / 2.33
+    entry[:9] = 190.0
+    result = stats.compare([entry], [smc])
+    assert result["score_geomean"] > 1.3 and result["mean_ratio"] < 0.2
+    assert result["verdict"] == stats.BETTER_WORSE_TAIL and result["wrecks"] == 9
+
+
+def test_failing_at_the_first_step_where_the_smc_fails_at_its_last_is_worse(rng):
+    from smc_gym.metrics import failure_cost
+
+    smc = lognormal_costs(rng, 100)
+    entry = smc / 1.2
+    smc[:10], entry[:10] = failure_cost(1000, 1000), failure_cost(1, 1000)
+    flags = np.zeros(100)
+    flags[:10] = 1.0
+    result = stats.compare([entry], [smc], entry_failed=[flags], smc_failed=[flags])
+    assert (result["failures"], result["failures_reference"]) == (10, 10)
+    assert result["failures_entry_only"] == 10 and result["verdict"] == "worse"
+    # failing later than the SMC is the reference's failure, not the entry's
+    late = stats.compare([smc], [entry], entry_failed=[flags], smc_failed=[flags])
+    assert late["failures_entry_only"] == 0 and late["failures_reference_only"] == 10
+
+
+def test_five_agreeing_seeds_need_the_seed_level_test(rng):
+    """Each training seed's agent is 0-10 % worse on every episode: the pooled bootstrap says
+    worse (p < 0.01), the t-test over the five seeds does not."""
+    smc = rng.lognormal(0, 0.5, 100)
+    entry = [smc / r for r in (0.90, 0.96, 1.0, 0.97, 0.93)]
+    result = stats.compare(entry, [smc] * 5)
+    assert result["p_value"] < 0.01 and result["seed_p"] > 0.05
+    assert result["verdict"] == "no difference" and "t-test" in result["verdict_reason"]
+    assert result["seed_ci"][0] < result["score_geomean"] < result["seed_ci"][1] < 1.001
+    assert len(result["seed_scores"]) == 5
+
+
+def test_float_noise_does_not_make_a_suite_testable():
+    """Costs that differ in the 7th digit, or by 0.1 %, are one episode: no interval, no
+    verdict, whatever the number of episodes."""
+    base = 0.008194
+    for n in (10, 16, 100):
+        smc = base * (1 + 1e-7 * np.arange(n))
+        entry = 2 * smc
+        result = stats.compare([entry], [smc])
+        assert result["deterministic"] is True and result["verdict"] == "n = 1"
+    smc = 1.18 * (1 + 1e-3 * np.linspace(0, 1, 100))
+    assert stats.compare([smc / 1.0100025], [smc])["verdict"] == "n = 1"
+    # a spread of the minimum effect or more is a sample
+    smc = 1.18 * (1 + 0.02 * np.linspace(0, 1, 100))
+    assert stats.compare([smc / 1.2], [smc])["deterministic"] is False
+
+
+def test_one_outlier_seed_cannot_carry_a_tiny_gain_past_the_margin(rng):
+    smc = lognormal_costs(rng, 100)
+    entry = smc / 1.001
+    entry[3] = smc[3] / 3.0  # one seed 3x better: the mean log-ratio crosses log(1.01)
+    result = stats.compare([entry], [smc])
+    assert result["log_ratio_mean"] > math.log1p(stats.MIN_EFFECT)
+    assert stats.bootstrap_p_value(  # against 0 the bootstrap is sure
+        stats.paired_bootstrap([entry], [smc]).log_ratio.low * np.ones(3)) < 1
+    assert result["p_value"] > 0.05 and result["verdict"] == "no difference"

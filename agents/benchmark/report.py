@@ -3,23 +3,25 @@
 ``results.md`` has one table per task: rows are entries, columns suites, each cell (the
 definitions are :mod:`smc_gym.agents.core.stats`'s)::
 
-    1.069 [1.004, 1.135] · won 59/100 · fail 0 · mean-ratio 1.19 · better ·
-    baseline: evaluation noise only
+    1.069 [1.004, 1.135] · seeds [0.98, 1.16] · won 59/100 · fail 0 · wrecks 1 · tail 1.19 ·
+    better · 5 training seeds
 
 (one line in the table): the geometric-mean score ``cost_SMC / cost_entry`` with its 95 % paired
-bootstrap interval, the seeds won out of those shared with the SMC (ties count neither way here,
-a half in ``p_improve``), the entry's failed episodes, the ratio of mean costs (the tail
-figure), the verdict (``better`` / ``worse`` / ``no difference``; ``not tested`` for n = 1) and
-what the interval covers (the training seeds behind the cell; one stratum: evaluation noise
-only; fewer than ``MIN_TRAINING_SEEDS`` marked). A suite with one distinct episode shows n = 1
-with no interval. A ``†`` marks a suite the entry's training distribution covers (row key
-``in_distribution``). The best ``better`` cell per column is in bold. Under each table: how many
-comparisons it makes, the Holm statement, and the cells per verdict. Then the key raw metrics,
-the compute of the learned entries, the head-to-head tables against the config's ``rivals``
-(the same cell, scored as cost_rival / cost_entry, one Holm family per task), the degradation
-sweeps (geometric-mean score with its
-interval and verdict per value, one Holm family per sweep) and the paper's claims, each claim
-one row: claim, where in the paper, measured, holds or not.
+bootstrap interval, the t-interval over the training seeds' scores (several seeds only), the
+seeds won out of those shared with the SMC (ties count neither way here, a half in
+``p_improve``), the entry's failed episodes, its wrecks (episodes costing more than 10x the
+SMC's; shown when there are some), the tail ratio (the SMC's worst-tenth mean cost over the
+entry's), the verdict (``better``, ``better typical, worse tail``, ``better typical, tail not
+shown``, ``worse``, ``no difference``; ``not tested`` for n = 1) and what the interval covers
+(the training seeds behind the cell; one stratum: evaluation noise only; fewer than
+``MIN_TRAINING_SEEDS`` marked). A suite with one distinct episode shows n = 1 with no interval.
+A ``†`` marks a suite the entry's training distribution covers (row key ``in_distribution``).
+The best ``better`` cell per column is in bold. Under each table: how many comparisons it makes
+and how many the report makes (all of them one Holm family), the rules, and the cells per
+verdict. Then the key raw metrics, the compute of the learned entries, the head-to-head tables
+against the config's ``rivals`` (the same cell, scored as cost_rival / cost_entry), the
+degradation sweeps (geometric-mean score with its interval and verdict per value) and the
+paper's claims, each claim one row: claim, where in the paper, measured, holds or not.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from smc_gym.agents.core.io import atomic_write_text, strict_json
+from smc_gym.agents.core.stats import TAIL_MARGIN
 
 CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "n_strata",
               "n_episodes", "distinct_episodes", "deterministic", "failures",
@@ -41,7 +44,9 @@ CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "
               "metric_1", "metric_1_mean", "metric_2", "metric_2_mean", "env_steps",
               "cpu_seconds", "seconds", "score_per_cpu_minute", "errors")
 #: marks of the verdicts in the sweep tables
-SWEEP_MARKS = {"better": " ▲", "worse": " ▼", "no difference": "", "n = 1": " (n = 1)",
+SWEEP_MARKS = {"better": " ▲", "better typical, worse tail": " △ worse tail",
+               "better typical, tail not shown": " △ tail not shown", "worse": " ▼",
+               "no difference": "", "n = 1": " (n = 1)",
                "reference": ""}
 IN_DISTRIBUTION = "†"
 
@@ -160,7 +165,15 @@ def headline(r: Mapping[str, Any]) -> str:
         verdict = "not tested"
     elif verdict == "worse" and sc.get("failures_entry_only"):
         verdict = f"worse: fails where `{r['reference']}` does not"
-    return (f"{head} · won {_won(sc)} · fail {fail} · mean-ratio {sc['mean_ratio']:.3g} · "
+    tail = f"tail {sc['tail_ratio']:.3g}" if sc.get("tail_ratio") is not None else \
+        f"mean-ratio {sc['mean_ratio']:.3g}"
+    wrecks = f" · wrecks {sc['wrecks']}" if sc.get("wrecks") else ""
+    seed_ci = ""
+    if sc.get("seed_ci"):
+        seed_ci = f" · seeds [{sc['seed_ci'][0]:.3f}, {sc['seed_ci'][1]:.3f}]"
+    raised = sum("counted as failed" in e for e in r.get("errors", ()))
+    crash = f" ({raised} evaluation{'s' if raised > 1 else ''} raised)" if raised else ""
+    return (f"{head}{seed_ci} · won {_won(sc)} · fail {fail}{crash}{wrecks} · {tail} · "
             f"{verdict} · {seeds_text(r)}")
 
 
@@ -171,13 +184,19 @@ def _family_lines(family: Mapping[str, Any], ref: str, heads: bool = False) -> l
     alpha, effect = family["alpha"], family["min_effect"]
     against = ref if heads else f"`{ref}`"
     untested = "the n = 1 cells" if heads else "the reference's own row and the n = 1 cells"
-    text = (f"{m} comparison{'s' if m != 1 else ''} against {against} in this table "
-            f"({untested} are not tested). Holm's step-down "
-            f"correction holds the family-wise error of the {m} at {alpha * 100:g} %: `better` "
-            f"and `worse` need a Holm-adjusted p < {alpha:g} and a geometric-mean ratio of at "
-            f"least {1 + effect:g} or at most 1/{1 + effect:g} (the minimum effect, "
-            f"{effect * 100:g} %); an entry that fails on a seed where {against} does not "
-            f"is `worse` whatever its score.")
+    here = family.get("table_comparisons", m)
+    scope = (f"{here} comparison{'s' if here != 1 else ''} against {against} in this table, "
+             f"{m} in the whole report" if family.get("family") == "report" else
+             f"{m} comparison{'s' if m != 1 else ''} against {against} in this table")
+    text = (f"{scope} ({untested} are not tested). Holm's step-down correction holds the "
+            f"family-wise error of all {m} at {alpha * 100:g} %. `better` and `worse` need a "
+            f"Holm-adjusted p < {alpha:g} against the minimum effect (H0: the geometric-mean "
+            f"ratio within {1 + effect:g} and 1/{1 + effect:g}), and for a learned entry with "
+            f"several training seeds a t-test over the seeds' scores at the same level; "
+            f"`better` also needs the tail (the mean cost of each side's worst tenth of "
+            f"episodes) shown not worse by more than {TAIL_MARGIN:.0%} (else `better typical, "
+            f"worse tail` or `tail not shown`); an entry that fails on a seed where {against} "
+            f"does not, or fails earlier, is `worse` whatever its score.")
     if m and family.get("p_floor") is not None and m * family["p_floor"] >= alpha:
         text += (f" With {m} comparisons no cell can pass: the bootstrap's smallest p-value is "
                  f"{family['p_floor']:.2g}; raise n_resamples.")
@@ -186,7 +205,12 @@ def _family_lines(family: Mapping[str, Any], ref: str, heads: bool = False) -> l
 
 def _verdict_lines(rows: Sequence[Mapping[str, Any]], ref: str, where) -> list[str]:
     out = []
-    for verdict, title in (("better", "Better than"), ("worse", "Worse than"),
+    for verdict, title in (("better", "Better than"),
+                           ("better typical, worse tail", "Better typically, worse in the tail, "
+                                                          "than"),
+                           ("better typical, tail not shown", "Better typically, tail not "
+                                                              "shown, than"),
+                           ("worse", "Worse than"),
                            ("no difference", "No difference of at least 1 % shown from"),
                            ("n = 1", "One distinct episode (n = 1, not tested) against")):
         cells = [where(r) for r in rows if r.get("score", {}).get("verdict") == verdict]
@@ -207,9 +231,13 @@ def markdown(result: Mapping[str, Any]) -> str:
               f"{result['seconds']:.0f} s.", "",
               f"Score = geometric mean over the evaluation seeds of cost_{ref} / cost_entry "
               f"(above 1: better than `{ref}`) with its 95 % paired bootstrap interval "
-              f"(training seeds, then episodes, when there are several); won = seeds where the "
-              f"entry cost less than `{ref}` on the same seed; fail = failed episodes; "
-              f"mean-ratio = mean cost_{ref} / mean cost_entry (the tail figure). Every entry is "
+              f"(training seeds, then the evaluation seeds they share, when there are "
+              f"several); won = seeds where the entry cost less than `{ref}` on the same "
+              f"seed; fail = failed episodes; "
+              f"wrecks = episodes costing more than 10x `{ref}`'s on the same seed; tail = "
+              f"the tail ratio, the mean cost of `{ref}`'s worst tenth of episodes over the "
+              f"entry's (above 1: a lighter tail); seeds = the t-interval over the training "
+              f"seeds' scores. Every entry is "
               f"scored on the same evaluation seeds (1 000 000 on). A cell's interval covers "
               f"evaluation noise only when it has one training seed (or is a baseline); a claim "
               f"about a learning method needs at least {MIN_TRAINING_SEEDS} training seeds. A "
@@ -294,7 +322,8 @@ def markdown(result: Mapping[str, Any]) -> str:
         lines += ["", f"Geometric-mean score per value with its 95 % interval ({sw['episodes']} "
                   f"episodes each, the same seeds for every entry)"
                   + (f"; training range {tr[0]} to {tr[1]}." if tr else ".")
-                  + " ▲ better, ▼ worse, no mark: no difference of at least 1 % shown."]
+                  + " ▲ better, △ better typically but not in the tail, ▼ worse, no mark: no "
+                  "difference of at least 1 % shown."]
         if sw.get("family") is not None:
             lines += [""] + _family_lines(sw["family"], ref)
         lines.append("")

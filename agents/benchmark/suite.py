@@ -43,6 +43,7 @@ from typing import Any
 import jsonschema
 
 from smc_gym.config import ConfigError, read_yaml
+from smc_gym.metrics import COST_BOUND
 from smc_gym.tasks import TASK_SPECS
 
 SCHEMA_VERSION = 1
@@ -732,6 +733,17 @@ def _eval_key(task: str, ref: str, scenario: str, env: Mapping[str, Any],
                      "env": dict(env), "seeds": list(seeds), **over})
 
 
+#: the cost of every episode of an evaluation that raised: a failure at the first step
+#: (``smc_gym.metrics.failure_cost(1, N)``, the highest cost a failure has)
+CRASH_COST = 2.0 * COST_BOUND
+
+
+def _stratum_name(stratum: Mapping[str, Any]) -> str:
+    ref = stratum["ref"]
+    return ref if isinstance(ref, str) and "/" not in ref else \
+        f"training seed {stratum.get('seed')} ({Path(str(ref)).name})"
+
+
 def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapping[str, Any],
                  task: str, scenario: str, env: Mapping[str, Any], n: int,
                  against: Mapping[str, Any] | None = None) -> dict[str, Any]:
@@ -749,10 +761,16 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
     strata, errors = [], []
     for s in entry["strata"]:
         o = outputs.get(_eval_key(task, s["ref"], scenario, env, seeds, s.get("controller")))
-        if o is None or not o.get("ok"):
-            errors.append(o["error"] if o else "not computed")
-            continue
-        strata.append(o["result"]["metrics"])
+        if o is None:
+            errors.append("not computed")
+        elif not o.get("ok"):
+            # an evaluation that raised is failed on every episode, at the first step (the
+            # highest cost a failure has): a crash never costs less than a failure
+            errors.append(f"{_stratum_name(s)}: {o['error']} (counted as failed on every "
+                          f"episode)")
+            strata.append([{"seed": seed, "cost": CRASH_COST, "failed": 1.0} for seed in seeds])
+        else:
+            strata.append(o["result"]["metrics"])
     block: dict[str, Any] = {"n_strata": len(strata), "n_episodes": sum(map(len, strata)),
                              "errors": errors}
     if not strata or ref_out is None or not ref_out.get("ok"):
@@ -761,18 +779,23 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
         return block
     ref_rows = ref_out["result"]["metrics"]
     pooled = [m for rows in strata for m in rows]
-    keys = [k for k in pooled[0] if k not in ("seed", "failed")]
-    block["metrics"] = {k: describe([m[k] for m in pooled]) for k in keys}
+    keys = list(dict.fromkeys(k for rows in strata for k in rows[0] if k not in ("seed",
+                                                                              "failed")))
+    block["metrics"] = {k: describe([m.get(k) for m in pooled]) for k in keys}
     block["failures"] = int(sum(m["failed"] for m in pooled))
     ref_cost = [m["cost"] for m in ref_rows]
     ref_failed = [float(m["failed"]) for m in ref_rows]
     is_reference = against is None and entry["kind"] == "baseline" \
         and entry["strata"][0]["ref"] == cfg["reference"] \
         and not entry["strata"][0].get("controller")
-    block["score"] = compare([[m["cost"] for m in rows] for rows in strata],
-                             [ref_cost] * len(strata),
-                             entry_failed=[[float(m["failed"]) for m in rows] for rows in strata],
-                             smc_failed=[ref_failed] * len(strata), reference=is_reference)
+    try:
+        block["score"] = compare(
+            [[m["cost"] for m in rows] for rows in strata], [ref_cost] * len(strata),
+            entry_failed=[[float(m["failed"]) for m in rows] for rows in strata],
+            smc_failed=[ref_failed] * len(strata), reference=is_reference)
+    except ValueError as exc:  # the rest of the report is still written; this cell says why
+        block["errors"].append(f"not compared: {exc}")
+        return block
     block["episode_costs"] = [m["cost"] for m in pooled]
     block["episode_scores"] = [r / max(m["cost"], 1e-12) for rows in strata
                                for m, r in zip(rows, ref_cost, strict=True)]
@@ -822,10 +845,12 @@ def _in_distribution(entry: Mapping[str, Any], suite: Mapping[str, Any]) -> bool
 
 
 def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, Any]:
-    """Every (entry, suite) and sweep point scored against the reference; each task's rows and
-    each sweep are one Holm family (:func:`smc_gym.agents.core.stats.apply_holm`), summarised in
-    ``tables[task]`` and ``sweeps[i]["family"]``."""
-    from smc_gym.agents.core.stats import apply_holm
+    """Every (entry, suite) and sweep point scored against the reference, and every rival
+    head to head; all the verdicts of the report are one Holm family
+    (:func:`smc_gym.agents.core.stats.apply_holm_report`), summarised per table in
+    ``tables[task]``, ``sweeps[i]["family"]`` and ``rival_tables[task]``, and as a whole in
+    ``family``."""
+    from smc_gym.agents.core.stats import apply_holm_report
 
     ref_entry = {"label": cfg["reference"], "kind": "baseline", "tasks": list(TASK_SPECS),
                  "strata": [{"ref": cfg["reference"], "seed": None}]}
@@ -848,12 +873,13 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
                     row["compute"]["score_per_cpu_minute"] = (
                         block["score"]["score_geomean"] / (compute["cpu_minutes_per_run"]))
             rows.append(row)
-    tables = {}
+    # one Holm family for every verdict the report prints: its tables, sweeps and rivals
+    families: dict[str, list[dict[str, Any]]] = {}
     for task in dict.fromkeys(r["task"] for r in rows):
-        tables[task] = apply_holm([r["score"] for r in rows
-                                   if r["task"] == task and "score" in r])
+        families[f"table {task}"] = [r["score"] for r in rows if r["task"] == task
+                                     and "score" in r]
     sweeps = []
-    for sw in cfg["sweeps"]:
+    for i, sw in enumerate(cfg["sweeps"]):
         curves, scored = [], []
         for e in entries:
             if sw["task"] not in e["tasks"]:
@@ -869,26 +895,35 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
                                "failures": b.get("failures"), "errors": b["errors"],
                                "_score": b.get("score")})
             curves.append({"entry": e["label"], "points": points})
-        family = apply_holm(scored)
-        for c in curves:  # the family's verdicts are in place; keep the keys a point shows
+        families[f"sweep {i}"] = scored
+        sweeps.append({**sw, "curves": curves})
+    rivals = rival_rows(cfg, outputs)
+    for task in dict.fromkeys(r["task"] for r in rivals):
+        families[f"rivals {task}"] = [r["score"] for r in rivals
+                                      if r["task"] == task and "score" in r]
+    summary = apply_holm_report(families)
+    tables = {task: summary[f"table {task}"] for task in dict.fromkeys(r["task"] for r in rows)}
+    for i, sw in enumerate(sweeps):
+        sw["family"] = summary[f"sweep {i}"]
+        for c in sw["curves"]:  # the family's verdicts are in place; keep the keys a point shows
             for p in c["points"]:
                 sc = p.pop("_score")
                 if sc is not None:
                     p.update({k: sc[k] for k in SWEEP_SCORE_KEYS})
-        sweeps.append({**sw, "curves": curves, "family": family})
-    rivals, rival_tables = rival_rows(cfg, outputs)
+    rival_tables = {task: summary[f"rivals {task}"]
+                    for task in dict.fromkeys(r["task"] for r in rivals)}
     return {"rows": rows, "tables": tables, "sweeps": sweeps, "rivals": rivals,
-            "rival_tables": rival_tables}
+            "rival_tables": rival_tables, "family": {
+                k: summary[next(iter(summary))][k] for k in ("comparisons", "alpha",
+                                                             "correction", "min_effect")}
+            if summary else None}
 
 
-def rival_rows(cfg: Mapping[str, Any], outputs: Mapping[str, Any]
-               ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+def rival_rows(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> list[dict[str, Any]]:
     """Every learned entry against every rival (``cfg["rivals"]``: baseline entries such as an
     SMC re-tuned on the entry's training distribution), head to head on the same seeds of each
     suite both are scored on: the score is cost_rival / cost_entry, with the statistics of the
-    main tables. Each task's rival comparisons are one Holm family of their own."""
-    from smc_gym.agents.core.stats import apply_holm
-
+    main tables (their Holm family is the report's, :func:`aggregate`)."""
     by_label = {e["label"]: e for e in cfg["entries"]}
     out = []
     for name in cfg["rivals"]:
@@ -908,9 +943,7 @@ def rival_rows(cfg: Mapping[str, Any], outputs: Mapping[str, Any]
                             "training_seeds": [s["seed"] for s in e["strata"]],
                             **{k: block[k] for k in ("n_strata", "n_episodes", "errors")},
                             **({"score": block["score"]} if "score" in block else {})})
-    tables = {task: apply_holm([r["score"] for r in out if r["task"] == task and "score" in r])
-              for task in dict.fromkeys(r["task"] for r in out)}
-    return out, tables
+    return out
 
 
 # --- the run -------------------------------------------------------------------------------------

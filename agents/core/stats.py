@@ -1,7 +1,10 @@
 """Benchmark statistics: one entry against the reference controller (the SMC) on shared
 evaluation seeds, and the verdicts of a table of such comparisons.
 
-Data. Costs are per episode, lower is better, finite and > 0 (else ``ValueError``, one line).
+Data. Costs are per episode, lower is better, finite and >= 0 (else ``ValueError``, one line);
+a cost below ``COST_FLOOR`` (1e-6, a millionth of each task's cost unit, below what any of its
+sensors resolves) is raised to it, so an episode with nothing to do (a cost of exactly 0) is
+compared, and two of them tie.
 An entry has ``K`` strata, one per training seed (a baseline has one); stratum ``k`` holds
 ``n_k`` episodes, and episode ``i`` of stratum ``k`` ran on the same evaluation seed (the same
 start state, parameters and disturbances) for the entry and the reference: ``e_ki`` is the
@@ -23,18 +26,25 @@ Definitions (all in :func:`compare`):
   the episodes with ``e < s``, ``ties`` those with ``e == s``.
 - **Tail figures**: ``mean_ratio = mean_k mean_i s_ki / mean_k mean_i e_ki`` (the ratio of
   mean costs; a few catastrophic episodes dominate it) and the **worst-decile cost** of each
-  side, the mean of the ``ceil(N / 10)`` largest of its ``N`` pooled paired costs
-  (``cost_worst_decile`` and ``cost_worst_decile_reference``).
+  side, its CVaR at 10 %: the mean of the ``ceil(N / 10)`` largest of its ``N`` pooled paired
+  costs (``cost_worst_decile`` and ``cost_worst_decile_reference``, :func:`cvar`). Their ratio
+  is the **tail ratio** ``tail_ratio`` (the reference's over the entry's; above 1: a lighter
+  tail) with its bootstrap interval ``tail_ratio_ci`` (the same resampling as the score's,
+  :func:`tail_bootstrap`). ``wrecks`` counts the episodes costing more than ``WRECK_FACTOR``
+  (10) times the reference's on the same seed.
 - **Failures** (when flags are given): ``failures`` and ``failures_reference`` count the failed
   episodes of each side over the paired episodes (a reference shared by ``K`` strata is counted
   ``K`` times); ``failures_entry_only`` counts the episodes where the entry failed and the
-  reference did not, ``failures_reference_only`` the reverse.
-- **One distinct episode** (``deterministic``): when the reference's costs are all identical
-  and every stratum's entry costs are all identical, the suite sampled nothing (every seed is
-  the same episode), so there is one distinct episode per stratum: ``distinct_episodes = K``
-  (else the number of paired episodes), the counts above (``wins``, ``ties``, failures) are
-  taken over those ``K`` episodes, and there is no interval, no p-value and no test
-  (verdict ``"n = 1"``). Repeating one episode 100 times is not 100 samples.
+  reference did not, or failed earlier (a failure's cost falls with its step,
+  ``smc_gym.metrics.failure_cost``, so of two failures on one seed the costlier came first);
+  ``failures_reference_only`` the reverse.
+- **One distinct episode** (``deterministic``): when the reference's costs span less than
+  ``DETERMINISTIC_WIDTH`` (the minimum effect, 1 %) of their largest value, the suite sampled
+  nothing a verdict could resolve (seeds that differ by float noise are one episode, whatever
+  their number or the entry's own costs), so there is one distinct episode per stratum:
+  ``distinct_episodes = K`` (else the number of paired episodes), the counts above (``wins``,
+  ``ties``, failures) are taken over those ``K`` episodes, and there is no interval, no p-value
+  and no test (verdict ``"n = 1"``). Repeating one episode 100 times is not 100 samples.
 - **Intervals** (``score_ci``, ``p_improve_ci``; ``confidence = 0.95``) are percentile
   bootstrap intervals: the ``(1 - confidence) / 2`` and ``(1 + confidence) / 2`` quantiles of
   ``B = n_resamples`` (9999) resampled statistics, each resample pairing the entry and the SMC
@@ -47,34 +57,51 @@ Definitions (all in :func:`compare`):
     what another training seed would give.
   * ``K >= 2``: a **two-level bootstrap** (:func:`two_level_bootstrap`, hand-written since
     scipy resamples one level only): each resample draws ``K`` training seeds with replacement,
-    then, within each drawn seed, ``n_k`` of its episodes with replacement, and takes the mean
-    over the drawn seeds of their resampled mean. A spread between training seeds widens the
-    interval (three seeds at ratios 0.9, 1.0 and 1.1 give about [0.9, 1.1], not a zero-width
-    interval). The random stream is ``numpy.random.default_rng(seed)``: first
-    ``integers(0, K, (B, K))`` for the seeds, then ``random((B, K, max n_k))`` for the episodes
-    (episode ``floor(u * n_k)`` of the drawn seed; draws past ``n_k`` unused).
+    then episodes with replacement, and takes the mean over the drawn seeds of their resampled
+    mean. The design is **crossed** (every training seed ran on the same evaluation seeds, as
+    the reference did): one draw of evaluation seeds per resample is shared by all drawn
+    training seeds and by the reference (strata of one size are taken to be crossed; of other
+    sizes, each drawn seed draws its own ``n_k`` episodes, nested). Copies of one training seed
+    then give that seed's interval, not one narrower by the root of their number. A spread
+    between training seeds widens the interval (three seeds at ratios 0.9, 1.0 and 1.1 give
+    about [0.9, 1.1], not a zero-width interval). The random stream is
+    ``numpy.random.default_rng(seed)``: first ``integers(0, K, (B, K))`` for the seeds, then
+    ``random((B, 1, n))`` for the shared evaluation seeds (crossed) or ``random((B, K, max
+    n_k))`` (nested; episode ``floor(u * n_k)`` of the drawn seed, draws past ``n_k`` unused).
 
   The score's interval is ``exp`` of the interval of the mean log-ratio. The same input and
   seed give the same numbers, bit for bit.
-- **p-value** (``p_value``, two-sided, null: mean log-ratio 0, i.e. score 1), from the same
-  bootstrap distribution ``T*`` of the mean log-ratio, by inverting the percentile interval:
-  ``p = min(1, 2 min(1 + #{T* <= 0}, 1 + #{T* >= 0}) / (B + 1))``; the score's interval at
-  level ``1 - alpha`` excludes 1 about when ``p < alpha``. The smallest attainable value is
+- **p-value** (``p_value``, two-sided, against the minimum effect: H0 ``|mean log-ratio| <=
+  log(1 + MIN_EFFECT)``, a score within 1.01 and 1/1.01), from the same bootstrap distribution
+  ``T*`` of the mean log-ratio, by inverting the percentile interval (:func:`margin_p_value`):
+  ``p = min(1, 2 min(1 + #{T* <= m}, 1 + #{T* >= -m}) / (B + 1))`` with ``m = log 1.01``; the
+  score's interval at level ``1 - alpha`` lies beyond the margin about when ``p < alpha``, so
+  an interval that straddles it is not a claim (a point estimate past the margin, carried by
+  one outlier seed, is not enough). The smallest attainable value is
   ``2 / (B + 1)`` (``p_floor``, 2e-4 for B = 9999), which keeps a table of fewer than 250
   comparisons testable at 5 % after Holm. Chosen over ``scipy.stats.wilcoxon`` because it tests
   the score's own quantity (the mean log-ratio, not a median) and extends to two levels.
-- **Family of a table** (:func:`holm`, :func:`apply_holm`): the comparisons of one table (one
-  task's suites, or one degradation sweep), the reference's own row and the ``n = 1`` cells
-  excluded, are one family of ``m = comparisons`` tests; Holm's step-down adjustment,
+- **Seed level** (``K >= 2``, :func:`seed_level`): the per-seed scores ``seed_scores``, their
+  t-interval ``seed_ci`` and the t-test of the same H0 over the ``K`` per-seed mean
+  log-ratios, ``seed_p`` (``None`` for one seed; 1 when the seeds do not differ at all, copies
+  of one run). The bootstrap of five seeds is over-confident (its interval is about 0.6 of the
+  t-interval's width, and its p-value reaches 2e-4 where no exact test on five seeds goes below
+  0.0625); a claim from several training seeds needs both.
+- **Family of a report** (:func:`holm`, :func:`apply_holm`, :func:`apply_holm_report`): every
+  tested verdict a report prints (its tables, sweeps and head-to-head tables), the
+  reference's own rows and the ``n = 1`` cells excluded, is one family of ``m = comparisons``
+  tests; Holm's step-down adjustment,
   ``p_holm_(j) = max_{i <= j} min(1, (m - i + 1) p_(i))`` over the sorted p-values, holds the
   family-wise error at ``alpha = 0.05``. :func:`compare` alone is a family of one.
 - **Verdict** (:func:`decide`), in this order: ``"reference"`` for the reference's own row
   (score 1, no test); ``"worse"`` if the entry fails on any seed where the reference does not
   (``failures_entry_only > 0``): a failure outweighs any gain elsewhere, so such an entry
   never reads as equal or better; ``"n = 1"`` for one distinct episode (not tested);
-  ``"better"`` / ``"worse"`` if ``p_holm < alpha`` and the score is at least
-  ``1 + MIN_EFFECT`` (1.01) / at most ``1 / (1 + MIN_EFFECT)``; else ``"no difference"``
-  (none of at least 1 % shown, which is not a proof of equality).
+  ``"no difference"`` if ``p_holm >= alpha`` (none of at least 1 % shown, which is not a
+  proof of equality), or if several training seeds' ``seed_p >= alpha``; ``"worse"`` if the
+  score is below 1; ``"better"`` if the tail is shown not worse by more than ``TAIL_MARGIN``
+  (the lower bound of ``tail_ratio_ci`` at least ``1 / (1 + TAIL_MARGIN)`` = 0.8); else
+  ``"better typical, worse tail"`` (tail ratio below 1) or ``"better typical, tail not shown"``.
 - **Training seeds** (``n_strata``): a claim about a learning method (not about these trained
   agents) needs ``MIN_TRAINING_SEEDS = 5`` or more; ``method_claim`` says whether a cell has
   them.
@@ -108,9 +135,24 @@ DEFAULT_CONFIDENCE = 0.95
 DEFAULT_N_RESAMPLES = 9999
 DEFAULT_SEED = 0
 BOOTSTRAP_METHOD = "percentile"
-#: Share of the worst episodes in the worst-decile cost.
+#: Share of the worst episodes in the worst-decile cost and in the tail (CVaR) of each side.
 WORST_FRACTION = 0.1
-VERDICTS = ("better", "worse", "no difference", "n = 1", "reference")
+#: A ``better`` needs the tail shown not worse by more than this: the lower bound of the tail
+#: ratio's interval at least ``1 / (1 + TAIL_MARGIN)``.
+TAIL_MARGIN = 0.25
+#: An episode costing more than this many times the reference's on the same seed is a wreck.
+WRECK_FACTOR = 10.0
+#: Costs below this floor are raised to it (ties at the floor are ties): a millionth of the
+#: unit of every task's cost, below what any of their sensors resolves.
+COST_FLOOR = 1e-6
+#: A suite is one episode when the reference's costs span less than this share of their
+#: largest value: seeds that differ by less than the minimum effect sample nothing a verdict
+#: could resolve, and float noise cannot make such a suite testable.
+DETERMINISTIC_WIDTH = MIN_EFFECT
+BETTER_WORSE_TAIL = "better typical, worse tail"
+BETTER_UNSURE_TAIL = "better typical, tail not shown"
+VERDICTS = ("better", BETTER_WORSE_TAIL, BETTER_UNSURE_TAIL, "worse", "no difference", "n = 1",
+            "reference")
 EVALUATION_NOISE_ONLY = "evaluation noise only"
 # scipy >= 1.15 takes the Generator as `rng`; older releases (pyproject allows >= 1.10) take
 # the same Generator as `random_state` and draw from it the same way.
@@ -145,9 +187,9 @@ def mean_log_cost(costs: Iterable[float]) -> float:
     reference on the same seeds, lowering it raises the benchmark's score by exactly as much,
     so model selection, tuning and learning curves rank by it."""
     c = np.asarray(list(costs), dtype=np.float64)
-    if c.size == 0 or not np.isfinite(c).all() or (c <= 0).any():
-        raise ValueError(f"episode costs must be finite and > 0, got {c.tolist()}")
-    return float(np.mean(np.log(c)))
+    if c.size == 0 or not np.isfinite(c).all() or (c < 0).any():
+        raise ValueError(f"episode costs must be finite and >= 0, got {c.tolist()}")
+    return float(np.mean(np.log(np.maximum(c, COST_FLOOR))))
 
 
 def log_ratios(entry_costs: ArrayLike, smc_costs: ArrayLike) -> np.ndarray:
@@ -202,18 +244,45 @@ def bootstrap_p_value(distribution: ArrayLike, null: float = 0.0) -> float:
     return min(1.0, 2.0 * min(below, above) / (t.size + 1))
 
 
+def _resampled_indices(sizes: np.ndarray, n_resamples: int, seed: int, crossed: bool):
+    """The resamples of a two-level bootstrap in chunks: ``(ks, episodes, used)``, the drawn
+    strata ``(b, K)``, the drawn episode of each slot ``(b, K, n_max)`` and which slots count.
+
+    Nested (``crossed=False``): each drawn stratum draws its own episodes. Crossed: every
+    stratum ran on the same evaluation seeds (equal sizes), so one draw of episodes per
+    resample is shared by all drawn strata (and by the reference, paired to them): the
+    evaluation seeds are resampled once, the training seeds on top."""
+    n_strata, n_max = len(sizes), int(sizes.max())
+    if crossed and not np.all(sizes == n_max):
+        raise ValueError(f"a crossed bootstrap needs strata of one size (the same evaluation "
+                         f"seeds), got sizes {sizes.tolist()}")
+    rng = np.random.default_rng(seed)
+    drawn_strata = rng.integers(0, n_strata, (n_resamples, n_strata))
+    chunk = max(1, _CHUNK_VALUES // (n_strata * n_max))
+    slots = np.arange(n_max)
+    for start in range(0, n_resamples, chunk):
+        ks = drawn_strata[start:start + chunk]  # (b, K)
+        n = sizes[ks][..., None]  # (b, K, 1)
+        u = rng.random((len(ks), 1 if crossed else n_strata, n_max))
+        episodes = np.broadcast_to(np.minimum((u * n).astype(np.intp), n - 1),
+                                   (len(ks), n_strata, n_max))
+        yield ks, episodes, slots < n
+
+
 def two_level_bootstrap(
     values_by_stratum: Sequence[ArrayLike],
     *,
     n_resamples: int = DEFAULT_N_RESAMPLES,
     seed: int = DEFAULT_SEED,
+    crossed: bool = False,
 ) -> np.ndarray:
     """Bootstrap distribution of ``mean_k mean_i x_ki`` resampling strata, then episodes.
 
     ``values_by_stratum[k]`` has shape ``(q, n_k)``: ``q`` per-episode quantities of stratum
     ``k`` resampled together (the same episodes for each). Returns shape ``(q, n_resamples)``.
     Each resample draws ``K`` strata with replacement, then ``n_k`` episodes with replacement
-    within each drawn stratum ``k``; the random stream is the module docstring's.
+    within each drawn stratum ``k`` (``crossed``: one draw of episodes shared by every drawn
+    stratum, :func:`_resampled_indices`); the random stream is the module docstring's.
     """
     _check_n_resamples(n_resamples)
     blocks = [np.atleast_2d(np.asarray(v, dtype=float)) for v in values_by_stratum]
@@ -223,25 +292,86 @@ def two_level_bootstrap(
                          "with the same q")
     n_strata, q = len(blocks), blocks[0].shape[0]
     sizes = np.array([b.shape[1] for b in blocks])
-    n_max = int(sizes.max())
-    padded = np.zeros((q, n_strata, n_max))
+    padded = np.zeros((q, n_strata, int(sizes.max())))
     for k, b in enumerate(blocks):
         padded[:, k, :b.shape[1]] = b
-    rng = np.random.default_rng(seed)
-    drawn_strata = rng.integers(0, n_strata, (n_resamples, n_strata))
     out = np.empty((q, n_resamples))
-    chunk = max(1, _CHUNK_VALUES // (n_strata * n_max))
-    slots = np.arange(n_max)
-    for start in range(0, n_resamples, chunk):
-        ks = drawn_strata[start:start + chunk]  # (b, K)
-        n = sizes[ks][..., None]  # (b, K, 1)
-        u = rng.random((len(ks), n_strata, n_max))
-        episodes = np.minimum((u * n).astype(np.intp), n - 1)
-        used = slots < n
+    start = 0
+    for ks, episodes, used in _resampled_indices(sizes, n_resamples, seed, crossed):
+        n = sizes[ks]
         for j in range(q):
             picked = padded[j][ks[..., None], episodes]  # (b, K, n_max)
-            means = np.where(used, picked, 0.0).sum(axis=-1) / n[..., 0]
-            out[j, start:start + chunk] = means.mean(axis=-1)
+            means = np.where(used, picked, 0.0).sum(axis=-1) / n
+            out[j, start:start + len(ks)] = means.mean(axis=-1)
+        start += len(ks)
+    return out
+
+
+def cvar(costs: ArrayLike, fraction: float = WORST_FRACTION) -> float:
+    """The mean of the ``ceil(fraction N)`` largest of ``N`` costs (the conditional value at
+    risk of the worst ``fraction``)."""
+    c = np.sort(np.asarray(costs, dtype=float).ravel())
+    return float(c[-max(1, math.ceil(fraction * c.size)):].mean())
+
+
+def tail_bootstrap(entry: Sequence[np.ndarray], smc: Sequence[np.ndarray], *,
+                   n_resamples: int = DEFAULT_N_RESAMPLES, seed: int = DEFAULT_SEED,
+                   crossed: bool = False) -> np.ndarray:
+    """Bootstrap distribution of the log tail ratio ``log(cvar(smc) / cvar(entry))``, each side's
+    CVaR over its pooled resampled episodes (the same resamples as
+    :func:`two_level_bootstrap`; the worst ``ceil(WORST_FRACTION N)`` of the ``N`` episodes
+    of the data)."""
+    sizes = np.array([len(e) for e in entry])
+    m = max(1, math.ceil(WORST_FRACTION * int(sizes.sum())))
+    sides = []
+    for data in (entry, smc):
+        padded = np.zeros((len(sizes), int(sizes.max())))
+        for k, x in enumerate(data):
+            padded[k, :len(x)] = x
+        sides.append(padded)
+    out = np.empty(n_resamples)
+    start = 0
+    for ks, episodes, used in _resampled_indices(sizes, n_resamples, seed + 1, crossed):
+        tails = []
+        for padded in sides:
+            picked = np.where(used, padded[ks[..., None], episodes], -np.inf)
+            flat = picked.reshape(len(ks), -1)
+            tails.append(np.partition(flat, -m, axis=1)[:, -m:].mean(axis=1))
+        out[start:start + len(ks)] = np.log(tails[1]) - np.log(tails[0])
+        start += len(ks)
+    return out
+
+
+def margin_p_value(distribution: ArrayLike, margin: float) -> float:
+    """Two-sided p-value of ``|statistic| <= margin`` against ``|statistic| > margin``: twice
+    the smaller of the one-sided bootstrap p-values ``(1 + #{T* <= margin}) / (B + 1)`` (for an
+    effect above ``+margin``) and ``(1 + #{T* >= -margin}) / (B + 1)`` (below ``-margin``);
+    ``margin = 0`` is :func:`bootstrap_p_value`."""
+    t = np.asarray(distribution, dtype=float)
+    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
+        raise ValueError("a bootstrap distribution must be a non-empty finite 1-D sample")
+    above = 1 + int(np.count_nonzero(t <= margin))
+    below = 1 + int(np.count_nonzero(t >= -margin))
+    return min(1.0, 2.0 * min(above, below) / (t.size + 1))
+
+
+def seed_level(log_ratios_by_stratum: Sequence[np.ndarray], *, confidence: float,
+               margin: float) -> dict[str, Any]:
+    """The training seeds as the sample (``K >= 2``): the per-seed mean log-ratios ``m_k``,
+    their t-interval (``scipy.stats.t``, ``K - 1`` degrees of freedom) as a score interval, and
+    the two-sided t-test of ``|mean m| <= margin`` (as :func:`margin_p_value`). Seeds with no
+    spread at all (copies of one run) give no test (``p = 1``)."""
+    m = np.array([float(np.mean(x)) for x in log_ratios_by_stratum])
+    k = m.size
+    mean, sd = float(m.mean()), float(m.std(ddof=1))
+    se = sd / math.sqrt(k)
+    out = {"seed_scores": np.exp(m).tolist(), "seed_ci": None, "seed_p": 1.0}
+    if se > 0:
+        half = float(stats.t.ppf((1.0 + confidence) / 2.0, k - 1)) * se
+        above = float(stats.t.sf((mean - margin) / se, k - 1))
+        below = float(stats.t.cdf((mean + margin) / se, k - 1))
+        out.update(seed_ci=[math.exp(mean - half), math.exp(mean + half)],
+                   seed_p=min(1.0, 2.0 * min(above, below)))
     return out
 
 
@@ -252,9 +382,13 @@ def paired_bootstrap(
     confidence: float = DEFAULT_CONFIDENCE,
     n_resamples: int = DEFAULT_N_RESAMPLES,
     seed: int = DEFAULT_SEED,
+    crossed: bool | None = None,
+    margin: float = 0.0,
 ) -> PairedBootstrap:
-    """Mean log-ratio and share of seeds won with their paired intervals and the p-value:
-    scipy's bootstrap for one stratum, :func:`two_level_bootstrap` for several."""
+    """Mean log-ratio and share of seeds won with their paired intervals and the p-value of
+    ``|mean log-ratio| <= margin`` (:func:`margin_p_value`): scipy's bootstrap for one stratum,
+    :func:`two_level_bootstrap` for several, crossed (``None``: when the strata have one size,
+    the benchmark's design of every training seed on the same evaluation seeds)."""
     _check_confidence(confidence)
     _check_n_resamples(n_resamples)
     entry, smc = _paired_strata(entry_costs_by_stratum, smc_costs_by_stratum)
@@ -262,6 +396,8 @@ def paired_bootstrap(
         if len(e) < 2:
             raise ValueError(f"every stratum needs at least 2 episodes to resample, stratum {k} "
                              f"has {len(e)}")
+    if crossed is None:
+        crossed = len({len(e) for e in entry}) == 1
     d = [np.log(s) - np.log(e) for e, s in zip(entry, smc, strict=True)]
     w = [(e < s) + 0.5 * (e == s) for e, s in zip(entry, smc, strict=True)]
     value_d = float(np.mean([x.mean() for x in d]))
@@ -278,22 +414,25 @@ def paired_bootstrap(
                   for r in results]
         distribution_d = np.asarray(results[0].bootstrap_distribution, dtype=float)
     else:
-        method = "two-level paired percentile bootstrap (training seeds, then episodes)"
+        method = ("crossed two-level paired percentile bootstrap (training seeds, then the "
+                  "evaluation seeds shared by all of them)" if crossed else
+                  "two-level paired percentile bootstrap (training seeds, then episodes)")
         dist = two_level_bootstrap([np.vstack([x, y]) for x, y in zip(d, w, strict=True)],
-                                   n_resamples=n_resamples, seed=seed)
+                                   n_resamples=n_resamples, seed=seed, crossed=crossed)
         bounds = [tuple(float(v) for v in np.quantile(row, quantiles)) for row in dist]
         distribution_d = dist[0]
     (d_low, d_high), (w_low, w_high) = bounds
     return PairedBootstrap(Estimate(value_d, d_low, d_high), Estimate(value_w, w_low, w_high),
-                           bootstrap_p_value(distribution_d), method)
+                           margin_p_value(distribution_d, margin), method)
 
 
 def is_deterministic(entry_costs_by_stratum: Strata, smc_costs_by_stratum: Strata) -> bool:
-    """True when the reference's costs are all identical and so is every stratum's entry costs:
-    the suite sampled nothing, one distinct episode per stratum."""
-    entry, smc = _paired_strata(entry_costs_by_stratum, smc_costs_by_stratum)
+    """True when the reference's costs span less than ``DETERMINISTIC_WIDTH`` of their largest
+    value: the suite's seeds sample nothing a verdict could resolve, one distinct episode per
+    stratum (the same rule for every entry, whatever its own costs do)."""
+    _, smc = _paired_strata(entry_costs_by_stratum, smc_costs_by_stratum)
     reference = np.concatenate(smc)
-    return bool(np.all(reference == reference[0]) and all(np.all(e == e[0]) for e in entry))
+    return bool(reference.max() - reference.min() < DETERMINISTIC_WIDTH * reference.max())
 
 
 def compare(
@@ -353,7 +492,8 @@ def compare(
     s_all = np.concatenate([pick(s) for s in smc])
     value_d = float(np.mean([np.mean(np.log(s) - np.log(e)) for e, s in zip(entry, smc)]))
     value_w = float(np.mean([np.mean((e < s) + 0.5 * (e == s)) for e, s in zip(entry, smc)]))
-    worst = max(1, math.ceil(WORST_FRACTION * e_all.size))
+    tail_e, tail_s = cvar(e_all), cvar(s_all)
+    margin = math.log1p(min_effect)
     out: dict[str, Any] = {
         "n_strata": n_strata,
         "n_episodes": n_episodes,
@@ -367,15 +507,19 @@ def compare(
         "p_improve_ci": None,
         "wins": int(np.count_nonzero(e_all < s_all)),
         "ties": int(np.count_nonzero(e_all == s_all)),
+        "wrecks": int(np.count_nonzero(e_all > WRECK_FACTOR * s_all)),
         "mean_ratio": float(np.mean([s.mean() for s in smc]) / np.mean([e.mean() for e in entry])),
-        "cost_worst_decile": float(np.sort(e_all)[-worst:].mean()),
-        "cost_worst_decile_reference": float(np.sort(s_all)[-worst:].mean()),
+        "cost_worst_decile": tail_e,
+        "cost_worst_decile_reference": tail_s,
+        "tail_ratio": tail_s / tail_e,
+        "tail_ratio_ci": None,
         "failures": None, "failures_reference": None,
         "failures_entry_only": None, "failures_reference_only": None,
         "p_value": None,
         "p_holm": None,
         "comparisons": 0,
         "p_floor": 2.0 / (int(n_resamples) + 1),
+        "seed_scores": None, "seed_ci": None, "seed_p": None,
         "verdict": "",
         "verdict_reason": "",
         "interval_covers": None,
@@ -387,26 +531,40 @@ def compare(
         "seed": int(seed),
         "alpha": float(alpha),
         "min_effect": float(min_effect),
+        "tail_margin": TAIL_MARGIN,
         "min_training_seeds": MIN_TRAINING_SEEDS,
     }
     if flags is not None:
         fe = np.concatenate([pick(f) for f in flags[0]])
         fs = np.concatenate([pick(f) for f in flags[1]])
+        # a failure costs more the earlier it comes (smc_gym.metrics.failure_cost): failing
+        # before the reference on the same seed is failing where the reference had not
+        earlier = fe & fs & (e_all > s_all)
+        later = fe & fs & (e_all < s_all)
         out.update(failures=int(fe.sum()), failures_reference=int(fs.sum()),
-                   failures_entry_only=int(np.count_nonzero(fe & ~fs)),
-                   failures_reference_only=int(np.count_nonzero(fs & ~fe)))
+                   failures_entry_only=int(np.count_nonzero((fe & ~fs) | earlier)),
+                   failures_reference_only=int(np.count_nonzero((fs & ~fe) | later)))
     if reference:
         out.update(score_geomean=1.0, log_ratio_mean=0.0, score_ci=[1.0, 1.0],
-                   p_improve=0.5, p_improve_ci=[0.5, 0.5], mean_ratio=1.0)
+                   p_improve=0.5, p_improve_ci=[0.5, 0.5], mean_ratio=1.0, tail_ratio=1.0,
+                   tail_ratio_ci=[1.0, 1.0], wrecks=0)
     elif not deterministic:
+        crossed = len({len(e) for e in entry}) == 1
         boot = paired_bootstrap(entry, smc, confidence=confidence, n_resamples=n_resamples,
-                                seed=seed)
+                                seed=seed, crossed=crossed, margin=margin)
+        tail = np.quantile(tail_bootstrap(entry, smc, n_resamples=n_resamples, seed=seed,
+                                          crossed=crossed),
+                           [(1.0 - confidence) / 2.0, (1.0 + confidence) / 2.0])
         out.update(score_ci=[math.exp(boot.log_ratio.low), math.exp(boot.log_ratio.high)],
                    p_improve_ci=[boot.p_improve.low, boot.p_improve.high],
+                   tail_ratio_ci=[math.exp(float(tail[0])), math.exp(float(tail[1]))],
                    p_value=boot.p_value, p_holm=boot.p_value, comparisons=1,
                    method=boot.method,
                    interval_covers=(EVALUATION_NOISE_ONLY if n_strata == 1 else
                                     "training seeds and evaluation episodes"))
+        if n_strata >= 2:
+            out.update(seed_level([np.log(s) - np.log(e) for e, s in zip(entry, smc)],
+                                  confidence=confidence, margin=margin))
     out["verdict"], out["verdict_reason"] = decide(out)
     return out
 
@@ -419,19 +577,30 @@ def decide(result: dict[str, Any], p_adjusted: float | None = None) -> tuple[str
     only = result.get("failures_entry_only")
     if only:
         return "worse", (f"fails on {only} episode{'s' if only > 1 else ''} where the reference "
-                         f"does not")
+                         f"does not (or earlier)")
     if result["deterministic"]:
         return "n = 1", "one distinct episode per training seed: not tested"
     p = result["p_holm"] if p_adjusted is None else p_adjusted
     alpha, min_effect = result["alpha"], result["min_effect"]
     m = result["comparisons"]
     where = f"Holm-adjusted over {m}" if m > 1 else "one comparison"
-    if p < alpha:
-        if abs(result["log_ratio_mean"]) >= math.log1p(min_effect):
-            return ("better" if result["log_ratio_mean"] > 0 else "worse"), \
-                f"p = {p:.2g} < {alpha:g} ({where})"
-        return "no difference", f"p = {p:.2g} < {alpha:g} but the effect is below {min_effect:.0%}"
-    return "no difference", f"p = {p:.2g} >= {alpha:g} ({where})"
+    if p >= alpha:
+        return "no difference", (f"p = {p:.2g} >= {alpha:g} ({where}) against a {min_effect:.0%} "
+                                 f"margin")
+    seed_p = result.get("seed_p")
+    if result["n_strata"] >= 2 and seed_p is not None and seed_p >= alpha:
+        return "no difference", (f"p = {p:.2g} ({where}), but the {result['n_strata']} training "
+                                 f"seeds' t-test gives p = {seed_p:.2g} >= {alpha:g}")
+    if result["log_ratio_mean"] < 0:
+        return "worse", f"p = {p:.2g} < {alpha:g} ({where}) against a {min_effect:.0%} margin"
+    low = result["tail_ratio_ci"][0]
+    if low >= 1.0 / (1.0 + result.get("tail_margin", TAIL_MARGIN)):
+        return "better", f"p = {p:.2g} < {alpha:g} ({where}); tail not worse"
+    why = (f"p = {p:.2g} < {alpha:g} ({where}), but the tail ratio is "
+           f"{result['tail_ratio']:.3g} [{low:.3g}, {result['tail_ratio_ci'][1]:.3g}]")
+    if result["tail_ratio"] < 1.0:
+        return BETTER_WORSE_TAIL, why
+    return BETTER_UNSURE_TAIL, why
 
 
 def apply_holm(results: Sequence[dict[str, Any]], alpha: float = ALPHA) -> dict[str, Any]:
@@ -454,6 +623,21 @@ def apply_holm(results: Sequence[dict[str, Any]], alpha: float = ALPHA) -> dict[
     return {"comparisons": len(tested), "alpha": float(alpha), "correction": "holm",
             "min_effect": (tested[0]["min_effect"] if tested else MIN_EFFECT),
             "p_floor": max(floors) if floors else None, "verdicts": counts}
+
+
+def apply_holm_report(families: dict[str, Sequence[dict[str, Any]]],
+                      alpha: float = ALPHA) -> dict[str, dict[str, Any]]:
+    """Every verdict a report prints as one Holm family (its tables, sweeps and head-to-head
+    tables together), in place; returns each named table's summary: :func:`apply_holm`'s for
+    the whole family (``comparisons`` is the report's family size), with
+    ``table_comparisons`` the table's own tested cells and ``verdicts`` its own counts."""
+    whole = apply_holm([r for rows in families.values() for r in rows], alpha)
+    out = {}
+    for name, rows in families.items():
+        tested = [r for r in rows if not r["reference"] and r["p_value"] is not None]
+        out[name] = {**whole, "family": "report", "table_comparisons": len(tested),
+                     "verdicts": {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}}
+    return out
 
 
 def _mean(x: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -494,14 +678,15 @@ def _as_strata(data: Strata, what: str) -> list[np.ndarray]:
 
 
 def _cost_strata(data: Strata, what: str) -> list[np.ndarray]:
+    """Costs per stratum, each raised to ``COST_FLOOR`` (a cost of 0 is reachable)."""
     strata = _as_strata(data, what)
     for k, stratum in enumerate(strata):
-        bad = ~(np.isfinite(stratum) & (stratum > 0))
+        bad = ~(np.isfinite(stratum) & (stratum >= 0))
         if bad.any():
             episode = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"{what} must be finite and > 0, stratum {k} episode {episode} "
+            raise ValueError(f"{what} must be finite and >= 0, stratum {k} episode {episode} "
                              f"is {float(stratum[episode])!r}")
-    return strata
+    return [np.maximum(stratum, COST_FLOOR) for stratum in strata]
 
 
 def _paired_strata(entry_costs: Strata, smc_costs: Strata
