@@ -39,14 +39,17 @@ CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "
               "n_episodes", "distinct_episodes", "deterministic", "failures",
               "failures_reference", "failures_entry_only", "score_geomean", "score_ci_lo",
               "score_ci_hi", "p_improve", "p_improve_ci_lo", "p_improve_ci_hi", "wins", "ties",
-              "mean_ratio", "cost_worst_decile", "cost_worst_decile_reference", "p_value",
-              "p_holm", "comparisons", "verdict", "method_claim", "cost_mean", "cost_iqm",
+              "mean_ratio", "cost_worst_decile", "cost_worst_decile_reference", "tail_ratio",
+              "tail_ratio_ci_lo", "tail_ratio_ci_hi", "wrecks", "seed_ci_lo", "seed_ci_hi",
+              "seed_p", "p_value", "p_holm", "comparisons", "verdict", "method_claim",
+              "cost_mean", "cost_iqm",
               "metric_1", "metric_1_mean", "metric_2", "metric_2_mean", "env_steps",
               "cpu_seconds", "seconds", "score_per_cpu_minute", "errors")
 #: marks of the verdicts in the sweep tables
 SWEEP_MARKS = {"better": " ▲", "better typical, worse tail": " △ worse tail",
                "better typical, tail not shown": " △ tail not shown", "worse": " ▼",
                "no difference": "", "n = 1": " (n = 1)",
+               "selected on the test episode": " (selected on the test episode)",
                "reference": ""}
 IN_DISTRIBUTION = "†"
 
@@ -76,6 +79,7 @@ def csv_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         sc, comp = r.get("score", {}), r.get("compute") or {}
         m1, m2 = TASK_SPECS[r["task"]].key_metrics
         ci, pci = sc.get("score_ci") or [None, None], sc.get("p_improve_ci") or [None, None]
+        tci, sci = sc.get("tail_ratio_ci") or [None, None], sc.get("seed_ci") or [None, None]
         out.append({
             "task": r["task"], "suite": r["suite"], "scenario": r["scenario"],
             "entry": r["entry"], "kind": r["kind"], "in_distribution": r.get("in_distribution"),
@@ -89,6 +93,9 @@ def csv_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
             "p_improve_ci_hi": pci[1], "wins": sc.get("wins"), "ties": sc.get("ties"),
             "mean_ratio": sc.get("mean_ratio"), "cost_worst_decile": sc.get("cost_worst_decile"),
             "cost_worst_decile_reference": sc.get("cost_worst_decile_reference"),
+            "tail_ratio": sc.get("tail_ratio"), "tail_ratio_ci_lo": tci[0],
+            "tail_ratio_ci_hi": tci[1], "wrecks": sc.get("wrecks"), "seed_ci_lo": sci[0],
+            "seed_ci_hi": sci[1], "seed_p": sc.get("seed_p"),
             "p_value": sc.get("p_value"), "p_holm": sc.get("p_holm"),
             "comparisons": sc.get("comparisons"), "verdict": sc.get("verdict"),
             "method_claim": sc.get("method_claim"), "cost_mean": _metric_mean(r, "cost"),
@@ -157,6 +164,8 @@ def headline(r: Mapping[str, Any]) -> str:
     if sc["deterministic"]:
         per = "" if r["n_strata"] <= 1 else f" per training seed ({r['n_strata']})"
         head = f"{sc['score_geomean']:.3f} · n = 1{per}, no interval"
+    elif sc["score_ci"] is None:  # selected on the test episode: shown, not tested
+        head = f"{sc['score_geomean']:.3f} · no interval"
     else:
         lo, hi = sc["score_ci"]
         head = f"{sc['score_geomean']:.3f} [{lo:.3f}, {hi:.3f}]"
@@ -211,6 +220,8 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]], ref: str, where) -> list[s
                            ("better typical, tail not shown", "Better typically, tail not "
                                                               "shown, than"),
                            ("worse", "Worse than"),
+                           ("selected on the test episode", "Selected on the test episode (not "
+                                                            "tested) against"),
                            ("no difference", "No difference of at least 1 % shown from"),
                            ("n = 1", "One distinct episode (n = 1, not tested) against")):
         cells = [where(r) for r in rows if r.get("score", {}).get("verdict") == verdict]

@@ -792,7 +792,8 @@ def _score_block(cfg: Mapping[str, Any], outputs: Mapping[str, Any], entry: Mapp
         block["score"] = compare(
             [[m["cost"] for m in rows] for rows in strata], [ref_cost] * len(strata),
             entry_failed=[[float(m["failed"]) for m in rows] for rows in strata],
-            smc_failed=[ref_failed] * len(strata), reference=is_reference)
+            smc_failed=[ref_failed] * len(strata), reference=is_reference,
+            selected_on_test=_selected_on_test(entry, task, scenario, env))
     except ValueError as exc:  # the rest of the report is still written; this cell says why
         block["errors"].append(f"not compared: {exc}")
         return block
@@ -825,6 +826,25 @@ def _compute(entry: Mapping[str, Any]) -> dict[str, Any] | None:
     sims = [r.get("sim_steps", r.get("env_steps", 0)) for r in rows]
     return {**total, "sim_steps": float(sum(sims)), "runs": len(rows),
             "cpu_minutes_per_run": total["cpu_seconds"] / 60 / len(rows)}
+
+
+def _selected_on_test(entry: Mapping[str, Any], task: str, scenario: str,
+                      env: Mapping[str, Any]) -> bool:
+    """True for a learned entry every stratum of which trained on this suite's scenario and
+    overrides when that scenario samples no parameter: validation episodes differ from the
+    test's by sensor noise only, so the checkpoint was chosen on the test episode."""
+    from smc_gym.agents.learning.policy import read_run_config
+
+    if entry["kind"] == "baseline":
+        return False
+    if TASK_SPECS[task].scenarios.get(scenario).ranges:
+        return False
+    try:
+        cfgs = [read_run_config(s["ref"]) for s in entry["strata"]]
+    except ConfigError:
+        return False
+    return all(c["scenario"] == scenario and dict(c.get("env") or {}) == dict(env or {})
+               for c in cfgs)
 
 
 def _in_distribution(entry: Mapping[str, Any], suite: Mapping[str, Any]) -> bool | None:

@@ -151,8 +151,10 @@ COST_FLOOR = 1e-6
 DETERMINISTIC_WIDTH = MIN_EFFECT
 BETTER_WORSE_TAIL = "better typical, worse tail"
 BETTER_UNSURE_TAIL = "better typical, tail not shown"
+#: a learned entry whose checkpoint was chosen on (noise-only copies of) the test episode
+SELECTED_ON_TEST = "selected on the test episode"
 VERDICTS = ("better", BETTER_WORSE_TAIL, BETTER_UNSURE_TAIL, "worse", "no difference", "n = 1",
-            "reference")
+            SELECTED_ON_TEST, "reference")
 EVALUATION_NOISE_ONLY = "evaluation noise only"
 # scipy >= 1.15 takes the Generator as `rng`; older releases (pyproject allows >= 1.10) take
 # the same Generator as `random_state` and draw from it the same way.
@@ -442,6 +444,7 @@ def compare(
     entry_failed: Strata | None = None,
     smc_failed: Strata | None = None,
     reference: bool = False,
+    selected_on_test: bool = False,
     confidence: float = DEFAULT_CONFIDENCE,
     n_resamples: int = DEFAULT_N_RESAMPLES,
     seed: int = DEFAULT_SEED,
@@ -455,6 +458,9 @@ def compare(
     ``k`` (same length); ``entry_failed`` / ``smc_failed`` are failure flags in the same shape
     (optional; without them the failure counts are ``None`` and the failure rule is not
     applied). ``reference=True`` marks the reference's own row: score 1, no test.
+    ``selected_on_test=True`` marks a learned entry whose checkpoints were chosen on episodes
+    that differ from the test's by sensor noise only (a training scenario that samples no
+    parameter, scored on itself): its score is shown, with no test and no verdict.
 
     Keys (definitions in the module docstring): ``n_strata``, ``n_episodes``,
     ``episodes_per_stratum``, ``deterministic``, ``distinct_episodes``, ``score_geomean``,
@@ -526,6 +532,7 @@ def compare(
         "method": None,
         "method_claim": n_strata >= MIN_TRAINING_SEEDS,
         "reference": bool(reference),
+        "selected_on_test": bool(selected_on_test),
         "confidence": float(confidence),
         "n_resamples": int(n_resamples),
         "seed": int(seed),
@@ -548,7 +555,7 @@ def compare(
         out.update(score_geomean=1.0, log_ratio_mean=0.0, score_ci=[1.0, 1.0],
                    p_improve=0.5, p_improve_ci=[0.5, 0.5], mean_ratio=1.0, tail_ratio=1.0,
                    tail_ratio_ci=[1.0, 1.0], wrecks=0)
-    elif not deterministic:
+    elif not deterministic and not selected_on_test:
         crossed = len({len(e) for e in entry}) == 1
         boot = paired_bootstrap(entry, smc, confidence=confidence, n_resamples=n_resamples,
                                 seed=seed, crossed=crossed, margin=margin)
@@ -580,6 +587,10 @@ def decide(result: dict[str, Any], p_adjusted: float | None = None) -> tuple[str
                          f"does not (or earlier)")
     if result["deterministic"]:
         return "n = 1", "one distinct episode per training seed: not tested"
+    if result.get("selected_on_test"):
+        return SELECTED_ON_TEST, ("trained on this scenario, which samples no parameter: its "
+                                  "validation episodes were the test episode up to sensor "
+                                  "noise; not tested")
     p = result["p_holm"] if p_adjusted is None else p_adjusted
     alpha, min_effect = result["alpha"], result["min_effect"]
     m = result["comparisons"]
