@@ -52,7 +52,9 @@ def _schema_limits() -> dict[str, int]:
     bench_seeds = benchmark.SCHEMA["properties"]["entries"]["items"]["properties"]["seeds"]
     bench_suite = benchmark.SCHEMA["properties"]["suites"]["items"]["properties"]
     assert train["seed"]["minimum"] == 0 and train["num_envs"]["minimum"] == 1
-    assert bench_seeds["items"]["maximum"] == train["seed"]["maximum"]
+    # a benchmark scores training seeds below the tuning trials' own
+    assert bench_seeds["items"]["maximum"] == seeds.MAX_BENCHMARK_TRAIN_SEED
+    assert seeds.MAX_BENCHMARK_TRAIN_SEED < seeds.TUNING_TRAIN_SEED <= train["seed"]["maximum"]
     assert bench_suite["episodes"]["maximum"] <= ev["final_episodes"]["maximum"]
     return {"max_train_seed": train["seed"]["maximum"],
             "max_num_envs": train["num_envs"]["maximum"],

@@ -195,3 +195,20 @@ def test_every_shipped_tune_config_resolves_and_none_tunes_on_heldout():
         cfg = tune.load(path)
         assert cfg["name"] == path.stem and "heldout" not in cfg["scenario"], path
 
+
+
+def test_tuning_trials_train_with_their_own_training_seed():
+    """Every trial trains with TUNING_TRAIN_SEED, outside the seeds a benchmark scores, and a
+    config cannot move it back."""
+    from smc_gym.agents.core.seeds import MAX_BENCHMARK_TRAIN_SEED, TUNING_TRAIN_SEED
+    from smc_gym.agents.learning import tune
+    from smc_gym.config import ConfigError
+
+    cfg = {"train": "configs/train/contact_ppo.yaml", "task": "contact", "set": [],
+           "scenario": "randomized", "env": {}, "validation": {"episodes": 16, "rungs": 2}}
+    run = tune._train_config(cfg, {"algo.learning_rate": 3e-4})
+    assert run["train"]["seed"] == TUNING_TRAIN_SEED > MAX_BENCHMARK_TRAIN_SEED
+    with pytest.raises(ConfigError, match="must not give train.seed"):
+        tune._train_config({**cfg, "set": ["train.seed=1"]}, {})
+    with pytest.raises(ConfigError, match="must not give train.seed"):
+        tune._train_config(cfg, {"train.seed": 1})

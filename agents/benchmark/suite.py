@@ -42,6 +42,7 @@ from typing import Any
 
 import jsonschema
 
+from smc_gym.agents.core.seeds import MAX_BENCHMARK_TRAIN_SEED
 from smc_gym.config import ConfigError, read_yaml
 from smc_gym.metrics import COST_BOUND
 from smc_gym.tasks import TASK_SPECS
@@ -87,7 +88,9 @@ _ENTRY = {"type": "object", "additionalProperties": False, "properties": {
     # (smc_gym.agents.learning.outside); ``task`` is needed for a callable, checked for a file
     "policy": {"type": "string", "minLength": 1},
     "task": {"enum": list(TASK_SPECS)},
-    "seeds": {"type": "array", "items": {"type": "integer", "minimum": 0, "maximum": 999},
+    # training seeds above MAX_BENCHMARK_TRAIN_SEED are the tuning trials'
+    "seeds": {"type": "array", "items": {"type": "integer", "minimum": 0,
+                                         "maximum": MAX_BENCHMARK_TRAIN_SEED},
               "minItems": 1, "uniqueItems": True},
     "set": {"type": "array", "items": {"type": "string"}},
     "label": {"type": "string", "minLength": 1, "maxLength": 64},

@@ -22,6 +22,11 @@ Four ranges, half-open, for every accepted input (``docs/training.md``, "Seeds")
   tune`` scores both sides of a comparison on the validation seeds, the episodes a learner's
   model selection uses, so a tuned SMC and a tuned learner are chosen on the same episodes.
 * Validation seeds serve model selection during training (``smc_gym.agents.learning.train``).
+* Training seeds themselves are split in two: ``0..MAX_BENCHMARK_TRAIN_SEED`` (899) for the runs
+  a benchmark scores, and ``TUNING_TRAIN_SEED`` (900, in ``900..999``) for every trial of
+  ``smc-gym tune``, so the config a search selects is never selected on a training seed the
+  benchmark then scores it with (the trial with the best seed-1 run would otherwise be favoured
+  on the benchmark's seed 1).
 * Evaluation seeds are shared by every controller; nothing trains, tunes or selects on them.
 
 The limits (``MAX_TRAIN_SEED``, ``MAX_NUM_ENVS``, ``MAX_*_EPISODES``) are the ones the run
@@ -39,8 +44,13 @@ from typing import Any
 
 from smc_gym.config import ConfigError
 
-#: largest accepted training seed (``train.seed``, ``--seed``, benchmark ``seeds``)
+#: largest accepted training seed (``train.seed``, ``--seed``)
 MAX_TRAIN_SEED = 999
+#: largest training seed a benchmark entry may score (its ``seeds``); the seeds above it are
+#: the tuning trials'
+MAX_BENCHMARK_TRAIN_SEED = 899
+#: the training seed of every tuning trial (``smc-gym tune``)
+TUNING_TRAIN_SEED = 900
 #: largest accepted number of training envs (``train.num_envs``)
 MAX_NUM_ENVS = 4096
 #: largest accepted number of tuning episodes (per candidate)

@@ -66,7 +66,11 @@ import numpy as np
 import yaml
 
 from smc_gym.agents.core.io import atomic_write_text, strict_json, versions
-from smc_gym.agents.core.seeds import MAX_VALIDATION_EPISODES, validation_seeds
+from smc_gym.agents.core.seeds import (
+    MAX_VALIDATION_EPISODES,
+    TUNING_TRAIN_SEED,
+    validation_seeds,
+)
 from smc_gym.agents.core.stats import mean_log_cost
 from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.scenarios import check_training_scenario
@@ -222,10 +226,16 @@ def _train_config(cfg: Mapping[str, Any], point: Mapping[str, Any]) -> dict[str,
 
     # the tune config's validation episodes, so both sides of a comparison are scored on the
     # same validation seeds
+    # every trial trains with the tuning range's training seed, never one a benchmark scores
+    if "train.seed" in point or any(str(x).split("=", 1)[0].strip() == "train.seed"
+                                    for x in cfg["set"]):
+        raise ConfigError(f"tune: set and space must not give train.seed: every trial trains "
+                          f"with training seed {TUNING_TRAIN_SEED}, the tuning trials' own")
     sets = [*cfg["set"], f"scenario={cfg['scenario']}",
             f"eval.validation_episodes={cfg['validation']['episodes']}",
             *(f"env.{k}={json.dumps(v)}" for k, v in cfg["env"].items()),
-            *(f"{k}={json.dumps(v)}" for k, v in point.items())]
+            *(f"{k}={json.dumps(v)}" for k, v in point.items()),
+            f"train.seed={TUNING_TRAIN_SEED}"]
     run = train_config.load(cfg["train"], sets)
     if run["task"] != cfg["task"]:
         raise ConfigError(f"train config {cfg['train']!r} is for task {run['task']}, the tune "
