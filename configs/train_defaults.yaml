@@ -53,7 +53,7 @@ common:
     mode: none
     fixed: smc
   eval:
-    validation_episodes: 16
+    validation_episodes: 32   # 16 over-select (python -m scripts.selection_bias)
     validation_freq: 50000
     final_episodes: 100
     final_scenarios: [heldout]

@@ -23,7 +23,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from smc_gym.agents.benchmark.suite import config_path, load_config, shipped_agents, shipped_runs
+from smc_gym.agents.benchmark.config import config_path, load_config, shipped_agents, shipped_runs
 from smc_gym.agents.core.io import atomic_write_bytes, strict_json, versions
 from smc_gym.agents.core.rollout import evaluate_group
 from smc_gym.agents.core.seeds import eval_seeds

@@ -22,7 +22,7 @@ import re
 import shutil
 from pathlib import Path
 
-from smc_gym.agents.benchmark.suite import SHIPPED_DIR, shipped_agents, shipped_runs
+from smc_gym.agents.benchmark.config import SHIPPED_DIR, shipped_agents, shipped_runs
 from smc_gym.agents.core.io import strict_json
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.core.seeds import eval_seeds

@@ -96,7 +96,7 @@ from gymnasium.utils.env_checker import check_env
 
 import smc_gym
 import smc_gym.tasks
-from smc_gym.agents.benchmark.suite import load_config, shipped_agents, shipped_benchmarks
+from smc_gym.agents.benchmark.config import load_config, shipped_agents, shipped_benchmarks
 
 site = Path(smc_gym.__file__).resolve().parent
 assert not str(site).startswith(os.environ["ROOT"] + "/"), f"imported from the checkout: {site}"

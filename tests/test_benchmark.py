@@ -15,16 +15,11 @@ import numpy as np
 import pytest
 import yaml
 
-from smc_gym.agents.benchmark import suite as benchmark
-from smc_gym.agents.benchmark.suite import (
-    SHIPPED_DIR,
-    cell_key,
-    eval_cells,
-    load_config,
-    resolve,
-    run_benchmark,
-    shipped_runs,
-)
+from smc_gym.agents.benchmark import cells as benchmark_cells
+from smc_gym.agents.benchmark import config as benchmark_config
+from smc_gym.agents.benchmark.cells import cell_key, eval_cells
+from smc_gym.agents.benchmark.config import SHIPPED_DIR, load_config, resolve, shipped_runs
+from smc_gym.agents.benchmark.suite import run_benchmark
 from smc_gym.agents.cli import main
 from smc_gym.agents.core.executors import LocalExecutor
 from smc_gym.config import ConfigError
@@ -294,13 +289,13 @@ def test_rerun_resumes_from_the_cells_and_recomputes_exactly_a_deleted_one(tmp_p
                                                                          monkeypatch):
     cfg = load_config(_config(tmp_path, TWO_SUITES))
     calls: list[dict] = []
-    real = benchmark.run_group
+    real = benchmark_cells.run_group
 
     def counting(cells):  # cells run in groups, one rollout each (test_eval_engine.py)
         calls.extend(cells)
         return real(cells)
 
-    monkeypatch.setattr(benchmark, "run_group", counting)
+    monkeypatch.setattr(benchmark_cells, "run_group", counting)
     out = tmp_path / "out"
 
     def run() -> dict:
@@ -341,8 +336,9 @@ def test_a_stored_cell_of_other_code_is_recomputed_not_reused(tmp_path, monkeypa
     out = tmp_path / "out"
     run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
     calls: list[dict] = []
-    real = benchmark.run_group
-    monkeypatch.setattr(benchmark, "run_group", lambda cells: calls.extend(cells) or real(cells))
+    real = benchmark_cells.run_group
+    monkeypatch.setattr(benchmark_cells, "run_group",
+                        lambda cells: calls.extend(cells) or real(cells))
     run_benchmark(cfg, out, LocalExecutor(1), command="pytest", progress=False, plots=False)
     assert calls == []
     monkeypatch.setattr(rollout, "code_version", lambda *a, **k: "0123456789abcdef")
@@ -354,12 +350,12 @@ def test_a_stored_cell_of_other_code_is_recomputed_not_reused(tmp_path, monkeypa
 def test_a_run_folders_cells_follow_its_model_files(tmp_path):
     run = tmp_path / "contact_ppo"
     shutil.copytree(SHIPPED_DIR / "contact_ppo" / "1", run)
-    before = benchmark._ref_versions([str(run), "smc"])
+    before = benchmark_cells._ref_versions([str(run), "smc"])
     assert before[str(run)] != before["smc"]
-    assert benchmark._ref_versions([str(run)]) == {str(run): before[str(run)]}  # stable
+    assert benchmark_cells._ref_versions([str(run)]) == {str(run): before[str(run)]}  # stable
     (run / "best_vecnormalize.pkl").write_bytes((run / "best_vecnormalize.pkl").read_bytes()
                                                 + b"\0")  # a retrained run: other files
-    assert benchmark._ref_versions([str(run)])[str(run)] != before[str(run)]
+    assert benchmark_cells._ref_versions([str(run)])[str(run)] != before[str(run)]
 
 
 def _finished_run(tmp_path: Path, code: str | None) -> dict:
@@ -381,9 +377,9 @@ def _finished_run(tmp_path: Path, code: str | None) -> dict:
 def test_a_finished_run_trained_by_other_code_is_refused_unless_kept(tmp_path, code):
     cell = _finished_run(tmp_path, code)
     with pytest.raises(ConfigError, match="trained by other code .*--keep-runs") as err:
-        benchmark._train_cell(cell)
+        benchmark_cells._train_cell(cell)
     assert "\n" not in str(err.value)
-    kept = benchmark._train_cell({**cell, "keep_runs": True})
+    kept = benchmark_cells._train_cell({**cell, "keep_runs": True})
     assert kept["reused"] and ("code 0000000000000000" if code else "no code version") in \
         kept["stale"]
 
@@ -391,7 +387,7 @@ def test_a_finished_run_trained_by_other_code_is_refused_unless_kept(tmp_path, c
 def test_a_finished_run_of_todays_code_is_reused_silently(tmp_path):
     from smc_gym.agents.learning.policy import learning_code_version
 
-    kept = benchmark._train_cell(_finished_run(tmp_path, learning_code_version()))
+    kept = benchmark_cells._train_cell(_finished_run(tmp_path, learning_code_version()))
     assert kept["reused"] and kept["stale"] == ""
 
 
@@ -408,7 +404,7 @@ def test_fresh_recomputes_every_cell(tmp_path):
 
 @pytest.mark.parametrize("text", ["null", "[]", '"cell"'])
 def test_a_cell_file_that_is_not_an_object_is_recomputed(tmp_path, text):
-    store = benchmark.CellStore(tmp_path)
+    store = benchmark_cells.CellStore(tmp_path)
     cell = {"kind": "eval", "task": "contact", "ref": "pd", "scenario": "nominal", "env": {},
             "seeds": [1]}
     store.put(cell, {"ok": True, "result": {"metrics": []}})
@@ -616,12 +612,12 @@ def _shipped_names(path: Path) -> list[str]:
 def test_paper_config_loads():
     cfg = load_config(REPO / "configs/benchmark/paper.yaml")
     assert cfg["name"] == "paper" and cfg["reference"] == "smc" and cfg["episodes"] == 10
-    assert set(cfg["claims"]) == set(benchmark.CLAIMS)
+    assert set(cfg["claims"]) == set(benchmark_config.CLAIMS)
     # the schema's names (kept literal so the config loads without importing the claims) are
     # the claim module's registry
     from smc_gym.agents.claims.paper import CLAIM_FUNCTIONS
 
-    assert benchmark.CLAIMS == tuple(CLAIM_FUNCTIONS)
+    assert benchmark_config.CLAIMS == tuple(CLAIM_FUNCTIONS)
     assert {s["task"] for s in cfg["suites"]} == {"contact", "bilateral", "piezo"}
 
 
@@ -642,7 +638,7 @@ def test_quick_config_loads_and_its_shipped_agents_exist():
 
 
 def test_shipped_benchmark_configs_load_by_name_from_anywhere(tmp_path, monkeypatch):
-    from smc_gym.agents.benchmark.suite import (
+    from smc_gym.agents.benchmark.config import (
         BENCHMARKS_DIR,
         config_path,
         load_config,

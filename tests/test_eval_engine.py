@@ -14,7 +14,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from smc_gym.agents.benchmark.suite import group_cells, run_group, shipped_agents, shipped_runs
+from smc_gym.agents.benchmark.cells import group_cells, run_group
+from smc_gym.agents.benchmark.config import shipped_agents, shipped_runs
 from smc_gym.agents.core.io import strict_json
 from smc_gym.agents.core.rollout import evaluate_batched, evaluate_group, rollout_group
 from smc_gym.agents.core.seeds import eval_seeds
@@ -135,7 +136,7 @@ def test_a_group_of_cells_stores_what_each_cell_gives_alone():
 
 
 def test_groups_hold_at_most_group_rows_episodes_and_outside_policies_go_alone():
-    from smc_gym.agents.benchmark.suite import GROUP_ROWS
+    from smc_gym.agents.benchmark.cells import GROUP_ROWS
 
     seeds = list(eval_seeds(100))
     cells = [{"kind": "eval", "task": "contact", "ref": "smc", "scenario": "randomized",

@@ -16,7 +16,7 @@ import pytest
 import yaml
 from in_process import one_line_exit_2, run
 
-from smc_gym.agents.benchmark.suite import SHIPPED_DIR, resolve
+from smc_gym.agents.benchmark.config import SHIPPED_DIR, resolve
 from smc_gym.agents.core.rollout import rollout_batched
 from smc_gym.agents.learning import outside
 from smc_gym.agents.learning.refs import controller_factory, reference_kind

@@ -148,7 +148,7 @@ def test_the_wheel_would_hold_every_source_file():
 def test_the_data_read_at_run_time_is_in_a_package_folder():
     """What the code reads beside itself (``Path(__file__)``) lies in a package folder, so the
     test above covers it; a file outside them would not be in the wheel at all."""
-    from smc_gym.agents.benchmark import suite
+    from smc_gym.agents.benchmark import config as suite
     from smc_gym.agents.learning import config
 
     agents = ROOT / "agents"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-from smc_gym.agents.benchmark.suite import resolve
+from smc_gym.agents.benchmark.config import resolve
 from smc_gym.agents.cli import main
 from smc_gym.config import ConfigError
 

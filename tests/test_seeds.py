@@ -44,7 +44,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _schema_limits() -> dict[str, int]:
     """The limits the config schemas accept, read from the schemas themselves."""
-    from smc_gym.agents.benchmark import suite as benchmark
+    from smc_gym.agents.benchmark import config as benchmark
     from smc_gym.agents.learning import config as train_config
 
     train = train_config.SCHEMA["properties"]["train"]["properties"]
@@ -285,7 +285,7 @@ def test_covers(task, train, train_env, suite, suite_env, want):
 
 
 def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
-    from smc_gym.agents.benchmark.suite import _in_distribution
+    from smc_gym.agents.benchmark.scoring import _in_distribution
 
     def run(name, scenario, env):
         d = tmp_path / name
@@ -309,7 +309,8 @@ def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
 
 
 def test_shipped_agents_are_marked_on_their_training_scenario():
-    from smc_gym.agents.benchmark.suite import _in_distribution, shipped_agents, shipped_runs
+    from smc_gym.agents.benchmark.config import shipped_agents, shipped_runs
+    from smc_gym.agents.benchmark.scoring import _in_distribution
 
     for name in shipped_agents():
         runs = shipped_runs(name)

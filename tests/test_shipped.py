@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from smc_gym.agents.benchmark.suite import resolve, shipped_agents, shipped_runs
+from smc_gym.agents.benchmark.config import resolve, shipped_agents, shipped_runs
 from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.learning.policy import read_run_config
 from smc_gym.agents.learning.refs import run_factory

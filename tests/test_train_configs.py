@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 import yaml
 
-from smc_gym.agents.benchmark.suite import shipped_agents, shipped_runs
+from smc_gym.agents.benchmark.config import shipped_agents, shipped_runs
 from smc_gym.agents.cli import main
 from smc_gym.agents.learning import config as train_config
 from smc_gym.agents.learning.policy import read_run_config
@@ -75,15 +75,23 @@ def test_resolving_a_resolved_config_gives_it_back(path):
     assert _as_written(train_config.resolve(copy.deepcopy(cfg))) == _as_written(cfg)
 
 
+#: defaults that changed after the shipped agents were trained, with the value they trained with:
+#: a shipped agent is pinned by its own files (and held to its scores by tests/test_shipped.py),
+#: so it keeps them until it is retrained
+SHIPPED_BEFORE = {"eval.validation_episodes": 16}  # 32 since 16 over-select
+
+
 def test_shipped_agents_record_what_their_config_resolves_to():
-    # every shipped training seed is its config with only train.seed changed, in its seed's folder
+    # every shipped training seed is its config with only train.seed changed, in its seed's
+    # folder, and the defaults it trained with where a default changed since
     runs = [run for name in shipped_agents() for run in shipped_runs(name)]
     assert len(shipped_agents()) >= 5
     for run in runs:
         written, name = run / "config.yaml", run.parent.name
         path = ROOT / "configs" / "train" / f"{name}.yaml"
         assert path.is_file(), name
-        cfg = train_config.load(path, [f"train.seed={run.name}"])
+        cfg = train_config.load(path, [f"train.seed={run.name}",
+                                       *(f"{k}={v}" for k, v in SHIPPED_BEFORE.items())])
         assert read_run_config(run) == cfg, (name, run.name)
         assert written.read_text() == _as_written(cfg), (name, run.name)
 

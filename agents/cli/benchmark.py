@@ -87,7 +87,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import shutil
 
-    from smc_gym.agents.benchmark.suite import load_config, run_benchmark
+    from smc_gym.agents.benchmark.config import load_config
+    from smc_gym.agents.benchmark.suite import run_benchmark
     from smc_gym.agents.core.executors import make_executor
 
     if args.address and args.executor != "ray":

@@ -15,7 +15,6 @@ schedule:
   enabled: true
   bound: 2.461992820754448
 eval:
-  validation_episodes: 32   # as in the study
   final_scenarios:
   - sponge
   - steel

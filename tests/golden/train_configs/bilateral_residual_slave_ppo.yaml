@@ -36,7 +36,7 @@ team:
   mode: none
   fixed: smc
 eval:
-  validation_episodes: 16
+  validation_episodes: 32
   validation_freq: 250000
   final_episodes: 100
   final_scenarios:
