@@ -185,3 +185,17 @@ def test_jobs_of_other_lengths_delays_and_control_intervals_give_their_own_episo
     assert any(m["failed"] for m in fast[0])
     alone = [plain_metrics("contact", factory, sc, seeds, env) for sc, env, seeds in over]
     assert strict_json(fast) == strict_json(alone)
+
+
+def test_jobs_with_other_nominal_models_get_their_own_controllers():
+    """Suites whose nominal models differ share the simulator but not the controller: each
+    job's rows are driven by a controller built from its own nominal model."""
+    m0 = TASK_SPECS["contact"].params_cls().m0
+    jobs = [("randomized", {"time_limit": 0.6}, SEEDS),
+            ("randomized", {"time_limit": 0.4, "m0": 1.25 * m0}, SEEDS[4:12]),
+            ("heldout", {"time_limit": 0.5}, SEEDS[:6])]
+    fast = evaluate_group("contact", "smc", jobs)
+    alone = [plain_metrics("contact", "smc", sc, seeds, env) for sc, env, seeds in jobs]
+    assert strict_json(fast) == strict_json(alone)
+    assert strict_json(fast[1]) != strict_json(
+        [plain_metrics("contact", "smc", "randomized", SEEDS[4:12], {"time_limit": 0.4})][0])

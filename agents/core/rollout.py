@@ -300,6 +300,7 @@ def _rollout_jobs(spec: Any, controller: ControllerRef, jobs: list[Job],
                  for nom, (_, _, seeds), r in zip(nominals, jobs, rows)]
     for c, _ in ctrls:
         c.reset()
+    order = np.argsort([r.start for _, r in ctrls])  # the controllers' rows in simulator order
     n_sig = len(spec.signals)
     # one row per step of every episode, allocated once (an episode lasts its parameters'
     # max_steps; the record grows only where a task's episodes do not say how long they are)
@@ -319,7 +320,6 @@ def _rollout_jobs(spec: Any, controller: ControllerRef, jobs: list[Job],
             diags = c.diagnostics() if diagnostics else {}
         else:
             parts = [(c.act(obs[r]), c.diagnostics() if diagnostics else {}) for c, r in ctrls]
-            order = np.argsort([r.start for _, r in ctrls])  # rows in the simulator's order
             action = np.concatenate([np.asarray(parts[i][0], dtype=np.float64).reshape(
                 ctrls[i][1].stop - ctrls[i][1].start, -1) for i in order])
             diags = {k: np.concatenate([parts[i][1][k] for i in order]) for k in parts[0][1]}

@@ -320,9 +320,9 @@ def tail_bootstrap(entry: Sequence[np.ndarray], smc: Sequence[np.ndarray], *,
                    n_resamples: int = DEFAULT_N_RESAMPLES, seed: int = DEFAULT_SEED,
                    crossed: bool = False) -> np.ndarray:
     """Bootstrap distribution of the log tail ratio ``log(cvar(smc) / cvar(entry))``, each side's
-    CVaR over its pooled resampled episodes (the same resamples as
-    :func:`two_level_bootstrap`; the worst ``ceil(WORST_FRACTION N)`` of the ``N`` episodes
-    of the data)."""
+    CVaR over its pooled resampled episodes (the worst ``ceil(WORST_FRACTION N)`` of the ``N``
+    episodes of the data), the two sides resampled together on the same seeds as
+    :func:`two_level_bootstrap` resamples (its own stream, ``seed + 1``)."""
     sizes = np.array([len(e) for e in entry])
     m = max(1, math.ceil(WORST_FRACTION * int(sizes.sum())))
     sides = []
