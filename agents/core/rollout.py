@@ -238,7 +238,9 @@ class _Lockstep:
         bad = ~np.isfinite(a[:n]).all(axis=1)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"action of sub-env {i} must be finite, got {a[i].tolist()}")
+            job = next(j for j, r in enumerate(self.rows) if r.start <= i < r.stop)
+            raise ValueError(f"action of sub-env {i - self.rows[job].start} of job {job} must "
+                             f"be finite, got {a[i].tolist()}")
         out = self._action[:n]
         np.clip(a[:n, 0] if out.ndim == 1 else a[:n], -1.0, 1.0, out=out)
         self.sim.step(out, n)
