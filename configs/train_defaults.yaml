@@ -28,8 +28,9 @@ common:
     clip_reward: 10.0
     # each reward bounded below at -step_cost_max / (1 - gamma) before normalisation, so that
     # the failure step's huge cost does not set the reward scale for the rest of training
-    # (smc_gym.agents.learning.sb3_vec.RewardFloor; docs/training.md#the-reward-floor)
-    reward_floor: false
+    # (smc_gym.agents.learning.sb3_vec.RewardFloor; docs/training.md#the-reward-floor); on by
+    # default: it cut pure PPO's contact failures from 83 to 5 of 500 and its tracking error 4x
+    reward_floor: true
   residual:
     enabled: false
     base: smc

@@ -405,6 +405,9 @@ def test_training_requests_same_step_explicitly():
     for name in configs:
         cfg = train_config.load(CONFIGS / f"{name}.yaml", ["train.num_envs=2"])
         env, _ = make_train_env(cfg)
-        gym_venv = env.venv.venv.venv  # VecNormalize > VecMonitor > SB3VecEnv > VectorEnv
+        # VecNormalize > (RewardFloor, on by default) > VecMonitor > SB3VecEnv > VectorEnv
+        gym_venv = env.venv
+        while not isinstance(gym_venv, gym.vector.VectorEnv):
+            gym_venv = gym_venv.venv
         assert gym_venv.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP, name
         env.close()

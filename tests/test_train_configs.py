@@ -79,6 +79,13 @@ def test_resolving_a_resolved_config_gives_it_back(path):
 #: a shipped agent is pinned by its own files (and held to its scores by tests/test_shipped.py),
 #: so it keeps them until it is retrained
 SHIPPED_BEFORE = {"eval.validation_episodes": 16}  # 32 since 16 over-select
+#: the shipped agents trained with the reward floor (on by default since; the others without)
+SHIPPED_WITH_FLOOR = {"bilateral_two_agent_independent_ppo_tuned"}
+
+
+def _shipped_before(name: str) -> list[str]:
+    floor = "true" if name in SHIPPED_WITH_FLOOR else "false"
+    return [*(f"{k}={v}" for k, v in SHIPPED_BEFORE.items()), f"normalize.reward_floor={floor}"]
 
 
 def test_shipped_agents_record_what_their_config_resolves_to():
@@ -90,8 +97,7 @@ def test_shipped_agents_record_what_their_config_resolves_to():
         written, name = run / "config.yaml", run.parent.name
         path = ROOT / "configs" / "train" / f"{name}.yaml"
         assert path.is_file(), name
-        cfg = train_config.load(path, [f"train.seed={run.name}",
-                                       *(f"{k}={v}" for k, v in SHIPPED_BEFORE.items())])
+        cfg = train_config.load(path, [f"train.seed={run.name}", *_shipped_before(name)])
         assert read_run_config(run) == cfg, (name, run.name)
         assert written.read_text() == _as_written(cfg), (name, run.name)
 

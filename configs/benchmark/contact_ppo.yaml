@@ -1,6 +1,7 @@
-# Pure PPO on contact `nominal` against the SMC, with the reward floor, five training seeds, and
-# its learning curve. The same config without the floor (contact_ppo.yaml, seeds 1-5) is a row of
-# configs/benchmark/full.yaml.
+# Pure PPO on contact `nominal` against the SMC, with the reward floor (contact_ppo.yaml; the
+# floor is on by default), five training seeds, and its learning curve. The same config without
+# the floor (contact_ppo_no_floor.yaml) is the ablation; the shipped contact_ppo and the rows of
+# configs/benchmark/full.yaml were trained without it.
 #   smc-gym benchmark configs/benchmark/contact_ppo.yaml --jobs 1
 name: contact_ppo
 description: >
@@ -9,7 +10,7 @@ description: >
 episodes: 100
 timeseries: true
 entries:
-  - {train: ../train/contact_ppo_floor.yaml, seeds: [1, 2, 3, 4, 5], label: ppo-floor}
+  - {train: ../train/contact_ppo.yaml, seeds: [1, 2, 3, 4, 5], label: ppo-floor}
 suites:
   - {task: contact, scenario: nominal}
   - {task: contact, scenario: randomized}

@@ -13,6 +13,5 @@ algo:
   clip_range: 0.1
   policy_kwargs: {log_std_init: -1.229630443454738}
 train: {total_timesteps: 12000000, checkpoint_freq: 1000000}
-normalize: {reward_floor: true}
 team: {mode: independent}
 eval: {validation_freq: 500000, final_scenarios: []}

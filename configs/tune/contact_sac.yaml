@@ -6,7 +6,7 @@
 # and 200k. The number of sub-envs sets the gradient steps per sample (one per step of the vector
 # env), the trade between CPU and sample efficiency; at 4 sub-envs one 100k-step stretch cost 405
 # CPU-s, so 16 is the fewest. Trials bound the failure step's reward (normalize.reward_floor), as
-# pure PPO's run with the floor does (configs/train/contact_ppo_floor.yaml): without it the
+# pure PPO's run with the floor does (configs/train/contact_ppo.yaml; the floor is on by default): without it the
 # failures of the first random episodes set the reward scale for the rest of training.
 name: contact_sac
 task: contact

@@ -25,7 +25,7 @@ normalize:
   reward: true
   clip_obs: 10.0
   clip_reward: 10.0
-  reward_floor: false
+  reward_floor: true
 residual:
   enabled: false
   base: smc

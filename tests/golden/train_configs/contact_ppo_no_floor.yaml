@@ -25,7 +25,7 @@ normalize:
   reward: true
   clip_obs: 10.0
   clip_reward: 10.0
-  reward_floor: true
+  reward_floor: false
 residual:
   enabled: false
   base: smc
@@ -41,5 +41,5 @@ eval:
   final_episodes: 100
   final_scenarios:
   - heldout
-name: contact_ppo_floor
+name: contact_ppo_no_floor
 task: contact
