@@ -194,7 +194,7 @@ run_checks() {  # run_checks VENV MARL(0/1): everything, from a folder outside t
       "$cli" evaluate smc --task "$task" --episodes 2 --quiet > "evaluate-$task.txt"
       head -1 "evaluate-$task.txt"
     done
-    shipped=$("$py" -c "from smc_gym.agents.benchmark.suite import shipped_runs
+    shipped=$("$py" -c "from smc_gym.agents.benchmark.config import shipped_runs
 print(shipped_runs('contact_ppo')[0])")
     echo "-- evaluate the shipped agent $shipped"
     "$cli" evaluate "$shipped" --episodes 3 --quiet > evaluate-shipped.txt
