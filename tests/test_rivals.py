@@ -121,5 +121,8 @@ def test_a_bad_rival_is_a_one_line_config_error(tmp_path, rivals, needle):
 
 
 def test_without_rivals_there_is_no_head_to_head(tmp_path):
-    cfg = resolve({k: v for k, v in RAW.items() if k != "rivals"}, tmp_path)
+    # the baselines only: the policy entry's module is importable only inside the fixture
+    raw = {k: v for k, v in RAW.items() if k != "rivals"}
+    raw["entries"] = [e for e in raw["entries"] if "policy" not in e]
+    cfg = resolve(raw, tmp_path)
     assert cfg["rivals"] == []
