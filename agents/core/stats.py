@@ -237,13 +237,9 @@ def holm(p_values: ArrayLike) -> list[float]:
 
 def bootstrap_p_value(distribution: ArrayLike, null: float = 0.0) -> float:
     """Two-sided p-value of ``statistic == null`` by inverting the percentile interval:
-    ``min(1, 2 min(1 + #{T* <= null}, 1 + #{T* >= null}) / (B + 1))``."""
-    t = np.asarray(distribution, dtype=float)
-    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
-        raise ValueError("a bootstrap distribution must be a non-empty finite 1-D sample")
-    below = 1 + int(np.count_nonzero(t <= null))
-    above = 1 + int(np.count_nonzero(t >= null))
-    return min(1.0, 2.0 * min(below, above) / (t.size + 1))
+    ``min(1, 2 min(1 + #{T* <= null}, 1 + #{T* >= null}) / (B + 1))`` (:func:`margin_p_value`
+    of ``T* - null`` with no margin; a float difference keeps the sign of the comparison)."""
+    return margin_p_value(np.asarray(distribution, dtype=float) - null, 0.0)
 
 
 def _resampled_indices(sizes: np.ndarray, n_resamples: int, seed: int, crossed: bool):
@@ -399,7 +395,7 @@ def paired_bootstrap(
             raise ValueError(f"every stratum needs at least 2 episodes to resample, stratum {k} "
                              f"has {len(e)}")
     if crossed is None:
-        crossed = len({len(e) for e in entry}) == 1
+        crossed = _one_size(entry)
     d = [np.log(s) - np.log(e) for e, s in zip(entry, smc, strict=True)]
     w = [(e < s) + 0.5 * (e == s) for e, s in zip(entry, smc, strict=True)]
     value_d = float(np.mean([x.mean() for x in d]))
@@ -556,7 +552,7 @@ def compare(
                    p_improve=0.5, p_improve_ci=[0.5, 0.5], mean_ratio=1.0, tail_ratio=1.0,
                    tail_ratio_ci=[1.0, 1.0], wrecks=0)
     elif not deterministic and not selected_on_test:
-        crossed = len({len(e) for e in entry}) == 1
+        crossed = _one_size(entry)
         boot = paired_bootstrap(entry, smc, confidence=confidence, n_resamples=n_resamples,
                                 seed=seed, crossed=crossed, margin=margin)
         tail = np.quantile(tail_bootstrap(entry, smc, n_resamples=n_resamples, seed=seed,
@@ -649,6 +645,12 @@ def apply_holm_report(families: dict[str, Sequence[dict[str, Any]]],
         out[name] = {**whole, "family": "report", "table_comparisons": len(tested),
                      "verdicts": {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}}
     return out
+
+
+def _one_size(strata: Sequence[np.ndarray]) -> bool:
+    """Strata of one size: the benchmark's crossed design (every training seed on the same
+    evaluation seeds)."""
+    return len({len(x) for x in strata}) == 1
 
 
 def _mean(x: np.ndarray, axis: int = -1) -> np.ndarray:
