@@ -73,9 +73,11 @@ def contact_sample_errors(t: float, x: float, x_ref: float, x_env: float, f_env:
         obstacle surface, the nearest point the mass can reach. Staying away costs, and a rare
         loss of contact is charged what the controller could have done, not the depth of the
         reference inside the obstacle.
-      - reference inside, in contact, no force limit: ``max(0, x - x_ref)``. How hard to press
-        is the controller's choice (compliance), pressing past the reference is not.
-      - reference inside, in contact, under a limit: 0; the force is scored instead.
+      - reference inside, in contact: ``max(0, x - x_ref)``, with a force limit or without.
+        How hard to press up to the reference is the controller's choice (compliance, or the
+        force the limit allows), pressing past it is not: under a limit, the force beyond what
+        tracking needs (``f_star``) is an overshoot of the position, and a stack parked past
+        every reference of a soft load cell would otherwise score 0.
     * ``exceed = max(0, f_env - f_ref)`` at every contact sample under a limit, from t = 0 and
       right after contact onsets too: exceeding the limit is a safety violation, with no grace
       period.
@@ -104,7 +106,7 @@ def contact_sample_errors(t: float, x: float, x_ref: float, x_env: float, f_env:
             e_pos = x_ref - x
         elif not contact:
             e_pos = max(0.0, x_env - x)
-        elif not limited:
+        else:
             e_pos = max(0.0, x - x_ref)
     exceed = max(0.0, f_env - f_ref) if contact and limited else 0.0
     deficit = max(0.0, f_star - f_env) if scored and limited and inside else 0.0

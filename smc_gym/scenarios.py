@@ -3,14 +3,15 @@
 A scenario belongs to a task. ``Scenario.sample(rng, overrides)`` returns the parameters of one
 episode: the task defaults, then the scenario's fixed values, then every sampled range (in the
 order they are listed), then the user's overrides. An override pins a field, so a sampled field
-that is overridden is no longer sampled.
+that is overridden is no longer sampled. A scenario with a ``has_work`` check draws again, from
+the same generator, while a draw leaves the controller nothing to do.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
 
@@ -19,6 +20,8 @@ import numpy as np
 from smc_gym.config import ConfigError, coerce, replace_fields, suggest
 
 P = TypeVar("P")
+#: draws of one episode before a scenario whose draws all have nothing to do is refused
+_MAX_REDRAWS = 100
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,10 @@ class Scenario(Generic[P]):
     defaults: P
     fixed: Mapping[str, Any] = field(default_factory=dict)
     ranges: Mapping[str, Dist] = field(default_factory=dict)
+    #: ``has_work(params) -> bool``: False for a draw that leaves the controller nothing to do
+    #: (every command could score a cost of 0); such a draw is drawn again from the same
+    #: generator, so an episode always has something to do.
+    has_work: Callable[[P], bool] | None = None
 
     def base(self, overrides: Mapping[str, Any] | None = None) -> P:
         """Fixed values and overrides applied, nothing sampled (ranges at their defaults)."""
@@ -107,9 +114,17 @@ class Scenario(Generic[P]):
             return self._sample_checked(rng, overrides)
         if plan is None:
             plan = self._plans[key] = _SamplePlan.build(self, dict(overrides or {}))
-        if plan is False:
-            return self._sample_checked(rng, overrides)
-        return plan.sample(rng)
+        draw = ((lambda: self._sample_checked(rng, overrides)) if plan is False else
+                (lambda: plan.sample(rng)))
+        params = draw()
+        if self.has_work is not None and self.ranges:
+            for _ in range(_MAX_REDRAWS):
+                if self.has_work(params):
+                    return params
+                params = draw()
+            raise ConfigError(f"{self.task} scenario {self.name!r}: {_MAX_REDRAWS} draws in a "
+                              f"row left nothing to do; widen its ranges or overrides")
+        return params
 
     def _sample_checked(self, rng: np.random.Generator,
                         overrides: Mapping[str, Any] | None = None) -> P:

@@ -26,7 +26,8 @@ KINDS = {
              "test_conventions.py", "test_curves.py", "test_docs.py", "test_evaluate.py",
              "test_history.py",
              "test_layout.py", "test_metrics.py", "test_packaging.py", "test_piezo_baselines.py",
-             "test_piezo_env.py", "test_piezo_physics.py", "test_pz_bilateral.py",
+             "test_piezo_env.py", "test_piezo_physics.py", "test_provenance.py",
+             "test_pz_bilateral.py",
              "test_scheduled.py", "test_scenarios_sampling.py", "test_seeds.py", "test_stats.py",
              "test_train_configs.py", "test_vector_env.py"],
     "training": ["test_residual.py", "test_sb3_vec.py", "test_team.py", "test_train.py"],
@@ -34,7 +35,7 @@ KINDS = {
     "integration": ["test_bad_inputs.py", "test_benchmark.py", "test_bilateral_cli.py",
                     "test_bilateral_gaming.py", "test_claims.py", "test_cli.py",
                     "test_contact_gaming.py", "test_eval_engine.py", "test_golden.py",
-                    "test_outside_policies.py",
+                    "test_outside_policies.py", "test_piezo_gaming.py",
                     "test_reward_mirrors_cost.py", "test_rivals.py", "test_rough_edges.py",
                     "test_shipped.py", "test_tune.py"],
 }

@@ -350,12 +350,13 @@ def test_a_stored_cell_of_other_code_is_recomputed_not_reused(tmp_path, monkeypa
 def test_a_run_folders_cells_follow_its_model_files(tmp_path):
     run = tmp_path / "contact_ppo"
     shutil.copytree(SHIPPED_DIR / "contact_ppo" / "1", run)
-    before = benchmark_cells._ref_versions([str(run), "smc"])
-    assert before[str(run)] != before["smc"]
-    assert benchmark_cells._ref_versions([str(run)]) == {str(run): before[str(run)]}  # stable
+    key = (str(run), "contact")
+    before = benchmark_cells._ref_versions([key, ("smc", "contact")])
+    assert before[key] != before["smc", "contact"]
+    assert benchmark_cells._ref_versions([key]) == {key: before[key]}  # stable
     (run / "best_vecnormalize.pkl").write_bytes((run / "best_vecnormalize.pkl").read_bytes()
                                                 + b"\0")  # a retrained run: other files
-    assert benchmark_cells._ref_versions([str(run)])[str(run)] != before[str(run)]
+    assert benchmark_cells._ref_versions([key])[key] != before[key]
 
 
 def _finished_run(tmp_path: Path, code: str | None) -> dict:
@@ -387,7 +388,7 @@ def test_a_finished_run_trained_by_other_code_is_refused_unless_kept(tmp_path, c
 def test_a_finished_run_of_todays_code_is_reused_silently(tmp_path):
     from smc_gym.agents.learning.policy import learning_code_version
 
-    kept = benchmark_cells._train_cell(_finished_run(tmp_path, learning_code_version()))
+    kept = benchmark_cells._train_cell(_finished_run(tmp_path, learning_code_version("contact")))
     assert kept["reused"] and kept["stale"] == ""
 
 

@@ -37,6 +37,9 @@ def test_sample_errors_cover_each_case():
     # reference inside, in contact, limit: force deficit below f_star, exceedance above f_ref
     assert f(0.3, 0.51, 0.9, 0.5, 4.0, 12.0, 11.0, True) == (0.0, 0.0, 7.0)
     assert f(0.3, 0.53, 0.9, 0.5, 15.0, 12.0, 11.0, True) == (0.0, 3.0, 0.0)
+    # ... and pressing past the reference below the limit costs its distance: a stack parked
+    # beyond every reference of a soft load cell, under the limit, once scored 0
+    assert f(0.3, 0.93, 0.9, 0.5, 10.0, 12.0, 8.0, True) == pytest.approx((0.03, 0.0, 0.0))
     # obstacle switched off: the reference is never "inside"
     assert f(0.3, 0.4, 0.9, 0.5, 0.0, inf, 0.0, False)[0] == pytest.approx(0.5)
 

@@ -8,9 +8,11 @@ import pytest
 from smc_gym.bilateral.scenarios import SCENARIOS as BILATERAL
 from smc_gym.config import ConfigError
 from smc_gym.contact.scenarios import SCENARIOS as CONTACT
+from smc_gym.piezo.scenarios import SCENARIOS as PIEZO
+from smc_gym.piezo.scenarios import has_work
 from smc_gym.scenarios import Choice, LogUniform, Scenario, Uniform, _SamplePlan
 
-ALL = [sc for reg in (CONTACT, BILATERAL) for sc in reg]
+ALL = [sc for reg in (CONTACT, BILATERAL, PIEZO) for sc in reg]
 
 
 @pytest.mark.parametrize("scenario", ALL, ids=lambda sc: f"{sc.task}-{sc.name}")
@@ -23,7 +25,10 @@ def test_plan_draws_the_same_parameters_and_numbers_as_the_checked_path(scenario
         for seed in range(40):
             fast, slow = np.random.default_rng(seed), np.random.default_rng(seed)
             for _ in range(3):
-                a, b = scenario.sample(fast, overrides), scenario._sample_checked(slow, overrides)
+                a = scenario.sample(fast, overrides)
+                b = scenario._sample_checked(slow, overrides)
+                while scenario.has_work is not None and not scenario.has_work(b):
+                    b = scenario._sample_checked(slow, overrides)  # the redraw, by hand
                 assert a == b
                 assert [type(v) for v in vars(a).values()] == [type(v) for v in vars(b).values()]
             assert fast.random() == slow.random()  # the generators are in the same state
@@ -69,3 +74,40 @@ def test_uniform_and_log_uniform_match_numpy_uniform():
         assert Uniform(0.8, 1.2).sample(a) == pytest.approx(b.uniform(0.8, 1.2), rel=1e-15)
         assert LogUniform(5e2, 1e6).sample(a) == pytest.approx(
             np.exp(b.uniform(np.log(5e2), np.log(1e6))), rel=1e-14)
+
+
+@pytest.mark.parametrize("name", ["randomized", "heldout"])
+def test_piezo_episodes_always_have_something_to_do(name):
+    """Without the check, 5-7 % of the draws have no force reference and a position reference
+    inside the load cell all window long: any command that parks the stack there scores 0."""
+    import dataclasses
+
+    scenario = PIEZO.get(name)
+    bare = dataclasses.replace(scenario, has_work=None)
+    draws = [bare.sample(np.random.default_rng(s)) for s in range(2000)]
+    idle = [s for s, p in enumerate(draws) if not has_work(p)]
+    assert len(idle) > 50
+    assert all(has_work(scenario.sample(np.random.default_rng(s))) for s in idle)
+    # a draw with work is the same draw as before: only the idle ones are drawn again
+    assert all(scenario.sample(np.random.default_rng(s)) == draws[s]
+               for s in range(200) if s not in idle)
+
+
+def test_has_work_reads_the_whole_window():
+    p = PIEZO.get("randomized").base({"force_limit": 0.0, "x_load": 19.5e-6,
+                                      "time_limit": 4.0, "ref_freq": 0.5})
+    import dataclasses
+
+    # x_ref = 20 + cos(0.5 t + phase) um over 4 s (2 rad of phase)
+    assert not has_work(dataclasses.replace(p, ref_phase=-1.0))  # cos >= cos(1) = 0.54 inside
+    assert has_work(dataclasses.replace(p, ref_phase=2.5))  # passes pi: x_ref down to 19 um
+    assert has_work(dataclasses.replace(p, ref_phase=1.5))  # ends at cos(3.5) = -0.94
+    assert has_work(dataclasses.replace(p, force_limit=11.5, ref_phase=-1.0))
+    assert has_work(dataclasses.replace(p, load_cell=False, ref_phase=-1.0))
+
+
+def test_a_scenario_whose_every_draw_is_idle_is_one_line():
+    over = {"force_limit": 0.0, "x_load": 18.0e-6}  # below the lowest reference, 19 um
+    with pytest.raises(ConfigError, match="nothing to do") as err:
+        PIEZO.get("randomized").sample(np.random.default_rng(0), over)
+    assert "\n" not in str(err.value)

@@ -95,7 +95,10 @@ def test_an_agent_entry_pools_every_shipped_seed_or_the_ones_it_names():
 def test_an_agent_entry_has_the_learning_curve_of_every_shipped_seed(tmp_path):
     from smc_gym.agents.benchmark.suite import learning_curves
 
-    name = "contact_residual_ppo"
+    # bilateral: the contact agents' recorded validations predate the cost's overshoot term
+    # under a force limit (smc_gym.metrics.contact_sample_errors), so their first point is the
+    # SMC under the earlier cost
+    name = "bilateral_residual_ppo"
     cfg = _config(agent=name)
     (c,) = learning_curves(cfg, tmp_path)
     runs = [r for r in shipped_runs(name) if (r / "progress.csv").is_file()]

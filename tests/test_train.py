@@ -78,7 +78,7 @@ def test_every_shipped_config_trains_end_to_end(path, tmp_path):
     assert yaml.safe_load((run_dir / "config.yaml").read_text()) == cfg
     # the digest a benchmark checks before reusing the run (tests/test_benchmark.py)
     assert json.loads((run_dir / "versions.json").read_text())["code"] == \
-        learning_code_version()
+        learning_code_version(cfg["task"])
     if importlib.util.find_spec("tensorboard"):  # in the dev extra
         assert list((run_dir / "tb").rglob("events.out.tfevents.*")), "no TensorBoard log"
 

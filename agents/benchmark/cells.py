@@ -58,46 +58,46 @@ def eval_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
                     out.append({"kind": "eval", "task": sw["task"], "ref": s["ref"],
                                 "scenario": sw["scenario"], "env": {**sw["env"], sw["field"]: v},
                                 "seeds": list(eval_seeds(sw["episodes"])), **over})
-    version = _ref_versions({c["ref"] for c in out})
+    version = _ref_versions({(c["ref"], c["task"]) for c in out})
     for c in out:
-        c["version"] = version[c["ref"]]
+        c["version"] = version[c["ref"], c["task"]]
     unique = {cell_key(c): c for c in out}
     return list(unique.values())
 
 
-def _ref_versions(refs: Iterable[str]) -> dict[str, str]:
-    """Each reference's version (what its episodes depend on): the code for a baseline; the
-    learning code too for an outside policy (whose content its pin holds); the learning code
-    and the model files for a run folder (``smc_gym.agents.learning.policy.run_version``). A
-    stored cell of another version is computed again, so a retrained run or changed code is
-    never scored from an old cell."""
+def _ref_versions(refs: Iterable[tuple[str, str]]) -> dict[tuple[str, str], str]:
+    """Each (reference, task)'s version (what its episodes on that task depend on): the
+    task's code for a baseline; the learning code too for an outside policy (whose content
+    its pin holds); the learning code and the model files for a run folder
+    (``smc_gym.agents.learning.policy.run_version``). A stored cell of another version is
+    computed again, so a retrained run or changed code is never scored from an old cell;
+    an edit to another task's code recomputes nothing (:mod:`smc_gym.agents.core.provenance`)."""
+    from functools import cache
+
     from smc_gym.agents.core.rollout import code_version
+    from smc_gym.agents.learning.policy import learning_code_version, run_version
     from smc_gym.agents.learning.refs import reference_kind
 
-    agents = Path(__file__).resolve().parent.parent
-    out, code, learning = {}, code_version(), None
-    for r in refs:
+    code, learning = cache(code_version), cache(learning_code_version)
+    out = {}
+    for r, task in refs:
         try:
             kind = reference_kind(r)
         except ConfigError:
             kind = "missing"  # a training that failed: its cells fail with its error
         if kind == "baseline":
-            out[r] = code
+            out[r, task] = code(task)
         elif kind == "run":
-            from smc_gym.agents.learning.policy import learning_code_version, run_version
-
-            learning = learning or learning_code_version()
-            out[r] = run_version(r, learning)
+            out[r, task] = run_version(r, learning(task))
         else:  # an outside policy (pinned by content), or a run folder not trained yet
-            out[r] = code_version(agents / "core", agents / "learning")
+            out[r, task] = learning(task)
     return out
 
 
 def claim_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
     from smc_gym.agents.core.rollout import code_version
 
-    agents = Path(__file__).resolve().parent.parent
-    code = code_version(agents / "core", agents / "claims")
+    code = code_version(roots=("smc_gym.agents.claims.paper",))
     return [{"kind": "claim", "claim": c, "version": code} for c in cfg["claims"]]
 
 
@@ -250,14 +250,15 @@ def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
 
 def trained_by_other_code(run_dir: Path) -> str:
     """Why the code that trained ``run_dir`` is not today's (its ``versions.json`` records the
-    digest of :func:`smc_gym.agents.learning.policy.learning_code_version`), or ``""``."""
-    from smc_gym.agents.learning.policy import learning_code_version
+    digest of :func:`smc_gym.agents.learning.policy.learning_code_version` for its task), or
+    ``""``."""
+    from smc_gym.agents.learning.policy import learning_code_version, read_run_config
 
     try:
         recorded = json.loads((run_dir / "versions.json").read_text()).get("code")
     except (OSError, ValueError, AttributeError):
         recorded = None
-    now = learning_code_version()
+    now = learning_code_version(read_run_config(run_dir)["task"])
     if recorded == now:
         return ""
     return (f"code {recorded}, today {now}" if recorded else

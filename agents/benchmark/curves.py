@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from smc_gym.agents.core.plots import save_figure
-from smc_gym.agents.core.stats import mean_log_cost
+from smc_gym.agents.core.selection import mean_log_cost
 
 #: the fewest training seeds for "significantly better" (sign test, p = 1/32 < 0.05)
 MIN_SEEDS_SIGNIFICANT = 5

@@ -436,27 +436,20 @@ def load_npz(path: Path) -> Trajectory:
     return Trajectory(signals, meta)
 
 
-def code_version(*extra: Path, extra_versions: Mapping[str, str] | None = None) -> str:
-    """A digest of the code a baseline's episodes depend on (the physics, envs and metrics of
-    ``smc_gym`` and the controllers of ``smc_gym.baselines``, plus the versions of the
-    libraries that compute them): equal digests give equal episodes on equal seeds.
+def code_version(task: str | None = None, *, roots: Sequence[str] | None = None,
+                 extra_versions: Mapping[str, str] | None = None) -> str:
+    """A digest of the code a task's baseline episodes depend on (the modules the rollout
+    engine, the task's envs and its controllers import, :mod:`smc_gym.agents.core.provenance`;
+    every task's with ``task=None``), plus the versions of the libraries that compute them:
+    equal digests give equal episodes on equal seeds.
 
-    ``extra`` source folders and ``extra_versions`` widen it to what else a result depends on
-    (a trained policy's: ``smc_gym.agents.learning.policy.learning_code_version``)."""
-    import hashlib
+    ``roots`` (module names, ``{task}`` filled in) and ``extra_versions`` widen it to what else
+    a result depends on (a trained policy's:
+    ``smc_gym.agents.learning.policy.learning_code_version``)."""
+    from smc_gym.agents.core import provenance
 
-    import smc_gym.baselines as baselines_pkg
-
-    h = hashlib.sha256()
-    for root in (Path(smc_gym.__file__).parent, Path(baselines_pkg.__file__).parent, *extra):
-        for path in sorted(Path(root).rglob("*.py")):
-            rel = path.relative_to(root).parts
-            if root.name == "smc_gym" and rel[0] in ("agents", "baselines"):
-                continue  # installed inside smc_gym: agents is the caller, baselines comes next
-            h.update(path.relative_to(Path(root).parent).as_posix().encode())
-            h.update(path.read_bytes())
-    h.update(json.dumps({**versions(), **(extra_versions or {})}, sort_keys=True).encode())
-    return h.hexdigest()[:16]
+    names = provenance.roots_for(task, (*provenance.EPISODE_ROOTS, *(roots or ())))
+    return provenance.source_digest(provenance.module_closure(names, task), extra_versions)
 
 
 def evaluate_reference(task: str, controller: str, scenario: str, seeds: Sequence[int],
@@ -476,7 +469,7 @@ def evaluate_reference(task: str, controller: str, scenario: str, seeds: Sequenc
 
     key = {"task": task, "controller": controller, "scenario": scenario,
            "seeds": [int(s) for s in seeds], "env": jsonable(env_overrides or {}),
-           "code": code_version()}
+           "code": code_version(task)}
     if controller_overrides:  # only when there are some: older entries keep their keys
         key["controller_overrides"] = jsonable(controller_overrides)
     digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]

@@ -116,12 +116,15 @@ from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy import stats
+
+# the ranking statistic and the floor under a cost of 0 are shared with model selection
+from smc_gym.agents.core.selection import COST_FLOOR, mean_log_cost  # noqa: F401
 
 #: The design's minimum number of episodes per (method, scenario).
 MIN_EPISODES = 10
@@ -142,9 +145,6 @@ WORST_FRACTION = 0.1
 TAIL_MARGIN = 0.25
 #: An episode costing more than this many times the reference's on the same seed is a wreck.
 WRECK_FACTOR = 10.0
-#: Costs below this floor are raised to it (ties at the floor are ties): a millionth of the
-#: unit of every task's cost, below what any of their sensors resolves.
-COST_FLOOR = 1e-6
 #: A suite is one episode when the reference's costs span less than this share of their
 #: largest value: seeds that differ by less than the minimum effect sample nothing a verdict
 #: could resolve, and float noise cannot make such a suite testable.
@@ -182,16 +182,6 @@ class PairedBootstrap(NamedTuple):
     p_improve: Estimate  #: share of seeds won and its interval
     p_value: float  #: two-sided, from the bootstrap distribution of the mean log-ratio
     method: str
-
-
-def mean_log_cost(costs: Iterable[float]) -> float:
-    """``mean(log cost)`` of episodes: the log of their geometric mean. Against any fixed
-    reference on the same seeds, lowering it raises the benchmark's score by exactly as much,
-    so model selection, tuning and learning curves rank by it."""
-    c = np.asarray(list(costs), dtype=np.float64)
-    if c.size == 0 or not np.isfinite(c).all() or (c < 0).any():
-        raise ValueError(f"episode costs must be finite and >= 0, got {c.tolist()}")
-    return float(np.mean(np.log(np.maximum(c, COST_FLOOR))))
 
 
 def log_ratios(entry_costs: ArrayLike, smc_costs: ArrayLike) -> np.ndarray:

@@ -27,15 +27,17 @@ CONFIG = "config.yaml"
 POLICY_FILES = (CONFIG, BEST_MODEL, BEST_NORM, MODEL, NORM)
 
 
-def learning_code_version() -> str:
-    """The digest of the code a trained policy's episodes and training depend on: the
-    physics, envs, metrics and controllers of ``code_version``, the rollout and learning code
-    (``smc_gym.agents.core``, ``smc_gym.agents.learning``) and the versions of torch and
-    stable-baselines3. A run folder records it (``versions.json``, ``code``)."""
+def learning_code_version(task: str | None = None) -> str:
+    """The digest of the code a trained policy of ``task`` depends on, in training and when
+    it runs: what :func:`~smc_gym.agents.core.rollout.code_version` covers, the modules that
+    train it and load it back (:data:`~smc_gym.agents.core.provenance.LEARNING_ROOTS` and what
+    they import) and the versions of torch and stable-baselines3. Other tasks' code, the
+    verdict statistics and the plots are not part of it. A run folder records it
+    (``versions.json``, ``code``)."""
+    from smc_gym.agents.core.provenance import LEARNING_ROOTS
     from smc_gym.agents.core.rollout import code_version
 
-    agents = Path(__file__).resolve().parent.parent
-    return code_version(agents / "core", agents / "learning", extra_versions=learning_versions())
+    return code_version(task, roots=LEARNING_ROOTS, extra_versions=learning_versions())
 
 
 def learning_versions() -> dict[str, str]:
@@ -52,7 +54,9 @@ def run_version(run_dir: str | Path, code: str | None = None) -> str:
     stored result with another version is computed again, not reused."""
     import hashlib
 
-    h = hashlib.sha256((code or learning_code_version()).encode())
+    if code is None:
+        code = learning_code_version(read_run_config(run_dir).get("task"))
+    h = hashlib.sha256(code.encode())
     for name in POLICY_FILES:
         f = Path(run_dir) / name
         if f.is_file():

@@ -48,7 +48,8 @@ from smc_gym.agents.core.seeds import (
     train_env_seed,
     validation_seeds,
 )
-from smc_gym.agents.core.stats import mean_log_cost, summarize
+from smc_gym.agents.core.selection import mean_log_cost
+from smc_gym.agents.core.stats import summarize
 from smc_gym.agents.learning.config import ON_POLICY
 from smc_gym.agents.learning.policy import (
     BEST_MODEL,
@@ -332,7 +333,7 @@ def prepare_run_dir(cfg: dict[str, Any], run_dir: Path, command: str, force: boo
     atomic_write_text(run_dir / "command.txt", command + "\n")
     # the code digest lets a benchmark refuse to reuse a run that other code trained
     write_json(run_dir / "versions.json", {**versions(), **learning_versions(),
-                                           "code": learning_code_version()})
+                                           "code": learning_code_version(cfg["task"])})
 
 
 def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = False,

@@ -71,7 +71,7 @@ from smc_gym.agents.core.seeds import (
     TUNING_TRAIN_SEED,
     validation_seeds,
 )
-from smc_gym.agents.core.stats import mean_log_cost
+from smc_gym.agents.core.selection import mean_log_cost
 from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.scenarios import check_training_scenario
 from smc_gym.tasks import TASK_SPECS

@@ -3,7 +3,7 @@
 name: bilateral_tuned
 description: 'Bilateral, both sides tuned with the same budget on randomized: the SMC''s six gains
   tuned by smc-gym tune (600 CPU-s), and the gain-scheduled hybrid whose PPO settings got the same
-  budget, five training seeds; the SMC re-tuned for sponge alone (smc-sponge).'
+  budget, ten training seeds (a run costs under 5 CPU-min); the SMC re-tuned for sponge alone (smc-sponge).'
 episodes: 100
 timeseries: false
 rivals:
@@ -22,12 +22,7 @@ entries:
   - controller.D_F=110.1265061235392
   - controller.lam_F=0.4526104043452378
 - train: configs/train/bilateral_scheduled_ppo_tuned.yaml
-  seeds:
-  - 1
-  - 2
-  - 3
-  - 4
-  - 5
+  seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
   label: scheduled-ppo-tuned
 suites:
 - task: bilateral

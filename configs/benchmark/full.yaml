@@ -4,8 +4,8 @@
 #   smc-gym benchmark configs/benchmark/full.yaml --jobs 2
 name: full
 description: >
-  The learned entries trained from configs/train with training seeds 1 to 5 (pooled as
-  strata), the analytic baselines, four suites per task with 100 evaluation seeds each, and
+  The learned entries trained from configs/train with training seeds 1 to 10 where a run costs at most 5 CPU-min
+  (the residual hybrids), 1 to 5 otherwise (pooled as strata), the analytic baselines, four suites per task with 100 evaluation seeds each, and
   degradation curves in mass and gain scale, obstacle or wall stiffness, sensor noise and delay.
 reference: smc
 episodes: 100
@@ -15,10 +15,10 @@ entries:
   - baseline: dob
   - baseline: force-reflect
   - {train: ../train/contact_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
-  - {train: ../train/contact_residual_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
-  - {train: ../train/contact_residual_ppo_delay.yaml, seeds: [1, 2, 3, 4, 5]}
+  - {train: ../train/contact_residual_ppo.yaml, seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}
+  - {train: ../train/contact_residual_ppo_delay.yaml, seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}
   - {train: ../train/bilateral_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
-  - {train: ../train/bilateral_residual_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
+  - {train: ../train/bilateral_residual_ppo.yaml, seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}
   - {train: ../train/bilateral_two_agent_shared_ppo.yaml, seeds: [1, 2, 3, 4, 5]}
 suites:
   - {task: contact, scenario: nominal}

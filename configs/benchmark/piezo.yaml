@@ -1,7 +1,7 @@
 # The piezo task (paper Sec. 3.2's PZT experiment, docs/piezo.md): the paper's SMC, the shipped
 # reference `smc`, the SMC's gains tuned by `smc-gym tune configs/tune/piezo_smc.yaml` with
 # 600 CPU-s, the inverse-hysteresis baselines (pi-pid, smc-invhyst), and three learned entries
-# trained here with five training seeds each: pure PPO, residual PPO on `smc`, and the
+# trained here with ten training seeds each (a run costs under 5 CPU-min): pure PPO, residual PPO on `smc`, and the
 # gain-scheduled hybrid whose PPO settings got the same 600 CPU-s
 # (configs/tune/piezo_scheduled.yaml).
 #   smc-gym benchmark configs/benchmark/piezo.yaml --jobs 1
@@ -30,13 +30,13 @@ entries:
       - controller.D_F=7388.742471956251
       - controller.eta_F=9.970266206889185e-07
   - train: configs/train/piezo_scheduled_ppo_tuned.yaml
-    seeds: [1, 2, 3, 4, 5]
+    seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
     label: scheduled-ppo-tuned
   - train: configs/train/piezo_ppo.yaml
-    seeds: [1, 2, 3, 4, 5]
+    seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
     label: ppo
   - train: configs/train/piezo_residual_ppo.yaml
-    seeds: [1, 2, 3, 4, 5]
+    seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
     label: residual-ppo
 suites:
   - {task: piezo, scenario: nominal}

@@ -73,7 +73,7 @@ class Contact1DEnv(SimEnv):
 
     e_pos is x_ref - x where the reference is outside the obstacle, the distance to the
     obstacle surface off the obstacle when it is inside, an overshoot past x_ref in contact
-    without a limit (all from t = 0.25 s); exceed = max(0, f_env - f_ref) in contact from
+    (all from t = 0.25 s); exceed = max(0, f_env - f_ref) in contact from
     t = 0; deficit = max(0, f_star - f_env) under a limit with the reference inside.
     So pressing into the obstacle or staying away both cost. On a failure step the reward is
     ``-step_cost_max (2 max_steps - k + 1)`` with k the step count after the step: the worst

@@ -69,7 +69,7 @@ class Piezo1DEnv(SimEnv):
 
     with H the Huber-type cost of ``smc_gym.kernel.cost_term``; e_pos is x_ref - x where the
     reference is off the load cell, the distance to its surface off it when the reference is
-    inside, an overshoot past x_ref in contact without a force reference (from t = 0.25 s);
+    inside, an overshoot past x_ref in contact (from t = 0.25 s);
     exceed = max(0, f_env - f_ref) in contact from t = 0; deficit = max(0, f_star - f_env) under
     a force reference with the reference inside the load cell. A failure step pays
     ``-step_cost_max (2 max_steps - k + 1)``. Defaults: track_scale = 0.1 um, force_scale =

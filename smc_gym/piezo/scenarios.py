@@ -19,6 +19,10 @@ distributions keep the paper's plant, reference and 1 kHz control, but episodes 
 an RL budget buys many plants rather than a few long episodes, and every part of the cycle is
 seen across episodes. They are not time-scaled: the reference is the paper's.
 
+An episode with no force reference whose position reference stays inside the load cell for the
+whole window has nothing to do: any command that parks the stack on the cell scores a cost of
+exactly 0. ``randomized`` and ``heldout`` draw such an episode again (:func:`has_work`).
+
 ``smc-gym list --ranges`` prints the range table (``smc_gym.scenarios.range_table``).
 """
 
@@ -52,6 +56,24 @@ for _name, _force in (("nominal", 11.5), ("nominal-limit21.5", 21.5)):
                     f"1e-3 s), force reference {_force:g} N, one period",
         fixed={"force_limit": _force}))
 
+def has_work(p: PiezoParams) -> bool:
+    """False when the episode leaves nothing to do: no force reference (``force_limit`` 0)
+    and ``x_ref = ref_offset + ref_amp cos(ref_freq t + ref_phase)`` above the load cell's
+    surface ``x_load`` for all of ``0 <= t <= time_limit``. In contact with the reference
+    inside and no limit, the scored position error is only pressing past the reference
+    (:func:`smc_gym.metrics.contact_sample_errors`), so a stack parked on the cell with a
+    constant command costs 0."""
+    if p.force_limit > 0.0 or not p.load_cell:
+        return True
+    # the lowest x_ref over the window: -1 of the cosine if its phase passes an odd multiple
+    # of pi, else the lower end
+    th0 = p.ref_phase
+    th1 = p.ref_phase + p.ref_freq * p.time_limit
+    k = np.ceil((th0 - np.pi) / (2 * np.pi))
+    low_cos = -1.0 if np.pi + 2 * np.pi * k <= th1 else min(np.cos(th0), np.cos(th1))
+    return bool(p.ref_offset + p.ref_amp * low_cos <= p.x_load)
+
+
 #: Training distribution: hysteresis shape and width, gain, stiffness, load-cell position and
 #: stiffness, creep, the phase of the reference in a 4 s window, force reference, sensor noise.
 RANDOMIZED = {
@@ -69,7 +91,7 @@ RANDOMIZED = {
 }
 SCENARIOS.add(Scenario(
     name="randomized", task=TASK, defaults=_DEFAULTS, ranges=RANDOMIZED,
-    fixed={"time_limit": WINDOW},
+    fixed={"time_limit": WINDOW}, has_work=has_work,
     description="training distribution: sampled hysteresis width/shape, gain, stack and "
                 "load-cell stiffness, load-cell position, creep, reference phase, force "
                 "reference, sensor noise; 4 s windows at 1 kHz"))
@@ -95,7 +117,7 @@ HELDOUT = {
 }
 SCENARIOS.add(Scenario(
     name="heldout", task=TASK, defaults=_DEFAULTS, ranges=HELDOUT,
-    fixed={"time_limit": WINDOW},
+    fixed={"time_limit": WINDOW}, has_work=has_work,
     description="evaluation only: wider hysteresis, gain, stiffness and load-cell ranges, "
                 "other reference frequencies, creep time constants and amplifier bandwidths, "
                 "measurement delay (0-2 steps), more noise"))
