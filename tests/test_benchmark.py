@@ -671,10 +671,28 @@ def test_a_tuned_baseline_entry_is_scored_with_its_controller_overrides(tmp_path
                             controller_overrides={"D": 100})
     assert row["metrics"]["cost"]["mean"] == pytest.approx(np.mean([m["cost"] for m in want]),
                                                            rel=1e-12)
-    assert row["score"]["score_geomean"] != 1.0  # not the reference's own cells
+    assert row["score"].score_geomean != 1.0  # not the reference's own cells
     for entry, needle in (({"set": ["controller.nope=1"], "task": "contact"}, "nope"),
                           ({"set": ["D=100"], "task": "contact"}, "controller.<field>"),
                           ({"set": ["controller.D=100"]}, "name it with task")):
         with pytest.raises(ConfigError) as exc:
             resolve({**raw, "entries": [{"baseline": "smc", "label": "x", **entry}]}, tmp_path)
         assert needle in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_results_json_holds_each_comparison_as_its_record_and_renders_the_same(two_suites):
+    """The in-memory rows hold typed Comparisons; results.json their records, every field
+    (never a repr), and the report rendered from the file is the report written."""
+    import dataclasses
+
+    from smc_gym.agents.benchmark import report
+    from smc_gym.agents.core.stats import Comparison
+
+    _, out, res = two_suites
+    fields = {f.name for f in dataclasses.fields(Comparison)}
+    scored = [r for r in res["rows"] if "score" in r]
+    assert scored and all(set(r["score"]) == fields for r in scored)
+    typed = report.typed(res)
+    assert all(isinstance(r["score"], Comparison) for r in typed["rows"] if "score" in r)
+    assert report.records(typed) == res
+    assert report.markdown(res) == (out / "two" / "results.md").read_text()

@@ -252,10 +252,14 @@ def test_failure_summary_groups_by_kind_and_shortens_long_lists():
 
 
 def test_score_line_keeps_small_shares_and_scores():
-    sc = {"score_ci": [1.2e-4, 3.4e-4], "score_geomean": 2.2e-4, "p_improve": 0.004,
-          "wins": 0, "ties": 1, "distinct_episodes": 125, "failures": 0,
-          "failures_reference": 0, "mean_ratio": 3e-4, "verdict": "worse",
-          "interval_covers": None}
+    import dataclasses
+
+    from smc_gym.agents.core.stats import compare
+
+    sc = dataclasses.replace(
+        compare([[1.0] * 10], [[1.0] * 10]), score_ci=[1.2e-4, 3.4e-4], score_geomean=2.2e-4,
+        p_improve=0.004, wins=0, ties=1, distinct_episodes=125, failures=0,
+        failures_reference=0, mean_ratio=3e-4, verdict="worse", interval_covers=None)
     line = score_line(sc)
     assert "geometric mean 0.00022 [0.00012, 0.00034]" in line
     assert "share of seeds won 0.004 (0 won, 1 tied of 125 distinct episodes)" in line

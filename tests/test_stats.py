@@ -57,20 +57,21 @@ def test_compare_by_hand():
     entry = np.concatenate([smc[:6] / 2.0, smc[6:] * 2.0])
     result = stats.compare([entry], [smc], n_resamples=FEW)
     # mean log-ratio (6 log 2 - 4 log 2) / 10 = 0.2 log 2 -> geometric mean 2 ** 0.2
-    assert result["score_geomean"] == pytest.approx(2 ** 0.2, rel=1e-14)
-    assert result["log_ratio_mean"] == pytest.approx(0.2 * math.log(2), rel=1e-14)
-    assert (result["wins"], result["ties"], result["p_improve"]) == (6, 0, 0.6)
+    assert result.score_geomean == pytest.approx(2 ** 0.2, rel=1e-14)
+    assert result.log_ratio_mean == pytest.approx(0.2 * math.log(2), rel=1e-14)
+    assert (result.wins, result.ties, result.p_improve) == (6, 0, 0.6)
     # the mean costs: 3 for the SMC, (9 + 24) / 10 = 3.3 for the entry -> 0.909, below 1
     # where the geometric mean is above: the entry's bad seeds are expensive
-    assert result["mean_ratio"] == pytest.approx(3 / 3.3, rel=1e-14)
+    assert result.mean_ratio == pytest.approx(3 / 3.3, rel=1e-14)
     # worst decile (the tail) of 10 episodes: the single largest cost of each side
-    assert (result["cost_worst_decile"], result["cost_worst_decile_reference"]) == (8.0, 4.0)
-    assert result["tail_ratio"] == 0.5 and result["wrecks"] == 0
-    assert (result["n_strata"], result["n_episodes"], result["distinct_episodes"]) == (1, 10, 10)
-    assert result["deterministic"] is False and result["failures"] is None
-    assert result["interval_covers"] == "evaluation noise only"
-    assert result["method_claim"] is False and result["comparisons"] == 1
-    assert json.loads(json.dumps(result, allow_nan=False)) == result
+    assert (result.cost_worst_decile, result.cost_worst_decile_reference) == (8.0, 4.0)
+    assert result.tail_ratio == 0.5 and result.wrecks == 0
+    assert (result.n_strata, result.n_episodes, result.distinct_episodes) == (1, 10, 10)
+    assert result.deterministic is False and result.failures is None
+    assert result.interval_covers == "evaluation noise only"
+    assert result.method_claim is False and result.comparisons == 1
+    record = result.as_dict()  # the JSON record of results.json
+    assert json.loads(json.dumps(record, allow_nan=False)) == record
 
 
 def test_ties_count_one_half():
@@ -78,7 +79,7 @@ def test_ties_count_one_half():
     smc = np.arange(1.0, 11.0)
     entry = smc * np.array([1, 1, 1, 1, 0.5, 0.5, 0.5, 2, 2, 2])
     result = stats.compare([entry], [smc], n_resamples=FEW)
-    assert (result["wins"], result["ties"], result["p_improve"]) == (3, 4, 0.5)
+    assert (result.wins, result.ties, result.p_improve) == (3, 4, 0.5)
 
 
 def test_strata_weigh_the_same_and_pool_paired_counts():
@@ -87,16 +88,16 @@ def test_strata_weigh_the_same_and_pool_paired_counts():
     smc = [np.arange(2.0, 6.0), np.arange(2.0, 10.0)]
     entry = [smc[0] / 2.0, smc[1] * 2.0]
     result = stats.compare(entry, smc, n_resamples=FEW)
-    assert result["score_geomean"] == pytest.approx(1.0, abs=1e-15)
-    assert result["p_improve"] == 0.5 and result["wins"] == 4
+    assert result.score_geomean == pytest.approx(1.0, abs=1e-15)
+    assert result.p_improve == 0.5 and result.wins == 4
     # pooled, the 8-seed stratum would weigh twice: exp((4 log 2 - 8 log 2) / 12) = 2 ** -1/3
-    assert result["episodes_per_stratum"] == [4, 8] and result["distinct_episodes"] == 12
+    assert result.episodes_per_stratum == [4, 8] and result.distinct_episodes == 12
     # the tail figure: (mean 3.5 + mean 5.5) / 2 over (1.75 + 11) / 2
-    assert result["mean_ratio"] == pytest.approx(9.0 / 12.75, rel=1e-14)
+    assert result.mean_ratio == pytest.approx(9.0 / 12.75, rel=1e-14)
     # the same data with every cost pinned per stratum is one distinct episode per stratum,
     # counted once each: the entry wins stratum 0's episode only
     pinned = stats.compare([[1.0] * 4, [4.0] * 8], [[2.0] * 4, [2.0] * 8])
-    assert pinned["deterministic"] and (pinned["wins"], pinned["distinct_episodes"]) == (1, 2)
+    assert pinned.deterministic and (pinned.wins, pinned.distinct_episodes) == (1, 2)
 
 
 def test_holm_against_a_hand_example():
@@ -128,12 +129,12 @@ def test_pairing_an_entry_that_wins_98_of_100_seeds_by_a_hair(rng):
     entry = smc * (1.0 - 1e-4)
     entry[[3, 57]] = smc[[3, 57]] * 1.5
     result = stats.compare([entry], [smc])
-    assert result["wins"] == 98 and result["p_improve"] == 0.98
-    assert 0.94 <= result["p_improve_ci"][0] < 0.98 < result["p_improve_ci"][1] <= 1.0
+    assert result.wins == 98 and result.p_improve == 0.98
+    assert 0.94 <= result.p_improve_ci[0] < 0.98 < result.p_improve_ci[1] <= 1.0
     unpaired = np.mean(entry[:, None] < smc[None, :])
     assert abs(unpaired - 0.5) < 0.05  # what the old statistic said
     # and the mirror image: losing 98 of 100 seeds reads 0.02, never 0.42
-    assert stats.compare([smc], [entry])["p_improve"] == pytest.approx(0.02)
+    assert stats.compare([smc], [entry]).p_improve == pytest.approx(0.02)
 
 
 @pytest.mark.parametrize("smc_scale", [1.0, 900.0])
@@ -144,20 +145,20 @@ def test_an_entry_that_fails_on_21_percent_of_seeds_is_worse(rng, smc_scale, wit
     entry, smc, failed = catastrophe(rng, smc_scale=smc_scale)
     flags = {"entry_failed": [failed], "smc_failed": [np.zeros(100)]} if with_flags else {}
     result = stats.compare([entry], [smc], **flags)
-    assert result["verdict"] == "worse"
-    assert result["score_geomean"] < 1 / (1 + stats.MIN_EFFECT)
-    assert result["score_ci"][1] < 1 and result["p_value"] < 0.001
-    assert result["mean_ratio"] < 1
-    assert result["wins"] == 0 and result["ties"] == 79
+    assert result.verdict == "worse"
+    assert result.score_geomean < 1 / (1 + stats.MIN_EFFECT)
+    assert result.score_ci[1] < 1 and result.p_value < 0.001
+    assert result.mean_ratio < 1
+    assert result.wins == 0 and result.ties == 79
     assert scipy_stats.trim_mean(smc / entry, 0.25) == 1.0  # what the IQM said
     if with_flags:
-        assert (result["failures"], result["failures_reference"]) == (21, 0)
-        assert result["failures_entry_only"] == 21
+        assert (result.failures, result.failures_reference) == (21, 0)
+        assert result.failures_entry_only == 21
     # and it stays worse in a family of many comparisons
     others = [stats.compare([lognormal_costs(rng, 100)], [lognormal_costs(rng, 100)],
                             n_resamples=FEW) for _ in range(47)]
     stats.apply_holm([result, *others])
-    assert result["comparisons"] == 48 and result["verdict"] == "worse"
+    assert result.comparisons == 48 and result.verdict == "worse"
 
 
 def test_an_entry_that_fails_where_the_smc_does_not_is_never_better(rng):
@@ -169,45 +170,45 @@ def test_an_entry_that_fails_where_the_smc_does_not_is_never_better(rng):
     failed, smc_failed = np.zeros(100), np.zeros(100)
     failed[10] = 1.0
     without_flags = stats.compare([entry], [smc])
-    assert without_flags["score_ci"][0] > 1.5  # the typical score alone is far better
-    assert without_flags["verdict"] == stats.BETTER_WORSE_TAIL  # the tail sees the episode
+    assert without_flags.score_ci[0] > 1.5  # the typical score alone is far better
+    assert without_flags.verdict == stats.BETTER_WORSE_TAIL  # the tail sees the episode
     result = stats.compare([entry], [smc], entry_failed=[failed], smc_failed=[smc_failed])
-    assert result["verdict"] == "worse" and "fails on 1 episode" in result["verdict_reason"]
+    assert result.verdict == "worse" and "fails on 1 episode" in result.verdict_reason
     stats.apply_holm([result])
-    assert result["verdict"] == "worse"
+    assert result.verdict == "worse"
     # the same on a suite with one distinct episode
     one = stats.compare([[1500.0] * 10], [[3.0] * 10], entry_failed=[[1.0] * 10],
                         smc_failed=[[0.0] * 10])
-    assert one["verdict"] == "worse" and one["failures"] == 1
+    assert one.verdict == "worse" and one.failures == 1
     # the SMC failing where the entry does not is no such rule: the score decides
     smc[20], smc_failed[20] = 1500.0, 1.0
     spared = stats.compare([smc / 2.0], [smc], entry_failed=[np.zeros(100)],
                            smc_failed=[smc_failed])
-    assert spared["failures_reference_only"] == 1 and spared["verdict"] == "better"
+    assert spared.failures_reference_only == 1 and spared.verdict == "better"
 
 
 def test_one_distinct_episode_is_n_1_without_interval_or_test():
     # a suite that samples nothing: 100 seeds, one episode; a 0.2 % difference
     result = stats.compare([[0.998] * 100], [[1.0] * 100])
-    assert result["deterministic"] is True and result["distinct_episodes"] == 1
-    assert result["score_geomean"] == pytest.approx(1 / 0.998, rel=1e-14)
-    assert result["score_ci"] is None and result["p_improve_ci"] is None
-    assert result["p_value"] is None and result["p_holm"] is None
-    assert result["verdict"] == "n = 1" and result["comparisons"] == 0
-    assert (result["wins"], result["p_improve"]) == (1, 1.0)  # 1 of 1, not 100 of 100
+    assert result.deterministic is True and result.distinct_episodes == 1
+    assert result.score_geomean == pytest.approx(1 / 0.998, rel=1e-14)
+    assert result.score_ci is None and result.p_improve_ci is None
+    assert result.p_value is None and result.p_holm is None
+    assert result.verdict == "n = 1" and result.comparisons == 0
+    assert (result.wins, result.p_improve) == (1, 1.0)  # 1 of 1, not 100 of 100
     # three training seeds, each deterministic: one distinct episode per seed
     three = stats.compare([[1.0] * 10, [2.0] * 10, [0.5] * 10], [[1.0] * 10] * 3,
                           entry_failed=[[0.0] * 10] * 3, smc_failed=[[0.0] * 10] * 3)
-    assert three["deterministic"] is True and three["distinct_episodes"] == 3
-    assert (three["wins"], three["ties"], three["failures"]) == (1, 1, 0)
-    assert three["verdict"] == "n = 1"
+    assert three.deterministic is True and three.distinct_episodes == 3
+    assert (three.wins, three.ties, three.failures) == (1, 1, 0)
+    assert three.verdict == "n = 1"
     # untested cells stay out of a family
     family = stats.apply_holm([result, three])
-    assert family["comparisons"] == 0 and result["verdict"] == three["verdict"] == "n = 1"
+    assert family["comparisons"] == 0 and result.verdict == three.verdict == "n = 1"
     # one seed that differs is a sample again
     varied = [1.0] * 100
     varied[7] = 1.1
-    assert stats.compare([[0.998] * 100], [varied], n_resamples=FEW)["deterministic"] is False
+    assert stats.compare([[0.998] * 100], [varied], n_resamples=FEW).deterministic is False
 
 
 def test_training_seed_spread_widens_the_two_level_interval(rng):
@@ -216,15 +217,15 @@ def test_training_seed_spread_widens_the_two_level_interval(rng):
     smc = lognormal_costs(rng, 100)
     strata = [smc / r for r in (0.9, 1.0, 1.1)]
     result = stats.compare(strata, [smc] * 3)
-    low, high = result["score_ci"]
+    low, high = result.score_ci
     assert low < 0.95 and high > 1.05
     # the extremes are "all three draws the same seed" (1/27 > 2.5 % each)
     assert low == pytest.approx(0.9, rel=1e-12) and high == pytest.approx(1.1, rel=1e-12)
-    assert result["verdict"] == "no difference" and result["p_value"] > 0.5
-    assert result["interval_covers"] == "training seeds and evaluation episodes"
+    assert result.verdict == "no difference" and result.p_value > 0.5
+    assert result.interval_covers == "training seeds and evaluation episodes"
     # three seeds agreeing on 1.0 give a narrow interval
     same = stats.compare([smc, smc.copy(), smc.copy()], [smc] * 3)
-    assert same["score_ci"] == [1.0, 1.0]
+    assert same.score_ci == [1.0, 1.0]
 
 
 def test_two_level_widens_with_the_training_seed_spread(rng):
@@ -233,7 +234,7 @@ def test_two_level_widens_with_the_training_seed_spread(rng):
     def width(spread: float) -> float:
         ratios = 1.0 + spread * np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
         noisy = [smc / r * rng.lognormal(0.0, 0.05, 50) for r in ratios]
-        low, high = stats.compare(noisy, [smc] * 5, n_resamples=2000)["score_ci"]
+        low, high = stats.compare(noisy, [smc] * 5, n_resamples=2000).score_ci
         return high - low
 
     assert width(0.0) < width(0.05) < width(0.2)
@@ -242,31 +243,31 @@ def test_two_level_widens_with_the_training_seed_spread(rng):
 def test_method_claim_needs_five_training_seeds(rng):
     smc = lognormal_costs(rng, 10)
     assert stats.MIN_TRAINING_SEEDS == 5
-    assert stats.compare([smc * 0.9] * 4, [smc] * 4, n_resamples=FEW)["method_claim"] is False
-    assert stats.compare([smc * 0.9] * 5, [smc] * 5, n_resamples=FEW)["method_claim"] is True
+    assert stats.compare([smc * 0.9] * 4, [smc] * 4, n_resamples=FEW).method_claim is False
+    assert stats.compare([smc * 0.9] * 5, [smc] * 5, n_resamples=FEW).method_claim is True
 
 
 def test_many_comparisons_need_holm_and_the_minimum_effect(rng):
     smc = lognormal_costs(rng, 100)
     # a 0.5 % gain on every seed is certain, but below the 1 % margin the test is against
     tiny = stats.compare([smc / 1.005], [smc])
-    assert tiny["score_ci"][0] > 1.004
-    assert tiny["p_value"] == 1.0 and tiny["verdict"] == "no difference"
-    assert "1% margin" in tiny["verdict_reason"]
+    assert tiny.score_ci[0] > 1.004
+    assert tiny.p_value == 1.0 and tiny.verdict == "no difference"
+    assert "1% margin" in tiny.verdict_reason
     # a clear 20 % gain passes Holm over 48 comparisons; a borderline one does not
     clear = stats.compare([smc / 1.2], [smc])
     noise = rng.lognormal(0.0, 0.25, 100)
     borderline = stats.compare([smc * noise / noise.mean() / 1.05], [smc])
     # alone (the noise spreads its costs, so its tail is worse than the SMC's)
-    assert borderline["p_value"] < 0.05 and borderline["verdict"] == stats.BETTER_WORSE_TAIL
+    assert borderline.p_value < 0.05 and borderline.verdict == stats.BETTER_WORSE_TAIL
     nulls = [stats.compare([lognormal_costs(rng, 100)], [lognormal_costs(rng, 100)],
                            n_resamples=FEW) for _ in range(46)]
     family = stats.apply_holm([clear, borderline, *nulls])
     assert family["comparisons"] == 48 and family["correction"] == "holm"
-    assert clear["verdict"] == "better" and clear["comparisons"] == 48
-    assert borderline["p_holm"] == pytest.approx(
-        stats.holm([r["p_value"] for r in (clear, borderline, *nulls)])[1])
-    assert borderline["p_holm"] >= 0.05 and borderline["verdict"] == "no difference"
+    assert clear.verdict == "better" and clear.comparisons == 48
+    assert borderline.p_holm == pytest.approx(
+        stats.holm([r.p_value for r in (clear, borderline, *nulls)])[1])
+    assert borderline.p_holm >= 0.05 and borderline.verdict == "no difference"
     assert family["verdicts"]["better"] == 1
 
 
@@ -274,11 +275,11 @@ def test_the_reference_against_itself():
     costs = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]
     result = stats.compare([costs], [costs], entry_failed=[[0.0] * 10], smc_failed=[[0.0] * 10],
                            reference=True)
-    assert (result["score_geomean"], result["score_ci"]) == (1.0, [1.0, 1.0])
-    assert (result["p_improve"], result["p_value"], result["verdict"]) == (0.5, None,
+    assert (result.score_geomean, result.score_ci) == (1.0, [1.0, 1.0])
+    assert (result.p_improve, result.p_value, result.verdict) == (0.5, None,
                                                                            "reference")
     family = stats.apply_holm([result])
-    assert family["comparisons"] == 0 and result["verdict"] == "reference"
+    assert family["comparisons"] == 0 and result.verdict == "reference"
 
 
 # --- bootstrap properties -------------------------------------------------------------------
@@ -291,13 +292,13 @@ def test_one_stratum_interval_is_scipys_paired_percentile_bootstrap(rng):
     expected = scipy_stats.bootstrap((d,), np.mean, n_resamples=FEW, method="percentile",
                                      rng=np.random.default_rng(5))
     ci = expected.confidence_interval
-    assert result["score_ci"] == [math.exp(ci.low), math.exp(ci.high)]
-    assert result["p_value"] == stats.margin_p_value(expected.bootstrap_distribution,
+    assert result.score_ci == [math.exp(ci.low), math.exp(ci.high)]
+    assert result.p_value == stats.margin_p_value(expected.bootstrap_distribution,
                                                      math.log1p(stats.MIN_EFFECT))
     # pairing: the share won is resampled on the same episode indices (same seed, same n)
     picks = np.random.default_rng(5).integers(0, 30, (FEW, 30))
     shares = ((entry < smc)[picks]).mean(axis=1)
-    np.testing.assert_allclose(result["p_improve_ci"], np.quantile(shares, [0.025, 0.975]),
+    np.testing.assert_allclose(result.p_improve_ci, np.quantile(shares, [0.025, 0.975]),
                                rtol=1e-12)
 
 
@@ -328,10 +329,10 @@ def test_two_level_bootstrap_matches_a_brute_force_loop(rng):
 
     result = stats.compare(entry, smc, n_resamples=n_resamples, seed=seed)
     low, high = np.quantile(expected[0], [0.025, 0.975])
-    np.testing.assert_allclose(result["score_ci"], [math.exp(low), math.exp(high)], rtol=1e-12)
-    np.testing.assert_allclose(result["p_improve_ci"],
+    np.testing.assert_allclose(result.score_ci, [math.exp(low), math.exp(high)], rtol=1e-12)
+    np.testing.assert_allclose(result.p_improve_ci,
                                np.quantile(expected[1], [0.025, 0.975]), rtol=1e-12)
-    assert result["p_value"] == stats.margin_p_value(expected[0], math.log1p(stats.MIN_EFFECT))
+    assert result.p_value == stats.margin_p_value(expected[0], math.log1p(stats.MIN_EFFECT))
 
 
 def test_crossed_bootstrap_matches_a_brute_force_loop(rng):
@@ -361,9 +362,9 @@ def test_copies_of_one_training_seed_do_not_narrow_the_crossed_interval(rng):
     entry = smc * rng.lognormal(-0.05, 0.3, 100)
     one = stats.compare([entry], [smc])
     five = stats.compare([entry] * 5, [smc] * 5)
-    width = [math.log(r["score_ci"][1] / r["score_ci"][0]) for r in (one, five)]
+    width = [math.log(r.score_ci[1] / r.score_ci[0]) for r in (one, five)]
     assert width[1] == pytest.approx(width[0], rel=0.1)  # nested gave width[0] / sqrt(5)
-    assert five["seed_p"] == 1.0 and five["seed_ci"] is None
+    assert five.seed_p == 1.0 and five.seed_ci is None
 
 
 def test_same_input_same_result_bit_for_bit(rng):
@@ -373,10 +374,10 @@ def test_same_input_same_result_bit_for_bit(rng):
         first = stats.compare(entry, smc, n_resamples=FEW, seed=7)
         again = stats.compare([e.copy() for e in entry], [s.copy() for s in smc],
                               n_resamples=FEW, seed=7)
-        assert json.dumps(again) == json.dumps(first)
+        assert json.dumps(again.as_dict()) == json.dumps(first.as_dict())
         other = stats.compare(entry, smc, n_resamples=FEW, seed=8)
-        assert other["score_ci"] != first["score_ci"]
-        assert other["score_geomean"] == first["score_geomean"]
+        assert other.score_ci != first.score_ci
+        assert other.score_geomean == first.score_geomean
 
 
 def test_the_two_level_stream_does_not_depend_on_the_chunk_size(rng, monkeypatch):
@@ -395,11 +396,12 @@ def test_interval_contains_point_estimate_and_narrows_with_episodes(rng):
 
     few, many = result(20), result(500)
     for r in (few, many):
-        assert r["score_ci"][0] < r["score_geomean"] < r["score_ci"][1]
-        assert 0.0 <= r["p_improve_ci"][0] < r["p_improve"] < r["p_improve_ci"][1] <= 1.0
+        assert r.score_ci[0] < r.score_geomean < r.score_ci[1]
+        assert 0.0 <= r.p_improve_ci[0] < r.p_improve < r.p_improve_ci[1] <= 1.0
 
-    def width(r: dict, key: str) -> float:
-        return r[key][1] - r[key][0]
+    def width(r: stats.Comparison, key: str) -> float:
+        low, high = getattr(r, key)
+        return high - low
 
     # the width goes roughly as 1 / sqrt(n): 25 times the episodes -> about a fifth
     assert width(many, "score_ci") < width(few, "score_ci") / 2.5
@@ -410,8 +412,8 @@ def test_symmetric_in_better_and_worse(rng):
     entry, smc = lognormal_costs(rng, 40), lognormal_costs(rng, 40, scale=1.3)
     forward = stats.compare([entry], [smc], n_resamples=FEW)
     backward = stats.compare([smc], [entry], n_resamples=FEW)
-    assert forward["score_geomean"] * backward["score_geomean"] == pytest.approx(1.0)
-    assert forward["p_improve"] + backward["p_improve"] == pytest.approx(1.0)
+    assert forward.score_geomean * backward.score_geomean == pytest.approx(1.0)
+    assert forward.p_improve + backward.p_improve == pytest.approx(1.0)
 
 
 # --- bad input ------------------------------------------------------------------------------
@@ -454,9 +456,9 @@ def test_a_cost_of_zero_is_the_floor_and_ties_there_are_ties(rng):
     entry = smc.copy()
     entry[:2] = 0.0
     result = stats.compare([entry], [smc])
-    assert math.isfinite(result["score_geomean"]) and result["wins"] == 2
+    assert math.isfinite(result.score_geomean) and result.wins == 2
     both = stats.compare([np.r_[0.0, 0.0, smc[2:]]], [np.r_[0.0, 0.0, smc[2:]]])
-    assert both["ties"] == 100 and both["score_geomean"] == 1.0
+    assert both.ties == 100 and both.score_geomean == 1.0
     assert stats.mean_log_cost([0.0, 1.0]) == pytest.approx(math.log(stats.COST_FLOOR) / 2)
 
 
@@ -493,14 +495,14 @@ def test_a_better_geometric_mean_with_one_wreck_at_the_ceiling_is_not_better(rng
     entry = smc / 1.3
     entry[7] = 1000.0  # the cost ceiling of a surviving episode
     result = stats.compare([entry], [smc])
-    assert result["score_ci"][0] > 1.0 and result["p_value"] < 0.05  # typical: better
-    assert result["verdict"] == stats.BETTER_WORSE_TAIL
-    assert result["wrecks"] == 1 and result["tail_ratio"] < 0.5
-    assert "tail ratio" in result["verdict_reason"]
+    assert result.score_ci[0] > 1.0 and result.p_value < 0.05  # typical: better
+    assert result.verdict == stats.BETTER_WORSE_TAIL
+    assert result.wrecks == 1 and result.tail_ratio < 0.5
+    assert "tail ratio" in result.verdict_reason
     # without the wreck it is better, its tail too
     entry[7] = smc[7] / 1.3
     clean = stats.compare([entry], [smc])
-    assert clean["verdict"] == "better" and clean["tail_ratio_ci"][0] > 1.0
+    assert clean.verdict == "better" and clean.tail_ratio_ci[0] > 1.0
 
 
 def test_chattering_on_a_tenth_of_the_seeds_is_not_better(rng):
@@ -510,8 +512,8 @@ def test_chattering_on_a_tenth_of_the_seeds_is_not_better(rng):
     entry = smc / 2.33
     entry[:9] = 190.0
     result = stats.compare([entry], [smc])
-    assert result["score_geomean"] > 1.3 and result["mean_ratio"] < 0.2
-    assert result["verdict"] == stats.BETTER_WORSE_TAIL and result["wrecks"] == 9
+    assert result.score_geomean > 1.3 and result.mean_ratio < 0.2
+    assert result.verdict == stats.BETTER_WORSE_TAIL and result.wrecks == 9
 
 
 def test_failing_at_the_first_step_where_the_smc_fails_at_its_last_is_worse(rng):
@@ -523,11 +525,11 @@ def test_failing_at_the_first_step_where_the_smc_fails_at_its_last_is_worse(rng)
     flags = np.zeros(100)
     flags[:10] = 1.0
     result = stats.compare([entry], [smc], entry_failed=[flags], smc_failed=[flags])
-    assert (result["failures"], result["failures_reference"]) == (10, 10)
-    assert result["failures_entry_only"] == 10 and result["verdict"] == "worse"
+    assert (result.failures, result.failures_reference) == (10, 10)
+    assert result.failures_entry_only == 10 and result.verdict == "worse"
     # failing later than the SMC is the reference's failure, not the entry's
     late = stats.compare([smc], [entry], entry_failed=[flags], smc_failed=[flags])
-    assert late["failures_entry_only"] == 0 and late["failures_reference_only"] == 10
+    assert late.failures_entry_only == 0 and late.failures_reference_only == 10
 
 
 def test_five_agreeing_seeds_need_the_seed_level_test(rng):
@@ -536,10 +538,10 @@ def test_five_agreeing_seeds_need_the_seed_level_test(rng):
     smc = rng.lognormal(0, 0.5, 100)
     entry = [smc / r for r in (0.90, 0.96, 1.0, 0.97, 0.93)]
     result = stats.compare(entry, [smc] * 5)
-    assert result["p_value"] < 0.01 and result["seed_p"] > 0.05
-    assert result["verdict"] == "no difference" and "t-test" in result["verdict_reason"]
-    assert result["seed_ci"][0] < result["score_geomean"] < result["seed_ci"][1] < 1.001
-    assert len(result["seed_scores"]) == 5
+    assert result.p_value < 0.01 and result.seed_p > 0.05
+    assert result.verdict == "no difference" and "t-test" in result.verdict_reason
+    assert result.seed_ci[0] < result.score_geomean < result.seed_ci[1] < 1.001
+    assert len(result.seed_scores) == 5
 
 
 def test_float_noise_does_not_make_a_suite_testable():
@@ -550,12 +552,12 @@ def test_float_noise_does_not_make_a_suite_testable():
         smc = base * (1 + 1e-7 * np.arange(n))
         entry = 2 * smc
         result = stats.compare([entry], [smc])
-        assert result["deterministic"] is True and result["verdict"] == "n = 1"
+        assert result.deterministic is True and result.verdict == "n = 1"
     smc = 1.18 * (1 + 1e-3 * np.linspace(0, 1, 100))
-    assert stats.compare([smc / 1.0100025], [smc])["verdict"] == "n = 1"
+    assert stats.compare([smc / 1.0100025], [smc]).verdict == "n = 1"
     # a spread of the minimum effect or more is a sample
     smc = 1.18 * (1 + 0.02 * np.linspace(0, 1, 100))
-    assert stats.compare([smc / 1.2], [smc])["deterministic"] is False
+    assert stats.compare([smc / 1.2], [smc]).deterministic is False
 
 
 def test_one_outlier_seed_cannot_carry_a_tiny_gain_past_the_margin(rng):
@@ -563,7 +565,7 @@ def test_one_outlier_seed_cannot_carry_a_tiny_gain_past_the_margin(rng):
     entry = smc / 1.001
     entry[3] = smc[3] / 3.0  # one seed 3x better: the mean log-ratio crosses log(1.01)
     result = stats.compare([entry], [smc])
-    assert result["log_ratio_mean"] > math.log1p(stats.MIN_EFFECT)
+    assert result.log_ratio_mean > math.log1p(stats.MIN_EFFECT)
     assert stats.bootstrap_p_value(  # against 0 the bootstrap is sure
         stats.paired_bootstrap([entry], [smc]).log_ratio.low * np.ones(3)) < 1
-    assert result["p_value"] > 0.05 and result["verdict"] == "no difference"
+    assert result.p_value > 0.05 and result.verdict == "no difference"

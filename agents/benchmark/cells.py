@@ -9,12 +9,51 @@ import time
 import traceback
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, TypedDict
 
 from smc_gym.config import ConfigError
 from smc_gym.tasks import TASK_SPECS
 
+if TYPE_CHECKING:  # Python 3.10 has no typing.NotRequired; annotations are not evaluated
+    from typing_extensions import NotRequired
+
 # --- cells ---------------------------------------------------------------------------------------
+
+class EvalCell(TypedDict):
+    """One reference (a stratum) on one suite or sweep point: its episodes on the shared
+    evaluation seeds. Stored as JSON under :func:`cell_key`; ``version`` (the code and model
+    it depends on) decides whether a stored one is still valid."""
+
+    kind: Literal["eval"]
+    task: str
+    ref: str
+    scenario: str
+    env: dict[str, Any]
+    seeds: list[int]
+    controller: NotRequired[dict[str, Any]]
+    version: NotRequired[str]
+
+
+class TrainCell(TypedDict):
+    """One run folder trained (or reused) from a train config and its overrides."""
+
+    kind: Literal["train"]
+    run_dir: str
+    config: str
+    set: list[str]
+    keep_runs: NotRequired[bool]
+
+
+class ClaimCell(TypedDict):
+    """One of the paper's claims checked (:mod:`smc_gym.agents.claims.paper`)."""
+
+    kind: Literal["claim"]
+    claim: str
+    version: str
+
+
+Cell = EvalCell | TrainCell | ClaimCell
+
 
 def cell_key(cell: Mapping[str, Any]) -> str:
     """A stable name for a cell: a hash of what it computes. Its ``version`` (the code and
@@ -25,7 +64,7 @@ def cell_key(cell: Mapping[str, Any]) -> str:
     return f"{cell['kind']}-{hashlib.sha256(blob).hexdigest()[:16]}"
 
 
-def train_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
+def train_cells(cfg: Mapping[str, Any]) -> list[TrainCell]:
     out = []
     for e in cfg["entries"]:
         for s in e["strata"]:
@@ -34,7 +73,7 @@ def train_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
     return out
 
 
-def eval_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
+def eval_cells(cfg: Mapping[str, Any]) -> list[EvalCell]:
     """Every (stratum, suite) and (stratum, sweep point), the reference's included."""
     from smc_gym.agents.core.seeds import eval_seeds
 
@@ -94,7 +133,7 @@ def _ref_versions(refs: Iterable[tuple[str, str]]) -> dict[tuple[str, str], str]
     return out
 
 
-def claim_cells(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
+def claim_cells(cfg: Mapping[str, Any]) -> list[ClaimCell]:
     from smc_gym.agents.core.rollout import code_version
 
     code = code_version(roots=("smc_gym.agents.claims.paper",))

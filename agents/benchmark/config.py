@@ -7,7 +7,7 @@ import copy
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, TypedDict
 
 import jsonschema
 
@@ -15,7 +15,45 @@ from smc_gym.agents.core.seeds import MAX_BENCHMARK_TRAIN_SEED
 from smc_gym.config import ConfigError, read_yaml
 from smc_gym.tasks import TASK_SPECS
 
+if TYPE_CHECKING:  # Python 3.10 has no typing.NotRequired; annotations are not evaluated
+    from typing_extensions import NotRequired
+
 SCHEMA_VERSION = 1
+
+
+# --- the resolved records (JSON: a config is recorded in results.json and cells hash them) --------
+
+class TrainSpec(TypedDict):
+    """How a stratum's run folder is trained: a train config and its ``--set`` overrides
+    (its training seed among them)."""
+
+    config: str
+    set: list[str]
+
+
+class Stratum(TypedDict):
+    """One training seed of an entry (a baseline has one stratum): what is scored."""
+
+    #: a baseline name, a run folder or a pinned outside policy
+    ref: str
+    #: the training seed, or None (a baseline, an outside policy)
+    seed: int | None
+    #: controller overrides of a tuned baseline entry
+    controller: NotRequired[dict[str, Any]]
+    #: present when the benchmark trains the run folder itself
+    train: NotRequired[TrainSpec]
+
+
+class Entry(TypedDict):
+    """One row of the tables: a label, what kind of entry, the tasks it runs on and its
+    strata (pooled as training seeds)."""
+
+    label: str
+    kind: Literal["baseline", "agent", "run", "train", "policy"]
+    tasks: list[str]
+    strata: list[Stratum]
+
+
 #: where the shipped agents live (run folders inside the installed package)
 SHIPPED_DIR = Path(__file__).resolve().parent.parent / "shipped"
 #: the shipped benchmark configs (``configs/benchmark/*.yaml``, also inside the installed
@@ -121,7 +159,7 @@ def _resolve_path(ref: str, base: Path) -> Path:
     return p if p.is_absolute() or p.exists() else base / p
 
 
-def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> dict[str, Any]:
+def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> Entry:
     """One entry resolved to ``{label, kind, task(s), strata}``; a stratum is
     ``{"ref": baseline name, run folder or pinned outside policy, "seed": training seed or
     None, "train": ...}``."""
@@ -215,7 +253,7 @@ def _as_path(ref: str) -> str:
     return f".{os.sep}{ref}" if is_bare(ref) else ref
 
 
-def _policy_entry(raw: Mapping[str, Any], where: str, base: Path) -> dict[str, Any]:
+def _policy_entry(raw: Mapping[str, Any], where: str, base: Path) -> Entry:
     """An outside policy, loaded (and a file probed) now so that a bad one is a config error;
     its stratum is the reference pinned to the content it was loaded from, so the stored cells
     of an earlier file never stand for a new one."""

@@ -13,6 +13,7 @@ from matplotlib.ticker import NullFormatter  # noqa: E402
 
 from smc_gym.agents.core.plots import save_figure  # noqa: E402
 from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
+from smc_gym.agents.core.stats import Comparison  # noqa: E402
 from smc_gym.tasks import TASK_SPECS  # noqa: E402
 
 #: colour of a verdict in the score plots
@@ -34,12 +35,12 @@ def plot_scores(rows: list[dict], task: str, path: Path) -> None:
             r = next((r for r in rows if r["suite"] == suite and r["entry"] == e), None)
             if r is None:
                 continue
-            sc = r["score"]
-            value, color = sc["score_geomean"], VERDICT_COLORS.get(sc["verdict"], "0.45")
-            if sc.get("score_ci") is None or sc["verdict"] == "n = 1":
+            sc = Comparison.of(r["score"])
+            value, color = sc.score_geomean, VERDICT_COLORS.get(sc.verdict, "0.45")
+            if sc.score_ci is None or sc.verdict == "n = 1":
                 ax.plot([value], [y], "o", mfc="none", color=color)
                 continue
-            lo, hi = sc["score_ci"]
+            lo, hi = sc.score_ci
             ax.errorbar([value], [y], xerr=[[value - lo], [hi - value]], fmt="o", color=color,
                         capsize=3)
         ax.axvline(1.0, color="k", lw=0.8, ls="--")

@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from smc_gym.agents.core.io import atomic_write_text, strict_json
-from smc_gym.agents.core.stats import TAIL_MARGIN
+from smc_gym.agents.core.stats import TAIL_MARGIN, Comparison
 
 CSV_FIELDS = ("task", "suite", "scenario", "entry", "kind", "in_distribution", "n_strata",
               "n_episodes", "distinct_episodes", "deterministic", "failures",
@@ -76,7 +76,10 @@ def csv_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 
     out = []
     for r in rows:
-        sc, comp = r.get("score", {}), r.get("compute") or {}
+        # a cell that could not be compared has no score: its figures are empty
+        sc = r["score"] if isinstance(r.get("score"), Mapping) else (
+            r["score"].as_dict() if r.get("score") is not None else {})
+        comp = r.get("compute") or {}
         m1, m2 = TASK_SPECS[r["task"]].key_metrics
         ci, pci = sc.get("score_ci") or [None, None], sc.get("p_improve_ci") or [None, None]
         tci, sci = sc.get("tail_ratio_ci") or [None, None], sc.get("seed_ci") or [None, None]
@@ -131,14 +134,14 @@ def _order(seq: Sequence[str]) -> list[str]:
 def _strata_text(r: Mapping[str, Any]) -> str:
     n = r["n_strata"]
     per = r["n_episodes"] // max(n, 1)
-    if r.get("score", {}).get("deterministic"):
+    if getattr(r.get("score"), "deterministic", None):
         one = f"1 distinct ep. ({per} identical)"
         return one if n <= 1 else f"{n} seeds x {one}"
     return f"{per} ep." if n <= 1 else f"{n} seeds x {per} ep."
 
 
-def _won(sc: Mapping[str, Any]) -> str:
-    return f"{sc['wins']}/{sc['distinct_episodes']}"
+def _won(sc: Comparison) -> str:
+    return f"{sc.wins}/{sc.distinct_episodes}"
 
 
 def seeds_text(r: Mapping[str, Any]) -> str:
@@ -147,7 +150,7 @@ def seeds_text(r: Mapping[str, Any]) -> str:
 
     n = r["n_strata"]
     who = "baseline" if r["kind"] == "baseline" else "1 training seed"
-    if r.get("score", {}).get("deterministic"):  # no interval: nothing for noise to cover
+    if getattr(r.get("score"), "deterministic", None):  # no interval: nothing for noise to cover
         return who if n <= 1 else f"{n} training seeds"
     if n <= 1:
         return f"{who}: {EVALUATION_NOISE_ONLY}"
@@ -158,28 +161,28 @@ def seeds_text(r: Mapping[str, Any]) -> str:
 def headline(r: Mapping[str, Any]) -> str:
     """One headline cell (the format in the module docstring); no bold, no marker."""
     sc = r["score"]
-    fail = "–" if sc.get("failures") is None else sc["failures"]
-    if sc["verdict"] == "reference":
-        return f"{sc['score_geomean']:.3f} · reference · fail {fail}"
-    if sc["deterministic"]:
+    fail = "–" if sc.failures is None else sc.failures
+    if sc.verdict == "reference":
+        return f"{sc.score_geomean:.3f} · reference · fail {fail}"
+    if sc.deterministic:
         per = "" if r["n_strata"] <= 1 else f" per training seed ({r['n_strata']})"
-        head = f"{sc['score_geomean']:.3f} · n = 1{per}, no interval"
-    elif sc["score_ci"] is None:  # selected on the test episode: shown, not tested
-        head = f"{sc['score_geomean']:.3f} · no interval"
+        head = f"{sc.score_geomean:.3f} · n = 1{per}, no interval"
+    elif sc.score_ci is None:  # selected on the test episode: shown, not tested
+        head = f"{sc.score_geomean:.3f} · no interval"
     else:
-        lo, hi = sc["score_ci"]
-        head = f"{sc['score_geomean']:.3f} [{lo:.3f}, {hi:.3f}]"
-    verdict = sc["verdict"]
+        lo, hi = sc.score_ci
+        head = f"{sc.score_geomean:.3f} [{lo:.3f}, {hi:.3f}]"
+    verdict = sc.verdict
     if verdict == "n = 1":
         verdict = "not tested"
-    elif verdict == "worse" and sc.get("failures_entry_only"):
+    elif verdict == "worse" and sc.failures_entry_only:
         verdict = f"worse: fails where `{r['reference']}` does not"
-    tail = f"tail {sc['tail_ratio']:.3g}" if sc.get("tail_ratio") is not None else \
-        f"mean-ratio {sc['mean_ratio']:.3g}"
-    wrecks = f" · wrecks {sc['wrecks']}" if sc.get("wrecks") else ""
+    tail = f"tail {sc.tail_ratio:.3g}" if sc.tail_ratio is not None else \
+        f"mean-ratio {sc.mean_ratio:.3g}"
+    wrecks = f" · wrecks {sc.wrecks}" if sc.wrecks else ""
     seed_ci = ""
-    if sc.get("seed_ci"):
-        seed_ci = f" · seeds [{sc['seed_ci'][0]:.3f}, {sc['seed_ci'][1]:.3f}]"
+    if sc.seed_ci:
+        seed_ci = f" · seeds [{sc.seed_ci[0]:.3f}, {sc.seed_ci[1]:.3f}]"
     raised = sum("counted as failed" in e for e in r.get("errors", ()))
     crash = f" ({raised} evaluation{'s' if raised > 1 else ''} raised)" if raised else ""
     return (f"{head}{seed_ci} · won {_won(sc)} · fail {fail}{crash}{wrecks} · {tail} · "
@@ -224,15 +227,35 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]], ref: str, where) -> list[s
                                                             "tested) against"),
                            ("no difference", "No difference of at least 1 % shown from"),
                            ("n = 1", "One distinct episode (n = 1, not tested) against")):
-        cells = [where(r) for r in rows if r.get("score", {}).get("verdict") == verdict]
+        cells = [where(r) for r in rows if getattr(r.get("score"), "verdict", None) == verdict]
         out.append(f"{title} `{ref}`: " + (", ".join(cells) if cells else "none") + ".")
     return out
+
+
+def typed(result: Mapping[str, Any]) -> dict[str, Any]:
+    """``result`` with each row's and rival's ``score`` a :class:`Comparison` (a result read
+    back from ``results.json`` holds their JSON records)."""
+    def rows(rs):
+        return [{**r, "score": Comparison.of(r["score"])} if "score" in r else r for r in rs]
+    return {**result, "rows": rows(result.get("rows", [])),
+            "rivals": rows(result.get("rivals", []))}
+
+
+def records(result: Mapping[str, Any]) -> dict[str, Any]:
+    """``result`` as JSON records: each row's and rival's :class:`Comparison` as its
+    :meth:`~Comparison.as_dict` (the inverse of :func:`typed`)."""
+    def rows(rs):
+        return [{**r, "score": r["score"].as_dict()} if isinstance(r.get("score"), Comparison)
+                else r for r in rs]
+    return {**result, "rows": rows(result.get("rows", [])),
+            "rivals": rows(result.get("rivals", []))}
 
 
 def markdown(result: Mapping[str, Any]) -> str:
     from smc_gym.agents.core.stats import MIN_TRAINING_SEEDS
     from smc_gym.tasks import TASK_SPECS
 
+    result = typed(result)
     cfg = result["config"]
     ref = cfg["reference"]
     lines = [f"# Benchmark `{cfg['name']}`", ""]
@@ -260,8 +283,8 @@ def markdown(result: Mapping[str, Any]) -> str:
         cell = {(r["entry"], r["suite"]): r for r in rows}
         best = {}
         for s in suites:
-            scored = [(r["score"]["score_geomean"], r["entry"]) for r in rows
-                      if r["suite"] == s and r.get("score", {}).get("verdict") == "better"]
+            scored = [(r["score"].score_geomean, r["entry"]) for r in rows
+                      if r["suite"] == s and getattr(r.get("score"), "verdict", None) == "better"]
             if scored:
                 best[s] = max(scored)[1]
         lines += [f"## {task}", "", "| entry | " + " | ".join(f"`{s}`" for s in suites)
@@ -302,9 +325,9 @@ def markdown(result: Mapping[str, Any]) -> str:
             c, sc = r["metrics"]["cost"], r["score"]
             lines.append(f"| `{r['entry']}` | `{r['suite']}` | {_strata_text(r)} | "
                          f"{_fmt(c['mean'])} | {_fmt(c['iqm'])} | "
-                         f"{_fmt(sc['cost_worst_decile'])} | {_fmt(_metric_mean(r, m1))} | "
+                         f"{_fmt(sc.cost_worst_decile)} | {_fmt(_metric_mean(r, m1))} | "
                          f"{_fmt(_metric_mean(r, m2))} | {r['failures']} | {_won(sc)} | "
-                         f"{_fmt(sc['p_holm'], 2)} | {sc['verdict']} |")
+                         f"{_fmt(sc.p_holm, 2)} | {sc.verdict} |")
         comp = [r for r in rows if r.get("compute")]
         if comp:
             lines += ["", "| learned entry | training runs | env steps per run | wall-clock s "
@@ -473,6 +496,6 @@ def sweep_cell(p: Mapping[str, Any]) -> str:
 def write_all(out_dir: Path, result: Mapping[str, Any]) -> None:
     """``results.json``, ``results.csv`` and ``results.md`` in ``out_dir`` (each atomically)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out_dir / "results.json", strict_json(result, indent=1) + "\n")
+    atomic_write_text(out_dir / "results.json", strict_json(records(result), indent=1) + "\n")
     atomic_write_text(out_dir / "results.csv", to_csv(result["rows"]))
     atomic_write_text(out_dir / "results.md", markdown(result))

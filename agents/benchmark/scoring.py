@@ -184,7 +184,7 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
                 row["compute"] = dict(compute)
                 if "score" in block and compute["cpu_seconds"] > 0:
                     row["compute"]["score_per_cpu_minute"] = (
-                        block["score"]["score_geomean"] / (compute["cpu_minutes_per_run"]))
+                        block["score"].score_geomean / (compute["cpu_minutes_per_run"]))
             rows.append(row)
     # one Holm family for every verdict the report prints: its tables, sweeps and rivals
     families: dict[str, list[dict[str, Any]]] = {}
@@ -222,7 +222,7 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
             for p in c["points"]:
                 sc = p.pop("_score")
                 if sc is not None:
-                    p.update({k: sc[k] for k in SWEEP_SCORE_KEYS})
+                    p.update({k: getattr(sc, k) for k in SWEEP_SCORE_KEYS})
     rival_tables = {task: summary[f"rivals {task}"]
                     for task in dict.fromkeys(r["task"] for r in rivals)}
     return {"rows": rows, "tables": tables, "sweeps": sweeps, "rivals": rivals,

@@ -82,7 +82,7 @@ def _timeseries_jobs(cfg: Mapping[str, Any], agg: Mapping[str, Any], plots: Path
                 and r["suite"] == suite["name"] and r["entry"] in learned and "score" in r]
         if not rows:
             continue
-        best = max(rows, key=lambda r: r["score"]["score_geomean"])
+        best = max(rows, key=lambda r: r["score"].score_geomean)
         jobs.append({"plot": "timeseries", "task": suite["task"], "reference": cfg["reference"],
                      "ref": learned[best["entry"]]["strata"][0]["ref"], "label": best["entry"],
                      "scenario": suite["scenario"], "env": suite["env"],

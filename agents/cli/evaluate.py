@@ -18,6 +18,7 @@ failure count, and the SMC on the same seeds is the reference (``--no-reference`
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from smc_gym.agents.cli._common import (
     StagedOutputs,
@@ -29,6 +30,12 @@ from smc_gym.agents.cli._common import (
     output_path,
     overrides,
 )
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+    from typing import Any
+
+    from smc_gym.agents.core.stats import Comparison
 
 HELP = "score a run folder, a baseline or an outside policy on the evaluation seeds"
 
@@ -124,15 +131,19 @@ def _torch_threads(n: int, may_import: bool) -> None:
         torch.set_num_threads(n)
 
 
-def score_line(sc: dict) -> str:
-    """The benchmark's headline figures of one comparison, as one line."""
-    ci = sc["score_ci"]
+def score_line(sc: Comparison | Mapping[str, Any]) -> str:
+    """The benchmark's headline figures of one comparison (or its JSON record), as one
+    line."""
+    from smc_gym.agents.core.stats import Comparison
+
+    sc = Comparison.of(sc)
+    ci = sc.score_ci
     interval = f" [{ci[0]:.4g}, {ci[1]:.4g}]" if ci else " (n = 1, no interval)"
-    return (f"geometric mean {sc['score_geomean']:.4g}{interval}, share of seeds won "
-            f"{sc['p_improve']:.4g} ({sc['wins']} won, {sc['ties']} tied of "
-            f"{sc['distinct_episodes']} distinct episodes), {sc['failures']} failures "
-            f"({sc['failures_reference']} for the SMC), mean-ratio {sc['mean_ratio']:.4g}: "
-            f"{sc['verdict']}" + (f" ({sc['interval_covers']})" if sc["interval_covers"] else ""))
+    return (f"geometric mean {sc.score_geomean:.4g}{interval}, share of seeds won "
+            f"{sc.p_improve:.4g} ({sc.wins} won, {sc.ties} tied of "
+            f"{sc.distinct_episodes} distinct episodes), {sc.failures} failures "
+            f"({sc.failures_reference} for the SMC), mean-ratio {sc.mean_ratio:.4g}: "
+            f"{sc.verdict}" + (f" ({sc.interval_covers})" if sc.interval_covers else ""))
 
 
 def _write_all(trajs, tmp: str) -> None:

@@ -114,9 +114,11 @@ analogue. The price is somewhat worse coverage than BCa for small, skewed sample
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -182,6 +184,88 @@ class PairedBootstrap(NamedTuple):
     p_improve: Estimate  #: share of seeds won and its interval
     p_value: float  #: two-sided, from the bootstrap distribution of the mean log-ratio
     method: str
+
+
+@dataclass
+class Comparison:
+    """One entry against the reference on shared seeds (:func:`compare`; every figure is
+    defined in the module docstring). :func:`apply_holm` sets ``p_holm``, ``comparisons``,
+    ``alpha`` and the verdict of a family's comparisons; :meth:`as_dict` is the JSON record
+    (``results.json``'s ``score``)."""
+
+    #: strata (training seeds) and episodes behind the comparison
+    n_strata: int
+    n_episodes: int
+    episodes_per_stratum: list[int]
+    #: one distinct episode per stratum (the reference's costs span < DETERMINISTIC_WIDTH)
+    deterministic: bool
+    distinct_episodes: int
+    #: the score: geometric mean of cost_ref / cost_entry, its log and its interval
+    score_geomean: float
+    log_ratio_mean: float
+    #: share of seeds won (ties half) and its interval; episodes won, tied, wrecked
+    p_improve: float
+    wins: int
+    ties: int
+    wrecks: int
+    #: tail figures: ratio of mean costs, each side's CVaR at 10 % and their ratio
+    mean_ratio: float
+    cost_worst_decile: float
+    cost_worst_decile_reference: float
+    tail_ratio: float
+    #: the smallest p-value the bootstrap can give
+    p_floor: float
+    #: enough training seeds for a claim about a learning method
+    method_claim: bool
+    reference: bool
+    selected_on_test: bool
+    #: settings
+    confidence: float
+    n_resamples: int
+    seed: int
+    alpha: float
+    min_effect: float
+    tail_margin: float = TAIL_MARGIN
+    min_training_seeds: int = MIN_TRAINING_SEEDS
+    score_ci: list[float] | None = None
+    p_improve_ci: list[float] | None = None
+    tail_ratio_ci: list[float] | None = None
+    #: failed episodes of each side, and where only one side failed (or failed earlier)
+    failures: int | None = None
+    failures_reference: int | None = None
+    failures_entry_only: int | None = None
+    failures_reference_only: int | None = None
+    #: the test: its p-value against the margin, Holm-adjusted over ``comparisons``
+    p_value: float | None = None
+    p_holm: float | None = None
+    comparisons: int = 0
+    #: the training seeds as the sample: per-seed scores, their t-interval and t-test
+    seed_scores: list[float] | None = None
+    seed_ci: list[float] | None = None
+    seed_p: float | None = None
+    verdict: str = ""
+    verdict_reason: str = ""
+    interval_covers: str | None = None
+    method: str | None = None
+
+    @property
+    def tested(self) -> bool:
+        """Part of a Holm family: not the reference's own row, and a p-value to adjust."""
+        return not self.reference and self.p_value is not None
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, record: Mapping[str, Any]) -> Comparison:
+        """The comparison a JSON record (:meth:`as_dict`, ``results.json``) holds."""
+        return cls(**{f.name: record[f.name] for f in dataclasses.fields(cls) if f.name in record})
+
+    @classmethod
+    def of(cls, score: Comparison | Mapping[str, Any] | None) -> Comparison | None:
+        """``score`` as a :class:`Comparison`: as it is, read from its JSON record, or
+        ``None`` (a cell that could not be compared)."""
+        return score if score is None or isinstance(score, cls) else cls.from_dict(score)
 
 
 def log_ratios(entry_costs: ArrayLike, smc_costs: ArrayLike) -> np.ndarray:
@@ -436,9 +520,9 @@ def compare(
     seed: int = DEFAULT_SEED,
     alpha: float = ALPHA,
     min_effect: float = MIN_EFFECT,
-) -> dict[str, Any]:
-    """One entry against the SMC on shared seeds, as a JSON-able dict (a family of one test;
-    :func:`apply_holm` makes a table's verdicts).
+) -> Comparison:
+    """One entry against the SMC on shared seeds, a :class:`Comparison` (a family of one
+    test; :func:`apply_holm` makes a table's verdicts).
 
     Stratum ``k`` of the SMC's costs holds the SMC's costs on the seeds of the entry's stratum
     ``k`` (same length); ``entry_failed`` / ``smc_failed`` are failure flags in the same shape
@@ -448,16 +532,9 @@ def compare(
     that differ from the test's by sensor noise only (a training scenario that samples no
     parameter, scored on itself): its score is shown, with no test and no verdict.
 
-    Keys (definitions in the module docstring): ``n_strata``, ``n_episodes``,
-    ``episodes_per_stratum``, ``deterministic``, ``distinct_episodes``, ``score_geomean``,
-    ``log_ratio_mean``, ``score_ci`` ``[low, high]`` or ``None``, ``p_improve``,
-    ``p_improve_ci`` or ``None``, ``wins``, ``ties``, ``mean_ratio``, ``cost_worst_decile``,
-    ``cost_worst_decile_reference``, ``failures``, ``failures_reference``,
-    ``failures_entry_only``, ``failures_reference_only``, ``p_value`` (``None`` if untested),
-    ``p_holm``, ``comparisons``, ``p_floor``, ``verdict``, ``verdict_reason``,
-    ``interval_covers``, ``method``, ``method_claim``, ``reference``, and the settings
-    ``confidence``, ``n_resamples``, ``seed``, ``alpha``, ``min_effect``,
-    ``min_training_seeds``.
+    Intervals (``score_ci``, ``p_improve_ci``, ``tail_ratio_ci``) are ``[low, high]``, or
+    ``None`` where nothing is tested (n = 1, selected on the test episode); ``p_value`` is
+    ``None`` if untested.
     """
     _check_confidence(confidence)
     _check_n_resamples(n_resamples)
@@ -486,47 +563,32 @@ def compare(
     value_w = float(np.mean([np.mean((e < s) + 0.5 * (e == s)) for e, s in zip(entry, smc)]))
     tail_e, tail_s = cvar(e_all), cvar(s_all)
     margin = math.log1p(min_effect)
-    out: dict[str, Any] = {
-        "n_strata": n_strata,
-        "n_episodes": n_episodes,
-        "episodes_per_stratum": [len(e) for e in entry],
-        "deterministic": deterministic,
-        "distinct_episodes": n_strata if deterministic else n_episodes,
-        "score_geomean": math.exp(value_d),
-        "log_ratio_mean": value_d,
-        "score_ci": None,
-        "p_improve": value_w,
-        "p_improve_ci": None,
-        "wins": int(np.count_nonzero(e_all < s_all)),
-        "ties": int(np.count_nonzero(e_all == s_all)),
-        "wrecks": int(np.count_nonzero(e_all > WRECK_FACTOR * s_all)),
-        "mean_ratio": float(np.mean([s.mean() for s in smc]) / np.mean([e.mean() for e in entry])),
-        "cost_worst_decile": tail_e,
-        "cost_worst_decile_reference": tail_s,
-        "tail_ratio": tail_s / tail_e,
-        "tail_ratio_ci": None,
-        "failures": None, "failures_reference": None,
-        "failures_entry_only": None, "failures_reference_only": None,
-        "p_value": None,
-        "p_holm": None,
-        "comparisons": 0,
-        "p_floor": 2.0 / (int(n_resamples) + 1),
-        "seed_scores": None, "seed_ci": None, "seed_p": None,
-        "verdict": "",
-        "verdict_reason": "",
-        "interval_covers": None,
-        "method": None,
-        "method_claim": n_strata >= MIN_TRAINING_SEEDS,
-        "reference": bool(reference),
-        "selected_on_test": bool(selected_on_test),
-        "confidence": float(confidence),
-        "n_resamples": int(n_resamples),
-        "seed": int(seed),
-        "alpha": float(alpha),
-        "min_effect": float(min_effect),
-        "tail_margin": TAIL_MARGIN,
-        "min_training_seeds": MIN_TRAINING_SEEDS,
-    }
+    out = Comparison(
+        n_strata=n_strata,
+        n_episodes=n_episodes,
+        episodes_per_stratum=[len(e) for e in entry],
+        deterministic=deterministic,
+        distinct_episodes=n_strata if deterministic else n_episodes,
+        score_geomean=math.exp(value_d),
+        log_ratio_mean=value_d,
+        p_improve=value_w,
+        wins=int(np.count_nonzero(e_all < s_all)),
+        ties=int(np.count_nonzero(e_all == s_all)),
+        wrecks=int(np.count_nonzero(e_all > WRECK_FACTOR * s_all)),
+        mean_ratio=float(np.mean([s.mean() for s in smc]) / np.mean([e.mean() for e in entry])),
+        cost_worst_decile=tail_e,
+        cost_worst_decile_reference=tail_s,
+        tail_ratio=tail_s / tail_e,
+        p_floor=2.0 / (int(n_resamples) + 1),
+        method_claim=n_strata >= MIN_TRAINING_SEEDS,
+        reference=bool(reference),
+        selected_on_test=bool(selected_on_test),
+        confidence=float(confidence),
+        n_resamples=int(n_resamples),
+        seed=int(seed),
+        alpha=float(alpha),
+        min_effect=float(min_effect),
+    )
     if flags is not None:
         fe = np.concatenate([pick(f) for f in flags[0]])
         fs = np.concatenate([pick(f) for f in flags[1]])
@@ -534,13 +596,15 @@ def compare(
         # before the reference on the same seed is failing where the reference had not
         earlier = fe & fs & (e_all > s_all)
         later = fe & fs & (e_all < s_all)
-        out.update(failures=int(fe.sum()), failures_reference=int(fs.sum()),
-                   failures_entry_only=int(np.count_nonzero((fe & ~fs) | earlier)),
-                   failures_reference_only=int(np.count_nonzero((fs & ~fe) | later)))
+        out = dataclasses.replace(
+            out, failures=int(fe.sum()), failures_reference=int(fs.sum()),
+            failures_entry_only=int(np.count_nonzero((fe & ~fs) | earlier)),
+            failures_reference_only=int(np.count_nonzero((fs & ~fe) | later)))
     if reference:
-        out.update(score_geomean=1.0, log_ratio_mean=0.0, score_ci=[1.0, 1.0],
-                   p_improve=0.5, p_improve_ci=[0.5, 0.5], mean_ratio=1.0, tail_ratio=1.0,
-                   tail_ratio_ci=[1.0, 1.0], wrecks=0)
+        out = dataclasses.replace(
+            out, score_geomean=1.0, log_ratio_mean=0.0, score_ci=[1.0, 1.0], p_improve=0.5,
+            p_improve_ci=[0.5, 0.5], mean_ratio=1.0, tail_ratio=1.0, tail_ratio_ci=[1.0, 1.0],
+            wrecks=0)
     elif not deterministic and not selected_on_test:
         crossed = _one_size(entry)
         boot = paired_bootstrap(entry, smc, confidence=confidence, n_resamples=n_resamples,
@@ -548,59 +612,59 @@ def compare(
         tail = np.quantile(tail_bootstrap(entry, smc, n_resamples=n_resamples, seed=seed,
                                           crossed=crossed),
                            [(1.0 - confidence) / 2.0, (1.0 + confidence) / 2.0])
-        out.update(score_ci=[math.exp(boot.log_ratio.low), math.exp(boot.log_ratio.high)],
-                   p_improve_ci=[boot.p_improve.low, boot.p_improve.high],
-                   tail_ratio_ci=[math.exp(float(tail[0])), math.exp(float(tail[1]))],
-                   p_value=boot.p_value, p_holm=boot.p_value, comparisons=1,
-                   method=boot.method,
-                   interval_covers=(EVALUATION_NOISE_ONLY if n_strata == 1 else
-                                    "training seeds and evaluation episodes"))
+        out = dataclasses.replace(
+            out, score_ci=[math.exp(boot.log_ratio.low), math.exp(boot.log_ratio.high)],
+            p_improve_ci=[boot.p_improve.low, boot.p_improve.high],
+            tail_ratio_ci=[math.exp(float(tail[0])), math.exp(float(tail[1]))],
+            p_value=boot.p_value, p_holm=boot.p_value, comparisons=1, method=boot.method,
+            interval_covers=(EVALUATION_NOISE_ONLY if n_strata == 1 else
+                             "training seeds and evaluation episodes"))
         if n_strata >= 2:
-            out.update(seed_level([np.log(s) - np.log(e) for e, s in zip(entry, smc)],
-                                  confidence=confidence, margin=margin))
-    out["verdict"], out["verdict_reason"] = decide(out)
+            out = dataclasses.replace(out, **seed_level(
+                [np.log(s) - np.log(e) for e, s in zip(entry, smc)], confidence=confidence,
+                margin=margin))
+    out.verdict, out.verdict_reason = decide(out)
     return out
 
 
-def decide(result: dict[str, Any], p_adjusted: float | None = None) -> tuple[str, str]:
+def decide(result: Comparison, p_adjusted: float | None = None) -> tuple[str, str]:
     """The verdict of one comparison and why (rules in the module docstring);
     ``p_adjusted`` defaults to the result's ``p_holm``."""
-    if result["reference"]:
+    if result.reference:
         return "reference", "the reference itself"
-    only = result.get("failures_entry_only")
+    only = result.failures_entry_only
     if only:
         return "worse", (f"fails on {only} episode{'s' if only > 1 else ''} where the reference "
                          f"does not (or earlier)")
-    if result["deterministic"]:
+    if result.deterministic:
         return "n = 1", "one distinct episode per training seed: not tested"
-    if result.get("selected_on_test"):
+    if result.selected_on_test:
         return SELECTED_ON_TEST, ("trained on this scenario, which samples no parameter: its "
                                   "validation episodes were the test episode up to sensor "
                                   "noise; not tested")
-    p = result["p_holm"] if p_adjusted is None else p_adjusted
-    alpha, min_effect = result["alpha"], result["min_effect"]
-    m = result["comparisons"]
+    p = result.p_holm if p_adjusted is None else p_adjusted
+    alpha, min_effect = result.alpha, result.min_effect
+    m = result.comparisons
     where = f"Holm-adjusted over {m}" if m > 1 else "one comparison"
     if p >= alpha:
         return "no difference", (f"p = {p:.2g} >= {alpha:g} ({where}) against a {min_effect:.0%} "
                                  f"margin")
-    seed_p = result.get("seed_p")
-    if result["n_strata"] >= 2 and seed_p is not None and seed_p >= alpha:
-        return "no difference", (f"p = {p:.2g} ({where}), but the {result['n_strata']} training "
-                                 f"seeds' t-test gives p = {seed_p:.2g} >= {alpha:g}")
-    if result["log_ratio_mean"] < 0:
+    if result.n_strata >= 2 and result.seed_p is not None and result.seed_p >= alpha:
+        return "no difference", (f"p = {p:.2g} ({where}), but the {result.n_strata} training "
+                                 f"seeds' t-test gives p = {result.seed_p:.2g} >= {alpha:g}")
+    if result.log_ratio_mean < 0:
         return "worse", f"p = {p:.2g} < {alpha:g} ({where}) against a {min_effect:.0%} margin"
-    low = result["tail_ratio_ci"][0]
-    if low >= 1.0 / (1.0 + result.get("tail_margin", TAIL_MARGIN)):
+    low, high = result.tail_ratio_ci
+    if low >= 1.0 / (1.0 + result.tail_margin):
         return "better", f"p = {p:.2g} < {alpha:g} ({where}); tail not worse"
     why = (f"p = {p:.2g} < {alpha:g} ({where}), but the tail ratio is "
-           f"{result['tail_ratio']:.3g} [{low:.3g}, {result['tail_ratio_ci'][1]:.3g}]")
-    if result["tail_ratio"] < 1.0:
+           f"{result.tail_ratio:.3g} [{low:.3g}, {high:.3g}]")
+    if result.tail_ratio < 1.0:
         return BETTER_WORSE_TAIL, why
     return BETTER_UNSURE_TAIL, why
 
 
-def apply_holm(results: Sequence[dict[str, Any]], alpha: float = ALPHA) -> dict[str, Any]:
+def apply_holm(results: Sequence[Comparison], alpha: float = ALPHA) -> dict[str, Any]:
     """Make ``results`` (one table's comparisons) one Holm family, in place: sets ``p_holm``,
     ``comparisons``, ``alpha``, ``verdict`` and ``verdict_reason`` of each; the reference and
     untested (``p_value`` None) results are left out of the family. Returns the family's
@@ -608,21 +672,21 @@ def apply_holm(results: Sequence[dict[str, Any]], alpha: float = ALPHA) -> dict[
     verdict counts."""
     if not 0.0 < alpha < 1.0:
         raise ValueError(f"alpha must be in (0, 1), got {alpha!r}")
-    tested = [r for r in results if not r["reference"] and r["p_value"] is not None]
-    adjusted = holm([r["p_value"] for r in tested])
+    tested = [r for r in results if r.tested]
+    adjusted = holm([r.p_value for r in tested])
     for r, p in zip(tested, adjusted, strict=True):
-        r.update(p_holm=p, comparisons=len(tested), alpha=float(alpha))
+        r.p_holm, r.comparisons = p, len(tested)
     for r in results:
-        r["alpha"] = float(alpha)
-        r["verdict"], r["verdict_reason"] = decide(r)
-    counts = {v: sum(r["verdict"] == v for r in results) for v in VERDICTS}
-    floors = [r["p_floor"] for r in tested]
+        r.alpha = float(alpha)
+        r.verdict, r.verdict_reason = decide(r)
+    counts = {v: sum(r.verdict == v for r in results) for v in VERDICTS}
+    floors = [r.p_floor for r in tested]
     return {"comparisons": len(tested), "alpha": float(alpha), "correction": "holm",
-            "min_effect": (tested[0]["min_effect"] if tested else MIN_EFFECT),
+            "min_effect": (tested[0].min_effect if tested else MIN_EFFECT),
             "p_floor": max(floors) if floors else None, "verdicts": counts}
 
 
-def apply_holm_report(families: dict[str, Sequence[dict[str, Any]]],
+def apply_holm_report(families: dict[str, Sequence[Comparison]],
                       alpha: float = ALPHA) -> dict[str, dict[str, Any]]:
     """Every verdict a report prints as one Holm family (its tables, sweeps and head-to-head
     tables together), in place; returns each named table's summary: :func:`apply_holm`'s for
@@ -631,9 +695,9 @@ def apply_holm_report(families: dict[str, Sequence[dict[str, Any]]],
     whole = apply_holm([r for rows in families.values() for r in rows], alpha)
     out = {}
     for name, rows in families.items():
-        tested = [r for r in rows if not r["reference"] and r["p_value"] is not None]
-        out[name] = {**whole, "family": "report", "table_comparisons": len(tested),
-                     "verdicts": {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}}
+        out[name] = {**whole, "family": "report",
+                     "table_comparisons": sum(r.tested for r in rows),
+                     "verdicts": {v: sum(r.verdict == v for r in rows) for v in VERDICTS}}
     return out
 
 
@@ -763,5 +827,6 @@ def summarize(metrics: Sequence[dict[str, Any]],
         if len(metrics) >= MIN_EPISODES:
             out["score"] = compare(cost, ref,
                                    entry_failed=[bool(m["failed"]) for m in metrics],
-                                   smc_failed=[bool(m["failed"]) for m in reference])
+                                   smc_failed=[bool(m["failed"]) for m in reference]
+                                   ).as_dict()  # a summary is a JSON record (eval.json)
     return out
