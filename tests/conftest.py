@@ -33,7 +33,7 @@ KINDS = {
     "training": ["test_residual.py", "test_sb3_vec.py", "test_team.py", "test_train.py"],
     # the red-team panels and the golden episodes run many full episodes: integration too
     "integration": ["test_bad_inputs.py", "test_benchmark.py", "test_bilateral_cli.py",
-                    "test_bilateral_gaming.py", "test_claims.py", "test_cli.py",
+                    "test_bilateral_gaming.py", "test_budgets.py", "test_claims.py", "test_cli.py",
                     "test_contact_gaming.py", "test_eval_engine.py", "test_golden.py",
                     "test_outside_policies.py", "test_piezo_gaming.py",
                     "test_reward_mirrors_cost.py", "test_rivals.py", "test_rough_edges.py",

@@ -317,8 +317,15 @@ def _level_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
     return {"episodes": len(evaluate_reference(**job))}
 
 
+def _study_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
+    from smc_gym.agents.benchmark.budgets import run_study
+
+    return run_study(cell)
+
+
 _CELL_KINDS: dict[str, Callable[[Mapping[str, Any]], dict[str, Any]]] = {
-    "eval": _eval_cell, "train": _train_cell, "claim": _claim_cell, "level": _level_cell}
+    "eval": _eval_cell, "train": _train_cell, "claim": _claim_cell, "level": _level_cell,
+    "study": _study_cell}
 
 
 class CellStore:

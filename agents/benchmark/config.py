@@ -117,6 +117,8 @@ SCHEMA: dict[str, Any] = {
         # tested against head to head, on the same seeds
         "rivals": {"type": "array", "items": {"type": "string", "minLength": 1},
                    "uniqueItems": True},
+        # both sides tuned at several CPU budgets (smc_gym.agents.benchmark.budgets)
+        "budgets": {"type": "object"},
     },
 }
 DEFAULTS = {"description": "", "reference": "smc", "episodes": 100, "suites": [], "sweeps": [],
@@ -159,7 +161,7 @@ def _resolve_path(ref: str, base: Path) -> Path:
     return p if p.is_absolute() or p.exists() else base / p
 
 
-def _entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> Entry:
+def resolve_entry(raw: Mapping[str, Any], i: int, base: Path, runs_dir: Path) -> Entry:
     """One entry resolved to ``{label, kind, task(s), strata}``; a stratum is
     ``{"ref": baseline name, run folder or pinned outside policy, "seed": training seed or
     None, "train": ...}``."""
@@ -378,7 +380,7 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
                        "values": list(s["values"]), "env": dict(s.get("env", {})),
                        "train_range": s.get("train_range"),
                        "episodes": s.get("episodes", cfg["episodes"])})
-    entries = [_entry(e, i, base, Path(runs_dir)) for i, e in enumerate(cfg["entries"])]
+    entries = [resolve_entry(e, i, base, Path(runs_dir)) for i, e in enumerate(cfg["entries"])]
     for i, e in enumerate(entries):
         if e["label"] == cfg["reference"] and not (
                 e["kind"] == "baseline" and e["strata"][0]["ref"] == cfg["reference"]
@@ -390,7 +392,19 @@ def resolve(raw: Any, base: str | Path = ".", runs_dir: str | Path = "runs") -> 
         dup = next(x for x in labels if labels.count(x) > 1)
         raise ConfigError(f"entries: two entries are labelled {dup!r}; give one a label")
     _check_rivals(cfg["rivals"], entries, cfg["reference"])
-    cfg.update(suites=suites, sweeps=sweeps, entries=entries)
+    cfg.update(suites=suites, sweeps=sweeps, entries=entries, pairs=[])
+    if "budgets" in cfg:
+        from smc_gym.agents.benchmark import budgets
+        from smc_gym.agents.learning.config import _validate as validate_block
+
+        validate_block(cfg["budgets"], budgets.SCHEMA, prefix="budgets.")
+        cfg["budgets"] = budgets.resolve(cfg["budgets"], cfg["name"], base, Path(runs_dir))
+        taken = set(labels)
+        for side in cfg["budgets"]["sides"]:
+            for m in cfg["budgets"]["cpu_minutes"]:
+                if budgets.level_label(side["label"], m) in taken:
+                    raise ConfigError(f"budgets.sides: {budgets.level_label(side['label'], m)!r} "
+                                      f"is also an entry's label")
     return cfg
 
 

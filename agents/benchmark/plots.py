@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
+from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
 
 from smc_gym.agents.core.plots import save_figure  # noqa: E402
 from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
@@ -114,3 +114,63 @@ def plot_degradation(sweep: dict, path: Path) -> None:
 def plot_overlay(trajs: list[Trajectory], path: Path) -> None:
     """Two or more controllers on the same seed, as the task draws them (``TaskSpec.overlay``)."""
     save_figure(TASK_SPECS[trajs[0].meta["task"]].overlay(trajs), path)
+
+
+def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task: str,
+                 path: Path) -> None:
+    """Score against CPU budget per side, one panel per suite (log axes; 95 % intervals):
+    top, every side against the reference; bottom, each learner head to head with the rival
+    tuned with the same budget (1 = parity). Filled markers are significant verdicts."""
+    import re
+
+    def level(label: str) -> tuple[str, float] | None:
+        m = re.fullmatch(r"(.+)@([0-9.e+-]+)min", label)
+        return (m.group(1), float(m.group(2))) if m else None
+
+    rows = [r for r in rows if r["task"] == task and "score" in r and level(r["entry"])]
+    pairs = [r for r in rivals if r["task"] == task and "score" in r and level(r["entry"])
+             and level(r["reference"])]
+    suites = list(dict.fromkeys(r["suite"] for r in rows))
+    sides = list(dict.fromkeys(level(r["entry"])[0] for r in rows))
+    colors = {s: f"C{i}" for i, s in enumerate(sides)}
+    fig, axes = plt.subplots(2, len(suites), figsize=(3.4 * len(suites) + 1.6, 6.4),
+                             sharex=True, squeeze=False, constrained_layout=True)
+    for col, suite in enumerate(suites):
+        for row, data, ylabel in ((0, rows, "score against the reference"),
+                                  (1, pairs, "head to head with the rival\nat the same budget")):
+            ax = axes[row][col]
+            for side in sides:
+                pts = sorted(((level(r["entry"])[1], Comparison.of(r["score"])) for r in data
+                              if r["suite"] == suite and level(r["entry"])[0] == side),
+                             key=lambda p: p[0])
+                if not pts:
+                    continue
+                x = np.array([p[0] for p in pts])
+                y = np.array([p[1].score_geomean for p in pts])
+                ci = np.array([p[1].score_ci or [v, v] for p, v in zip(pts, y)])
+                ax.fill_between(x, ci[:, 0], ci[:, 1], color=colors[side], alpha=0.15, lw=0)
+                ax.plot(x, y, "-", color=colors[side], label=side)
+                sig = np.array([p[1].verdict in ("better", "worse") for p in pts])
+                ax.plot(x[sig], y[sig], "o", color=colors[side])
+                ax.plot(x[~sig], y[~sig], "o", mfc="white", color=colors[side])
+            ax.axhline(1.0, color="k", lw=0.8, ls="--")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            budgets = sorted({lv["cpu_minutes"] for lv in levels})
+            ax.set_xticks(budgets, [f"{m:g}" for m in budgets])
+            ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+            ax.yaxis.set_minor_formatter(NullFormatter())
+            ax.grid(alpha=0.3, which="both")
+            if row == 0:
+                ax.set_title(suite, fontsize=10)
+            else:
+                ax.set_xlabel("budget per side [CPU-min]")
+            if col == 0:
+                ax.set_ylabel(ylabel, fontsize=9)
+    axes[0][0].legend(fontsize=8)
+    spent = {(lv["side"], lv["cpu_minutes"]): lv for lv in levels}
+    fig.suptitle(f"{task}: score against CPU budget,\nboth sides tuned at each budget "
+                 f"({len({k[0] for k in spent})} sides)\nfilled: significant (Holm over the "
+                 f"report); band: 95 % interval", fontsize=9)
+    save_figure(fig, path)

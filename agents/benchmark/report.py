@@ -342,6 +342,8 @@ def markdown(result: Mapping[str, Any]) -> str:
                              f"{_fmt(c['seconds'] / c['runs'])} | "
                              f"{_fmt(c['cpu_seconds'] / c['runs'])} | {per} |")
         lines.append("")
+    if cfg.get("budgets"):
+        lines += budget_lines(cfg, result)
     lines += _rival_lines(result.get("rivals", []), result.get("rival_tables", {}))
     for sw in result["sweeps"]:
         extra = ", ".join(f"{k} = {v}" for k, v in sw.get("env", {}).items())
@@ -389,6 +391,57 @@ def markdown(result: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]:
+    """The budget axis (:mod:`smc_gym.agents.benchmark.budgets`): what each side spent and
+    chose at each budget, and per suite the smallest budget at which a learner beats the
+    rival tuned with the same budget."""
+    import math
+
+    from smc_gym.agents.benchmark.budgets import level_label, smallest_winning_budget
+
+    b = cfg["budgets"]
+    task = b["sides"][0]["task"]
+    comp = {r["entry"]: r.get("compute") for r in result["rows"] if r.get("compute")}
+    budgets = ", ".join(f"{m:g}" for m in b["cpu_minutes"])
+    lines = [f"## Score against budget ({task})", "",
+             f"Each side tuned by `smc-gym tune` at each budget ({budgets} CPU-min), one "
+             f"trial at a time: the choice at a budget is the best complete trial among the "
+             f"trials that fit in it. A budget counts the CPU-s of the tuning trials, "
+             f"validation included, each measured in the process that ran it. A learner's "
+             f"chosen config (its trial length included) is trained again on training seeds "
+             f"{', '.join(map(str, b['seeds']))} to score it (`<side>@<budget>min` rows above); "
+             f"that measurement is not charged to the budget, and its CPU-s per run are shown. "
+             f"Each learner meets `{b['rival']}` tuned with the same budget head to head (below). "
+             f"Plot: `budgets_{task}.png`.", "",
+             "| side | budget | CPU-s spent | trials | chosen trial | its validation cost | "
+             "its env steps | re-training CPU-s per run | highest 1-min load |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for lv in cfg.get("budget_levels", []):
+        c = comp.get(lv.get("entry") or "")
+        load_text = _fmt(lv.get("max_load"), 2)
+        if lv.get("entry") is None:
+            lines.append(f"| `{lv['side']}` | {lv['cpu_minutes']:g} CPU-min | "
+                         f"{_fmt(lv.get('spent_cpu_seconds'))} | {lv.get('trials', '–')} | "
+                         f"{lv['why']} | – | – | – | {load_text} |")
+            continue
+        lines.append(f"| `{lv['side']}` | {lv['cpu_minutes']:g} CPU-min | "
+                     f"{_fmt(lv['spent_cpu_seconds'])} | {lv['trials']} | {lv['trial']} | "
+                     f"{_fmt(math.exp(lv['value']))} | {_fmt(lv.get('trial_env_steps'))} | "
+                     f"{_fmt(c['cpu_seconds'] / c['runs']) if c else '–'} | {load_text} |")
+    suites = _order([s["name"] for s in cfg["suites"] if s["task"] == task])
+    learners = [s["label"] for s in b["sides"] if s["kind"] == "learner"]
+    pairs = [r for r in result.get("rivals", []) if r["reference"] in
+             {level_label(b["rival"], m) for m in b["cpu_minutes"]}]
+    lines += ["", f"The smallest budget at which each learner is `better` than `{b['rival']}` "
+              f"tuned with the same budget:", "",
+              "| learner | " + " | ".join(f"`{s}`" for s in suites) + " |",
+              "|---" * (len(suites) + 1) + "|"]
+    for side in learners:
+        lines.append(f"| `{side}` | " + " | ".join(
+            smallest_winning_budget(pairs, side, s, b["cpu_minutes"]) for s in suites) + " |")
+    return lines + [""]
+
+
 def _rival_lines(rivals: Sequence[Mapping[str, Any]],
                  tables: Mapping[str, Mapping[str, Any]]) -> list[str]:
     """Per task: every learned entry against every rival, head to head on the same seeds."""
@@ -404,6 +457,8 @@ def _rival_lines(rivals: Sequence[Mapping[str, Any]],
                   "|---" * (len(suites) + 2) + "|"]
         for e in _order([r["entry"] for r in rows]):
             for n in names:
+                if not any((e, n, s) in cell for s in suites):
+                    continue  # a pair that never met (the budget axis pairs equal budgets)
                 out = [f"`{e}`", f"`{n}`"]
                 for s in suites:
                     r = cell.get((e, n, s))

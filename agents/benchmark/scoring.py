@@ -234,26 +234,29 @@ def aggregate(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> dict[str, A
 
 def rival_rows(cfg: Mapping[str, Any], outputs: Mapping[str, Any]) -> list[dict[str, Any]]:
     """Every learned entry against every rival (``cfg["rivals"]``: baseline entries such as an
-    SMC re-tuned on the entry's training distribution), head to head on the same seeds of each
+    SMC re-tuned on the entry's training distribution) and each pair of ``cfg["pairs"]``
+    (a learner and the rival tuned with its budget), head to head on the same seeds of each
     suite both are scored on: the score is cost_rival / cost_entry, with the statistics of the
     main tables (their Holm family is the report's, :func:`aggregate`)."""
     by_label = {e["label"]: e for e in cfg["entries"]}
+    # every learned entry against every rival, and the budget axis's pairs: each learner
+    # against the rival side tuned with the same budget (smc_gym.agents.benchmark.budgets)
+    meetings = [(e, by_label[name]) for name in cfg["rivals"] for e in cfg["entries"]
+                if e["kind"] != "baseline"]
+    meetings += [(by_label[a], by_label[b]) for a, b in cfg.get("pairs", [])]
     out = []
-    for name in cfg["rivals"]:
-        rival = by_label[name]
+    for e, rival in meetings:
+        name = rival["label"]
         (stratum,) = rival["strata"]
-        for e in cfg["entries"]:
-            if e["kind"] == "baseline":
+        for suite in cfg["suites"]:
+            if suite["task"] not in e["tasks"] or suite["task"] not in rival["tasks"]:
                 continue
-            for suite in cfg["suites"]:
-                if suite["task"] not in e["tasks"] or suite["task"] not in rival["tasks"]:
-                    continue
-                block = _score_block(cfg, outputs, e, suite["task"], suite["scenario"],
-                                     suite["env"], suite["episodes"], against=stratum)
-                out.append({"task": suite["task"], "suite": suite["name"],
-                            "scenario": suite["scenario"], "entry": e["label"],
-                            "kind": e["kind"], "reference": name,
-                            "training_seeds": [s["seed"] for s in e["strata"]],
-                            **{k: block[k] for k in ("n_strata", "n_episodes", "errors")},
-                            **({"score": block["score"]} if "score" in block else {})})
+            block = _score_block(cfg, outputs, e, suite["task"], suite["scenario"],
+                                 suite["env"], suite["episodes"], against=stratum)
+            out.append({"task": suite["task"], "suite": suite["name"],
+                        "scenario": suite["scenario"], "entry": e["label"],
+                        "kind": e["kind"], "reference": name,
+                        "training_seeds": [s["seed"] for s in e["strata"]],
+                        **{k: block[k] for k in ("n_strata", "n_episodes", "errors")},
+                        **({"score": block["score"]} if "score" in block else {})})
     return out

@@ -103,6 +103,8 @@ def draw(job: Mapping[str, Any]) -> str:
         pl.plot_profiles(job["rows"], job["task"], path)
     elif kind == "degradation":
         pl.plot_degradation(job["sweep"], path)
+    elif kind == "budgets":
+        pl.plot_budgets(job["rows"], job["rivals"], job["levels"], job["task"], path)
     elif kind == "learning":
         from smc_gym.agents.benchmark.curves import plot_learning_curves
 
@@ -138,6 +140,11 @@ def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path
                      for k in ("scores", "profiles")]
     jobs += [{"plot": "degradation", "sweep": sw, "path": str(d / f"degradation_{sw['id']}.png")}
              for sw in result["sweeps"]]
+    if cfg.get("budgets"):
+        task = cfg["budgets"]["sides"][0]["task"]
+        jobs.append({"plot": "budgets", "rows": result["rows"], "rivals": result["rivals"],
+                     "levels": cfg.get("budget_levels", []), "task": task,
+                     "path": str(d / f"budgets_{task}.png")})
     if cfg.get("timeseries"):
         jobs += _timeseries_jobs(cfg, result, d)
     for c in learning:
@@ -173,8 +180,24 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     store = CellStore(out_dir)
-    trains = [{**c, "keep_runs": True} if keep_runs else c for c in train_cells(cfg)]
     failed, stale = [], []
+    if cfg.get("budgets"):  # each side tuned first; its choice at each budget becomes an entry
+        from smc_gym.agents.benchmark import budgets
+
+        cells = budgets.study_cells(cfg, keep_runs)
+        side_of = {s["study"]: s["label"] for s in cfg["budgets"]["sides"]}
+        studies = {}
+        # in the order they finish: each names its side by its study folder
+        for cell, res in executor.map(run_cell, cells) if not progress else _bar(
+                executor.map(run_cell, cells), len(cells), "tune", unit="study"):
+            if res["ok"]:
+                studies[side_of[cell["out_dir"]]] = res["result"]
+            else:
+                failed.append({"key": cell_key(cell), "cell": cell, "error": res["error"]})
+        from smc_gym.agents.benchmark.config import resolve_entry
+
+        cfg = budgets.expand(cfg, studies, resolve_entry)
+    trains = [{**c, "keep_runs": True} if keep_runs else c for c in train_cells(cfg)]
     if trains:  # run folders are their own cache: a finished run with the same config is reused
         for cell, res in executor.map(run_cell, trains) if not progress else _bar(
                 executor.map(run_cell, trains), len(trains), "train"):
@@ -264,10 +287,10 @@ def level_cells(cfg: Mapping[str, Any], out_dir: Path) -> list[dict[str, Any]]:
     return list(cells.values())
 
 
-def _bar(it, total: int, desc: str):
+def _bar(it, total: int, desc: str, unit: str = "run"):
     from tqdm import tqdm
 
-    with tqdm(total=total, desc=desc, unit="run", dynamic_ncols=True) as bar:
+    with tqdm(total=total, desc=desc, unit=unit, dynamic_ncols=True) as bar:
         for item in it:
             bar.update(1)
             yield item

@@ -545,6 +545,38 @@ def write_result(cfg: Mapping[str, Any], study: Any, out_dir: Path, command: str
     return result
 
 
+def within_budget(trials: Iterable[Mapping[str, Any]], cpu_seconds: float,
+                  finish_last: bool) -> dict[str, Any]:
+    """What a study of budget ``cpu_seconds`` would have chosen, read off a longer one.
+
+    A study run one trial at a time draws each trial from the trials before it only
+    (:func:`_sampler`), so its first trials are a study of a smaller budget: the finished and
+    pruned trials are taken in order while the budget lasts. The trial during which it runs
+    out ends as that smaller study would have ended it: a controller's trial finishes and
+    counts (``finish_last``; the study stops after it), a learner's is cut at its next
+    validation, pruned and no candidate, and its CPU-seconds are counted up to the budget.
+    Returns ``{"cpu_seconds", "trials", "best"}``, ``best`` the best complete trial's record
+    or ``None``."""
+    if not (math.isfinite(cpu_seconds) and cpu_seconds > 0):
+        raise ValueError(f"a budget is a positive number of CPU-seconds, got {cpu_seconds!r}")
+    spent_cpu, n, best = 0.0, 0, None
+    for t in sorted(trials, key=lambda t: t["number"]):
+        if t["state"] not in ("COMPLETE", "PRUNED"):
+            continue
+        if spent_cpu >= cpu_seconds:
+            break
+        cpu = float(t.get("cpu_seconds", 0.0))
+        n += 1
+        if spent_cpu + cpu > cpu_seconds and not finish_last:
+            spent_cpu = cpu_seconds  # cut by the budget: pruned
+            break
+        spent_cpu += cpu
+        if t["state"] == "COMPLETE" and t["value"] is not None and (
+                best is None or t["value"] < best["value"]):
+            best = dict(t)
+    return {"cpu_seconds": spent_cpu, "trials": n, "best": best}
+
+
 def best_config(cfg: Mapping[str, Any], params: Mapping[str, Any], cpu: float
                 ) -> dict[str, Any]:
     """What the other verbs take: a benchmark entry (controllers) or a train config

@@ -1,0 +1,251 @@
+"""The budget axis: both sides tuned at each of several CPU budgets, then scored alike.
+
+A benchmark config with a ``budgets`` block::
+
+    budgets:
+      cpu_minutes: [10, 30, 100]      # the budgets, per side
+      seeds: [1, 2, 3, 4, 5]          # training seeds of each budget's chosen learner config
+      rival: smc                      # the side every learner meets at its own budget
+      sides:
+        - {label: smc, tune: ../tune/budget/contact_delay_smc.yaml}
+        - {label: scheduled, tune: ../tune/budget/contact_delay_scheduled.yaml}
+
+runs one ``smc-gym tune`` study per side (:mod:`smc_gym.agents.learning.tune`), one trial at a
+time, up to the largest budget, in ``<runs-dir>/studies/<benchmark>/<side>/``. A study draws
+each trial from the trials before it only, so its first trials are exactly a study of a
+smaller budget: the choice at budget B is the best complete trial among the trials that fit in
+B, the trial during which B runs out ending as a study of budget B would end it
+(:func:`smc_gym.agents.learning.tune.within_budget`). At each budget:
+
+- a controller side (``controller: smc``) becomes a baseline entry with the chosen gains,
+  labelled ``<side>@<B>min``;
+- a learner side becomes a train entry: the chosen trial's config (its trial length
+  included), trained again on ``seeds``, the benchmark's training seeds, so the score is that
+  of the config and not of the trial's own lucky seed;
+- every learner entry meets the rival side tuned with the same budget head to head.
+
+What a budget counts (docs/budgets.md): the CPU-seconds of the study's trials, each measured
+by ``time.process_time`` in the process that ran it, validation included: what it cost to
+produce the controller a user would deploy (the chosen trial is one of them). The re-training
+on ``seeds`` measures that choice; its CPU is recorded beside the budget, not charged to it.
+Each study records the machine's load over every session that added trials
+(``sessions.json``), since CPU-seconds compare only on one machine under one load: the report
+shows the highest 1-minute load behind each budget.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from smc_gym.agents.core.seeds import MAX_BENCHMARK_TRAIN_SEED
+from smc_gym.agents.core.stats import Comparison
+from smc_gym.config import ConfigError
+
+SCHEMA: dict[str, Any] = {
+    "type": "object", "additionalProperties": False, "required": ["cpu_minutes", "sides", "rival"],
+    "properties": {
+        "cpu_minutes": {"type": "array", "minItems": 1, "maxItems": 8, "uniqueItems": True,
+                        "items": {"type": "number", "exclusiveMinimum": 0, "maximum": 6000}},
+        "seeds": {"type": "array", "minItems": 1, "maxItems": 20, "uniqueItems": True,
+                  "items": {"type": "integer", "minimum": 0,
+                            "maximum": MAX_BENCHMARK_TRAIN_SEED}},
+        "rival": {"type": "string", "minLength": 1},
+        "sides": {"type": "array", "minItems": 2, "maxItems": 12, "items": {
+            "type": "object", "additionalProperties": False, "required": ["label", "tune"],
+            "properties": {
+                "label": {"type": "string", "pattern": r"^[A-Za-z0-9][A-Za-z0-9_.+-]{0,40}$"},
+                "tune": {"type": "string", "minLength": 1}}}},
+    },
+}
+DEFAULT_SEEDS = (1, 2, 3, 4, 5)
+
+
+def level_label(side: str, minutes: float) -> str:
+    return f"{side}@{minutes:g}min"
+
+
+def resolve(raw: Mapping[str, Any], name: str, base: Path, runs_dir: Path) -> dict[str, Any]:
+    """The checked ``budgets`` block: each side's tune config loaded, its study folder named."""
+    from smc_gym.agents.learning import tune
+
+    levels = sorted(float(m) for m in raw["cpu_minutes"])
+    sides, labels = [], [s["label"] for s in raw["sides"]]
+    if len(set(labels)) != len(labels):
+        raise ConfigError("budgets.sides: two sides have the same label")
+    if raw["rival"] not in labels:
+        raise ConfigError(f"budgets.rival: {raw['rival']!r} is not a side; accepted: "
+                          f"{', '.join(labels)}")
+    for i, s in enumerate(raw["sides"]):
+        path = Path(s["tune"])
+        path = path if path.is_absolute() or path.is_file() else base / path
+        try:
+            tcfg = tune.load(path)
+        except ConfigError as exc:
+            raise ConfigError(f"budgets.sides[{i}]: {exc}") from None
+        kind = "controller" if "controller" in tcfg else "learner"
+        sides.append({"label": s["label"], "tune": str(path), "kind": kind,
+                      "task": tcfg["task"], "scenario": tcfg["scenario"],
+                      "study": str(runs_dir / "studies" / name / s["label"])})
+    tasks = {s["task"] for s in sides}
+    if len(tasks) != 1:
+        raise ConfigError(f"budgets.sides: every side tunes one task, got {sorted(tasks)}")
+    rival = next(s for s in sides if s["label"] == raw["rival"])
+    if rival["kind"] != "controller":
+        raise ConfigError(f"budgets.rival: {raw['rival']!r} tunes a train config; the rival is "
+                          f"a controller's study (controller: ...)")
+    if not any(s["kind"] == "learner" for s in sides):
+        raise ConfigError("budgets.sides: no side tunes a train config; nothing learns")
+    return {"cpu_minutes": levels, "seeds": list(raw.get("seeds", DEFAULT_SEEDS)),
+            "rival": raw["rival"], "sides": sides,
+            # where the chosen configs' entries resolve, once the studies have run
+            "base": str(base), "runs_dir": str(runs_dir)}
+
+
+def study_cells(cfg: Mapping[str, Any], keep_runs: bool = False) -> list[dict[str, Any]]:
+    """One cell per side: its study run (or resumed) up to the largest budget."""
+    b = cfg.get("budgets")
+    if not b:
+        return []
+    top = 60.0 * max(b["cpu_minutes"])
+    return [{"kind": "study", "tune": s["tune"], "out_dir": s["study"], "cpu_seconds": top,
+             "task": s["task"], "side_kind": s["kind"], **({"keep_runs": True} if keep_runs
+                                                            else {})}
+            for s in b["sides"]]
+
+
+def _study_code(cell: Mapping[str, Any]) -> str:
+    """The digest of what a study's trials run: the task's code, and the learning code for a
+    learner's (:mod:`smc_gym.agents.core.provenance`)."""
+    if cell["side_kind"] == "learner":
+        from smc_gym.agents.learning.policy import learning_code_version
+
+        return learning_code_version(cell["task"])
+    from smc_gym.agents.core.rollout import code_version
+
+    return code_version(cell["task"])
+
+
+def run_study(cell: Mapping[str, Any]) -> dict[str, Any]:
+    """Run one side's study until it has spent ``cpu_seconds`` (resuming its journal), and
+    return its trials. A study that other code started is refused unless ``keep_runs``: its
+    trials would mix two codes."""
+    from smc_gym.agents.learning import tune
+
+    out_dir = Path(cell["out_dir"])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    code, stamp = _study_code(cell), out_dir / "code.json"
+    if stamp.is_file():
+        old = json.loads(stamp.read_text()).get("code")
+        if old != code and not cell.get("keep_runs"):
+            raise ConfigError(f"study {str(out_dir)!r} was started by other code (code {old}, "
+                              f"today {code}); move it away to start again, or pass "
+                              f"--keep-runs to resume it")
+    else:
+        stamp.write_text(json.dumps({"code": code}) + "\n")
+    tcfg = tune.load(cell["tune"], [f"budget.cpu_seconds={cell['cpu_seconds']}"])
+    # the machine's load over each session that added trials (CPU-seconds of a loaded
+    # machine are not those of an idle one: the report shows the worst)
+    sessions_path = out_dir / "sessions.json"
+    sessions = json.loads(sessions_path.read_text()) if sessions_path.is_file() else []
+    before, n0 = os.getloadavg(), len(sessions) and sessions[-1]["trials_after"]
+    result = tune.run(tcfg, out_dir, progress=False,
+                      command=f"smc-gym benchmark (study {cell['tune']})")
+    n1 = len(result["trials"])
+    if n1 != n0:
+        sessions.append({"trials_before": n0, "trials_after": n1, "load_before": list(before),
+                         "load_after": list(os.getloadavg())})
+        sessions_path.write_text(json.dumps(sessions, indent=1) + "\n")
+    keep = ("number", "state", "value", "params", "cpu_seconds", "env_steps",
+            "stopped_by_budget")
+    return {"trials": [{k: t[k] for k in keep if k in t} for t in result["trials"]],
+            "spent": result["spent"], "name": tcfg["name"], "sessions": sessions}
+
+
+def expand(cfg: Mapping[str, Any], studies: Mapping[str, Mapping[str, Any]],
+           resolve_entry: Callable[..., Any]) -> dict[str, Any]:
+    """``cfg`` with an entry per side and budget, the head-to-head pairs of each learner with
+    the rival at its budget, and ``budget_levels``: per side and budget, what was spent and
+    chosen. ``studies`` holds each side's :func:`run_study` output by label (a side whose
+    study failed has none: its levels say so); ``resolve_entry(raw, i, base, runs_dir)``
+    resolves a raw entry (:func:`smc_gym.agents.benchmark.config.resolve`'s own)."""
+    from smc_gym.agents.learning import tune
+
+    b = cfg["budgets"]
+    base, runs_dir = Path(b["base"]), Path(b["runs_dir"])
+    entries, pairs, levels = list(cfg["entries"]), [], []
+    for side in b["sides"]:
+        study = studies.get(side["label"])
+        tcfg = tune.load(side["tune"])
+        for minutes in b["cpu_minutes"]:
+            label = level_label(side["label"], minutes)
+            rec: dict[str, Any] = {"side": side["label"], "kind": side["kind"],
+                                   "cpu_minutes": minutes, "entry": None}
+            if study is None:
+                levels.append({**rec, "why": "its study failed"})
+                continue
+            w = tune.within_budget(study["trials"], 60.0 * minutes,
+                                   finish_last=side["kind"] == "controller")
+            # the sessions whose trials this budget took
+            used = [x for x in study.get("sessions", []) if x["trials_before"] < w["trials"]]
+            rec.update(spent_cpu_seconds=w["cpu_seconds"], trials=w["trials"],
+                       max_load=max((max(x["load_before"][0], x["load_after"][0])
+                                     for x in used), default=None))
+            best = w["best"]
+            if best is None:
+                levels.append({**rec, "why": f"no trial finished within {minutes:g} CPU-min"})
+                continue
+            rec.update(trial=best["number"], value=best["value"], params=best["params"],
+                       trial_cpu_seconds=best.get("cpu_seconds"),
+                       trial_env_steps=best.get("env_steps"))
+            raw = _level_entry(side, tcfg, best, label, b["seeds"])
+            entries.append(resolve_entry(raw, len(entries), base, runs_dir))
+            rec["entry"] = label
+            levels.append(rec)
+    by_label = {e["label"] for e in entries}
+    for minutes in b["cpu_minutes"]:
+        rival = level_label(b["rival"], minutes)
+        for side in b["sides"]:
+            label = level_label(side["label"], minutes)
+            if side["kind"] == "learner" and label in by_label and rival in by_label:
+                pairs.append([label, rival])
+    return {**cfg, "entries": entries, "pairs": pairs, "budget_levels": levels}
+
+
+def _level_entry(side: Mapping[str, Any], tcfg: Mapping[str, Any], trial: Mapping[str, Any],
+                 label: str, seeds: Sequence[int]) -> dict[str, Any]:
+    """The raw benchmark entry of a side's choice at one budget."""
+    from smc_gym.agents.learning import tune
+
+    if side["kind"] == "controller":
+        over = tune._controller_overrides(tcfg, trial["params"])
+        return {"baseline": tcfg["controller"], "task": tcfg["task"], "label": label,
+                "set": [f"controller.{k}={json.dumps(v)}" for k, v in over.items()]}
+    run = tune._train_config(tcfg, trial["params"])
+    # named by the trial: two budgets that chose the same trial share its run folders
+    run["name"] = f"{tcfg['name']}_t{trial['number']:04d}"
+    path = Path(side["study"]) / "chosen" / f"{run['name']}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = yaml.safe_dump(json.loads(json.dumps(run)), sort_keys=False)
+    if not path.is_file() or path.read_text() != text:
+        path.write_text(text)
+    return {"train": str(path), "seeds": list(seeds), "label": label}
+
+
+def smallest_winning_budget(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
+                            levels: Sequence[float]) -> str:
+    """The smallest budget at which ``side`` is ``better`` than the rival tuned with the same
+    budget on ``suite`` (its head-to-head rows), or ``not within <largest> CPU-min``."""
+    for minutes in sorted(levels):
+        label = level_label(side, minutes)
+        for r in pairs:
+            score = Comparison.of(r.get("score"))
+            if r["entry"] == label and r["suite"] == suite and score is not None \
+                    and score.verdict == "better":
+                return f"{minutes:g} CPU-min"
+    return f"not within {max(levels):g} CPU-min"

@@ -1,0 +1,155 @@
+"""The budget axis (smc_gym.agents.benchmark.budgets): both sides tuned at several CPU budgets
+from one study each, the choice at a budget read off the study's first trials, and each
+learner scored against the rival tuned with the same budget."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from smc_gym.agents.benchmark.config import resolve
+from smc_gym.agents.cli import main
+from smc_gym.agents.learning import tune
+from smc_gym.config import ConfigError
+
+REPO = Path(__file__).resolve().parents[1]
+SHORT = {"time_limit": 0.2}
+SMC_STUDY = {"name": "b_smc", "task": "contact", "scenario": "randomized", "env": SHORT,
+             "controller": "smc",
+             "space": {"C": {"low": 30, "high": 600, "log": True},
+                       "lam": {"low": 0.05, "high": 1.0, "log": True}},
+             "budget": {"cpu_seconds": 1}, "validation": {"episodes": 8, "rungs": 2}}
+LEARNER_STUDY = {"name": "b_sched", "task": "contact", "scenario": "randomized", "env": SHORT,
+                 "train": str(REPO / "configs" / "train" / "contact_scheduled_ppo_delay.yaml"),
+                 "set": ["eval.validation_freq=1024", "train.num_envs=4"],
+                 "space": {"algo.learning_rate": {"low": 3e-5, "high": 1e-3, "log": True},
+                           "train.total_timesteps": {"choices": [2048, 4096]}},
+                 "budget": {"cpu_seconds": 1}, "validation": {"episodes": 8}}
+
+
+def _trial(number, state, value, cpu):
+    return {"number": number, "state": state, "value": value, "cpu_seconds": cpu,
+            "params": {"x": number}}
+
+
+TRIALS = [_trial(0, "COMPLETE", 3.0, 4.0), _trial(1, "PRUNED", 2.0, 2.0),
+          _trial(2, "COMPLETE", 1.0, 5.0), _trial(3, "FAIL", None, 0.0),
+          _trial(4, "COMPLETE", 0.5, 3.0)]
+
+
+def test_within_budget_takes_the_trials_that_fit_in_order():
+    w = tune.within_budget(TRIALS, 6.0, finish_last=False)
+    # trial 2 starts with 6 CPU-s spent of 6: nothing left; a pruned trial is no candidate
+    assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (2, 6.0, 0)
+    # a learner's trial during which the budget runs out is cut and pruned, counted to it
+    w = tune.within_budget(TRIALS, 8.0, finish_last=False)
+    assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (3, 8.0, 0)
+    # a controller's finishes and counts: the study stops after it
+    w = tune.within_budget(TRIALS, 8.0, finish_last=True)
+    assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (3, 11.0, 2)
+    whole = tune.within_budget(TRIALS, 1e9, finish_last=False)
+    assert (whole["trials"], whole["best"]["number"]) == (4, 4)  # a failed trial is skipped
+    assert tune.within_budget(TRIALS[1:2], 10.0, finish_last=True)["best"] is None
+    with pytest.raises(ValueError, match="positive number of CPU-seconds"):
+        tune.within_budget(TRIALS, 0.0, finish_last=True)
+
+
+def test_a_longer_study_begins_with_the_shorter_one(tmp_path):
+    """Each trial is drawn from the trials before it only: the first trials of a study of
+    more trials are the whole of a study of fewer, so one study serves every budget."""
+    short, long = (tune.run(tune.resolve({**SMC_STUDY, "budget": {"cpu_seconds": 1e6,
+                                                                    "trials": n}}),
+                            tmp_path / str(n), progress=False) for n in (12, 24))
+    pick = ("number", "state", "value", "params")
+    assert [{k: t[k] for k in pick} for t in long["trials"][:12]] == \
+        [{k: t[k] for k in pick} for t in short["trials"]]
+
+
+def _bench(tmp_path: Path, **budgets) -> Path:
+    (tmp_path / "smc.yaml").write_text(yaml.safe_dump(SMC_STUDY))
+    (tmp_path / "sched.yaml").write_text(yaml.safe_dump(LEARNER_STUDY))
+    raw = {"name": "budget", "episodes": 10, "timeseries": False, "entries": [],
+           "budgets": {"cpu_minutes": [0.05, 0.15], "seeds": [1, 2], "rival": "smc",
+                       "sides": [{"label": "smc", "tune": "smc.yaml"},
+                                 {"label": "sched", "tune": "sched.yaml"}], **budgets},
+           "suites": [{"task": "contact", "scenario": "randomized", "env": SHORT}]}
+    path = tmp_path / "bench.yaml"
+    path.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return path
+
+
+def _run(config: Path, tmp_path: Path, *extra: str) -> dict:
+    assert main(["benchmark", str(config), "--out-dir", str(tmp_path / "out"), "--runs-dir",
+                 str(tmp_path / "runs"), "--quiet", "--no-plots", *extra]) == 0
+    return json.loads((tmp_path / "out" / "budget" / "results.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def budget_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("budget")
+    return d, _run(_bench(d), d)
+
+
+def test_each_side_at_each_budget_is_an_entry_and_learners_meet_the_rival_at_theirs(budget_run):
+    _, res = budget_run
+    cfg = res["config"]
+    by_label = {e["label"]: e for e in cfg["entries"]}
+    for m in ("0.05", "0.15"):
+        smc, sched = by_label[f"smc@{m}min"], by_label[f"sched@{m}min"]
+        assert smc["kind"] == "baseline" and smc["strata"][0]["controller"]
+        assert sched["kind"] == "train" and [s["seed"] for s in sched["strata"]] == [1, 2]
+    assert cfg["pairs"] == [["sched@0.05min", "smc@0.05min"], ["sched@0.15min", "smc@0.15min"]]
+    met = {(r["entry"], r["reference"]) for r in res["rivals"]}
+    assert met == {tuple(p) for p in cfg["pairs"]}
+    for lv in cfg["budget_levels"]:
+        assert lv["entry"] is not None
+        budget = 60 * lv["cpu_minutes"]
+        if lv["kind"] == "learner":  # a learner's last trial is cut at the budget
+            assert lv["spent_cpu_seconds"] <= budget + 1e-9
+        assert lv["max_load"] > 0
+    md = (budget_run[0] / "out" / "budget" / "results.md").read_text()
+    assert "## Score against budget (contact)" in md
+    assert "| `sched` | " in md and "CPU-min |" in md
+
+
+def test_a_rerun_resumes_the_studies_and_gives_the_same_results(budget_run):
+    d, res = budget_run
+    again = _run(_bench(d), d)
+    assert again["config"]["budget_levels"] == res["config"]["budget_levels"]
+    assert again["rows"] == res["rows"] and again["rivals"] == res["rivals"]
+
+
+def test_a_study_that_other_code_started_is_refused_unless_kept(tmp_path):
+    from smc_gym.agents.benchmark.budgets import run_study, study_cells
+
+    cfg = resolve(yaml.safe_load(_bench(tmp_path).read_text()), tmp_path, tmp_path / "runs")
+    cell = next(c for c in study_cells(cfg) if c["side_kind"] == "controller")
+    stamp = Path(cell["out_dir"]) / "code.json"
+    stamp.parent.mkdir(parents=True)
+    stamp.write_text(json.dumps({"code": "0000000000000000"}))
+    with pytest.raises(ConfigError, match="started by other code .*--keep-runs") as err:
+        run_study({**cell, "cpu_seconds": 0.5})
+    assert "\n" not in str(err.value)
+    assert run_study({**cell, "cpu_seconds": 0.5, "keep_runs": True})["trials"]
+
+
+@pytest.mark.parametrize(("change", "needle"), [
+    ({"rival": "nope"}, "budgets.rival: 'nope' is not a side; accepted: smc, sched"),
+    ({"rival": "sched"}, "budgets.rival: 'sched' tunes a train config"),
+    ({"sides": [{"label": "smc", "tune": "smc.yaml"}, {"label": "smc", "tune": "smc.yaml"}]},
+     "two sides have the same label"),
+    ({"sides": [{"label": "smc", "tune": "smc.yaml"}, {"label": "b", "tune": "smc.yaml"}]},
+     "no side tunes a train config"),
+    ({"cpu_minutes": []}, "budgets.cpu_minutes"),
+    ({"seeds": [900]}, "budgets.seeds"),
+    ({"sides": [{"label": "smc", "tune": "missing.yaml"},
+                {"label": "sched", "tune": "sched.yaml"}]}, "budgets.sides[0]"),
+])
+def test_a_bad_budgets_block_is_one_line(tmp_path, change, needle):
+    raw = yaml.safe_load(_bench(tmp_path, **change).read_text())
+    with pytest.raises(ConfigError) as err:
+        resolve(raw, tmp_path, tmp_path / "runs")
+    assert needle in str(err.value) and "\n" not in str(err.value)
