@@ -39,6 +39,26 @@ def test_a_resumed_study_equals_an_uninterrupted_one(tmp_path):
     assert len(whole["trials"]) == 6 and _points(resumed) == _points(whole)
 
 
+def test_a_trial_cut_by_a_stop_runs_again_and_the_study_goes_on_as_if_uninterrupted(tmp_path):
+    """A session that ends mid-trial leaves it running in the journal; the next one marks it
+    failed and interrupted, runs its point again first and samples the rest as before."""
+    whole = _run(tmp_path, "w", budget={"cpu_seconds": 1000, "trials": 6})
+    _run(tmp_path, "s", budget={"cpu_seconds": 1000, "trials": 2})
+    cfg = tune.resolve({**BASE, "budget": {"cpu_seconds": 1000, "trials": 6}})
+    study = tune.open_study(cfg, tmp_path / "s")
+    cut = study.ask()  # drawn as the next trial would be, then the session "ends"
+    cut.suggest_float("C", 50, 400, log=True)
+    cut.suggest_float("lam", 0.1, 0.6)
+    resumed = tune.run(cfg, tmp_path / "s", progress=False)
+    states = [t["state"] for t in resumed["trials"]]
+    assert states.count("FAIL") == 1 and resumed["trials"][2]["interrupted"]
+    assert resumed["trials"][3]["rerun_of"] == 2
+    done = [t for t in resumed["trials"] if not t.get("interrupted")]
+    strip = [(p, st, v) for _, p, st, v in _points({"trials": done})]
+    assert strip == [(p, st, v) for _, p, st, v in _points(whole)]
+    assert resumed["trials"][2]["params"] == whole["trials"][2]["params"]
+
+
 def test_the_budget_is_cpu_seconds_of_the_trials_and_is_recorded(tmp_path):
     res = _run(tmp_path, "c", budget={"cpu_seconds": 2.0})
     per_trial = [t["cpu_seconds"] for t in res["trials"]]

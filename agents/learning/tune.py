@@ -41,8 +41,10 @@ given the same budget and say so. A learner's trial that reaches the end of the 
 at its next validation (pruned, ``stopped_by_budget``), so a study overruns its budget by at
 most one validation interval; ``result.json`` records it with every trial. The study lives
 in a journal file (``study.log``): re-running the command resumes it until the budget is spent,
-and each trial's sample depends only on the trials before it and its number (the sampler is
-re-seeded per trial), so a resumed study equals an uninterrupted one. ``--jobs N`` runs N
+and each trial's sample depends only on the trials before it and its place (the sampler is
+re-seeded per trial), so a resumed study equals an uninterrupted one. A trial a stop cut short
+is run again first, with the same point (it is kept in the journal as failed and
+``interrupted``). ``--jobs N`` runs N
 workers on the local pool or Ray sharing that journal; then trials overlap and the order of the
 history, hence the samples, depends on timing.
 
@@ -364,19 +366,21 @@ def _sampler(cfg: Mapping[str, Any]) -> Any:
     if cfg["sampler"] == "grid":
         return GridSampler({k: d["choices"] for k, d in cfg["space"].items()}, seed=seed)
 
-    def trial_rng(trial: Any) -> tuple[int, Any]:
-        # re-seeded per trial: a trial's sample depends on the history and its number only, so
-        # a resumed study draws what an uninterrupted one would
-        s = (seed * 1_000_003 + trial.number) % 2**32
+    def trial_rng(study: Any, trial: Any) -> tuple[int, Any]:
+        # re-seeded per trial: a trial's sample depends on the history and its place only, so
+        # a resumed study draws what an uninterrupted one would; its place is its number less
+        # the interrupted trials before it (each is run again, :func:`_recover_interrupted`)
+        place = trial.number - sum(t.number < trial.number for t in _interrupted(study))
+        s = (seed * 1_000_003 + place) % 2**32
         return s, optuna.samplers._lazy_random_state.LazyRandomState(s)
 
     class Random(RandomSampler):
         def before_trial(self, study: Any, trial: Any) -> None:
-            self._rng = trial_rng(trial)[1]
+            self._rng = trial_rng(study, trial)[1]
 
     class Sampler(TPESampler):
         def before_trial(self, study: Any, trial: Any) -> None:
-            s, self._rng = trial_rng(trial)
+            s, self._rng = trial_rng(study, trial)
             self._random_sampler = RandomSampler(seed=s)
             super().before_trial(study, trial)
 
@@ -387,6 +391,31 @@ def _sampler(cfg: Mapping[str, Any]) -> Any:
     with warnings.catch_warnings():  # multivariate TPE is marked experimental; it is pinned <5
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         return Sampler(seed=seed, n_startup_trials=8, multivariate=True)
+
+
+def _interrupted(study: Any) -> list[Any]:
+    """The trials a stopped session left unfinished (marked by :func:`_recover_interrupted`)."""
+    import optuna
+
+    return [t for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.FAIL,))
+            if t.user_attrs.get("interrupted")]
+
+
+def _recover_interrupted(study: Any) -> int:
+    """Before any worker starts: every trial still running in the journal was cut by a stop
+    (Ctrl-C, a session's end). Each is marked failed and ``interrupted``, and its point is
+    queued to run first, so the study goes on as if it had not stopped (the sampler skips the
+    interrupted trials when it seeds a trial). Returns how many were recovered."""
+    import optuna
+
+    stale = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
+    for t in stale:
+        study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
+        study._storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
+        if t.params:
+            study.enqueue_trial(t.params, user_attrs={"rerun_of": t.number},
+                                skip_if_exists=False)
+    return len(stale)
 
 
 def _storage(out_dir: Path) -> Any:
@@ -473,6 +502,7 @@ def run(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any = None, jobs:
     ``result.json`` and ``best.yaml``; return the result."""
     out_dir = Path(out_dir)
     study = open_study(cfg, out_dir)
+    _recover_interrupted(study)  # no worker runs yet: whatever is running was cut by a stop
     job: dict[str, Any] = {"cfg": dict(cfg), "out_dir": str(out_dir)}
     if jobs == 1 or executor is None:
         bar = None
