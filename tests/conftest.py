@@ -22,6 +22,7 @@ KINDS = {
     "unit": ["test_bilateral_baselines.py", "test_bilateral_env.py", "test_bilateral_metrics.py",
              "test_bilateral_physics.py", "test_bilateral_vector_env.py",
              "test_compiled_controllers.py", "test_contact_baselines.py", "test_contact_env.py",
+             "test_delay_estimate.py",
              "test_contact_physics.py",
              "test_conventions.py", "test_curves.py", "test_docs.py", "test_evaluate.py",
              "test_history.py",
