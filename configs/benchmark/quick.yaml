@@ -6,7 +6,8 @@ description: >
   The analytic baselines and the agents shipped with smc-gym (trained with the configs in
   configs/train; each agent pools the training seeds it ships, 1-5 for most), on the three tasks, 100 evaluation seeds per suite, against
   the tuned SMC on the same seeds; on the piezo task the paper's SMC, the SMC tuned with
-  600 CPU-s and the inverse-hysteresis baselines against the reference SMC.
+  600 CPU-s and the inverse-hysteresis baselines (the PID tuned with 600 CPU-s first) against
+  the reference SMC.
 reference: smc
 episodes: 100
 entries:
@@ -26,6 +27,17 @@ entries:
       - controller.lam=0.112047117833446
       - controller.D_F=7388.742471956251
       - controller.eta_F=9.970266206889185e-07
+  # the inverse-hysteresis PID with the gains its 600 CPU-s study chose (configs/tune/
+  # piezo_pid.yaml), the piezo task's honest baseline; then the hand-set preset, whose choice
+  # saw some held-out episodes (docs/piezo.md)
+  - baseline: pi-pid
+    task: piezo
+    label: pi-pid-tuned
+    set:
+      - controller.kp=0.01742705664829297
+      - controller.ki=274.0771018686727
+      - controller.kd=7.95627313827474e-06
+      - controller.g_F=0.9936312397712249
   - baseline: pi-pid
   - baseline: smc-invhyst
   - agent: contact_ppo
