@@ -18,7 +18,11 @@ from smc_gym.tasks import TASK_SPECS  # noqa: E402
 
 #: colour of a verdict in the score plots
 VERDICT_COLORS = {"better": "tab:blue", "worse": "tab:red", "no difference": "0.45",
-                  "n = 1": "tab:orange", "reference": "k"}
+                  "n = 1": "tab:orange", "reference": "k",
+                  # better by the geometric mean, but the tail worse or not shown not worse
+                  "better typical, worse tail": "tab:purple",
+                  "better typical, tail not shown": "tab:cyan",
+                  "selected on the test episode": "tab:brown"}
 
 
 def plot_scores(rows: list[dict], task: str, path: Path) -> None:
@@ -52,8 +56,9 @@ def plot_scores(rows: list[dict], task: str, path: Path) -> None:
     axes[0][0].set_yticks(range(len(entries)), entries, fontsize=8)
     axes[0][0].invert_yaxis()
     fig.suptitle(f"{task}: score against the SMC, 95 % paired bootstrap CI\n(blue better, red "
-                 f"worse, grey no difference, Holm over the table; hollow: n = 1, not tested)",
-                 fontsize=10)
+                 f"worse, grey no difference, purple better typical but worse tail, cyan better "
+                 f"typical, tail not shown;\nHolm over the report; hollow: n = 1 or selected on "
+                 f"the test episode, not tested)", fontsize=10)
     save_figure(fig, path)
 
 
