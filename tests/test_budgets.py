@@ -153,3 +153,15 @@ def test_a_bad_budgets_block_is_one_line(tmp_path, change, needle):
     with pytest.raises(ConfigError) as err:
         resolve(raw, tmp_path, tmp_path / "runs")
     assert needle in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_budget_axis_without_optuna_names_the_tune_extra(tmp_path, monkeypatch, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "optuna", None)  # as if not installed
+    code = main(["benchmark", str(_bench(tmp_path)), "--out-dir", str(tmp_path / "out"),
+                 "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err
+    assert "needs optuna" in err and 'pip install "smc-gym[tune]"' in err
+    assert not (tmp_path / "out").exists()  # nothing written

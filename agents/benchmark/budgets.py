@@ -72,6 +72,8 @@ def level_label(side: str, minutes: float) -> str:
 
 def resolve(raw: Mapping[str, Any], name: str, base: Path, runs_dir: Path) -> dict[str, Any]:
     """The checked ``budgets`` block: each side's tune config loaded, its study folder named."""
+    import optuna  # noqa: F401  (the studies run on it: missing, the CLI names the tune extra)
+
     from smc_gym.agents.learning import tune
 
     levels = sorted(float(m) for m in raw["cpu_minutes"])
