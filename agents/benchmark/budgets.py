@@ -109,15 +109,18 @@ def resolve(raw: Mapping[str, Any], name: str, base: Path, runs_dir: Path) -> di
             "base": str(base), "runs_dir": str(runs_dir)}
 
 
-def study_cells(cfg: Mapping[str, Any], keep_runs: bool = False) -> list[dict[str, Any]]:
-    """One cell per side: its study run (or resumed) up to the largest budget."""
+def study_cells(cfg: Mapping[str, Any], keep_runs: bool = False, progress: bool = False
+                ) -> list[dict[str, Any]]:
+    """One cell per side: its study run (or resumed) up to the largest budget; ``progress``:
+    each study shows its own bar of CPU-seconds spent (when the studies run one at a time in
+    this process)."""
     b = cfg.get("budgets")
     if not b:
         return []
     top = 60.0 * max(b["cpu_minutes"])
     return [{"kind": "study", "tune": s["tune"], "out_dir": s["study"], "cpu_seconds": top,
-             "task": s["task"], "side_kind": s["kind"], **({"keep_runs": True} if keep_runs
-                                                            else {})}
+             "task": s["task"], "side_kind": s["kind"], "progress": progress,
+             **({"keep_runs": True} if keep_runs else {})}
             for s in b["sides"]]
 
 
@@ -156,7 +159,7 @@ def run_study(cell: Mapping[str, Any]) -> dict[str, Any]:
     sessions_path = out_dir / "sessions.json"
     sessions = json.loads(sessions_path.read_text()) if sessions_path.is_file() else []
     before, n0 = os.getloadavg(), len(sessions) and sessions[-1]["trials_after"]
-    result = tune.run(tcfg, out_dir, progress=False,
+    result = tune.run(tcfg, out_dir, progress=bool(cell.get("progress")),
                       command=f"smc-gym benchmark (study {cell['tune']})")
     n1 = len(result["trials"])
     if n1 != n0:

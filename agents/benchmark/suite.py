@@ -184,11 +184,14 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
     if cfg.get("budgets"):  # each side tuned first; its choice at each budget becomes an entry
         from smc_gym.agents.benchmark import budgets
 
-        cells = budgets.study_cells(cfg, keep_runs)
+        # one at a time in this process (--jobs 1, the CPU-seconds' own condition), each
+        # study draws its own bar of CPU-seconds; in parallel, one bar counts the studies
+        inline = progress and getattr(executor, "jobs", None) == 1
+        cells = budgets.study_cells(cfg, keep_runs, progress=inline)
         side_of = {s["study"]: s["label"] for s in cfg["budgets"]["sides"]}
         studies = {}
         # in the order they finish: each names its side by its study folder
-        for cell, res in executor.map(run_cell, cells) if not progress else _bar(
+        for cell, res in executor.map(run_cell, cells) if not progress or inline else _bar(
                 executor.map(run_cell, cells), len(cells), "tune", unit="study"):
             if res["ok"]:
                 studies[side_of[cell["out_dir"]]] = res["result"]
