@@ -165,3 +165,12 @@ def test_a_budget_axis_without_optuna_names_the_tune_extra(tmp_path, monkeypatch
     assert code == 2 and "\n" not in err
     assert "needs optuna" in err and 'pip install "smc-gym[tune]"' in err
     assert not (tmp_path / "out").exists()  # nothing written
+
+
+def test_the_budget_plot_draws_every_side_against_budget(budget_run, tmp_path):
+    from smc_gym.agents.benchmark.plots import plot_budgets
+
+    _, res = budget_run
+    path = tmp_path / "budgets_contact.png"
+    plot_budgets(res["rows"], res["rivals"], res["config"]["budget_levels"], "contact", path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
