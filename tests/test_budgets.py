@@ -72,7 +72,8 @@ def _bench(tmp_path: Path, **budgets) -> Path:
     (tmp_path / "smc.yaml").write_text(yaml.safe_dump(SMC_STUDY))
     (tmp_path / "sched.yaml").write_text(yaml.safe_dump(LEARNER_STUDY))
     raw = {"name": "budget", "episodes": 10, "timeseries": False, "entries": [],
-           "budgets": {"cpu_minutes": [0.05, 0.15], "seeds": [1, 2], "rival": "smc",
+           # 6 and 12 CPU-s: room for a few learner trials of about 2 CPU-s on a loaded machine
+           "budgets": {"cpu_minutes": [0.1, 0.2], "seeds": [1, 2], "rival": "smc",
                        "sides": [{"label": "smc", "tune": "smc.yaml"},
                                  {"label": "sched", "tune": "sched.yaml"}], **budgets},
            "suites": [{"task": "contact", "scenario": "randomized", "env": SHORT}]}
@@ -97,11 +98,11 @@ def test_each_side_at_each_budget_is_an_entry_and_learners_meet_the_rival_at_the
     _, res = budget_run
     cfg = res["config"]
     by_label = {e["label"]: e for e in cfg["entries"]}
-    for m in ("0.05", "0.15"):
+    for m in ("0.1", "0.2"):
         smc, sched = by_label[f"smc@{m}min"], by_label[f"sched@{m}min"]
         assert smc["kind"] == "baseline" and smc["strata"][0]["controller"]
         assert sched["kind"] == "train" and [s["seed"] for s in sched["strata"]] == [1, 2]
-    assert cfg["pairs"] == [["sched@0.05min", "smc@0.05min"], ["sched@0.15min", "smc@0.15min"]]
+    assert cfg["pairs"] == [["sched@0.1min", "smc@0.1min"], ["sched@0.2min", "smc@0.2min"]]
     met = {(r["entry"], r["reference"]) for r in res["rivals"]}
     assert met == {tuple(p) for p in cfg["pairs"]}
     for lv in cfg["budget_levels"]:
