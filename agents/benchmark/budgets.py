@@ -224,19 +224,18 @@ def expand(cfg: Mapping[str, Any], studies: Mapping[str, Mapping[str, Any]],
 
 def _level_entry(side: Mapping[str, Any], tcfg: Mapping[str, Any], trial: Mapping[str, Any],
                  label: str, seeds: Sequence[int]) -> dict[str, Any]:
-    """The raw benchmark entry of a side's choice at one budget."""
+    """The raw benchmark entry of a side's choice at one budget: what ``smc-gym tune`` writes
+    as its best (:func:`smc_gym.agents.learning.tune.best_config`) for that trial."""
     from smc_gym.agents.learning import tune
 
+    best = tune.best_config(tcfg, trial["params"], float(trial.get("cpu_seconds", 0.0)))
     if side["kind"] == "controller":
-        over = tune._controller_overrides(tcfg, trial["params"])
-        return {"baseline": tcfg["controller"], "task": tcfg["task"], "label": label,
-                "set": [f"controller.{k}={json.dumps(v)}" for k, v in over.items()]}
-    run = tune._train_config(tcfg, trial["params"])
+        return {**best, "label": label}
     # named by the trial: two budgets that chose the same trial share its run folders
-    run["name"] = f"{tcfg['name']}_t{trial['number']:04d}"
-    path = Path(side["study"]) / "chosen" / f"{run['name']}.yaml"
+    best["name"] = f"{tcfg['name']}_t{trial['number']:04d}"
+    path = Path(side["study"]) / "chosen" / f"{best['name']}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = yaml.safe_dump(json.loads(json.dumps(run)), sort_keys=False)
+    text = yaml.safe_dump(json.loads(json.dumps(best)), sort_keys=False)
     if not path.is_file() or path.read_text() != text:
         path.write_text(text)
     return {"train": str(path), "seeds": list(seeds), "label": label}
