@@ -125,12 +125,10 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
                  path: Path) -> None:
     """Score against CPU budget per side, one panel per suite (log axes; 95 % intervals):
     top, every side against the reference; bottom, each learner head to head with the rival
-    tuned with the same budget (1 = parity). Filled markers are significant verdicts."""
-    import re
-
-    def level(label: str) -> tuple[str, float] | None:
-        m = re.fullmatch(r"(.+)@([0-9.e+-]+)min", label)
-        return (m.group(1), float(m.group(2))) if m else None
+    tuned with the same budget (1 = parity). Filled markers are significant verdicts.
+    ``levels`` are the config's ``budget_levels``: which entry is which side at which budget."""
+    where = {lv["entry"]: (lv["side"], lv["cpu_minutes"]) for lv in levels if lv.get("entry")}
+    level = where.get
 
     rows = [r for r in rows if r["task"] == task and "score" in r and level(r["entry"])]
     pairs = [r for r in rivals if r["task"] == task and "score" in r and level(r["entry"])

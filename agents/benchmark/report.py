@@ -77,8 +77,8 @@ def csv_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for r in rows:
         # a cell that could not be compared has no score: its figures are empty
-        sc = r["score"] if isinstance(r.get("score"), Mapping) else (
-            r["score"].as_dict() if r.get("score") is not None else {})
+        score = Comparison.of(r.get("score"))
+        sc = score.as_dict() if score is not None else {}
         comp = r.get("compute") or {}
         m1, m2 = TASK_SPECS[r["task"]].key_metrics
         ci, pci = sc.get("score_ci") or [None, None], sc.get("p_improve_ci") or [None, None]
