@@ -65,7 +65,7 @@ def test_randomized_samples_the_documented_fields_and_heldout_goes_beyond():
     p0 = env.unwrapped.params
     env.reset(seed=1)
     p1 = env.unwrapped.params
-    for name in ("hyst_width", "hyst_shape", "gain_scale", "stiffness_scale", "k_load",
+    for name in ("hyst_width", "hyst_small", "gain_scale", "stiffness_scale", "k_load",
                  "x_load", "ref_phase"):
         assert getattr(p0, name) != getattr(p1, name)
     from smc_gym.piezo.scenarios import HELDOUT, RANDOMIZED
@@ -116,8 +116,8 @@ def test_unknown_keyword_is_a_type_error_worded_as_pythons_own(make):
 def test_bad_override_is_a_one_line_error():
     with pytest.raises(ConfigError, match=r"hyst_width must be in \[0, 0.25\]"):
         gym.make(ENV_ID, hyst_width=0.5)
-    with pytest.raises(ConfigError, match="slope after reversal"):
-        gym.make(ENV_ID, hyst_width=0.25, hyst_shape=2.0)
+    with pytest.raises(ConfigError, match="hyst_small = 0.005 is below"):
+        gym.make(ENV_ID, hyst_width=0.25, hyst_small=0.005)
     with pytest.raises(ConfigError, match="x_load must be in"):
         gym.make(ENV_ID, x_load=0.0)
 

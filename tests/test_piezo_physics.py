@@ -12,7 +12,13 @@ from scipy.integrate import solve_ivp
 from smc_gym.agents.core.rollout import run_episode
 from smc_gym.config import ConfigError
 from smc_gym.piezo import physics as ph
-from smc_gym.piezo.params import PiezoParams, pi_operator
+from smc_gym.piezo.params import (
+    N_CREEP,
+    PiezoParams,
+    hysteresis_of,
+    loop_width,
+    pi_operator,
+)
 from smc_gym.piezo.physics import pi_apply, pi_inverse
 
 QUIET = dict(noise_x=0.0, noise_f=0.0, quant_x=0.0, quant_f=0.0)
@@ -44,7 +50,7 @@ def reference_solution(p: PiezoParams, actions: np.ndarray):
     monotone (a first-order approach, slew-limited) and every play is ``clamp(y_start, V - r,
     V + r)`` of its value at the interval's start: the PI operator exactly, with no
     discretisation. The contact force is the documented max(0, k_l (x - x_l) + b_l x')."""
-    p0, r, w = pi_operator(p.hyst_width if p.hysteresis else 0.0, p.hyst_shape, p.v_max)
+    p0, r, w = hysteresis_of(p)
     k = p.stiffness * p.stiffness_scale
     m = p.stiffness / (2 * math.pi * p.f_res) ** 2
     b = 2 * p.zeta * math.sqrt(p.stiffness * m)
@@ -55,27 +61,28 @@ def reference_solution(p: PiezoParams, actions: np.ndarray):
     volt = p.v_mid
     y = _plays(np.zeros_like(r), volt, r)
     hyst = p0 * volt + w @ y
-    z = p.creep * hyst
-    xf = d * (hyst + z)
+    taus = p.creep_tau * 10.0 ** np.arange(N_CREEP)
+    zs = np.full(N_CREEP, p.creep * hyst)
+    xf = d * (hyst + zs.sum())
     touching = p.load_cell and xf > p.x_load
     x = (k * xf + p.k_load * p.x_load) / (k + p.k_load) if touching else xf
-    state = np.array([volt, x, 0.0, z])
+    state = np.concatenate([[volt, x, 0.0], zs])
     xs, fs = [], []
     for a in actions:
         u = p.v_mid + p.v_half * float(a)
         y0 = y.copy()
 
         def rhs(_t, s, u=u, y0=y0):
-            V, x, v, z = s
+            V, x, v, zs = s[0], s[1], s[2], s[3:]
             dV = min(slew, max(-slew, (u - V) / tau))
             H = p0 * V + w @ _plays(y0, V, r)
             f = (max(0.0, p.k_load * (x - p.x_load) + p.b_load * v)
                  if p.load_cell and x > p.x_load else 0.0)
-            return [dV, v, (k * d * (H + z) - b * v - k * x - f) / m, (p.creep * H - z)
-                    / p.creep_tau]
+            return [dV, v, (k * d * (H + zs.sum()) - b * v - k * x - f) / m,
+                    *((p.creep * H - zs) / taus)]
 
         sol = solve_ivp(rhs, (0.0, p.control_dt), state, method="DOP853", rtol=1e-10,
-                        atol=[1e-9, 1e-14, 1e-10, 1e-9], max_step=2e-6)
+                        atol=[1e-9, 1e-14, 1e-10] + [1e-9] * N_CREEP, max_step=2e-6)
         state = sol.y[:, -1]
         y = _plays(y0, state[0], r)
         xs.append(state[1])
@@ -121,12 +128,27 @@ def test_free_stroke_at_150_volts_is_60_micrometres():
     info = _hold(env, _volts_to_action(p, 150.0), 100)
     assert info["v_stack"] == pytest.approx(150.0)
     assert info["x"] == pytest.approx(60e-6, rel=1e-6)
-    # and with creep the stroke grows by c_creep over a few creep time constants
-    env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, time_limit=20.0, **QUIET)
-    env.reset(seed=0)
+
+
+@pytest.mark.parametrize("gamma", [0.01, 0.02])
+def test_creep_grows_by_gamma_per_decade_of_time(gamma):
+    """PI's tutorial: after a step, dL(t) = dL(0.1 s) (1 + gamma lg(t / 0.1 s)). A step from
+    the settled 60 V to 150 V, free stack: the relative growth per decade from 0.1 s to 10 s is
+    gamma within 0.15 decade (three elements a decade apart give 0.99 decade at 1 s and 1.9 at
+    10 s, where the slowest is not settled: measured 1.87 with gamma 0.02)."""
+    env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=gamma, time_limit=11.0,
+                   **QUIET)
+    x0 = env.reset(seed=0)[1]["x"]
     p = env.unwrapped.params
-    info = _hold(env, _volts_to_action(p, 150.0), 10_000)
-    assert info["x"] == pytest.approx(60e-6 * (1 + p.creep), rel=1e-3)
+    a = _volts_to_action(p, 150.0)
+    xs, t = {}, 0
+    for mark in (100, 1000, 3000, 10_000):  # steps of 1 ms: 0.1, 1, 3, 10 s
+        info = _hold(env, a, mark - t)
+        xs[mark], t = info["x"], mark
+    d01 = xs[100] - x0
+    for mark, decades in ((1000, 1.0), (3000, math.log10(30)), (10_000, 2.0)):
+        growth = ((xs[mark] - x0) / d01 - 1.0) / gamma
+        assert growth == pytest.approx(decades, abs=0.15), mark
 
 
 def test_blocking_force_against_a_rigid_wall_is_800_newtons():
@@ -154,7 +176,7 @@ def test_major_loop_width_is_hyst_width_of_the_stroke(width):
     # quasi-static ramps 0 -> 150 -> 0 -> 150 V (every play saturates at the reversals): the
     # major loop's width at 75 V, measured on the stack, is hyst_width of the stroke
     env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=0.0, hyst_width=width,
-                   time_limit=10.0, **QUIET)
+                   hyst_small=0.02 if width else 0.0, time_limit=10.0, **QUIET)
     env.reset(seed=0)
     p = env.unwrapped.params
     legs = [np.linspace(60, 0, 200), np.linspace(0, 150, 600), np.linspace(150, 0, 600),
@@ -175,11 +197,51 @@ def test_major_loop_width_is_hyst_width_of_the_stroke(width):
         assert branch[1][-1, 1] == pytest.approx(branch[3][-1, 1], abs=1e-10)
 
 
+@pytest.mark.parametrize("small", [0.01, 0.02, 0.03])
+def test_a_small_loop_on_the_stack_is_hyst_small_of_its_swing(small):
+    # quasi-static cycles of 3 V peak to peak about 60 V (the 2 % loop hyst_small is defined on,
+    # anywhere in the range: the operator is rate-independent and translation-invariant once
+    # every engaged play has reversed): the stack's own loop
+    env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=0.0, hyst_small=small,
+                   time_limit=10.0, **QUIET)
+    env.reset(seed=0)
+    p = env.unwrapped.params
+    legs = [np.linspace(60, 58.5, 60), np.linspace(58.5, 61.5, 120), np.linspace(61.5, 58.5, 120),
+            np.linspace(58.5, 61.5, 120)]
+    branch = []
+    for leg in legs:
+        branch.append(np.array([(lambda i: (i["v_stack"], i["x"]))(
+            _hold(env, _volts_to_action(p, v), 3)) for v in leg]))
+    down, up = branch[2], branch[3]
+    x_down = np.interp(60.0, down[::-1, 0], down[::-1, 1])
+    x_up = np.interp(60.0, up[:, 0], up[:, 1])
+    swing = up[:, 1].max() - up[:, 1].min()
+    assert (x_down - x_up) / swing == pytest.approx(small, rel=0.05)
+
+
+def test_hysteresis_grows_with_the_loop_as_the_tutorial_says():
+    """From the small-signal 2 % to the large-signal 12 %, monotonically in the amplitude (the
+    closed form of ``loop_width`` is the operator's own loop, checked by ``pi_apply``)."""
+    p0, r, w = pi_operator(0.12, 0.02, 150.0)
+    amps = np.array([0.5, 1.5, 3.0, 10.0, 30.0, 75.0])
+    rel = np.array([loop_width(p0, r, w, a) for a in amps])
+    assert (np.diff(rel) > 0).all()
+    assert rel[1] == pytest.approx(0.02) and 0.10 < rel[-1] < 0.15
+    for amp in (0.3, 4.0, 25.0):
+        t = np.linspace(0, 6 * np.pi, 6001)
+        u = 75.0 - amp * np.cos(t)
+        y = pi_apply(p0, r, w, np.concatenate([np.linspace(0, 75.0 - amp, 100), u]))[100:]
+        uc, yc = u[4000:], y[4000:]
+        gap = np.interp(75.0, uc[1000:][::-1], yc[1000:][::-1]) - np.interp(75.0, uc[:1001],
+                                                                            yc[:1001])
+        assert gap / (yc.max() - yc.min()) == pytest.approx(loop_width(p0, r, w, amp), rel=1e-3)
+
+
 # --- the Prandtl-Ishlinskii operator ------------------------------------------------------------
 
-@pytest.mark.parametrize("width,shape", [(0.12, 0.0), (0.16, 2.0), (0.25, -3.0), (0.04, 1.0)])
-def test_pi_inverse_composes_to_the_identity(width, shape):
-    p0, r, w = pi_operator(width, shape, 150.0)
+@pytest.mark.parametrize("width,small", [(0.12, 0.02), (0.16, 0.01), (0.25, 0.05), (0.04, 0.03)])
+def test_pi_inverse_composes_to_the_identity(width, small):
+    p0, r, w = pi_operator(width, small, 150.0)
     assert p0 > 0 and (w >= 0).all()
     rng = np.random.default_rng(1)
     # a random walk with reversals of every size, inside and beyond the thresholds
@@ -191,9 +253,9 @@ def test_pi_inverse_composes_to_the_identity(width, shape):
 
 
 def test_pi_operator_properties():
-    p0, r, w = pi_operator(0.0, 1.0, 150.0)
+    p0, r, w = pi_operator(0.0, 0.0, 150.0)
     assert p0 == 1.0 and not w.any()  # no hysteresis: H[V] = V
-    p0, r, w = pi_operator(0.12, 1.0, 150.0)
+    p0, r, w = pi_operator(0.12, 0.02, 150.0)
     up = pi_apply(p0, r, w, np.linspace(0, 150, 301))
     assert up[-1] == pytest.approx(150.0)  # the virgin curve ends at v_max: stroke at 150 V
     assert (np.diff(up) > 0).all()  # monotone, hence invertible
@@ -205,10 +267,16 @@ def test_pi_operator_properties():
 
     for sc in SCENARIOS:
         if "hyst_width" in sc.ranges:
-            w_hi, s_hi = sc.ranges["hyst_width"].high, sc.ranges["hyst_shape"].high
-            assert pi_operator(w_hi, s_hi, 150.0)[0] > 0.1
-    with pytest.raises(ConfigError, match="p0"):
-        PiezoParams(hyst_width=0.25, hyst_shape=2.0)
+            wr, sr = sc.ranges["hyst_width"], sc.ranges["hyst_small"]
+            for width in (wr.low, wr.high):
+                for small in (sr.low, sr.high):  # every corner has non-negative weights
+                    p0, _, w = pi_operator(width, small, 150.0)
+                    assert p0 > 0.1 and (w >= 0).all()
+    with pytest.raises(ConfigError, match=r"hyst_small = 0.005 is below .* accepted: "
+                                          r"hyst_small >= 0.0146"):
+        PiezoParams(hyst_width=0.2, hyst_small=0.005)
+    with pytest.raises(ValueError, match="p0 = -0.010 < 0.05"):  # beyond the fields' ranges
+        pi_operator(0.25, 0.3, 150.0)
 
 
 def test_kernel_hysteresis_is_the_pi_operator():
@@ -218,7 +286,7 @@ def test_kernel_hysteresis_is_the_pi_operator():
     env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=0.0, **QUIET)
     env.reset(seed=0)
     p = env.unwrapped.params
-    p0, r, w = pi_operator(p.hyst_width, p.hyst_shape, p.v_max)
+    p0, r, w = hysteresis_of(p)
     rng = np.random.default_rng(2)
     volts, xs = [0.0, p.v_mid], []
     for _ in range(100):

@@ -7,7 +7,8 @@ The interface the baselines and the next phases build on:
   stiffness, sample time and the nominal Prandtl-Ishlinskii operator);
 * the observation layout :data:`OBS_FIELDS` (the contact task's names at the piezo's scales)
   and :func:`decode_observation`;
-* the PI operator: :func:`pi_operator` (thresholds and weights from width and shape),
+* the PI operator: :func:`pi_operator` (thresholds and weights from the major-loop and
+  small-signal widths), :func:`loop_width` (the relative width of a loop of any amplitude),
   :func:`pi_inverse` (its inverse, a PI operator) and :func:`pi_apply`;
 * :data:`SCENARIOS` and the metrics :func:`smc_gym.piezo.metrics.piezo_metrics`.
 """
@@ -16,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from smc_gym.piezo.params import PiezoNominal, PiezoParams
+from smc_gym.piezo.params import PiezoNominal, PiezoParams, loop_width
 from smc_gym.piezo.physics import (
     OBS_DIM,
     OBS_FIELDS,
@@ -37,4 +38,4 @@ def decode_observation(obs: np.ndarray) -> dict[str, np.ndarray]:
 
 
 __all__ = ["OBS_DIM", "OBS_FIELDS", "OBS_SCALE", "PiezoNominal", "PiezoParams", "SCENARIOS",
-           "SIGNALS", "decode_observation", "pi_apply", "pi_inverse", "pi_operator"]
+           "SIGNALS", "decode_observation", "loop_width", "pi_apply", "pi_inverse", "pi_operator"]

@@ -9,7 +9,7 @@ electromechanical one of Goldfarb & Celanovic (1997, the paper's ref. 29) with a
 Prandtl-Ishlinskii hysteresis in place of their Maxwell slip model::
 
     m x'' + b x' + k x = k d_eff (H[V] + z) - f_env,      d_eff = stroke / v_max
-    z' = (c_creep H[V] - z) / tau_creep                          (creep)
+    z_j' = (c_creep H[V] - z_j) / tau_j,  z = sum_j z_j          (creep, tau_j = tau_c 10^j)
     V' = (V_cmd - V) / tau_amp,  |V'| <= i_max / C_p,  v_min <= V <= v_max   (amplifier)
     f_env = max(0, k_load (x - x_load) + b_load x')  while x > x_load        (load cell)
 
@@ -32,18 +32,28 @@ How the numbers were chosen (SI units in the code, um and V in the prose):
   Its small-signal bandwidth into that load is a first-order lag at 2 kHz (assumed).
 * **Hysteresis**: a Prandtl-Ishlinskii operator H (volts in, "equivalent volts" out, so that the
   virgin ascending curve reaches H(v_max) = v_max and the free stroke is exactly ``stroke``).
-  ``hyst_width`` is the width of the major loop (0 -> v_max -> 0) at its centre as a share of
-  the stroke: 12 %, in the 10-15 % usually reported for open-loop PZT. ``hyst_shape`` moves
-  the play weights towards small thresholds (> 0: loops rounded near the reversals) or large
-  ones (< 0: loops closer to a parallelogram), uniform by default; :func:`pi_operator` gives
-  the thresholds and weights, :func:`~smc_gym.piezo.physics.pi_inverse` the inverse operator.
-* **Creep**: the free displacement keeps growing after a voltage step, classically by about 1 %
-  of the step per decade of time. One first-order element with a 2 % gain and a 1 s time
-  constant approximates that over an episode. At the paper's 0.5 rad/s, omega tau_creep = 0.5:
-  creep is neither quasi-static nor filtered out, but it is a few per cent of the stroke,
-  smaller than the hysteresis, and any controller with integral action rejects it. It is kept
-  because it is cheap and real, and because a learned feed-forward model of H alone would
-  otherwise look better than it is.
+  Two numbers set it, each from PI's piezo tutorial (Physik Instrumente, "Piezoelectrics in
+  Positioning", Hysteresis: "The amount of hysteresis increases with increasing voltage ...
+  The gap in the voltage/displacement curve typically begins around 2 % (small-signal) and
+  widens to a maximum of 10 % to 15 % under large-signal conditions"): ``hyst_width``, the
+  width of the major loop (0 -> v_max -> 0) at its centre as a share of the stroke, 12 %; and
+  ``hyst_small``, the width of a loop of 2 % of the range (3 V peak to peak, about 1.2 um) as a
+  share of its own swing, 2 %. :data:`N_PLAY` = 24 plays with thresholds log-spaced from
+  0.05 V to v_max / 4 resolve minor loops down to a few tens of nanometres; their weights are
+  Rayleigh's law of ferroelectrics at sub-coercive fields (relative width growing linearly
+  with amplitude) plus a floor of constant relative width (:func:`pi_operator`). So a loop of
+  the paper's 2 um reference is about 2 % wide, one over half the stroke about 8 %.
+  :func:`~smc_gym.piezo.physics.pi_inverse` gives the inverse operator.
+* **Creep**: the free displacement keeps growing after a voltage step, logarithmically in
+  time: PI's tutorial gives ``dL(t) = dL(0.1 s) (1 + gamma lg(t / 0.1 s))`` with gamma 0.01-0.02
+  ("creep on the order of 1 % of the last commanded motion per time decade"). N_CREEP = 3
+  first-order elements with time constants a decade apart (0.1, 1, 10 s) and the same gain
+  ``creep`` = gamma reproduce that slope over an episode's 0.1-10 s (a continuum of elements,
+  one per decade, adds exactly gamma per decade; three give it within a few per cent of the
+  step between 0.1 and 10 s). After a 40 um excursion that is 0.4 um per decade, four times the
+  cost's 0.1 um scale, so a controller without integral action pays for it; one with integral
+  action rejects it. It is kept because it is real, and because a learned feed-forward model
+  of H alone would otherwise look better than it is.
 * **Load cell**: a stiff spring of its own compliance, k_load = 20 N/um (a strain-gauge cell of
   a few tens of N), at x_load = 19.5 um, so that the paper's reference 20 + cos(0.5 t) um
   (19-21 um) is free near its minimum and would press 30 N at its maximum: both force
@@ -72,35 +82,103 @@ from smc_gym.params_base import EpisodeTiming, check_fields, pfield, validate_ti
 #: 1e-4 s and 1e-3 s [s].
 PAPER_PERIOD = 12.566
 #: Number of play operators of the Prandtl-Ishlinskii hysteresis (a compile-time layout).
-N_PLAY = 10
-#: Largest accepted ``hyst_width`` (with ``hyst_shape`` <= 0; larger shapes allow less).
+N_PLAY = 24
+#: Smallest play threshold [V]: 0.05 V of reversal (about 20 nm of stroke, a few sensor LSBs)
+#: engages the first play, so loops down to the sensor's resolution are hysteretic.
+R_MIN = 0.05
+#: Half the peak-to-peak voltage of the small-signal loop ``hyst_small`` is defined on [V]: a
+#: loop of 2 % of the 150 V range (3 V, about 1.2 um: the paper's reference is 2 um peak to
+#: peak), centred in the range.
+SMALL_AMP = 1.5
+#: Largest accepted ``hyst_width``.
 MAX_HYST_WIDTH = 0.25
+#: Number of tones of the position reference (tone 1 is the paper's cosine).
+N_TONE = 4
+#: Number of first-order creep elements, time constants a decade apart from ``creep_tau``
+#: (0.1, 1 and 10 s by default: a displacement growing by ``creep`` per decade of time over an
+#: episode's 0.1-10 s, the logarithmic shape PI's tutorial gives).
+N_CREEP = 3
 #: Smallest accepted slope right after a reversal, ``p0`` of :func:`pi_operator` (the linear
 #: weight; the operator and its inverse need it > 0).
 MIN_P0 = 0.05
 
 
-def pi_operator(width: float, shape: float, v_max: float, n: int = N_PLAY
-                ) -> tuple[float, np.ndarray, np.ndarray]:
-    """``(p0, r, w)`` of the PI operator ``H = p0 V + sum_i w_i F_{r_i}[V]`` of a hysteresis of
-    relative ``width`` and ``shape`` over [0, v_max] (module docstring).
+def play_thresholds(v_max: float, n: int = N_PLAY) -> np.ndarray:
+    """``r_i``, log-spaced from :data:`R_MIN` (scaled to ``v_max`` / 150 V) to ``v_max / 4``:
+    every play engages in the major loop 0 -> v_max -> 0, and a reversal of any size above
+    the smallest engages some."""
+    lo, hi = R_MIN * v_max / 150.0, 0.25 * v_max
+    return lo * (hi / lo) ** (np.arange(n) / max(n - 1, 1))
 
-    Thresholds ``r_i = (v_max / 4) i / n``, i = 1..n. In the major loop 0 -> v_max -> 0 a play
-    of threshold r <= v_max / 4 sits at r at the bottom and at v_max - r at the top, so at the
-    loop's centre its two branches are 2 r apart. The weights ``w_i = c exp(-shape (i - 1) /
-    (n - 1))`` (shape 0: uniform; > 0: towards small thresholds, a loop rounded near its tips;
-    < 0: towards large ones) are scaled by c so the loop's width at its centre is
-    ``width * v_max``, and ``p0`` so that the virgin ascending curve ends at H(v_max) = v_max
-    (the stroke at v_max). ``p0`` is the slope right after a reversal; :func:`validate_params`
-    requires it >= :data:`MIN_P0`. ``width = 0`` gives ``H[V] = V``.
+
+def _loop_parts(r: np.ndarray, amp: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per play, its gap at the centre and its swing in a periodic loop of half-amplitude
+    ``amp``: a play of threshold r < amp moves 2 (amp - r) and is 2 min(r, amp - r) apart on
+    the two branches at the centre; a larger one does not move."""
+    on = r < amp
+    return (np.where(on, 2.0 * np.minimum(r, amp - r), 0.0),
+            np.where(on, 2.0 * (amp - r), 0.0))
+
+
+def pi_operator(width: float, small: float, v_max: float, n: int = N_PLAY
+                ) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(p0, r, w)`` of the PI operator ``H = p0 V + sum_i w_i F_{r_i}[V]`` with a major-loop
+    width ``width`` and a small-signal width ``small`` (module docstring).
+
+    Thresholds :func:`play_thresholds`. The weights ``w_i = a + b r_i / r_n`` are the sum of two
+    densities over the thresholds: ``b``, uniform per volt of threshold, gives Rayleigh's law of
+    ferroelectrics at sub-coercive fields (a loop's width grows as its amplitude squared, its
+    relative width linearly); ``a``, uniform per decade of threshold (the thresholds are
+    log-spaced), gives every loop the same relative width, the floor that PZT's small-signal
+    hysteresis shows. ``a`` and ``b`` solve two linear equations: the major loop 0 -> v_max -> 0
+    is ``width * v_max`` wide at its centre (75 V), and a loop of :data:`SMALL_AMP` half-amplitude
+    about the range's middle is ``small`` of its own swing wide at its centre. ``p0`` makes the
+    virgin ascending curve end at H(v_max) = v_max (the stroke at v_max). ``width = small = 0``
+    gives ``H[V] = V``. ``ValueError`` where no non-negative weights give the pair (``small``
+    too small for ``width``: even Rayleigh's law alone is wider in the small loop) or where
+    ``p0`` < :data:`MIN_P0`.
     """
-    quarter = 0.25 * v_max
-    r = quarter * np.arange(1, n + 1) / n
-    g = np.exp(-shape * np.arange(n) / max(n - 1, 1))
-    c = width * v_max / float(np.sum(g * 2.0 * r))
-    w = c * g
-    p0 = 1.0 - float(np.sum(w * (1.0 - r / v_max)))
-    return p0, r, w
+    r = play_thresholds(v_max, n)
+    if width == 0.0 and small == 0.0:
+        return 1.0, r, np.zeros(n)
+    basis = np.stack([np.ones(n), r / r[-1]])  # w = basis.T @ (a, b)
+    q = 1.0 - r / v_max  # p0 = 1 - q . w
+    gap_major, _ = _loop_parts(r, 0.5 * v_max)
+    amp = SMALL_AMP * v_max / 150.0
+    gap, swing = _loop_parts(r, amp)
+    # small (2 amp p0 + swing . w) = gap . w, with p0 = 1 - q . w
+    lhs = np.stack([basis @ gap_major, basis @ (gap - small * (swing - 2.0 * amp * q))])
+    a, b = np.linalg.solve(lhs, [width * v_max, 2.0 * amp * small])
+    w = basis.T @ np.array([a, b])
+    p0 = 1.0 - float(q @ w)
+    if min(a, b) < -1e-12:
+        lowest = _rayleigh_small(width, v_max, n)
+        raise ValueError(f"hyst_small = {small:g} is below the small-signal width Rayleigh's "
+                         f"law alone gives with hyst_width = {width:g}; accepted: hyst_small "
+                         f">= {lowest:.4f} for it")
+    if p0 < MIN_P0:
+        raise ValueError(f"hyst_width = {width:g} with hyst_small = {small:g} leaves a slope "
+                         f"after reversal p0 = {p0:.3f} < {MIN_P0:g}; lower either")
+    return p0, r, np.maximum(w, 0.0)
+
+
+def _rayleigh_small(width: float, v_max: float, n: int = N_PLAY) -> float:
+    """The small-signal width of the operator with ``a = 0`` and the major loop ``width``."""
+    r = play_thresholds(v_max, n)
+    gap_major, _ = _loop_parts(r, 0.5 * v_max)
+    w = (r / r[-1]) * width * v_max / float((r / r[-1]) @ gap_major)
+    amp = SMALL_AMP * v_max / 150.0
+    gap, swing = _loop_parts(r, amp)
+    p0 = 1.0 - float((1.0 - r / v_max) @ w)
+    return float(gap @ w / (2.0 * amp * p0 + swing @ w))
+
+
+def loop_width(p0: float, r: np.ndarray, w: np.ndarray, amp: float) -> float:
+    """Relative width (gap at the centre / swing) of a periodic loop of half-amplitude
+    ``amp`` [V] of the PI operator ``(p0, r, w)``, anywhere in the range (rate-independent)."""
+    gap, swing = _loop_parts(np.asarray(r, dtype=np.float64), amp)
+    w = np.asarray(w, dtype=np.float64)
+    return float(gap @ w / (2.0 * amp * p0 + swing @ w))
 
 
 @dataclass(frozen=True)
@@ -136,14 +214,19 @@ class PiezoParams(EpisodeTiming):
 
     # --- hysteresis (Prandtl-Ishlinskii) and creep ---------------------------------------------
     hysteresis: bool = pfield(True, "-", "rate-independent hysteresis on/off (off: H[V] = V)")
-    hyst_width: float = pfield(0.12, "1", "major-loop width at its centre / stroke",
-                               "typical open-loop PZT 10-15 %", lo=0.0, hi=MAX_HYST_WIDTH)
-    hyst_shape: float = pfield(0.0, "1", "play weights ~ exp(-hyst_shape (i - 1) / (N_PLAY - "
-                               "1)) over thresholds i = 1..N_PLAY (0: uniform)", lo=-3.0,
-                               hi=2.0)
-    creep: float = pfield(0.02, "1", "creep gain: long-time extra displacement / step",
-                          "~1 %/decade (assumed)", lo=0.0, hi=0.2)
-    creep_tau: float = pfield(1.0, "s", "creep time constant", "assumed", lo=1e-3, hi=1e3)
+    hyst_width: float = pfield(0.12, "1", "major-loop (0 -> v_max -> 0) width at its centre "
+                               "/ stroke", "PI piezo tutorial: 10-15 % under large-signal "
+                               "conditions", lo=0.0, hi=MAX_HYST_WIDTH)
+    hyst_small: float = pfield(0.02, "1", "width at its centre / swing of a small loop (2 % "
+                               "of v_max peak to peak, SMALL_AMP)", "PI piezo tutorial: the gap "
+                               "begins around 2 % (small-signal)", lo=0.0, hi=0.1)
+    creep: float = pfield(0.01, "1", "creep per decade of time, gamma of dL(t) = dL(0.1 s) (1 + "
+                          "gamma lg(t / 0.1 s)) (N_CREEP elements)", "PI piezo tutorial: "
+                          "gamma 0.01-0.02, about 1 % of the last motion per decade",
+                          lo=0.0, hi=0.1)
+    creep_tau: float = pfield(0.1, "s", "time constant of the fastest creep element (the others "
+                              "a decade apart each)", "PI piezo tutorial: creep is referred to "
+                              "the displacement 0.1 s after a step", lo=1e-3, hi=10.0)
 
     # --- amplifier (SVR150/3) ---------------------------------------------------------------
     amp_bw: float = pfield(2000.0, "Hz", "small-signal bandwidth (first-order lag)",
@@ -169,6 +252,17 @@ class PiezoParams(EpisodeTiming):
     ref_freq: float = pfield(0.5, "rad/s", "reference angular frequency", "Sec. 3.2",
                              lo=0.0, hi=1e4)
     ref_phase: float = pfield(0.0, "rad", "reference phase", lo=-10.0, hi=10.0)
+    # three more tones of x_ref (amplitude 0: the paper's single cosine): x_ref = ref_offset +
+    # sum_k ref_amp_k cos(ref_freq_k t + ref_phase_k), tone 1 the fields above
+    ref_amp2: float = pfield(0.0, "m", "amplitude of tone 2 of x_ref", lo=0.0, hi=1e-3)
+    ref_freq2: float = pfield(0.0, "rad/s", "angular frequency of tone 2", lo=0.0, hi=1e4)
+    ref_phase2: float = pfield(0.0, "rad", "phase of tone 2", lo=-10.0, hi=10.0)
+    ref_amp3: float = pfield(0.0, "m", "amplitude of tone 3 of x_ref", lo=0.0, hi=1e-3)
+    ref_freq3: float = pfield(0.0, "rad/s", "angular frequency of tone 3", lo=0.0, hi=1e4)
+    ref_phase3: float = pfield(0.0, "rad", "phase of tone 3", lo=-10.0, hi=10.0)
+    ref_amp4: float = pfield(0.0, "m", "amplitude of tone 4 of x_ref", lo=0.0, hi=1e-3)
+    ref_freq4: float = pfield(0.0, "rad/s", "angular frequency of tone 4", lo=0.0, hi=1e4)
+    ref_phase4: float = pfield(0.0, "rad", "phase of tone 4", lo=-10.0, hi=10.0)
     force_limit: float = pfield(11.5, "N", "force reference F_r, a limit the contact force "
                                 "should not exceed; 0 means none", "Sec. 3.2: 11.5 or 21.5 N",
                                 lo=0.0, hi=1e4)
@@ -205,6 +299,19 @@ class PiezoParams(EpisodeTiming):
     def __post_init__(self) -> None:
         validate_params(self)
 
+    @property
+    def tones(self) -> tuple[tuple[float, float, float], ...]:
+        """``(amplitude [m], angular frequency [rad/s], phase [rad])`` of the N_TONE tones."""
+        return ((self.ref_amp, self.ref_freq, self.ref_phase),
+                (self.ref_amp2, self.ref_freq2, self.ref_phase2),
+                (self.ref_amp3, self.ref_freq3, self.ref_phase3),
+                (self.ref_amp4, self.ref_freq4, self.ref_phase4))
+
+    def x_ref(self, t: np.ndarray | float) -> np.ndarray:
+        """The position reference at times ``t`` [m] (the kernel's, in NumPy)."""
+        t = np.asarray(t, dtype=np.float64)
+        return self.ref_offset + sum(a * np.cos(w * t + ph) for a, w, ph in self.tones)
+
     # --- derived quantities (nominal values: no scales) -------------------------------------
     @property
     def d_eff(self) -> float:
@@ -232,18 +339,24 @@ class PiezoParams(EpisodeTiming):
         return 0.5 * (self.v_max - self.v_min)
 
 
+def hysteresis_of(p: PiezoParams) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(p0, r, w)`` of an episode's PI operator (``H[V] = V`` with ``hysteresis`` off)."""
+    if not p.hysteresis:
+        return pi_operator(0.0, 0.0, p.v_max)
+    return pi_operator(p.hyst_width, p.hyst_small, p.v_max)
+
+
 def validate_params(p: PiezoParams) -> None:
     """``ConfigError`` (one line) for parameters outside their ranges or meaningless."""
     check_fields(p)
     validate_timing(p)
     if not p.v_min < p.v_max:
         raise ConfigError(f"v_min must be < v_max, got {p.v_min:g} V >= {p.v_max:g} V")
-    if p.hysteresis and p.hyst_width > 0:
-        p0 = pi_operator(p.hyst_width, p.hyst_shape, p.v_max)[0]
-        if p0 < MIN_P0:
-            raise ConfigError(f"hyst_width = {p.hyst_width:g} with hyst_shape = "
-                              f"{p.hyst_shape:g} leaves a slope after reversal p0 = {p0:.3f} < "
-                              f"{MIN_P0:g}; lower hyst_width or hyst_shape")
+    if p.hysteresis:
+        try:
+            pi_operator(p.hyst_width, p.hyst_small, p.v_max)
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
 
 
 @dataclass(frozen=True)
@@ -275,7 +388,7 @@ class PiezoNominal:
 
     @classmethod
     def from_params(cls, p: PiezoParams) -> PiezoNominal:
-        p0, r, w = pi_operator(p.hyst_width if p.hysteresis else 0.0, p.hyst_shape, p.v_max)
+        p0, r, w = hysteresis_of(p)
         return cls(d_eff=p.d_eff, stiffness=p.stiffness, mass=p.mass, v_min=p.v_min,
                    v_max=p.v_max, v_mid=p.v_mid, u_max=p.v_half, k_load=p.k_load,
                    control_dt=p.control_dt, hyst_p0=p0, hyst_r=tuple(r), hyst_w=tuple(w))

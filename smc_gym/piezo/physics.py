@@ -5,7 +5,7 @@ A PZT stack driven by a current-limited amplifier presses a load cell
 
     V' = (V_cmd - V) / tau_amp,  |V'| <= i_max / C_p        (amplifier, V in [v_min, v_max])
     H  = p0 V + sum_i w_i F_{r_i}[V]                          (Prandtl-Ishlinskii hysteresis)
-    z' = (c_creep H - z) / tau_creep                          (creep)
+    z_j' = (c_creep H - z_j) / tau_j,  z = sum_j z_j           (creep, tau_j = tau_c 10^j)
     m x'' + b x' + k x = k d_eff (H + z) - f_env
     f_env = k_load (x - x_load) + b_load x'  while x > x_load (the signal: never negative)
 
@@ -74,37 +74,45 @@ from smc_gym.kernel import (
     gauss,
 )
 from smc_gym.metrics import contact_sample_errors
-from smc_gym.piezo.params import N_PLAY, PiezoParams, pi_operator
+from smc_gym.piezo.params import N_CREEP, N_PLAY, N_TONE, PiezoParams, hysteresis_of
+from smc_gym.piezo.params import pi_operator as pi_operator  # re-exported by the package
 
 # Columns of the per-env parameter matrix ``P`` (float64, shape (num_envs, N_PARAMS)): the
-# named ones, then the N_PLAY play thresholds (from column HYST_R) and weights (HYST_W).
+# named ones, then the N_PLAY play thresholds (from column HYST_R) and weights (HYST_W), the
+# N_CREEP creep decays (CREEP_A) and the N_TONE tones of x_ref (TONE_A, TONE_W, TONE_P).
 PARAMS = (
     "K", "M", "B", "D_EFF", "V_MIN", "V_MAX", "V_MID", "V_HALF", "AMP_A", "SLEW",
-    "HYST_P0", "CREEP", "CREEP_A",
+    "HYST_P0", "CREEP",
     "LOAD_ON", "X_LOAD", "K_LOAD", "B_LOAD", "K_SERIES",
     "PF11", "PF12", "PF21", "PF22", "PC11", "PC12", "PC21", "PC22",
-    "REF_OFFSET", "REF_AMP", "REF_W", "REF_PHASE", "F0", "F_REACH",
+    "REF_OFFSET", "F0", "F_REACH",
     "NOISE_X", "NOISE_F", "QUANT_X", "QUANT_F", "DELAY", "X_LIMIT", "MAX_STEPS",
     "W_TRACK", "TRACK_SCALE", "W_FORCE", "FORCE_SCALE", "W_RATE", "STEP_COST_MAX",
 )
 (K, M, B, D_EFF, V_MIN, V_MAX, V_MID, V_HALF, AMP_A, SLEW,
- HYST_P0, CREEP, CREEP_A,
+ HYST_P0, CREEP,
  LOAD_ON, X_LOAD, K_LOAD, B_LOAD, K_SERIES,
  PF11, PF12, PF21, PF22, PC11, PC12, PC21, PC22,
- REF_OFFSET, REF_AMP, REF_W, REF_PHASE, F0, F_REACH,
+ REF_OFFSET, F0, F_REACH,
  NOISE_X, NOISE_F, QUANT_X, QUANT_F, DELAY, X_LIMIT, MAX_STEPS,
  W_TRACK, TRACK_SCALE, W_FORCE, FORCE_SCALE, W_RATE, STEP_COST_MAX) = range(len(PARAMS))
 HYST_R = check_columns(PARAMS, globals())
 HYST_W = HYST_R + N_PLAY
-N_PARAMS = HYST_W + N_PLAY
+CREEP_A = HYST_W + N_PLAY       # per creep element: exp(-h / tau_j)
+TONE_A = CREEP_A + N_CREEP      # per tone of x_ref: amplitude, angular frequency, phase
+TONE_W = TONE_A + N_TONE
+TONE_P = TONE_W + N_TONE
+N_PARAMS = TONE_P + N_TONE
 
 # Columns of the state matrix (float64, shape (num_envs, N_STATE)): position, velocity,
-# amplifier output, creep state, the input k d_eff (H + z) / k = d_eff (H + z) at the current
-# time, the last measured position (for the velocity estimate), then the N_PLAY play outputs.
-STATE = ("X", "V", "VOLT", "Z", "XF", "XM_PREV")
-X, V, VOLT, Z, XF, XM_PREV = range(len(STATE))
+# amplifier output, the input k d_eff (H + z) / k = d_eff (H + z) at the current time, the last
+# measured position (for the velocity estimate), then the N_PLAY play outputs and the N_CREEP
+# creep elements' states (z = their sum).
+STATE = ("X", "V", "VOLT", "XF", "XM_PREV")
+X, V, VOLT, XF, XM_PREV = range(len(STATE))
 PLAYS = check_columns(STATE, globals())
-N_STATE = PLAYS + N_PLAY
+CREEPS = PLAYS + N_PLAY
+N_STATE = CREEPS + N_CREEP
 
 # Columns of the signal matrix: the true signals of ``info`` at the end of a step. ``x_env``
 # is the load-cell surface, ``f_ref`` the force reference (+inf where none is active), ``u``
@@ -202,19 +210,22 @@ def pack_params(params: PiezoParams) -> np.ndarray:
     row[V_MIN], row[V_MAX], row[V_MID], row[V_HALF] = p.v_min, p.v_max, p.v_mid, p.v_half
     row[AMP_A] = math.exp(-h * 2.0 * math.pi * p.amp_bw)
     row[SLEW] = p.i_max / p.capacitance * h
-    p0, r, w = pi_operator(p.hyst_width if p.hysteresis else 0.0, p.hyst_shape, p.v_max)
+    p0, r, w = hysteresis_of(p)
     row[HYST_P0] = p0
     row[HYST_R:HYST_R + N_PLAY] = r
     row[HYST_W:HYST_W + N_PLAY] = w
-    row[CREEP], row[CREEP_A] = p.creep, math.exp(-h / p.creep_tau)
+    row[CREEP] = p.creep
+    for j in range(N_CREEP):
+        row[CREEP_A + j] = math.exp(-h / (p.creep_tau * 10.0 ** j))
     row[LOAD_ON] = 1.0 if p.load_cell else 0.0
     row[X_LOAD], row[K_LOAD], row[B_LOAD] = p.x_load, p.k_load, p.b_load
     row[K_SERIES] = k * p.k_load / (k + p.k_load)
     free, contact = mechanics_matrices(k, m, b, p.k_load, p.b_load, h)
     row[PF11], row[PF12], row[PF21], row[PF22] = free
     row[PC11], row[PC12], row[PC21], row[PC22] = contact
-    row[REF_OFFSET], row[REF_AMP], row[REF_W], row[REF_PHASE] = (
-        p.ref_offset, p.ref_amp, p.ref_freq, p.ref_phase)
+    row[REF_OFFSET] = p.ref_offset
+    for j, (amp, w, ph) in enumerate(p.tones):
+        row[TONE_A + j], row[TONE_W + j], row[TONE_P + j] = amp, w, ph
     row[F0] = p.force_limit
     row[F_REACH] = row[K_SERIES] * max(0.0, row[D_EFF] * p.v_max - p.x_load)
     row[NOISE_X], row[NOISE_F], row[QUANT_X], row[QUANT_F] = (
@@ -238,9 +249,13 @@ def load_force(P, x, v):
 
 @njit(cache=True)
 def reference(P, t):
-    """x_ref = offset + A cos(w t + phase) and its derivative."""
-    th = P[REF_W] * t + P[REF_PHASE]
-    return (P[REF_OFFSET] + P[REF_AMP] * np.cos(th), -P[REF_AMP] * P[REF_W] * np.sin(th))
+    """x_ref = offset + sum_k A_k cos(w_k t + phase_k) and its derivative."""
+    x, v = P[REF_OFFSET], 0.0
+    for j in range(N_TONE):
+        th = P[TONE_W + j] * t + P[TONE_P + j]
+        x += P[TONE_A + j] * np.cos(th)
+        v -= P[TONE_A + j] * P[TONE_W + j] * np.sin(th)
+    return x, v
 
 
 @njit(cache=True)
@@ -265,6 +280,19 @@ def plays_update(P, state, i, volt):
         state[i, PLAYS + j] = y
         h += P[HYST_W + j] * y
     return h
+
+
+@njit(cache=True)
+def creep_update(P, state, i, hyst):
+    """Advance the creep elements of env ``i`` over one substep with H held (exact), returning
+    z = their sum: z_j' = (c_creep H - z_j) / tau_j."""
+    z = 0.0
+    for j in range(N_CREEP):
+        target = P[CREEP] * hyst
+        zj = target + (state[i, CREEPS + j] - target) * P[CREEP_A + j]
+        state[i, CREEPS + j] = zj
+        z += zj
+    return z
 
 
 @njit(cache=True)
@@ -379,18 +407,19 @@ def _measure_and_observe(P, i, k, control_dt, state, sig, key, buf, prev_action,
 def start_state(P, state, i):
     """The start of an episode in row ``i`` of ``state``: the amplifier at the command of
     action 0 (v_mid) long enough for everything to settle. The plays are on the virgin
-    ascending branch from 0 V to v_mid, the creep has settled (z = c_creep H), and the stack is
-    at rest at its static equilibrium, against the load cell if it reaches it."""
+    ascending branch from 0 V to v_mid, every creep element has settled (z_j = c_creep H), and
+    the stack is at rest at its static equilibrium, against the load cell if it reaches it."""
     for c in range(N_STATE):
         state[i, c] = 0.0
     volt = P[V_MID]
     hyst = plays_update(P, state, i, volt)
-    z = P[CREEP] * hyst
-    xf = P[D_EFF] * (hyst + z)
+    for j in range(N_CREEP):
+        state[i, CREEPS + j] = P[CREEP] * hyst
+    xf = P[D_EFF] * (hyst + N_CREEP * P[CREEP] * hyst)
     x = xf
     if P[LOAD_ON] != 0.0 and x > P[X_LOAD]:
         x = (P[K] * xf + P[K_LOAD] * P[X_LOAD]) / (P[K] + P[K_LOAD])
-    state[i, X], state[i, VOLT], state[i, Z], state[i, XF] = x, volt, z, xf
+    state[i, X], state[i, VOLT], state[i, XF] = x, volt, xf
 
 
 @njit(cache=True)
@@ -425,7 +454,7 @@ def piezo_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
         u = p[V_MID] + p[V_HALF] * action[i]
         x_start = state[i, X]
         x, v = x_start, state[i, V]
-        volt, z, xf = state[i, VOLT], state[i, Z], state[i, XF]
+        volt, xf = state[i, VOLT], state[i, XF]
         for _ in range(n_sub):
             # amplifier: exact first-order lag, slew-rate limited, within its output range
             dv = (u - volt) * (1.0 - p[AMP_A])
@@ -435,7 +464,7 @@ def piezo_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
                 dv = -p[SLEW]
             volt = min(p[V_MAX], max(p[V_MIN], volt + dv))
             hyst = plays_update(p, state, i, volt)
-            z = p[CREEP] * hyst + (z - p[CREEP] * hyst) * p[CREEP_A]
+            z = creep_update(p, state, i, hyst)
             xf_new = p[D_EFF] * (hyst + z)
             # mechanics: exact for the input ramping from xf to xf_new (see _mechanics), in the
             # mode at the substep's start; a substep that crosses the load-cell surface is
@@ -471,7 +500,7 @@ def piezo_step(P, action, state, k, key, buf, prev_action, control_dt, n_sub,
             code = LEFT_WORKSPACE
         failure[i] = code
         state[i, X], state[i, V] = x, v
-        state[i, VOLT], state[i, Z], state[i, XF] = volt, z, xf
+        state[i, VOLT], state[i, XF] = volt, xf
         _signals(p, i, t, state, u, sig)
 
         if code != NO_FAILURE:

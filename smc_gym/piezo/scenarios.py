@@ -58,66 +58,98 @@ for _name, _force in (("nominal", 11.5), ("nominal-limit21.5", 21.5)):
 
 def has_work(p: PiezoParams) -> bool:
     """False when the episode leaves nothing to do: no force reference (``force_limit`` 0)
-    and ``x_ref = ref_offset + ref_amp cos(ref_freq t + ref_phase)`` above the load cell's
-    surface ``x_load`` for all of ``0 <= t <= time_limit``. In contact with the reference
+    and ``x_ref`` above the load cell's surface ``x_load`` at every control step of the
+    episode. In contact with the reference
     inside and no limit, the scored position error is only pressing past the reference
     (:func:`smc_gym.metrics.contact_sample_errors`), so a stack parked on the cell with a
     constant command costs 0."""
     if p.force_limit > 0.0 or not p.load_cell:
         return True
-    # the lowest x_ref over the window: -1 of the cosine if its phase passes an odd multiple
-    # of pi, else the lower end
-    th0 = p.ref_phase
-    th1 = p.ref_phase + p.ref_freq * p.time_limit
-    k = np.ceil((th0 - np.pi) / (2 * np.pi))
-    low_cos = -1.0 if np.pi + 2 * np.pi * k <= th1 else min(np.cos(th0), np.cos(th1))
-    return bool(p.ref_offset + p.ref_amp * low_cos <= p.x_load)
+    t = np.arange(int(round(p.time_limit / p.control_dt)) + 1) * p.control_dt
+    return bool(p.x_ref(t).min() <= p.x_load)
 
 
-#: Training distribution: hysteresis shape and width, gain, stiffness, load-cell position and
-#: stiffness, creep, the phase of the reference in a 4 s window, force reference, sensor noise.
+#: The base parameters of ``randomized`` and ``heldout``: the paper's stack and sensors, a load
+#: cell of 10 N/um (the geometric centre of the stiffness range below, and the stiffness at
+#: which the cost's scales agree: 1 N of force error is what 0.1 um of position error presses
+#: into it) at 30 um, and a 4 s window. What a controller's nominal model holds.
+TASK_DEFAULTS = PiezoParams(k_load=10e6, x_load=30e-6, ref_offset=27.5e-6, ref_amp=10e-6,
+                            time_limit=WINDOW)
+
+_TWO_PI = 2 * np.pi
+#: Training distribution. The reference is four tones (0.1-50 Hz) that swing over most of the
+#: stroke (4-50 um): major loops of the hysteresis from the slow tone, nested minor loops from
+#: the faster ones, and the load cell placed anywhere in that span, so contact, its force
+#: references and the transitions between position and force tracking happen at every level
+#: of the stroke. The load cell's stiffness spans strain-gauge cells of this force class.
 RANDOMIZED = {
     "hyst_width": Uniform(0.08, 0.16),
-    "hyst_shape": Uniform(-1.5, 1.0),
+    "hyst_small": Uniform(0.012, 0.03),
     "gain_scale": Uniform(0.9, 1.1),
     "stiffness_scale": Uniform(0.8, 1.2),
-    "k_load": LogUniform(10e6, 40e6),
-    "x_load": Uniform(19.0e-6, 20.5e-6),
-    "creep": Uniform(0.01, 0.03),
-    "ref_phase": Uniform(0.0, 2 * np.pi),
-    "force_limit": Choice((0.0, 11.5, 15.0, 21.5)),
+    "k_load": LogUniform(2e6, 50e6),
+    "x_load": Uniform(20e-6, 40e-6),
+    "creep": Uniform(0.005, 0.02),
+    "ref_offset": Uniform(25e-6, 30e-6),
+    "ref_amp": Uniform(6e-6, 16e-6),
+    "ref_freq": LogUniform(0.1 * _TWO_PI, 1.0 * _TWO_PI),
+    "ref_phase": Uniform(0.0, _TWO_PI),
+    "ref_amp2": Uniform(1e-6, 4e-6),
+    "ref_freq2": LogUniform(1.0 * _TWO_PI, 5.0 * _TWO_PI),
+    "ref_phase2": Uniform(0.0, _TWO_PI),
+    "ref_amp3": Uniform(0.2e-6, 1e-6),
+    "ref_freq3": LogUniform(5.0 * _TWO_PI, 20.0 * _TWO_PI),
+    "ref_phase3": Uniform(0.0, _TWO_PI),
+    "ref_amp4": Uniform(0.02e-6, 0.2e-6),
+    "ref_freq4": LogUniform(20.0 * _TWO_PI, 50.0 * _TWO_PI),
+    "ref_phase4": Uniform(0.0, _TWO_PI),
+    "force_limit": Choice((0.0, 5.0, 11.5, 21.5, 40.0)),
     "noise_x": Uniform(0.0, 4e-9),
     "noise_f": Uniform(0.0, 0.01),
 }
 SCENARIOS.add(Scenario(
-    name="randomized", task=TASK, defaults=_DEFAULTS, ranges=RANDOMIZED,
+    name="randomized", task=TASK, defaults=TASK_DEFAULTS, ranges=RANDOMIZED,
     fixed={"time_limit": WINDOW}, has_work=has_work,
-    description="training distribution: sampled hysteresis width/shape, gain, stack and "
-                "load-cell stiffness, load-cell position, creep, reference phase, force "
-                "reference, sensor noise; 4 s windows at 1 kHz"))
+    description="training distribution: four-tone references (0.1-50 Hz) over most of the "
+                "stroke, the load cell anywhere in it with the stiffness of a strain-gauge "
+                "cell, force references 0-40 N; sampled hysteresis (major loop, small signal), "
+                "gain, stack stiffness, creep, sensor noise; 4 s windows at 1 kHz"))
 
-#: Held-out distribution: wider ranges and effects absent from ``randomized`` (other reference
-#: frequencies, slower creep, amplifier bandwidth, measurement delay).
+#: Held-out distribution: wider ranges and effects absent from ``randomized`` (faster creep,
+#: amplifier bandwidth, measurement delay, other force references).
 HELDOUT = {
-    "hyst_width": Uniform(0.04, 0.2),
-    "hyst_shape": Uniform(-3.0, 1.5),
+    # to 0.18: above it a small-signal width of 0.012 needs negative play weights (Rayleigh's
+    # law alone is wider in the small loop; params.pi_operator)
+    "hyst_width": Uniform(0.04, 0.18),
+    "hyst_small": Uniform(0.012, 0.045),
     "gain_scale": Uniform(0.8, 1.25),
     "stiffness_scale": Uniform(0.6, 1.5),
-    "k_load": LogUniform(5e6, 80e6),
-    "x_load": Uniform(18.6e-6, 20.8e-6),
-    "creep": Uniform(0.0, 0.06),
-    "creep_tau": LogUniform(0.3, 3.0),
+    "k_load": LogUniform(1e6, 100e6),
+    "x_load": Uniform(15e-6, 45e-6),
+    "creep": Uniform(0.0, 0.03),
+    "creep_tau": LogUniform(0.03, 0.3),
     "amp_bw": Uniform(1000.0, 3000.0),
-    "ref_phase": Uniform(0.0, 2 * np.pi),
-    "ref_freq": Uniform(0.3, 2.0),
-    "force_limit": Choice((0.0, 8.0, 11.5, 21.5, 30.0)),
+    "ref_offset": Uniform(24e-6, 30e-6),
+    "ref_amp": Uniform(4e-6, 16e-6),
+    "ref_freq": LogUniform(0.05 * _TWO_PI, 2.0 * _TWO_PI),
+    "ref_phase": Uniform(0.0, _TWO_PI),
+    "ref_amp2": Uniform(0.5e-6, 4.5e-6),
+    "ref_freq2": LogUniform(0.5 * _TWO_PI, 8.0 * _TWO_PI),
+    "ref_phase2": Uniform(0.0, _TWO_PI),
+    "ref_amp3": Uniform(0.1e-6, 1.2e-6),
+    "ref_freq3": LogUniform(4.0 * _TWO_PI, 30.0 * _TWO_PI),
+    "ref_phase3": Uniform(0.0, _TWO_PI),
+    "ref_amp4": Uniform(0.0, 0.25e-6),
+    "ref_freq4": LogUniform(15.0 * _TWO_PI, 60.0 * _TWO_PI),
+    "ref_phase4": Uniform(0.0, _TWO_PI),
+    "force_limit": Choice((0.0, 3.0, 8.0, 11.5, 21.5, 30.0, 60.0)),
     "noise_x": Uniform(0.0, 8e-9),
     "noise_f": Uniform(0.0, 0.02),
     "delay_steps": Choice((0, 1, 2)),
 }
 SCENARIOS.add(Scenario(
-    name="heldout", task=TASK, defaults=_DEFAULTS, ranges=HELDOUT,
+    name="heldout", task=TASK, defaults=TASK_DEFAULTS, ranges=HELDOUT,
     fixed={"time_limit": WINDOW}, has_work=has_work,
-    description="evaluation only: wider hysteresis, gain, stiffness and load-cell ranges, "
-                "other reference frequencies, creep time constants and amplifier bandwidths, "
+    description="evaluation only: wider hysteresis, gain, stiffness, load-cell and reference "
+                "ranges, other force references, faster creep, amplifier bandwidths, "
                 "measurement delay (0-2 steps), more noise"))
