@@ -20,10 +20,24 @@ with u the offset of the amplifier command from the middle of its range (``V_cmd
 
 The paper's constants and their units
 -------------------------------------
-Sec. 3.2 gives C = 800, D = 2500 (both 1/s, unit-free otherwise) and D_F = 1900, eta_F = 0.25.
-The experiment's positions are in micrometres (``x_r = 20 + cos(0.5 t)`` um), so sigma and
-theta are in um/s and eta_F = 0.25 um/(s N) = 0.25e-6 m/(s N) in SI. (Read in m/(s N) it
-would move the position reference by 0.3 mm per newton, a thousand times the stroke.)
+Sec. 3.2 gives C = 800, D = 2500 (both 1/s, unit-free otherwise) and D_F = 1900, eta_F = 0.25
+with no unit. eta_F is the force loop's gain from a force error [N] to theta, a velocity
+(sigma's unit); three readings of its length unit, tested by their consequence
+(``tests/test_piezo_baselines.py``, the paper's T = 1e-4 s and constants, load cells of 1 to
+200 N/um):
+
+* **mm/(s N), 0.25e-3 m/(s N): the one used.** The force loop is then faster than the position
+  loop it drives (6 times the one-step gain C / k_load on the paper's 20 N/um cell), so the
+  force settles as the paper's manifolds predict, limited by the position loop: Fig. 5's force
+  error 0.012 N RMS, 0.25 N at the transitions, and stable on every cell from 1 to 200 N/um.
+* um/(s N), 0.25e-6 m/(s N) (the unit of the reference ``x_r`` in um): the force loop is an
+  integrator of about 2 Hz on 20 N/um (``k_load eta_F D_F / C``), 300 times slower than D_F
+  asks: it lags the slow reference by 0.5-0.7 N on 20-50 N/um cells and limit-cycles (20-26 N
+  RMS) on 100 N/um and stiffer.
+* m/(s N): a thousand times the first, the theta update then saturates every step.
+
+The force loop's gain is the one constant whose unit decides whether the paper's design works;
+the reading that makes it work as the paper describes is the mm one.
 
 The paper gives no eta for the position loop and no sample time for the experiment. T = 1e-4 s
 is the sample time of its simulation, and the only one with D T = 0.25 and D_F T = 0.19 < 1
@@ -105,10 +119,11 @@ def deadbeat_gain(nominal: PiezoNominal, C: float) -> float:
     return T / (nominal.d_eff * (1.0 + C * T))
 
 
-#: Sec. 3.2's PZT experiment: C = 800, D = 2500, D_F = 1900, eta_F = 0.25 um/(s N); eta from
+#: Sec. 3.2's PZT experiment: C = 800, D = 2500, D_F = 1900, eta_F = 0.25 mm/(s N) (the reading
+#: of its unit in the module docstring); eta from
 #: eq. 6's one-step gain (lam = 1); theta bounded by C times the stroke (the force loop can pull
 #: the position reference back over the whole stroke).
-PAPER = SMCParams(C=800.0, D=2500.0, eta=0.0, lam=1.0, D_F=1900.0, eta_F=0.25e-6,
+PAPER = SMCParams(C=800.0, D=2500.0, eta=0.0, lam=1.0, D_F=1900.0, eta_F=0.25e-3,
                   theta_max=800.0 * 60e-6, contact_threshold=0.0)
 #: The reference entry: the paper's constants at 0.3 of the one-step gain (module docstring).
 REFERENCE = replace(PAPER, lam=0.3)

@@ -20,9 +20,9 @@ from smc_gym.agents.claims.paper import (
     CLAIM_FUNCTIONS,
     ED_TOL,
     FIG3_TRACK_RMSE,
-    FIG5_FORCE,
     FIG5_POS,
-    FIG5_TRANSITION,
+    FIG5_SHARE,
+    FIG5_U_HF_RMS,
     PLOTTERS,
     SLOPE_TOL_RELAY,
     SLOPE_TOL_SMC,
@@ -277,40 +277,113 @@ def test_fig3_short_episodes_keep_the_shipped_verdict():
 # --- Fig. 5 (Sec. 3.2, the PZT experiment) -------------------------------------------------
 
 @pytest.mark.slow  # the claim's full runs (one period each); the short tests keep its verdict
-def test_fig5_shipped_smc_holds_on_the_benchmark_runs():
+def test_fig5_papers_constants_hold_but_on_a_stiffer_cell_than_they_know():
+    """The paper's constants at its T (eta_F read in mm/(s N), baselines/piezo.py) hold Fig. 5
+    on the paper's cell, at both force references and on a cell of half the stiffness; on a
+    cell of twice the stiffness the controller assumes, the force overshoots F_r at the
+    transitions by more than 5 % (measured 0.70 N against 0.575 N)."""
     r = fig5()
-    assert r["verdict"] == "holds" and r["holds"] is True, r["failed_checks"]
-    assert len(r["checks"]) == 8 and r["failed_checks"] == []
-    for key, f_r in (("paper", 11.5), ("paper-limit21.5", 21.5)):
+    assert r["controller"] == "smc-paper"
+    assert r["failed_checks"] == ["paper-stiff: transitions"], r["failed_checks"]
+    assert len(r["checks"]) == 20
+    for key, f_r in (("paper", 11.5), ("paper-limit21.5", 21.5), ("paper-soft", 11.5)):
         run = r["runs"][key]
         assert run["F_r"] == f_r and len(run["switches"]) == 2  # out of and back into force
-        assert run["pos_rms"] <= FIG5_POS and run["force_rms"] <= FIG5_FORCE
-        assert run["transition_max"] <= FIG5_TRANSITION
+        assert run["pos_rms"] <= FIG5_POS and run["force_rms"] <= FIG5_SHARE * f_r
+        assert run["transition_max"] <= FIG5_SHARE * f_r and run["u_hf_rms"] <= FIG5_U_HF_RMS
     row_keys_ok(r)
-    assert set(r["plots"]) == {"fig5_paper.png", "fig5_paper-limit21.5.png"}
+    assert set(r["plots"]) == {f"fig5_{k}.png" for k in r["runs"]}
 
 
-@pytest.mark.parametrize(("controller", "overrides", "must_fail"), [
-    ("zero", None, ["paper: position RMS", "paper: force RMS", "paper: transitions",
-                    "paper-limit21.5: transitions"]),
-    ("smc", {"eta_F": 0.0}, ["paper: force RMS", "paper: transitions",
-                             "paper-limit21.5: force RMS"]),       # the force loop off
-    ("smc", {"lam": 0.02}, ["paper: position RMS", "paper-limit21.5: position RMS"]),  # slow
-    pytest.param("smc", {"D_F": 190.0}, ["paper: force RMS", "paper: transitions"],
+class _ClippedTarget:
+    """No force feedback after the first sample: the contact point is read once, from the
+    first force reading and the nominal load cell, and the stack then tracks x_ref clipped at
+    the position that presses F_r on that cell (the SMC with its force loop off, told of no
+    force reference)."""
+
+    label = "clipped target"
+
+    def __init__(self, nominal, n):
+        from smc_gym.baselines import make_controller
+        from smc_gym.piezo import OBS_FIELDS
+
+        self.ctrl = make_controller("piezo", "smc-paper", nominal, n, eta_F=0.0)
+        self.k, self.idx = nominal.k_load, {f: i for i, (f, _) in enumerate(OBS_FIELDS)}
+        self.scale = dict(OBS_FIELDS)
+        self.x_c = None
+
+    def reset(self, mask=None):
+        self.ctrl.reset(mask)
+        self.x_c = None
+
+    def diagnostics(self):
+        return {}
+
+    def act(self, obs):
+        o, i, sc = np.array(obs, dtype=np.float64), self.idx, self.scale
+        x, f = o[:, i["x"]] * sc["x"], o[:, i["f_env"]] * sc["f_env"]
+        f_r = o[:, i["f_ref"]] * sc["f_ref"]
+        if self.x_c is None:
+            self.x_c = x - f / self.k
+        target = np.minimum(o[:, i["x_ref"]] * sc["x_ref"], self.x_c + f_r / self.k)
+        clipped = target < o[:, i["x_ref"]] * sc["x_ref"]
+        o[:, i["x_ref"]] = target / sc["x_ref"]
+        o[:, i["v_ref"]] = np.where(clipped, 0.0, o[:, i["v_ref"]])
+        for name in ("f_ref", "limit", "e_f"):
+            o[:, i[name]] = 0.0
+        return self.ctrl.act(o.astype(np.float32))
+
+
+class _Chattering:
+    """The paper's SMC plus a +-0.25 V square wave at 5 kHz on the command."""
+
+    label = "chattering"
+
+    def __init__(self, nominal, n):
+        from smc_gym.baselines import make_controller
+
+        self.ctrl = make_controller("piezo", "smc-paper", nominal, n)
+        self.amp, self.k = 0.25 / nominal.u_max, 0
+
+    def reset(self, mask=None):
+        self.ctrl.reset(mask)
+        self.k = 0
+
+    def diagnostics(self):
+        return {}
+
+    def act(self, obs):
+        self.k += 1
+        return np.clip(self.ctrl.act(obs) + self.amp * (1 if self.k % 2 else -1), -1, 1)
+
+
+@pytest.mark.parametrize(("controller", "overrides", "env", "must_fail"), [
+    ("zero", None, None, ["paper: position RMS", "paper: force RMS", "paper: transitions"]),
+    ("smc-paper", {"eta_F": 0.0}, None, ["paper: force RMS", "paper: transitions",
+                                         "paper-limit21.5: force RMS"]),  # the force loop off
+    ("smc-paper", {"lam": 0.02}, None, ["paper: position RMS"]),           # slow position loop
+    (_ClippedTarget, None, None, ["paper-soft: force RMS", "paper-stiff: force RMS"]),
+    (_Chattering, None, None, ["paper: no chattering", "paper-soft: no chattering"]),
+    # eta_F read in um/(s N) on a 200 N/um cell: the force loop limit-cycles
+    ("smc-paper", {"eta_F": 0.25e-6}, {"k_load": 200e6}, ["paper: force RMS"]),
+    pytest.param("smc-paper", {"D_F": 190.0, "eta_F": 0.25e-6}, None,
+                 ["paper: force RMS", "paper: transitions"],
                  marks=pytest.mark.slow),  # a slow force loop
-], ids=["zero", "no-force-loop", "slow-position-loop", "slow-force-loop"])
-def test_broken_controllers_do_not_hold_fig5(controller, overrides, must_fail):
-    r = fig5(controller, overrides, time_limit=FIG5_SHORT)
+], ids=["zero", "no-force-loop", "slow-position-loop", "no-force-feedback", "chattering",
+        "um-reading-stiff-cell", "slow-force-loop"])
+def test_what_fig5_must_fail_does_not_hold(controller, overrides, env, must_fail):
+    r = fig5(controller, overrides, time_limit=FIG5_SHORT, env=env)
     assert r["verdict"] == "does not hold" and r["holds"] is False
     assert set(must_fail) <= set(r["failed_checks"]), r["failed_checks"]
     row_keys_ok(r)
 
 
-@pytest.mark.parametrize("controller", [  # smc-paper: tests/test_piezo_baselines.py
-    "smc", pytest.param("pi-pid", marks=pytest.mark.slow)])
-def test_fig5_short_episodes_hold_for_the_working_controllers(controller):
+@pytest.mark.parametrize(("controller", "fails"), [
+    ("smc-paper", ["paper-stiff: transitions"]),  # as over the whole period
+    pytest.param("pi-pid", [], marks=pytest.mark.slow)])
+def test_fig5_short_episodes_keep_the_verdicts_of_the_whole_period(controller, fails):
     r = fig5(controller, time_limit=FIG5_SHORT)
-    assert r["holds"] is True, r["failed_checks"]
+    assert r["failed_checks"] == fails
     assert all(len(run["switches"]) == 1 for run in r["runs"].values())
     assert r["env_overrides"] == {"time_limit": FIG5_SHORT}
 

@@ -109,11 +109,34 @@ def test_the_papers_full_one_step_gain_chatters_at_the_rl_rate():
 
 def test_presets_carry_the_papers_constants_in_si_units():
     assert (PAPER.C, PAPER.D, PAPER.D_F) == (800.0, 2500.0, 1900.0)
-    assert PAPER.eta_F == pytest.approx(0.25e-6)  # 0.25 um/(s N)
+    assert PAPER.eta_F == pytest.approx(0.25e-3)  # 0.25 mm/(s N): the reading below
     assert PAPER.lam == 1.0 and PAPER.eta == 0.0
     assert REFERENCE == PAPER.__class__(**{**PAPER.__dict__, "lam": 0.3})
     assert set(CONTROLLERS["piezo"]) >= {"smc", "smc-paper", "zero"}
     assert TASK_SPECS["piezo"].reference == "smc"
+
+
+def _force_error_on_cells(eta_f: float, k_loads) -> list[float]:
+    """RMS of f_env - f* after 0.5 s of 4 s ``paper`` episodes (T = 1e-4 s, F_r = 11.5 N), the
+    paper's constants with ``eta_F``, on load cells of stiffness ``k_loads`` [N/m]."""
+    out = []
+    for k in k_loads:
+        s = run_episode("piezo", "smc-paper", "paper", 0, {"k_load": k, "time_limit": 4.0},
+                        {"eta_F": eta_f}).signals
+        m = s["t"] > 0.5
+        out.append(float(np.sqrt(np.mean((s["f_env"][m] - s["f_star"][m]) ** 2))))
+    return out
+
+
+def test_the_mm_reading_of_eta_f_is_a_force_loop_on_every_strain_gauge_cell():
+    """docs: eta_F = 0.25 read as mm/(s N) settles the force on load cells from 1 to 200 N/um;
+    read as um/(s N) the loop lags on the paper's cell and limit-cycles on a stiff one.
+    Measured: mm 0.00-0.26 N on 1-200 N/um; um 0.53 N on 20 N/um and 25.9 N on 200 N/um."""
+    cells = [1e6, 5e6, 20e6, 50e6, 200e6]
+    mm = _force_error_on_cells(0.25e-3, cells)
+    assert max(mm) < 0.4, mm
+    um = _force_error_on_cells(0.25e-6, [20e6, 200e6])
+    assert um[0] > 0.4 and um[1] > 10.0, um
 
 
 def test_eta_is_a_fraction_of_eq6s_one_step_gain_from_the_nominal_model():

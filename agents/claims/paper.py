@@ -286,6 +286,7 @@ from smc_gym.agents.core.rollout import Trajectory, run_episode
 from smc_gym.baselines import CONTROLLERS, make_controller
 from smc_gym.baselines.contact import PAPER
 from smc_gym.config import ConfigError, replace_fields
+from smc_gym.metrics import HF_CUTOFF
 from smc_gym.tasks import TASK_SPECS
 
 TASK = "contact"
@@ -1108,18 +1109,34 @@ def fig7(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
 
 # --- Fig. 5 (Sec. 3.2, the PZT experiment) -------------------------------------------------
 
-#: the task of Fig. 5 (paper Sec. 3.2's experiment) and its runs: (key, scenario, label)
+#: the task of Fig. 5 (paper Sec. 3.2's experiment) and its runs: (key, scenario, load-cell
+#: stiffness of the plant [N/m] or None for the scenario's, label). The controller's nominal
+#: model is always the scenario's (a 20 N/um cell): the soft and stiff runs put another cell
+#: against the stack without telling the controller ("In all situations systems behaves as
+#: predicted"), which a controller that does not use its force measurement cannot pass.
 FIG5_TASK = "piezo"
-FIG5_RUNS = (("paper", "paper", "force reference F_r = 11.5 N"),
-             ("paper-limit21.5", "paper-limit21.5", "force reference F_r = 21.5 N"))
-#: Fig. 5 targets (module docstring, "Fig. 5"): position RMS [m] where x_r is tracked, force
-#: RMS [N] where F_r is, both after the settling windows [s] from the start and every switch
-FIG5_POS = 50e-9
-FIG5_FORCE = 1.0
+FIG5_RUNS = (("paper", "paper", None, "force reference F_r = 11.5 N"),
+             ("paper-limit21.5", "paper-limit21.5", None, "force reference F_r = 21.5 N"),
+             ("paper-soft", "paper", 10e6, "F_r = 11.5 N, a load cell of half the stiffness"),
+             ("paper-stiff", "paper", 40e6, "F_r = 11.5 N, a load cell of twice the stiffness"))
+#: Fig. 5's targets are shares of what the paper states, fixed before any run was measured
+#: (module docstring, "Fig. 5"): FIG5_SHARE of the reference's 2 um peak to peak for the
+#: position, of F_r for the force and at the transitions
+FIG5_SHARE = 0.05
+FIG5_REF_PP = 2e-6
+FIG5_POS = FIG5_SHARE * FIG5_REF_PP
+#: the start-up window [s] (the episode starts at rest at 60 V pressing about 22 N, not in the
+#: paper's figure) and the window after each switch of the reference: five time constants of
+#: the paper's slowest manifold, 1 / C (sigma = C dx + dx' settles at rate C)
 FIG5_SETTLE = 0.5
-#: the transitions: the largest |f_env - f*| [N] within FIG5_SETTLE of every switch of the
-#: reference, f* = min(F_r, k_load (x_r - x_load)^+) the force that tracking would press
-FIG5_TRANSITION = 2.0
+FIG5_SWITCH_SETTLE = 5.0 / 800.0
+#: the transitions: the largest |f_env - f*| within FIG5_TRANSITION_WINDOW [s] either side of
+#: every switch of the reference, f* = min(F_r, k_load (x_r - x_load)^+) the force tracking
+#: would press
+FIG5_TRANSITION_WINDOW = 0.5
+#: no chattering: the RMS of the command above HF_CUTOFF (50 Hz, the reference's content is
+#: below 0.1 Hz) [V]; 0.1 V moves the free stack 40 nm, 2 % of the reference's peak to peak
+FIG5_U_HF_RMS = 0.1
 
 
 def fig5_analysis(traj: Trajectory) -> dict[str, Any]:
@@ -1133,62 +1150,93 @@ def fig5_analysis(traj: Trajectory) -> dict[str, Any]:
     settled = t >= FIG5_SETTLE
     window = np.zeros(t.shape, dtype=bool)
     for ts in switches:
-        settled &= ~((t >= ts) & (t < ts + FIG5_SETTLE))
-        window |= (t >= ts - FIG5_SETTLE) & (t < ts + FIG5_SETTLE)
+        settled &= ~((t >= ts) & (t < ts + FIG5_SWITCH_SETTLE))
+        window |= (t >= ts - FIG5_TRANSITION_WINDOW) & (t < ts + FIG5_TRANSITION_WINDOW)
     pos = (s["x_ref"] - s["x"])[~wants_force & settled]
     force = (s["f_env"] - f_ref)[wants_force & settled]
     dev = np.abs(s["f_env"] - s["f_star"])[window]
+    u_hf_rms = _high_passed_rms(np.asarray(s["u"], dtype=np.float64)[t >= FIG5_SETTLE],
+                                float(t[1] - t[0]) if t.size > 1 else 1.0)
     return {"F_r": f_ref, "switches": switches, "pos_rms": _rms(pos), "force_rms": _rms(force),
-            "transition_max": float(dev.max()) if dev.size else None,
+            "transition_max": float(dev.max()) if dev.size else None, "u_hf_rms": u_hf_rms,
             "wants_force": wants_force}
+
+
+def _high_passed_rms(u: np.ndarray, dt: float) -> float | None:
+    """RMS of ``u`` above HF_CUTOFF (a 4th-order Butterworth high-pass, forwards and backwards
+    so that its phase does not matter), after the start-up window: the step from the start
+    state is not chattering. A filter, not a periodogram: a periodogram of a few seconds of a
+    slowly moving command leaks the trend's power above the cutoff."""
+    from scipy import signal as sps
+
+    if u.size < 64:
+        return None
+    sos = sps.butter(4, HF_CUTOFF, btype="highpass", fs=1.0 / dt, output="sos")
+    return _rms(sps.sosfiltfilt(sos, u))
 
 
 def _rms(a: np.ndarray) -> float | None:
     return float(np.sqrt(np.mean(a * a))) if a.size else None
 
 
-def _fig5_run(controller: str, scenario: str, ov: Mapping[str, Any], seed: int,
-              env: Mapping[str, Any] | None) -> Trajectory:
-    return run_episode(FIG5_TASK, controller, scenario, seed, dict(env or {}) or None,
-                       dict(ov) or None)
+def _fig5_run(controller: Any, scenario: str, k_load: float | None, ov: Mapping[str, Any],
+              seed: int, env: Mapping[str, Any] | None) -> Trajectory:
+    """One Fig. 5 run; with ``k_load`` the plant's load cell differs from the one in the
+    controller's nominal model (the scenario's)."""
+    nominal = gym.make(TASK_SPECS[FIG5_TASK].env_id, scenario=scenario).unwrapped.nominal
+
+    def factory(_plant_nominal: Any, n: int):
+        if isinstance(controller, str):
+            return make_controller(FIG5_TASK, controller, nominal, n, **dict(ov))
+        return controller(nominal, n)
+
+    plant = {**dict(env or {}), **({} if k_load is None else {"k_load": k_load})}
+    return run_episode(FIG5_TASK, factory, scenario, seed, plant or None)
 
 
-def fig5(controller: str = "smc", controller_overrides: Mapping[str, Any] | None = None, *,
-         time_limit: float | None = None, seed: int = FIG_SEED) -> dict[str, Any]:
+def fig5(controller: Any = "smc-paper", controller_overrides: Mapping[str, Any] | None = None, *,
+         time_limit: float | None = None, seed: int = FIG_SEED,
+         env: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Fig. 5 (Sec. 3.2, the PZT experiment): the stack tracks x_r = 20 + cos(0.5 t) um away
     from the load cell and the force F_r = 11.5 or 21.5 N where x_r would press more, passing
     between the two where the reference does; ``holds`` only if every check passes.
 
-    ``controller``: a piezo controller of ``smc_gym.baselines.CONTROLLERS`` (default the shipped
-    ``smc``); ``controller_overrides``: its fields; ``time_limit`` [s]: episode length (default
+    ``controller``: a piezo controller of ``smc_gym.baselines.CONTROLLERS`` (default the
+    paper's constants, ``smc-paper``), or a ``factory(nominal, num_envs)`` with a ``label``;
+    ``controller_overrides``: a named controller's fields; ``time_limit`` [s]: episode length (default
     the scenarios' one period, 12.566 s; a shorter one sees fewer switches, and the
-    transition check asks for those it sees). Targets and their source in the module docstring
+    transition check asks for those it sees); ``env``: plant fields for every run (the soft and
+    stiff runs keep their own ``k_load``). Targets and their source in the module docstring
     ("Fig. 5").
     """
     ov = _overrides(controller_overrides)
-    env = _time_limit(time_limit)
+    name = controller if isinstance(controller, str) else str(
+        getattr(controller, "label", type(controller).__name__))
+    env = {**_time_limit(time_limit), **_overrides(env, "env")}
     runs: dict[str, dict[str, Any]] = {}
     checks: list[dict[str, Any]] = []
-    for key, scenario, label in FIG5_RUNS:
-        tr = _fig5_run(controller, scenario, ov, seed, env)
+    for key, scenario, k_load, label in FIG5_RUNS:
+        tr = _fig5_run(controller, scenario, k_load, ov, seed, env)
         m = tr.metrics()
         a = fig5_analysis(tr)
-        run = {"label": label, "scenario": scenario, "failed": bool(m["failed"]),
-               "failure": str(tr.meta["failure"]),
+        run = {"label": label, "scenario": scenario, "k_load": k_load,
+               "failed": bool(m["failed"]), "failure": str(tr.meta["failure"]),
                **{k: a[k] for k in ("F_r", "switches", "pos_rms", "force_rms",
-                                    "transition_max")},
+                                    "transition_max", "u_hf_rms")},
                **{k: m[k] for k in ("track_rmse", "force_exceed_rms", "force_deficit_rms",
                                     "u_hf")}}
         runs[key] = run
+        share = FIG5_SHARE * a["F_r"]
         checks.append({"name": f"{key}: finished without failure", "value": None,
                        "bound": None, "unit": "", "ok": not run["failed"],
                        "why": run["failure"]})
         checks.append(_check(f"{key}: position RMS", a["pos_rms"], FIG5_POS, "m"))
-        checks.append(_check(f"{key}: force RMS", a["force_rms"], FIG5_FORCE, "N"))
-        checks.append({**_check(f"{key}: transitions", a["transition_max"], FIG5_TRANSITION,
-                                "N"),
-                       "why": f"largest |f_env - f*| within {FIG5_SETTLE:g} s of the "
+        checks.append(_check(f"{key}: force RMS", a["force_rms"], share, "N"))
+        checks.append({**_check(f"{key}: transitions", a["transition_max"], share, "N"),
+                       "why": f"largest |f_env - f*| within {FIG5_TRANSITION_WINDOW:g} s of the "
                               f"{len(a['switches'])} switches of the reference"})
+        checks.append({**_check(f"{key}: no chattering", a["u_hf_rms"], FIG5_U_HF_RMS, "V"),
+                       "why": "RMS of the command above 50 Hz"})
     failed = [c["name"] for c in checks if not c["ok"]]
     holds = not failed
     verdict = "holds" if holds else "does not hold"
@@ -1197,13 +1245,15 @@ def fig5(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
         return "n/a" if v is None else format(v * scale, fmt)
 
     measured = (f"{verdict}: " + "; ".join(
-        f"F_r = {r['F_r']:g} N: position RMS {num(r['pos_rms'], 1e9, '.3g')} nm (target "
-        f"{1e9 * FIG5_POS:g}), force RMS {num(r['force_rms'], 1, '.3g')} N (target "
-        f"{FIG5_FORCE:g}), largest force error at the {len(r['switches'])} transitions "
-        f"{num(r['transition_max'], 1, '.3g')} N (target {FIG5_TRANSITION:g})"
-        for r in runs.values()) + (f"; fails: {', '.join(failed)}" if failed else ""))
-    label = _ctrl_label(controller, ov)
-    length = "one period (12.566 s)" if not env else f"{env['time_limit']:g} s"
+        f"{key} (F_r = {r['F_r']:g} N): position RMS {num(r['pos_rms'], 1e9, '.3g')} nm "
+        f"(target {1e9 * FIG5_POS:g}), force RMS {num(r['force_rms'], 1, '.3g')} N (target "
+        f"{FIG5_SHARE * r['F_r']:.3g}), largest force error at the {len(r['switches'])} "
+        f"transitions {num(r['transition_max'], 1, '.3g')} N (target "
+        f"{FIG5_SHARE * r['F_r']:.3g}), command above 50 Hz {num(r['u_hf_rms'], 1, '.2g')} V "
+        f"RMS (target {FIG5_U_HF_RMS:g})"
+        for key, r in runs.items()) + (f"; fails: {', '.join(failed)}" if failed else ""))
+    label = _ctrl_label(name, ov)
+    length = f"{env['time_limit']:g} s" if "time_limit" in env else "one period (12.566 s)"
     return {"claim": "The SMC with the force loop tracks the position reference x_r = 20 + "
                      "cos(0.5 t) um and the force references 11.5 and 21.5 N on the PZT stack "
                      "with its hysteresis, with the transitions from position to force "
@@ -1213,7 +1263,7 @@ def fig5(controller: str = "smc", controller_overrides: Mapping[str, Any] | None
             "conditions": f"{label}, seed {seed}, T = 1e-4 s, {length}; the plant of "
                           f"smc_gym.piezo (docs/piezo.md); targets in "
                           f"agents/claims/paper.py, Fig. 5",
-            **_record(controller, ov, seed, env, checks, failed, runs),
+            **_record(name, ov, seed, env, checks, failed, runs),
             "plots": {f"fig5_{k}.png": f"fig5:{k}" for k in runs}}
 
 
