@@ -1203,8 +1203,8 @@ def fig5(controller: Any = "smc-paper", controller_overrides: Mapping[str, Any] 
 
     ``controller``: a piezo controller of ``smc_gym.baselines.CONTROLLERS`` (default the
     paper's constants, ``smc-paper``), or a ``factory(nominal, num_envs)`` with a ``label``;
-    ``controller_overrides``: a named controller's fields; ``time_limit`` [s]: episode length (default
-    the scenarios' one period, 12.566 s; a shorter one sees fewer switches, and the
+    ``controller_overrides``: a named controller's fields; ``time_limit`` [s]: episode length
+    (default the scenarios' one period, 12.566 s; a shorter one sees fewer switches, and the
     transition check asks for those it sees); ``env``: plant fields for every run (the soft and
     stiff runs keep their own ``k_load``). Targets and their source in the module docstring
     ("Fig. 5").
