@@ -125,14 +125,15 @@ def deadbeat_gain(nominal: PiezoNominal, C: float) -> float:
 #: the position reference back over the whole stroke).
 PAPER = SMCParams(C=800.0, D=2500.0, eta=0.0, lam=1.0, D_F=1900.0, eta_F=0.25e-3,
                   theta_max=800.0 * 60e-6, contact_threshold=0.0)
-#: The reference entry: the paper's constants at 0.3 of the one-step gain (module docstring).
-REFERENCE = replace(PAPER, lam=0.3)
-#: The reference behind the inverse hysteresis (``smc-invhyst``): the same loop gain on the
-#: linearised stack. Without the inverse the small-signal gain right after a reversal is the
-#: nominal operator's p0 = 0.62, and 0.3 of the one-step gain was set on that plant; behind the
-#: inverse the gain is 1, where lam = 0.3 is a period-2 limit cycle at 1 kHz (500 nm on
-#: ``nominal``), so lam = 0.3 p0 ~ 0.2.
-INVHYST = replace(REFERENCE, lam=0.2)
+#: The reference entry: the five gains a 600 CPU-s study chose on ``randomized`` at 1 kHz,
+#: constrained to stay stable without hysteresis and on the stiffest training cell
+#: (``configs/tune/piezo_smc.yaml``, docs/piezo.md "The ablation").
+REFERENCE = replace(PAPER, C=2899.5, D=9675.7, lam=0.1238, D_F=1240.0, eta_F=1.785e-4)
+#: The reference behind the inverse hysteresis (``smc-invhyst``): about the same loop gain on
+#: the linearised stack. Without the inverse the small-signal gain right after a reversal is the
+#: nominal operator's p0 = 0.57; behind it the gain is 1, so lam = 0.6 of the reference's (not
+#: tuned behind the inverse).
+INVHYST = replace(REFERENCE, lam=0.6 * REFERENCE.lam)
 
 
 @dataclass
