@@ -424,9 +424,12 @@ def test_claim_functions_check_the_shipped_controllers_by_default():
     import inspect
 
     assert set(CLAIM_FUNCTIONS) == {"fig3", "fig5", "fig7", "sec2.3", "sec2.4"} == set(PLOTTERS)
-    for fn in CLAIM_FUNCTIONS.values():
+    for name, fn in CLAIM_FUNCTIONS.items():
         params = list(inspect.signature(fn).parameters.values())
-        assert params[0].name == "controller" and params[0].default == "smc"
+        # Fig. 5 is the paper's own constants at its T = 1e-4 s (smc-paper); the reference
+        # smc's gains are tuned for the benchmark's 1 kHz
+        default = "smc-paper" if name == "fig5" else "smc"
+        assert params[0].name == "controller" and params[0].default == default, name
         assert params[1].name == "controller_overrides" and params[1].default is None
 
 

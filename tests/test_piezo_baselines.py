@@ -2,6 +2,8 @@
 broken controllers fail, the presets' constants, the shared law, the hybrids' bit-for-bit
 identities and the reward's ranking against the cost."""
 
+from dataclasses import replace
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -88,16 +90,29 @@ def test_the_reference_smc_meets_the_targets_at_both_rates():
         assert meets_fig5(traj, switches=1 if env else 2), (scenario, fig5_errors(traj))
 
 
-def test_the_reference_smc_holds_on_the_training_and_held_out_distributions():
-    for scenario in ("randomized", "heldout"):
-        trajs = rollout_batched("piezo", "smc", scenario, list(range(8)))
-        m = [t.metrics() for t in trajs]
-        assert not any(x["failed"] for x in m)
-        assert max(x["track_rmse"] for x in m) < 5e-8, scenario
-        assert np.mean([x["cost"] for x in m]) < 1.0, scenario
-        zero = [t.metrics()["cost"] for t in rollout_batched("piezo", "zero", scenario,
-                                                               list(range(8)))]
-        assert np.mean(zero) > 10 * np.mean([x["cost"] for x in m])
+def test_the_reference_smc_holds_on_the_training_distribution_and_breaks_under_delay():
+    """docs/piezo.md, "Held out": tuned on ``randomized`` (no delay), the reference SMC tracks
+    every training episode to a fraction of a micrometre; on ``heldout`` it does so without
+    measurement delay and falls into a limit cycle on most two-step-delay episodes."""
+    trajs = rollout_batched("piezo", "smc", "randomized", list(range(8)))
+    m = [t.metrics() for t in trajs]
+    assert not any(x["failed"] for x in m)
+    assert max(x["track_rmse"] for x in m) < 0.5e-6  # 2.5 % of the 20 um it swings over
+    zero = [t.metrics()["cost"] for t in rollout_batched("piezo", "zero", "randomized",
+                                                           list(range(8)))]
+    assert np.mean(zero) > 10 * np.mean([x["cost"] for x in m])
+    seeds = list(range(24))
+    env = gym.make("smc_gym/Piezo1D-v0", scenario="heldout")
+    delays = []
+    for s in seeds:
+        env.reset(seed=s)
+        delays.append(env.unwrapped.params.delay_steps)
+    held = [t.metrics() for t in rollout_batched("piezo", "smc", "heldout", seeds)]
+    assert not any(x["failed"] for x in held)
+    rmse = {d: [x["track_rmse"] for x, dd in zip(held, delays, strict=True) if dd == d]
+            for d in (0, 2)}
+    assert rmse[0] and max(rmse[0]) < 0.5e-6, rmse[0]
+    assert np.mean(np.array(rmse[2]) > 1e-6) > 0.5, rmse[2]
 
 
 def test_the_papers_full_one_step_gain_chatters_at_the_rl_rate():
@@ -111,7 +126,11 @@ def test_presets_carry_the_papers_constants_in_si_units():
     assert (PAPER.C, PAPER.D, PAPER.D_F) == (800.0, 2500.0, 1900.0)
     assert PAPER.eta_F == pytest.approx(0.25e-3)  # 0.25 mm/(s N): the reading below
     assert PAPER.lam == 1.0 and PAPER.eta == 0.0
-    assert REFERENCE == PAPER.__class__(**{**PAPER.__dict__, "lam": 0.3})
+    # the reference: the paper's law, its five gains the constrained study's choice
+    # (configs/tune/piezo_smc.yaml); the paper's structure (eta from eq. 6, theta's bound,
+    # no threshold) unchanged
+    assert REFERENCE == replace(PAPER, C=2899.5, D=9675.7, lam=0.1238, D_F=1240.0,
+                                eta_F=1.785e-4)
     assert set(CONTROLLERS["piezo"]) >= {"smc", "smc-paper", "zero"}
     assert TASK_SPECS["piezo"].reference == "smc"
 
@@ -143,7 +162,8 @@ def test_eta_is_a_fraction_of_eq6s_one_step_gain_from_the_nominal_model():
     nominal = PiezoNominal.from_params(PiezoParams(control_dt=1e-4, sim_dt=1e-5))
     ctrl = make_controller("piezo", "smc", nominal)
     assert isinstance(ctrl, PiezoSMC) and isinstance(ctrl, ContactSMC)  # one law
-    assert ctrl.eta == pytest.approx(0.3 * 1e-4 / (nominal.d_eff * (1 + 800 * 1e-4)))
+    lam, C = REFERENCE.lam, REFERENCE.C
+    assert ctrl.eta == pytest.approx(lam * 1e-4 / (nominal.d_eff * (1 + C * 1e-4)))
     assert deadbeat_gain(nominal, 800.0) == pytest.approx(1e-4 / (0.4e-6 * 1.08))
     assert make_controller("piezo", "smc", nominal, eta=123.0).eta == 123.0
 
@@ -276,7 +296,9 @@ def test_the_inverse_on_the_training_and_held_out_hysteresis():
 def test_inverse_hysteresis_controllers_are_registered_batched_and_reset_per_env():
     assert {"pi-pid", "smc-invhyst"} <= set(CONTROLLERS["piezo"])
     assert isinstance(make_controller("piezo", "smc-invhyst", NOMINAL), PiezoSMC)
-    assert make_controller("piezo", "smc-invhyst", NOMINAL).params.lam == INVHYST.lam == 0.2
+    assert make_controller("piezo", "smc-invhyst", NOMINAL).params.lam == INVHYST.lam
+    assert INVHYST.lam == pytest.approx(0.6 * REFERENCE.lam)
+    assert replace(INVHYST, lam=REFERENCE.lam) == REFERENCE
     env = gym.make_vec("smc_gym/Piezo1D-v0", num_envs=3, scenario="randomized")
     for name in ("pi-pid", "smc-invhyst"):
         ctrl = make_controller("piezo", name, NOMINAL, num_envs=3)
@@ -304,14 +326,16 @@ def test_the_pid_rejects_negative_gains(field, value):
     assert "\n" not in str(exc.value)
 
 
-def test_pi_pid_beats_the_reference_smc_and_smc_invhyst_is_close_to_it():
+def test_pi_pid_beats_the_reference_smc_and_the_untuned_smc_invhyst_does_not():
     # 16 training-distribution episodes (seeds 100..115, not the benchmark's): the measured
-    # ordering, asserted loosely. pi-pid's force-limit loop corrects a share of the force
-    # error every step; the SMC's force loop lags the moving reference by 0.5-1 N.
+    # ordering, asserted loosely. pi-pid cancels the nominal hysteresis and its force-limit
+    # loop corrects a share of the force error every step; the SMC behind the same inverse
+    # keeps the reference's gains at 0.6 lam (INVHYST, not tuned behind the inverse) and loses
+    # more to the mismatch between nominal and sampled hysteresis than the inverse gains it.
     seeds = list(range(100, 116))
     cost = {name: np.array([t.metrics()["cost"] for t in rollout_batched(
         "piezo", name, "randomized", seeds)]) for name in ("smc", "pi-pid", "smc-invhyst")}
     score = {k: float(np.exp(np.mean(np.log(cost["smc"] / v)))) for k, v in cost.items()}
     print(score)
-    assert score["pi-pid"] > 2.0          # measured 4.7 on 32 episodes
-    assert 0.8 < score["smc-invhyst"] < 1.25  # measured 0.99
+    assert score["pi-pid"] > 1.25               # measured 1.56
+    assert 0.65 < score["smc-invhyst"] < 1.0    # measured 0.84

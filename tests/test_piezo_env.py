@@ -75,8 +75,11 @@ def test_randomized_samples_the_documented_fields_and_heldout_goes_beyond():
         if hasattr(dist, "low"):
             assert held.low <= dist.low and held.high >= dist.high, name
     assert set(HELDOUT) - set(RANDOMIZED)  # effects absent from training
-    # the nominal model does not move with the sampled plant
-    assert env.unwrapped.nominal == gym.make(ENV_ID).unwrapped.nominal
+    # the nominal model does not move with the sampled plant: it is the scenario's centre
+    # (the randomized load cell's 10 N/um, not the paper's 20 N/um)
+    assert env.unwrapped.nominal == gym.make(ENV_ID, scenario="randomized").unwrapped.nominal
+    env.reset(seed=0)
+    assert env.unwrapped.nominal.k_load == 10e6 != gym.make(ENV_ID).unwrapped.nominal.k_load
 
 
 def test_info_has_the_same_flat_numeric_keys_at_reset_and_every_step():
@@ -222,10 +225,13 @@ def test_measurement_delay():
 @pytest.mark.parametrize("scenario", ["randomized", "heldout"])
 def test_vector_env_reproduces_sync_vector_env_bit_for_bit(mode, scenario):
     n, steps = 5, 150
-    native = gym.make_vec(ENV_ID, num_envs=n, scenario=scenario, autoreset_mode=mode, **SHORT)
+    # x_limit 45 um: the multi-tone references reach past 32 um, where nearly every episode
+    # would end terminated; here both ends, terminated and truncated, happen several times
+    short = dict(SHORT, x_limit=45e-6)
+    native = gym.make_vec(ENV_ID, num_envs=n, scenario=scenario, autoreset_mode=mode, **short)
     sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
                         vector_kwargs={"autoreset_mode": AutoresetMode(mode)},
-                        scenario=scenario, **SHORT)
+                        scenario=scenario, **short)
     assert isinstance(native.unwrapped, Piezo1DVectorEnv)
     assert native.metadata["autoreset_mode"] == AutoresetMode(mode)
     for out_native, out_sync in zip(native.reset(seed=7), sync.reset(seed=7), strict=True):

@@ -78,15 +78,16 @@ def test_uniform_and_log_uniform_match_numpy_uniform():
 
 @pytest.mark.parametrize("name", ["randomized", "heldout"])
 def test_piezo_episodes_always_have_something_to_do(name):
-    """Without the check, 5-7 % of the draws have no force reference and a position reference
-    inside the load cell all window long: any command that parks the stack there scores 0."""
+    """Without the check, some draws have no force reference and a position reference inside
+    the load cell all window long: any command that parks the stack there scores 0 (2 of these
+    2000 draws of ``randomized``, 22 of ``heldout``)."""
     import dataclasses
 
     scenario = PIEZO.get(name)
     bare = dataclasses.replace(scenario, has_work=None)
     draws = [bare.sample(np.random.default_rng(s)) for s in range(2000)]
     idle = [s for s, p in enumerate(draws) if not has_work(p)]
-    assert len(idle) > 50
+    assert len(idle) >= 2
     assert all(has_work(scenario.sample(np.random.default_rng(s))) for s in idle)
     # a draw with work is the same draw as before: only the idle ones are drawn again
     assert all(scenario.sample(np.random.default_rng(s)) == draws[s]
@@ -107,7 +108,8 @@ def test_has_work_reads_the_whole_window():
 
 
 def test_a_scenario_whose_every_draw_is_idle_is_one_line():
-    over = {"force_limit": 0.0, "x_load": 18.0e-6}  # below the lowest reference, 19 um
+    # below the lowest reference: 25 - 16 - 4 - 1 - 0.2 = 3.8 um
+    over = {"force_limit": 0.0, "x_load": 3.0e-6}
     with pytest.raises(ConfigError, match="nothing to do") as err:
         PIEZO.get("randomized").sample(np.random.default_rng(0), over)
     assert "\n" not in str(err.value)

@@ -12,6 +12,12 @@ space:
   ki: {low: 30, high: 1000, log: true}
   kd: {low: 0.0, high: 3.0e-4}
   g_F: {low: 0.05, high: 1.0, log: true}
+# the stability constraints of piezo_smc.yaml: every analytic entry tuned under the same rules
+constraints:
+  - {scenario: randomized, env: {hysteresis: false, k_load: 5.0e+7, force_limit: 40.0},
+     metric: u_hf, max: 0.1}
+  - {scenario: randomized, env: {k_load: 5.0e+7, force_limit: 40.0}, metric: u_hf, max: 0.1}
+  - {scenario: randomized, env: {hysteresis: false}, metric: u_hf, max: 0.1}
 budget: {cpu_seconds: 600}
 validation: {episodes: 32, rungs: 4}
 seed: 0
