@@ -1,6 +1,6 @@
-"""The paper's claims as measurements (agents/claims/paper.py): Fig. 3, Fig. 5, Fig. 7, the
-boundary layer's order in the sample time (Sec. 2.3) and the error dynamics with Psi = D sigma
-(Sec. 2.4).
+"""The paper's claims as measurements (agents/claims/, one module per claim): Fig. 3, Fig. 5,
+Fig. 7, the boundary layer's order in the sample time (Sec. 2.3) and the error dynamics with
+Psi = D sigma (Sec. 2.4).
 
 Each claim must be able to fail: the shipped controllers hold (Sec. 2.3: only if D ∝ 1/T) and
 deliberately broken ones, run through the same function, do not. Episodes are short (Fig. 3:
