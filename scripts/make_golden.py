@@ -1,14 +1,15 @@
 """Golden trajectories: one pinned episode per task, the reference of ``tests/test_golden.py``.
 
-    python -m scripts.make_golden [--task contact|bilateral] [--out-dir tests/golden]
+    python -m scripts.make_golden [--task contact|bilateral|piezo] [--out-dir tests/golden]
 
-writes ``tests/golden/<task>.npz`` for each case of :data:`CASES` (contact ``paper-limit12``
-and bilateral ``steel``, controller ``smc``, seed 0). Each file holds, every ``stride``-th step
-and at the last step, every ``info`` signal of the task (SI, float64), the controller's
-diagnostics (``sigma``, ...), its raw action, the observation (float32, one column per named
-entry) and the reward, plus a JSON ``meta``: the case, episode length, failure, the episode's
-metrics (computed on the full-rate trajectory), a SHA-256 digest of every full-rate array, the
-true parameters and the package versions. The test reruns the case and compares.
+writes ``tests/golden/<task>.npz`` for each case of :data:`CASES` (contact ``paper-limit12``,
+bilateral ``steel`` and piezo ``randomized``, controller ``smc``, seed 0). Each file holds,
+every ``stride``-th step and at the last step, every ``info`` signal of the task (SI,
+float64), the controller's diagnostics (``sigma``, ...), its raw action, the observation
+(float32, one column per named entry) and the reward, plus a JSON ``meta``: the case, episode
+length, failure, the episode's metrics (computed on the full-rate trajectory), a SHA-256 digest
+of every full-rate array, the true parameters and the package versions. The test reruns the
+case and compares.
 
 When to regenerate: only for an *intended* change of the physics, the rewards, the
 observations, a scenario or the baseline controller. Never to make a failing golden test pass
@@ -59,10 +60,13 @@ class Case:
 
 
 #: One pinned episode per task. paper-limit12 runs at control_dt = 1e-4 s (20 000 steps,
-#: stored every 1 ms); steel at 1e-3 s (3 600 steps, stored every 10 ms).
+#: stored every 1 ms); steel at 1e-3 s (3 600 steps, stored every 10 ms); the piezo's
+#: randomized seed 0 at 1e-3 s (4 000 steps of a four-tone reference with the hysteresis, creep
+#: and load cell sampled, stored every 10 ms).
 CASES: dict[str, Case] = {
     "contact": Case("contact", "smc", "paper-limit12", 0, stride=10),
     "bilateral": Case("bilateral", "smc", "steel", 0, stride=10),
+    "piezo": Case("piezo", "smc", "randomized", 0, stride=10),
 }
 
 #: Relative tolerance of the comparison (tests/test_golden.py). Values near zero compare with
