@@ -56,14 +56,14 @@ Presets
 -------
 ``PAPER`` (``smc-paper``): the constants above, lam = 1. It holds at the paper's T = 1e-4 s (the
 ``paper`` scenarios) and oscillates at the RL rate of 1 kHz, where D T = 2.5 and D_F T = 1.9.
-``REFERENCE`` (``smc``, the entry every other is scored against): the paper's constants with
-lam = 0.3, the only change, set by hand. At 1 kHz lam = 1 and 0.5 chatter (u_hf 0.97 and 0.10,
-track_rmse 7 um and 0.24 um on ``nominal``); 0.3 tracks to about a nanometre (u_hf 3e-4) on
-``nominal`` and to a few on ``randomized`` and ``heldout``. On the paper scenarios, at T = 1e-4
-s, it costs 12-16 % more than ``PAPER`` (1.38 vs 1.23 at 11.5 N, 0.69 vs 0.59 at 21.5 N; a
-slower position loop; ``tests/test_piezo_baselines.py`` holds both to Fig. 5's targets). Its
-gains tuned on ``randomized`` with the learners' budget are ``configs/tune/piezo_smc.yaml``'s
-(docs/piezo.md).
+``REFERENCE`` (``smc``, the entry every other is scored against): the paper's law with the five
+gains a 600 CPU-s study chose on ``randomized`` at 1 kHz (``configs/tune/piezo_smc.yaml``:
+C 2900, D 9676, lam 0.124, D_F 1240, eta_F 1.79e-4 m/(s N); validation geometric-mean cost
+1.147), constrained to stay stable (u_hf at most 0.1) without hysteresis and on the stiffest
+training cell under the largest force reference. At 1 kHz the paper's own gains chatter (lam =
+1: D T = 2.5); tuned on the hysteretic plant alone, the best gains limit-cycle on a linear
+stack, whose small-signal gain is higher. Nothing in its study sees a measurement delay:
+``heldout``'s 2-step delay puts it in a limit cycle on most such episodes (docs/piezo.md).
 
 Inverse-hysteresis compensation
 -------------------------------
@@ -93,8 +93,9 @@ command of action 0 reached from 0 V, :func:`smc_gym.piezo.physics.start_state`)
 * ``smc-invhyst`` (:class:`PiezoInvSMC`): the SMC whose output is taken in equivalent volts,
   ``V_cmd = H^-1[w_0 + u]`` (``w_0 = H[v_mid]``, the start), so the SMC sees the linearised
   stack and only the mismatch between the nominal and the true hysteresis (and creep, gain,
-  stiffness) is left to it as a disturbance. Its gains are the reference's at lam = 0.2
-  (``INVHYST``: the same small-signal loop gain on the linearised plant).
+  stiffness) is left to it as a disturbance. Its gains (``INVHYST``) are those of the same
+  study behind the inverse (``configs/tune/piezo_invsmc.yaml``: the reference's box, budget,
+  validation and constraints).
 
 Both apply the inverse of the *nominal* operator: on an episode whose hysteresis has another
 width or shape the compensation is partial (``tests/test_piezo_baselines.py`` measures how
@@ -129,11 +130,11 @@ PAPER = SMCParams(C=800.0, D=2500.0, eta=0.0, lam=1.0, D_F=1900.0, eta_F=0.25e-3
 #: constrained to stay stable without hysteresis and on the stiffest training cell
 #: (``configs/tune/piezo_smc.yaml``, docs/piezo.md "The ablation").
 REFERENCE = replace(PAPER, C=2899.5, D=9675.7, lam=0.1238, D_F=1240.0, eta_F=1.785e-4)
-#: The reference behind the inverse hysteresis (``smc-invhyst``): about the same loop gain on
-#: the linearised stack. Without the inverse the small-signal gain right after a reversal is the
-#: nominal operator's p0 = 0.57; behind it the gain is 1, so lam = 0.6 of the reference's (not
-#: tuned behind the inverse).
-INVHYST = replace(REFERENCE, lam=0.6 * REFERENCE.lam)
+#: The SMC behind the inverse hysteresis (``smc-invhyst``): the five gains the reference's study
+#: chose with the inverse in front of the stack (``configs/tune/piezo_invsmc.yaml``, 600 CPU-s,
+#: the same box, validation and constraints; validation geometric-mean cost 0.963 against the
+#: reference's 1.147).
+INVHYST = replace(REFERENCE, C=2297.7, D=9266.9, lam=0.10469, D_F=4117.2, eta_F=9.503e-5)
 
 
 @dataclass

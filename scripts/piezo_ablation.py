@@ -3,7 +3,8 @@
     python -m scripts.piezo_ablation [--episodes 32] [--free]
 
 The geometric-mean cost of the reference SMC, the SMC behind the nominal inverse hysteresis and
-the inverse-hysteresis PID on ``randomized`` (validation seeds, never evaluation seeds) with the
+the inverse-hysteresis PID on ``randomized`` (the first evaluation seeds: the tuned gains of all
+three were chosen on the validation seeds, so those would score them in sample) with the
 hysteresis off (width 0), as sampled (the nominal widths) and at twice the nominal widths
 (``hyst_width`` 0.24, ``hyst_small`` 0.04). ``--free`` takes the load cell away, so only the
 position tracking is scored. If the task tests hysteresis, a controller without a model of it
@@ -18,7 +19,7 @@ import argparse
 import numpy as np
 
 from smc_gym.agents.core.rollout import rollout_batched
-from smc_gym.agents.core.seeds import validation_seeds
+from smc_gym.agents.core.seeds import eval_seeds
 
 #: the three hysteresis settings of the ablation: env overrides of ``randomized``
 SETTINGS = {"width 0": {"hysteresis": False}, "nominal": {},
@@ -27,8 +28,9 @@ CONTROLLERS = ("smc", "smc-invhyst", "pi-pid")
 
 
 def ablation(episodes: int = 32, free: bool = False) -> dict[str, dict[str, float]]:
-    """``{controller: {setting: geometric-mean cost}}`` over ``episodes`` validation seeds."""
-    seeds = list(validation_seeds(episodes))
+    """``{controller: {setting: geometric-mean cost}}`` over the first ``episodes`` evaluation
+    seeds."""
+    seeds = list(eval_seeds(episodes))
     extra = {"load_cell": False} if free else {}
     out: dict[str, dict[str, float]] = {}
     for name in CONTROLLERS:

@@ -297,8 +297,11 @@ def test_inverse_hysteresis_controllers_are_registered_batched_and_reset_per_env
     assert {"pi-pid", "smc-invhyst"} <= set(CONTROLLERS["piezo"])
     assert isinstance(make_controller("piezo", "smc-invhyst", NOMINAL), PiezoSMC)
     assert make_controller("piezo", "smc-invhyst", NOMINAL).params.lam == INVHYST.lam
-    assert INVHYST.lam == pytest.approx(0.6 * REFERENCE.lam)
-    assert replace(INVHYST, lam=REFERENCE.lam) == REFERENCE
+    # the reference's law and structure, its five gains from its own study
+    # (configs/tune/piezo_invsmc.yaml)
+    assert replace(INVHYST, **{k: getattr(REFERENCE, k) for k in ("C", "D", "lam", "D_F",
+                                                                 "eta_F")}) == REFERENCE
+    assert (INVHYST.C, INVHYST.lam) == (2297.7, 0.10469)
     env = gym.make_vec("smc_gym/Piezo1D-v0", num_envs=3, scenario="randomized")
     for name in ("pi-pid", "smc-invhyst"):
         ctrl = make_controller("piezo", name, NOMINAL, num_envs=3)
@@ -326,16 +329,34 @@ def test_the_pid_rejects_negative_gains(field, value):
     assert "\n" not in str(exc.value)
 
 
-def test_pi_pid_beats_the_reference_smc_and_the_untuned_smc_invhyst_does_not():
+def test_both_inverse_hysteresis_baselines_beat_the_reference_smc():
     # 16 training-distribution episodes (seeds 100..115, not the benchmark's): the measured
     # ordering, asserted loosely. pi-pid cancels the nominal hysteresis and its force-limit
-    # loop corrects a share of the force error every step; the SMC behind the same inverse
-    # keeps the reference's gains at 0.6 lam (INVHYST, not tuned behind the inverse) and loses
-    # more to the mismatch between nominal and sampled hysteresis than the inverse gains it.
+    # loop corrects a share of the force error every step; the SMC behind the same inverse,
+    # with its gains from the reference's own study, sees a nearly linear stack
     seeds = list(range(100, 116))
     cost = {name: np.array([t.metrics()["cost"] for t in rollout_batched(
         "piezo", name, "randomized", seeds)]) for name in ("smc", "pi-pid", "smc-invhyst")}
     score = {k: float(np.exp(np.mean(np.log(cost["smc"] / v)))) for k, v in cost.items()}
     print(score)
-    assert score["pi-pid"] > 1.25               # measured 1.56
-    assert 0.65 < score["smc-invhyst"] < 1.0    # measured 0.84
+    assert score["pi-pid"] > 1.25       # measured 1.56
+    assert score["smc-invhyst"] > 1.25  # measured 1.54
+
+
+def test_the_hysteresis_ablation():
+    """docs/piezo.md, "The ablation": the hysteresis costs the reference SMC, more the wider it
+    is, and the SMC behind the nominal inverse gets it all back. Measured on 100 evaluation
+    seeds of ``randomized`` (``python -m scripts.piezo_ablation --episodes 100``), geometric
+    means at width 0 / nominal / 2x: smc 0.950 / 1.165 / 1.596 (1.23x at the nominal width:
+    short of the 1.5x the task's design asked), smc-invhyst 0.921 / 0.922 / 0.925, pi-pid
+    0.905 / 0.945 / 0.938; here on the first 32."""
+    from scripts.piezo_ablation import ablation
+
+    t = ablation(32)
+    smc, inv, pid = t["smc"], t["smc-invhyst"], t["pi-pid"]
+    assert smc["nominal"] > 1.15 * smc["width 0"] and smc["2x"] > 1.25 * smc["nominal"]
+    # the inverse recovers what the hysteresis costs the SMC: at the nominal width it does
+    # better than the SMC does without hysteresis, and the width no longer matters to it
+    assert inv["nominal"] < smc["width 0"]
+    assert max(inv.values()) < 1.05 * min(inv.values())
+    assert pid["nominal"] < 1.1 * pid["width 0"] and pid["nominal"] < smc["nominal"]

@@ -4,10 +4,10 @@
 name: quick
 description: >
   The analytic baselines and the agents shipped with smc-gym (trained with the configs in
-  configs/train; each agent pools the training seeds it ships, 1-5 for most), on the three tasks, 100 evaluation seeds per suite, against
-  the tuned SMC on the same seeds; on the piezo task the paper's SMC, the SMC tuned with
-  600 CPU-s and the inverse-hysteresis baselines (the PID tuned with 600 CPU-s first) against
-  the reference SMC.
+  configs/train; each agent pools the training seeds it ships, 1-5 for most), on the three
+  tasks, 100 evaluation seeds per suite, against the tuned SMC on the same seeds; on the piezo
+  task the paper's SMC and the inverse-hysteresis baselines (the PID and the SMC behind the
+  inverse tuned with 600 CPU-s, as the reference SMC is) against the reference SMC.
 reference: smc
 episodes: 100
 entries:
@@ -18,26 +18,17 @@ entries:
   - baseline: force-reflect
   - baseline: smc-paper
     task: piezo
-  - baseline: smc
-    task: piezo
-    label: smc-tuned
-    set:
-      - controller.C=2976.7894635123016
-      - controller.D=9851.720896804942
-      - controller.lam=0.112047117833446
-      - controller.D_F=7388.742471956251
-      - controller.eta_F=9.970266206889185e-07
   # the inverse-hysteresis PID with the gains its 600 CPU-s study chose (configs/tune/
   # piezo_pid.yaml), the piezo task's honest baseline; then the hand-set preset, whose choice
-  # saw some held-out episodes (docs/piezo.md)
+  # saw some held-out episodes of the task before its rebuild (docs/piezo.md)
   - baseline: pi-pid
     task: piezo
     label: pi-pid-tuned
     set:
-      - controller.kp=0.01742705664829297
-      - controller.ki=274.0771018686727
-      - controller.kd=7.95627313827474e-06
-      - controller.g_F=0.9936312397712249
+      - controller.kp=0.01350742442529513
+      - controller.ki=727.7331034741662
+      - controller.kd=4.990795404569183e-07
+      - controller.g_F=0.6658893995990518
   - baseline: pi-pid
   - baseline: smc-invhyst
   - agent: contact_ppo
