@@ -282,3 +282,23 @@ def test_progress_rows_keep_the_columns_of_the_file_they_extend(tmp_path):
     _append_progress(old, {"steps": 100, "val_cost_mean": 2.5, "val_cost_geomean": 2.0})
     assert list(csv.DictReader(old.open())) == [{"steps": "0", "val_cost_mean": "3.0"},
                                                  {"steps": "100", "val_cost_mean": "2.5"}]
+
+
+def test_the_final_evaluation_gives_no_verdict_on_a_training_scenario_that_samples_nothing(
+        tmp_path):
+    """Trained and validated on ``sponge`` (only sensor noise varies), the run's checkpoint was
+    chosen on the test episode: the final evaluation shows the score with no interval and no
+    verdict there, and tests it on a scenario that samples its parameters."""
+    from smc_gym.agents.cli.evaluate import score_line
+    from smc_gym.agents.core.stats import SELECTED_ON_TEST
+
+    path = next(p for p in CONFIGS if p.stem == "bilateral_learned_master_smc_slave")
+    cfg = _smoke(path, ["eval.final_episodes=10", "eval.final_scenarios=[randomized]"])
+    run_dir = run_dir_for(cfg, tmp_path)
+    train(cfg, run_dir, command="pytest", progress=False)
+    ev = final_evaluation(cfg, run_dir, progress=False)
+    sponge = ev["scenarios"]["sponge"]["score"]
+    assert sponge["verdict"] == SELECTED_ON_TEST and sponge["score_ci"] is None
+    assert "selected on the test episode, no interval" in score_line(sponge)
+    randomized = ev["scenarios"]["randomized"]["score"]
+    assert randomized["verdict"] != SELECTED_ON_TEST and randomized["score_ci"] is not None

@@ -138,7 +138,8 @@ def score_line(sc: Comparison | Mapping[str, Any]) -> str:
 
     sc = Comparison.of(sc)
     ci = sc.score_ci
-    interval = f" [{ci[0]:.4g}, {ci[1]:.4g}]" if ci else " (n = 1, no interval)"
+    untested = ("selected on the test episode" if sc.selected_on_test else "n = 1")
+    interval = f" [{ci[0]:.4g}, {ci[1]:.4g}]" if ci else f" ({untested}, no interval)"
     return (f"geometric mean {sc.score_geomean:.4g}{interval}, share of seeds won "
             f"{sc.p_improve:.4g} ({sc.wins} won, {sc.ties} tied of "
             f"{sc.distinct_episodes} distinct episodes), {sc.failures} failures "

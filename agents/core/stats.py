@@ -816,13 +816,15 @@ def describe(values: Sequence[float | None]) -> dict[str, float | int | None]:
 
 
 def summarize(metrics: Sequence[dict[str, Any]],
-              reference: Sequence[dict[str, Any]] | None = None) -> dict[str, Any]:
+              reference: Sequence[dict[str, Any]] | None = None, *,
+              selected_on_test: bool = False) -> dict[str, Any]:
     """Per-metric :func:`describe` of per-episode metrics, the failure count and, against a
     ``reference`` on the same seeds (the SMC), the number of episodes with a lower cost and
     ``score``: the benchmark's paired comparison (:func:`smc_gym.agents.core.stats.compare`:
     geometric mean
     of cost_SMC / cost with its interval, share of seeds won, failures, tail, verdict as one
-    test), with at least ``smc_gym.agents.core.stats.MIN_EPISODES`` episodes."""
+    test), with at least ``smc_gym.agents.core.stats.MIN_EPISODES`` episodes.
+    ``selected_on_test`` is :func:`compare`'s: the score with no test and no verdict."""
     keys = [k for k in metrics[0] if k not in ("seed", "failed")]
     out: dict[str, Any] = {"episodes": len(metrics),
                            "failures": int(sum(m["failed"] for m in metrics)),
@@ -837,6 +839,7 @@ def summarize(metrics: Sequence[dict[str, Any]],
         if len(metrics) >= MIN_EPISODES:
             out["score"] = compare(cost, ref,
                                    entry_failed=[bool(m["failed"]) for m in metrics],
-                                   smc_failed=[bool(m["failed"]) for m in reference]
+                                   smc_failed=[bool(m["failed"]) for m in reference],
+                                   selected_on_test=selected_on_test
                                    ).as_dict()  # a summary is a JSON record (eval.json)
     return out

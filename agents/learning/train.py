@@ -495,7 +495,10 @@ def final_evaluation(cfg: dict[str, Any], run_dir: Path, progress: bool = True
         # the SMC on these seeds cannot have changed unless the code did: reused across runs
         smc = evaluate_reference(task, "smc", sc, seeds, env_kw, run_dir.parent.parent /
                                  REFERENCE_CACHE, progress=progress)
-        out["scenarios"][sc] = summarize(learned, reference=smc)
+        # a training scenario that samples nothing differs from its validation episodes by
+        # sensor noise only: its checkpoint was chosen on this test, so no verdict is printed
+        on_test = sc == cfg["scenario"] and not TASK_SPECS[task].scenarios.get(sc).ranges
+        out["scenarios"][sc] = summarize(learned, reference=smc, selected_on_test=on_test)
     compute = run_dir / "compute.json"
     if compute.is_file():  # whether training ever beat its starting point on validation
         best_steps = json.loads(compute.read_text()).get("best_steps")
