@@ -285,7 +285,7 @@ def test_progress_rows_keep_the_columns_of_the_file_they_extend(tmp_path):
 
 
 def test_the_final_evaluation_gives_no_verdict_on_a_training_scenario_that_samples_nothing(
-        tmp_path):
+        tmp_path, capsys):
     """Trained and validated on ``sponge`` (only sensor noise varies), the run's checkpoint was
     chosen on the test episode: the final evaluation shows the score with no interval and no
     verdict there, and tests it on a scenario that samples its parameters."""
@@ -302,3 +302,11 @@ def test_the_final_evaluation_gives_no_verdict_on_a_training_scenario_that_sampl
     assert "selected on the test episode, no interval" in score_line(sponge)
     randomized = ev["scenarios"]["randomized"]["score"]
     assert randomized["verdict"] != SELECTED_ON_TEST and randomized["score_ci"] is not None
+    # smc-gym evaluate says the same of the run on its training scenario
+    from in_process import run
+
+    argv = ["evaluate", str(run_dir), "--episodes", "10", "--json", "--quiet"]
+    code, out, _ = run(capsys, *argv, "--set", "env.time_limit=0.2")  # the run's own episodes
+    assert code == 0 and json.loads(out)["score"]["verdict"] == SELECTED_ON_TEST
+    code, out, _ = run(capsys, *argv)  # full-length episodes: not the ones it was chosen on
+    assert code == 0 and json.loads(out)["score"]["verdict"] != SELECTED_ON_TEST

@@ -91,8 +91,14 @@ def run(args: argparse.Namespace) -> int:
         ref = [{"seed": t.meta["seed"], **t.metrics()} for t in
                rollout_batched(task, "smc", scenario, seeds, env_overrides=env_kw,
                                progress=not args.quiet)]
+    # a run scored on the scenario and overrides it trained on, where nothing is sampled: its
+    # checkpoint was chosen on these episodes (up to sensor noise), so no verdict
+    on_test = (getattr(ctrl, "scenario", None) == scenario
+               and getattr(ctrl, "env", None) == dict(env_kw)
+               and not spec.scenarios.get(scenario).ranges)
     summary = {"controller": label, "task": task, "scenario": scenario,
-               "seeds": [seeds[0], seeds[-1]], **summarize(metrics, ref)}
+               "seeds": [seeds[0], seeds[-1]],
+               **summarize(metrics, ref, selected_on_test=on_test)}
     with StagedOutputs() as staged:
         if out:
             staged.write(out, "--out", lambda tmp: _write_all(trajs, tmp))

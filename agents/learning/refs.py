@@ -108,6 +108,7 @@ def run_factory(run_dir: str | Path, which: str = "best"):
     label = f"{cfg['name']}/{cfg['train']['seed']}"
     factory = policy_factory(cfg, model, norm, label)
     factory.scenario = cfg["scenario"]  # type: ignore[attr-defined]
+    factory.env = dict(cfg.get("env") or {})  # type: ignore[attr-defined]
     return cfg["task"], factory, label
 
 
@@ -126,7 +127,7 @@ def controller_factory(ref: str | os.PathLike[str], task: str | None = None
     """``(task, controller, label)`` of any reference (module docstring): a baseline name
     (with ``task``; ``controller`` is the name), a ``module:callable`` (with ``task``), a run
     folder or a policy file (their own task, checked against ``task`` if given). A factory
-    may carry ``scenario``: the scenario it was trained on."""
+    may carry ``scenario`` and ``env``: the scenario and overrides it was trained on."""
     ref = os.fspath(ref) if isinstance(ref, os.PathLike) else ref
     kind = reference_kind(ref)
     name, _ = outside.split_pin(ref)
