@@ -157,6 +157,37 @@ TASK_SPECS: dict[str, TaskSpec] = {
 }
 
 
+#: the hybrids (smc_gym.agents.learning.residual and .scheduled), registered for every task: the
+#: SMC plus a learned correction, or the SMC with learned gains, for users who train with plain
+#: SB3 or rl_zoo3; their classes take the task as a keyword, so a new task needs no code there
+HYBRIDS = (("Residual", "residual"), ("Scheduled", "scheduled"))
+
+
+def env_name(spec: TaskSpec) -> str:
+    """``Contact1D`` of ``smc_gym/Contact1D-v0``: the stem of a task's env and class names."""
+    return spec.env_id.removeprefix("smc_gym/").rpartition("-v")[0]
+
+
+def register_envs() -> None:
+    """Register every task of :data:`TASK_SPECS` with Gymnasium: ``spec.env_id`` is
+    ``<Name>Env`` of ``smc_gym.<task>.env`` with ``<Name>VectorEnv`` of
+    ``smc_gym.<task>.vector_env`` as its native vector env, and ``smc_gym/<Name>Residual-v0``
+    and ``smc_gym/<Name>Scheduled-v0`` are its hybrids. Entry points are names (nothing is
+    imported until an env is made); an id already registered is left as it is."""
+    from gymnasium.envs.registration import register, registry
+
+    for task, spec in TASK_SPECS.items():
+        name = env_name(spec)
+        if spec.env_id not in registry:
+            register(id=spec.env_id, entry_point=f"smc_gym.{task}.env:{name}Env",
+                     vector_entry_point=f"smc_gym.{task}.vector_env:{name}VectorEnv")
+        for kind, module in HYBRIDS:
+            hybrid_id = f"smc_gym/{name}{kind}-v0"
+            if hybrid_id not in registry:
+                where = f"smc_gym.agents.learning.{module}:{kind}"
+                register(id=hybrid_id, entry_point=f"{where}Env",
+                         vector_entry_point=f"{where}VectorEnv", kwargs={"task": task})
+
 def compile_kernels() -> float:
     """Compile every task's physics and metric kernels, or load them from numba's cache (the
     ``__pycache__`` folders beside the source), and return the seconds it took.

@@ -173,3 +173,36 @@ def test_registered_ids_work_beside_a_users_own_agents_and_baselines(tmp_path):
     p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                        text=True, timeout=300)
     assert p.returncode == 0 and p.stdout.strip() == "contact", p.stderr
+
+
+def test_env_registration_is_derived_from_the_task_table(monkeypatch):
+    """A task's Gymnasium ids come from its TASK_SPECS entry alone: its env, native vector env
+    and two hybrids, with entry points named after the env id."""
+    import dataclasses
+
+    import gymnasium as gym
+
+    from smc_gym import tasks
+
+    for task, spec in tasks.TASK_SPECS.items():
+        name = tasks.env_name(spec)
+        reg = gym.registry[spec.env_id]
+        assert reg.entry_point == f"smc_gym.{task}.env:{name}Env"
+        assert reg.vector_entry_point == f"smc_gym.{task}.vector_env:{name}VectorEnv"
+        for kind, _ in tasks.HYBRIDS:
+            assert gym.registry[f"smc_gym/{name}{kind}-v0"].kwargs == {"task": task}
+    # one more entry in the table is one more set of ids, with no other edit
+    extra = dataclasses.replace(tasks.TASK_SPECS["contact"], name="contact",
+                                env_id="smc_gym/Other1D-v0")
+    monkeypatch.setitem(tasks.TASK_SPECS, "contact", extra)
+    for new in ("smc_gym/Other1D-v0", "smc_gym/Other1DResidual-v0",
+                "smc_gym/Other1DScheduled-v0"):
+        monkeypatch.delitem(gym.registry, new, raising=False)
+    tasks.register_envs()
+    try:
+        assert gym.registry["smc_gym/Other1D-v0"].entry_point == "smc_gym.contact.env:Other1DEnv"
+        assert gym.registry["smc_gym/Other1DScheduled-v0"].kwargs == {"task": "contact"}
+    finally:
+        for new in ("smc_gym/Other1D-v0", "smc_gym/Other1DResidual-v0",
+                    "smc_gym/Other1DScheduled-v0"):
+            gym.registry.pop(new, None)
