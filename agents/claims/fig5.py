@@ -9,40 +9,43 @@ reference is x_r = 20 + cos(0.5t) micrometers and the force reference is either 
 The transitions from position tracking to force tracking and vice versa are clearly shown in
 figures. In all situations systems behaves as predicted." Neither the figure nor a plant model
 is in the text we have; the plant is the piezo task's (``smc_gym.piezo``, docs/piezo.md), the
-load cell at 19.5 um inside the reference's 19-21 um so both references bind every period.
-Runs (:data:`FIG5_RUNS`, seed 0, one period of 12.566 s at the paper's T = 1e-4 s):
-``paper`` (F_r = 11.5 N) and ``paper-limit21.5``. Where tracking x_r would press more than F_r
-(``k_load (x_r - x_load) > F_r``, the true parameters) the stack should track the force, and
-the position elsewhere (free, or in contact below F_r); the reference passes between the two
-twice a period. Settling windows of :data:`FIG5_SETTLE` = 0.5 s after the start (the episode
-starts at rest at 60 V, pressing 22 N) and after every switch of the reference are not judged
-for the RMS values. Checks:
+paper's load cell (20 N/um) at 19.5 um inside the reference's 19-21 um so both force references
+bind every period. The controller checked by default is the paper's own (``smc-paper``: its
+constants at its T).
 
-* every run finishes without failure;
-* position tracking: RMS(x_r - x) over the position-tracking samples (free, and in contact
-  below F_r) <= :data:`FIG5_POS` = 50 nm, 2.5 % of the reference's 2 um peak to peak (a gap
-  a printed figure on a 19-21 um axis would begin to show). In contact the stack works against
-  the load cell's stiffness and its loop is slower than in free motion. Measured: the shipped
-  ``smc`` 8 nm free and 32 nm in contact at both references, ``smc-paper`` 3 and 10 nm,
-  ``pi-pid`` 0.4 and 2.4 nm; the position loop at a sixth (``lam`` = 0.05) and a fifteenth
-  (0.02) of its gain 72-180 and 190-350 nm, ``zero`` 0.7-1.4 um;
-* force tracking: RMS(f_env - F_r) over the force-tracking samples <= :data:`FIG5_FORCE` =
-  1 N, 9 % of 11.5 N and 5 % of 21.5 N (a line width or two on a 0-30 N axis). Measured:
-  ``smc`` 0.58 and 0.41 N (margin 1.7x; its force loop lags the moving reference by 0.5-1 N
-  on the way), ``pi-pid`` 0.004 N; the force loop off (``eta_F`` = 0) 13 and 6 N, at a tenth
-  of its rate (``D_F`` = 190) 5.0 and 2.9 N, the slow position loop 1.8-2.8 and 0.9-1.7 N,
-  ``zero`` 10.7 N at 11.5 N (0.71 N at 21.5 N: at mid-range the stack happens to press about
-  22 N);
-* the transitions ("clearly shown"): the largest |f_env - f*| within 0.5 s either side of every
-  switch of the reference <= :data:`FIG5_TRANSITION` = 2 N, with ``f* = min(F_r, k_load (x_r -
-  x_load)^+)`` the force ideal tracking presses (``f_star`` of the env): the force leaves F_r
-  when and as x_r asks and meets F_r without overshoot. Measured: ``smc`` 1.0 and 0.8 N (margin
-  2x), ``pi-pid`` 0.06 N; the force loop off 5.6 and 4.1 N (it presses on past F_r), at a tenth
-  of its rate 6.6 and 3.6 N, the slow position loop 4.0-8.8 N, ``zero`` 15.7 and 5.1 N. A run
-  without a switch fails this check (nothing to judge).
+Runs (:data:`FIG5_RUNS`, seed 0, one period of 12.566 s at the paper's T = 1e-4 s): ``paper``
+(F_r = 11.5 N) and ``paper-limit21.5`` on the paper's cell, and ``paper-soft`` and
+``paper-stiff`` at 11.5 N on cells of half and twice its stiffness, with the controller's
+nominal model left at the paper's cell ("In all situations systems behaves as predicted"): a
+controller that does not use its force measurement cannot pass all four. Where tracking x_r
+would press more than F_r (``k_load (x_r - x_load) > F_r``, the true parameters) the stack
+should track the force, and the position elsewhere; the reference passes between the two twice
+a period. Not judged for the RMS values: :data:`FIG5_SETTLE` = 0.5 s after the start (the
+episode starts at rest at 60 V, pressing 22 N) and :data:`FIG5_SWITCH_SETTLE` = 5 / C after
+every switch. The targets are shares of what the paper states, fixed before any run was
+measured (:data:`FIG5_SHARE` = 5 %), not the simulated SMC's own values. Checks, per run:
 
-Does not hold: ``zero`` (position, force at 11.5 N, transitions), the force loop off (force,
-transitions), the slow position loop (position, force, transitions).
+* it finishes without failure;
+* position tracking: RMS(x_r - x) over the position-tracking samples <= :data:`FIG5_POS` =
+  100 nm, 5 % of the reference's 2 um peak to peak;
+* force tracking: RMS(f_env - F_r) over the force-tracking samples <= 5 % of F_r;
+* the transitions ("clearly shown"): the largest |f_env - f*| within
+  :data:`FIG5_TRANSITION_WINDOW` = 0.5 s either side of every switch <= 5 % of F_r, with
+  ``f* = min(F_r, k_load (x_r - x_load)^+)`` the force ideal tracking presses (``f_star`` of the
+  env): the force leaves F_r when and as x_r asks and meets F_r without overshoot. A run
+  without a switch fails this check (nothing to judge);
+* no chattering: the RMS of the command above 50 Hz <= :data:`FIG5_U_HF_RMS` = 0.1 V (the
+  reference's content is below 0.1 Hz), Fig. 3's criterion in volts.
+
+Measured (one period, docs/results/paper.md): ``smc-paper`` holds on ``paper``,
+``paper-limit21.5`` and ``paper-soft`` (position RMS 5-7 nm, force RMS 0.01-0.013 N, at most
+0.25 N at the transitions, 0.011 V above 50 Hz) and overshoots by 0.70 N at a transition on
+``paper-stiff`` (target 0.575 N): does not hold. Does not hold either (4 s episodes,
+``tests/test_claims.py``): ``zero``; the force loop off; a slow position loop; no force
+feedback after the first sample on a target clipped at the contact point (force RMS 2.05 N on
+the soft cell, 11.5 N on the stiff one); the paper's SMC plus a +-0.25 V square wave at 5 kHz
+(0.33-0.47 V above 50 Hz, 2.2 N at the transitions); eta_F read in um/(s N) on a 200 N/um cell
+(force RMS 25.9 N).
 """
 
 from __future__ import annotations
