@@ -25,7 +25,7 @@ normalize:
   reward: true
   clip_obs: 10.0
   clip_reward: 10.0
-  reward_floor: false
+  reward_floor: true
 residual:
   enabled: false
   base: smc
@@ -36,7 +36,7 @@ team:
   mode: master
   fixed: smc
 eval:
-  validation_episodes: 16
+  validation_episodes: 32
   validation_freq: 250000
   final_episodes: 100
   final_scenarios:
