@@ -1,7 +1,7 @@
-# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the SMC behind the nominal inverse hysteresis, the box and constraints of
-# configs/tune/piezo_invsmc.yaml.
-# The benchmark sets the budget (its largest, in CPU-seconds) and reads the smaller ones off
-# this study's first trials.
+# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the SMC behind the
+# nominal inverse hysteresis, the box and constraints of configs/tune/piezo_invsmc.yaml. The
+# benchmark sets the budget (its largest, in CPU-seconds) and reads the smaller ones off this
+# study's first trials.
 name: budget_piezo_invsmc
 task: piezo
 scenario: randomized

@@ -1,7 +1,6 @@
-# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the inverse-hysteresis PID's four gains, the box and constraints of
-# configs/tune/piezo_pid.yaml.
-# The benchmark sets the budget (its largest, in CPU-seconds) and reads the smaller ones off
-# this study's first trials.
+# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the inverse-hysteresis
+# PID's four gains, the box and constraints of configs/tune/piezo_pid.yaml. The benchmark sets the
+# budget (its largest, in CPU-seconds) and reads the smaller ones off this study's first trials.
 name: budget_piezo_pid
 task: piezo
 scenario: randomized

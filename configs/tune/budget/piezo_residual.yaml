@@ -1,6 +1,6 @@
-# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the residual hybrid's PPO settings, its authority and its trial length.
-# The benchmark sets the budget (its largest, in CPU-seconds) and reads the smaller ones off
-# this study's first trials.
+# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the residual hybrid's
+# PPO settings, its authority and its trial length. The benchmark sets the budget (its largest, in
+# CPU-seconds) and reads the smaller ones off this study's first trials.
 name: budget_piezo_residual
 task: piezo
 scenario: randomized

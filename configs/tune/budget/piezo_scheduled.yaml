@@ -1,7 +1,7 @@
-# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the gain-scheduled hybrid's PPO settings and its trial length
-# (total_timesteps) searched with the same budget as the SMC's gains.
-# The benchmark sets the budget (its largest, in CPU-seconds) and reads the smaller ones off
-# this study's first trials.
+# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the gain-scheduled
+# hybrid's PPO settings and its trial length (total_timesteps) searched with the same budget as the
+# SMC's gains. The benchmark sets the budget (its largest, in CPU-seconds) and reads the smaller
+# ones off this study's first trials.
 name: budget_piezo_scheduled
 task: piezo
 scenario: randomized

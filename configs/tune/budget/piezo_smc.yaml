@@ -1,6 +1,6 @@
-# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the SMC's five gains, the box and stability constraints of configs/tune/piezo_smc.yaml.
-# The benchmark sets the budget (its largest, in CPU-seconds) and reads the smaller ones off
-# this study's first trials.
+# The budget axis on the piezo task (configs/benchmark/budget_piezo.yaml): the SMC's five gains,
+# the box and stability constraints of configs/tune/piezo_smc.yaml. The benchmark sets the budget
+# (its largest, in CPU-seconds) and reads the smaller ones off this study's first trials.
 name: budget_piezo_smc
 task: piezo
 scenario: randomized
