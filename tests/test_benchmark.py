@@ -696,3 +696,26 @@ def test_results_json_holds_each_comparison_as_its_record_and_renders_the_same(t
     assert all(isinstance(r["score"], Comparison) for r in typed["rows"] if "score" in r)
     assert report.records(typed) == res
     assert report.markdown(res) == (out / "two" / "results.md").read_text()
+
+
+BENCHMARK_CONFIGS = sorted(Path(__file__).resolve().parents[1].glob("configs/benchmark/*.yaml"))
+
+
+@pytest.mark.parametrize("path", BENCHMARK_CONFIGS, ids=[p.stem for p in BENCHMARK_CONFIGS])
+def test_every_benchmark_config_in_the_repository_resolves(path, tmp_path):
+    """A config that would fail only hours into a run fails here: it loads, and every budget
+    side's study config loads with its search space's midpoint resolving to a run config or to
+    controller gains."""
+    from smc_gym.agents.learning import config as train_config
+    from smc_gym.agents.learning import tune
+
+    cfg = load_config(path, runs_dir=tmp_path)
+    assert cfg["name"] == path.stem
+    for side in (cfg.get("budgets") or {}).get("sides", []):
+        study = tune.load(side["tune"])
+        assert study["task"] == side["task"] and "heldout" not in study["scenario"]
+        point = tune._midpoint(study["space"])
+        if side["kind"] == "learner":
+            assert train_config.resolve(tune._train_config(study, point))["task"] == side["task"]
+        else:
+            assert set(tune._controller_overrides(study, point)) == set(study["space"])
