@@ -35,6 +35,13 @@ def _hold(env, action, steps):
     return info
 
 
+def _branches(env, legs, steps):
+    """The stack's (v_stack, x) along each leg of voltages, each held ``steps`` control steps."""
+    p = env.unwrapped.params
+    return [np.array([(i["v_stack"], i["x"]) for i in
+                      (_hold(env, _volts_to_action(p, v), steps) for v in leg)]) for leg in legs]
+
+
 # --- an independent solution: scipy's adaptive Runge-Kutta of the ODE of smc_gym.piezo.physics ---
 
 def _plays(y, volt, r):
@@ -181,13 +188,7 @@ def test_major_loop_width_is_hyst_width_of_the_stroke(width):
     p = env.unwrapped.params
     legs = [np.linspace(60, 0, 200), np.linspace(0, 150, 600), np.linspace(150, 0, 600),
             np.linspace(0, 150, 600)]
-    branch = []
-    for leg in legs:
-        pts = []
-        for volts in leg:
-            info = _hold(env, _volts_to_action(p, volts), 2)
-            pts.append((info["v_stack"], info["x"]))
-        branch.append(np.array(pts))
+    branch = _branches(env, legs, 2)
     down, up = branch[2], branch[3]
     x_down = np.interp(75.0, down[::-1, 0], down[::-1, 1])
     x_up = np.interp(75.0, up[:, 0], up[:, 1])
@@ -205,13 +206,9 @@ def test_a_small_loop_on_the_stack_is_hyst_small_of_its_swing(small):
     env = gym.make("smc_gym/Piezo1D-v0", load_cell=False, creep=0.0, hyst_small=small,
                    time_limit=10.0, **QUIET)
     env.reset(seed=0)
-    p = env.unwrapped.params
     legs = [np.linspace(60, 58.5, 60), np.linspace(58.5, 61.5, 120), np.linspace(61.5, 58.5, 120),
             np.linspace(58.5, 61.5, 120)]
-    branch = []
-    for leg in legs:
-        branch.append(np.array([(lambda i: (i["v_stack"], i["x"]))(
-            _hold(env, _volts_to_action(p, v), 3)) for v in leg]))
+    branch = _branches(env, legs, 3)
     down, up = branch[2], branch[3]
     x_down = np.interp(60.0, down[::-1, 0], down[::-1, 1])
     x_up = np.interp(60.0, up[:, 0], up[:, 1])
