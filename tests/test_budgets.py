@@ -68,13 +68,19 @@ def test_a_longer_study_begins_with_the_shorter_one(tmp_path):
         [{k: t[k] for k in pick} for t in short["trials"]]
 
 
+# a second controller side: the SMC searching its C alone, the learners' second rival
+SMC_C_STUDY = {**SMC_STUDY, "name": "b_smc_c", "space": {"C": SMC_STUDY["space"]["C"]}}
+
+
 def _bench(tmp_path: Path, **budgets) -> Path:
     (tmp_path / "smc.yaml").write_text(yaml.safe_dump(SMC_STUDY))
+    (tmp_path / "smc_c.yaml").write_text(yaml.safe_dump(SMC_C_STUDY))
     (tmp_path / "sched.yaml").write_text(yaml.safe_dump(LEARNER_STUDY))
     raw = {"name": "budget", "episodes": 10, "timeseries": False, "entries": [],
            # 6 and 12 CPU-s: room for a few learner trials of about 2 CPU-s on a loaded machine
-           "budgets": {"cpu_minutes": [0.1, 0.2], "seeds": [1, 2], "rival": "smc",
+           "budgets": {"cpu_minutes": [0.1, 0.2], "seeds": [1, 2], "rival": ["smc", "smc-c"],
                        "sides": [{"label": "smc", "tune": "smc.yaml"},
+                                 {"label": "smc-c", "tune": "smc_c.yaml"},
                                  {"label": "sched", "tune": "sched.yaml"}], **budgets},
            "suites": [{"task": "contact", "scenario": "randomized", "env": SHORT}]}
     path = tmp_path / "bench.yaml"
@@ -94,7 +100,7 @@ def budget_run(tmp_path_factory):
     return d, _run(_bench(d), d)
 
 
-def test_each_side_at_each_budget_is_an_entry_and_learners_meet_the_rival_at_theirs(budget_run):
+def test_each_side_at_each_budget_is_an_entry_and_learners_meet_each_rival_at_theirs(budget_run):
     _, res = budget_run
     cfg = res["config"]
     by_label = {e["label"]: e for e in cfg["entries"]}
@@ -102,7 +108,8 @@ def test_each_side_at_each_budget_is_an_entry_and_learners_meet_the_rival_at_the
         smc, sched = by_label[f"smc@{m}min"], by_label[f"sched@{m}min"]
         assert smc["kind"] == "baseline" and smc["strata"][0]["controller"]
         assert sched["kind"] == "train" and [s["seed"] for s in sched["strata"]] == [1, 2]
-    assert cfg["pairs"] == [["sched@0.1min", "smc@0.1min"], ["sched@0.2min", "smc@0.2min"]]
+    assert cfg["pairs"] == [["sched@0.1min", "smc@0.1min"], ["sched@0.1min", "smc-c@0.1min"],
+                            ["sched@0.2min", "smc@0.2min"], ["sched@0.2min", "smc-c@0.2min"]]
     met = {(r["entry"], r["reference"]) for r in res["rivals"]}
     assert met == {tuple(p) for p in cfg["pairs"]}
     for lv in cfg["budget_levels"]:
@@ -114,6 +121,8 @@ def test_each_side_at_each_budget_is_an_entry_and_learners_meet_the_rival_at_the
     md = (budget_run[0] / "out" / "budget" / "results.md").read_text()
     assert "## Score against budget (contact)" in md
     assert "| `sched` | " in md and "CPU-min |" in md
+    for rival in ("smc", "smc-c"):  # one smallest-budget table per rival
+        assert f"is `better` than `{rival}` tuned with the same budget" in md
 
 
 def test_a_rerun_resumes_the_studies_and_gives_the_same_results(budget_run):
@@ -138,16 +147,19 @@ def test_a_study_that_other_code_started_is_refused_unless_kept(tmp_path):
 
 
 @pytest.mark.parametrize(("change", "needle"), [
-    ({"rival": "nope"}, "budgets.rival: 'nope' is not a side; accepted: smc, sched"),
+    ({"rival": "nope"}, "budgets.rival: 'nope' is not a side; accepted: smc, smc-c, sched"),
     ({"rival": "sched"}, "budgets.rival: 'sched' tunes a train config"),
+    ({"rival": ["smc", "nope"]}, "budgets.rival: 'nope' is not a side"),
+    ({"rival": []}, "budgets.rival"),
     ({"sides": [{"label": "smc", "tune": "smc.yaml"}, {"label": "smc", "tune": "smc.yaml"}]},
      "two sides have the same label"),
-    ({"sides": [{"label": "smc", "tune": "smc.yaml"}, {"label": "b", "tune": "smc.yaml"}]},
+    ({"rival": "smc",
+      "sides": [{"label": "smc", "tune": "smc.yaml"}, {"label": "b", "tune": "smc.yaml"}]},
      "no side tunes a train config"),
     ({"cpu_minutes": []}, "budgets.cpu_minutes"),
     ({"seeds": [900]}, "budgets.seeds"),
-    ({"sides": [{"label": "smc", "tune": "missing.yaml"},
-                {"label": "sched", "tune": "sched.yaml"}]}, "budgets.sides[0]"),
+    ({"rival": "smc", "sides": [{"label": "smc", "tune": "missing.yaml"},
+                                {"label": "sched", "tune": "sched.yaml"}]}, "budgets.sides[0]"),
 ])
 def test_a_bad_budgets_block_is_one_line(tmp_path, change, needle):
     raw = yaml.safe_load(_bench(tmp_path, **change).read_text())

@@ -5,7 +5,7 @@ A benchmark config with a ``budgets`` block::
     budgets:
       cpu_minutes: [10, 30, 100]      # the budgets, per side
       seeds: [1, 2, 3, 4, 5]          # training seeds of each budget's chosen learner config
-      rival: smc                      # the side every learner meets at its own budget
+      rival: smc                      # the side(s) every learner meets at its own budget
       sides:
         - {label: smc, tune: ../tune/budget/contact_delay_smc.yaml}
         - {label: scheduled, tune: ../tune/budget/contact_delay_scheduled.yaml}
@@ -22,7 +22,9 @@ B, the trial during which B runs out ending as a study of budget B would end it
 - a learner side becomes a train entry: the chosen trial's config (its trial length
   included), trained again on ``seeds``, the benchmark's training seeds, so the score is that
   of the config and not of the trial's own lucky seed;
-- every learner entry meets the rival side tuned with the same budget head to head.
+- every learner entry meets the rival side tuned with the same budget head to head (``rival``
+  may name several controller sides: each learner meets each of them at its budget; the first
+  is the one the smallest-budget table and the plot's bottom row lead with).
 
 What a budget counts (docs/budgets.md): the CPU-seconds of the study's trials, each measured
 by ``time.process_time`` in the process that ran it, validation included: what it cost to
@@ -55,7 +57,10 @@ SCHEMA: dict[str, Any] = {
         "seeds": {"type": "array", "minItems": 1, "maxItems": 20, "uniqueItems": True,
                   "items": {"type": "integer", "minimum": 0,
                             "maximum": MAX_BENCHMARK_TRAIN_SEED}},
-        "rival": {"type": "string", "minLength": 1},
+        "rival": {"oneOf": [
+            {"type": "string", "minLength": 1},
+            {"type": "array", "minItems": 1, "maxItems": 4, "uniqueItems": True,
+             "items": {"type": "string", "minLength": 1}}]},
         "sides": {"type": "array", "minItems": 2, "maxItems": 12, "items": {
             "type": "object", "additionalProperties": False, "required": ["label", "tune"],
             "properties": {
@@ -80,9 +85,11 @@ def resolve(raw: Mapping[str, Any], name: str, base: Path, runs_dir: Path) -> di
     sides, labels = [], [s["label"] for s in raw["sides"]]
     if len(set(labels)) != len(labels):
         raise ConfigError("budgets.sides: two sides have the same label")
-    if raw["rival"] not in labels:
-        raise ConfigError(f"budgets.rival: {raw['rival']!r} is not a side; accepted: "
-                          f"{', '.join(labels)}")
+    rivals = [raw["rival"]] if isinstance(raw["rival"], str) else list(raw["rival"])
+    for r in rivals:
+        if r not in labels:
+            raise ConfigError(f"budgets.rival: {r!r} is not a side; accepted: "
+                              f"{', '.join(labels)}")
     for i, s in enumerate(raw["sides"]):
         path = Path(s["tune"])
         path = path if path.is_absolute() or path.is_file() else base / path
@@ -97,14 +104,14 @@ def resolve(raw: Mapping[str, Any], name: str, base: Path, runs_dir: Path) -> di
     tasks = {s["task"] for s in sides}
     if len(tasks) != 1:
         raise ConfigError(f"budgets.sides: every side tunes one task, got {sorted(tasks)}")
-    rival = next(s for s in sides if s["label"] == raw["rival"])
-    if rival["kind"] != "controller":
-        raise ConfigError(f"budgets.rival: {raw['rival']!r} tunes a train config; the rival is "
-                          f"a controller's study (controller: ...)")
+    for r in rivals:
+        if next(s for s in sides if s["label"] == r)["kind"] != "controller":
+            raise ConfigError(f"budgets.rival: {r!r} tunes a train config; a rival is a "
+                              f"controller's study (controller: ...)")
     if not any(s["kind"] == "learner" for s in sides):
         raise ConfigError("budgets.sides: no side tunes a train config; nothing learns")
     return {"cpu_minutes": levels, "seeds": list(raw.get("seeds", DEFAULT_SEEDS)),
-            "rival": raw["rival"], "sides": sides,
+            "rivals": rivals, "sides": sides,
             # where the chosen configs' entries resolve, once the studies have run
             "base": str(base), "runs_dir": str(runs_dir)}
 
@@ -214,11 +221,12 @@ def expand(cfg: Mapping[str, Any], studies: Mapping[str, Mapping[str, Any]],
             levels.append(rec)
     by_label = {e["label"] for e in entries}
     for minutes in b["cpu_minutes"]:
-        rival = level_label(b["rival"], minutes)
         for side in b["sides"]:
             label = level_label(side["label"], minutes)
-            if side["kind"] == "learner" and label in by_label and rival in by_label:
-                pairs.append([label, rival])
+            for r in b["rivals"]:
+                rival = level_label(r, minutes)
+                if side["kind"] == "learner" and label in by_label and rival in by_label:
+                    pairs.append([label, rival])
     return {**cfg, "entries": entries, "pairs": pairs, "budget_levels": levels}
 
 
@@ -242,14 +250,14 @@ def _level_entry(side: Mapping[str, Any], tcfg: Mapping[str, Any], trial: Mappin
 
 
 def smallest_winning_budget(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
-                            levels: Sequence[float]) -> str:
-    """The smallest budget at which ``side`` is ``better`` than the rival tuned with the same
-    budget on ``suite`` (its head-to-head rows), or ``not within <largest> CPU-min``."""
+                            levels: Sequence[float], rival: str) -> str:
+    """The smallest budget at which ``side`` is ``better`` than ``rival`` tuned with the same
+    budget on ``suite`` (their head-to-head rows), or ``not within <largest> CPU-min``."""
     for minutes in sorted(levels):
-        label = level_label(side, minutes)
+        label, against = level_label(side, minutes), level_label(rival, minutes)
         for r in pairs:
             score = Comparison.of(r.get("score"))
-            if r["entry"] == label and r["suite"] == suite and score is not None \
-                    and score.verdict == "better":
+            if r["entry"] == label and r["reference"] == against and r["suite"] == suite \
+                    and score is not None and score.verdict == "better":
                 return f"{minutes:g} CPU-min"
     return f"not within {max(levels):g} CPU-min"

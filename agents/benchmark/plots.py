@@ -124,8 +124,9 @@ def plot_overlay(trajs: list[Trajectory], path: Path) -> None:
 def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task: str,
                  path: Path) -> None:
     """Score against CPU budget per side, one panel per suite (log axes; 95 % intervals):
-    top, every side against the reference; bottom, each learner head to head with the rival
-    tuned with the same budget (1 = parity). Filled markers are significant verdicts.
+    top, every side against the reference; below, one row per rival side, each learner head
+    to head with that rival tuned with the same budget (1 = parity). Filled markers are
+    significant verdicts.
     ``levels`` are the config's ``budget_levels``: which entry is which side at which budget."""
     where = {lv["entry"]: (lv["side"], lv["cpu_minutes"]) for lv in levels if lv.get("entry")}
     level = where.get
@@ -136,11 +137,15 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
     suites = list(dict.fromkeys(r["suite"] for r in rows))
     sides = list(dict.fromkeys(level(r["entry"])[0] for r in rows))
     colors = {s: f"C{i}" for i, s in enumerate(sides)}
-    fig, axes = plt.subplots(2, len(suites), figsize=(3.4 * len(suites) + 1.6, 6.4),
+    against = list(dict.fromkeys(level(r["reference"])[0] for r in pairs))
+    panels = [(rows, "score against the reference")] + [
+        ([r for r in pairs if level(r["reference"])[0] == x],
+         f"head to head with\n{x} at the same budget") for x in against]
+    fig, axes = plt.subplots(len(panels), len(suites),
+                             figsize=(3.4 * len(suites) + 1.6, 3.2 * len(panels)),
                              sharex=True, squeeze=False, constrained_layout=True)
     for col, suite in enumerate(suites):
-        for row, data, ylabel in ((0, rows, "score against the reference"),
-                                  (1, pairs, "head to head with the rival\nat the same budget")):
+        for row, (data, ylabel) in enumerate(panels):
             ax = axes[row][col]
             for side in sides:
                 pts = sorted(((level(r["entry"])[1], Comparison.of(r["score"])) for r in data
@@ -167,7 +172,7 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
             ax.grid(alpha=0.3, which="both")
             if row == 0:
                 ax.set_title(suite, fontsize=10)
-            else:
+            if row == len(panels) - 1:
                 ax.set_xlabel("budget per side [CPU-min]")
             if col == 0:
                 ax.set_ylabel(ylabel, fontsize=9)

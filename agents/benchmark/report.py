@@ -411,7 +411,8 @@ def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]
              f"chosen config (its trial length included) is trained again on training seeds "
              f"{', '.join(map(str, b['seeds']))} to score it (`<side>@<budget>min` rows above); "
              f"that measurement is not charged to the budget, and its CPU-s per run are shown. "
-             f"Each learner meets `{b['rival']}` tuned with the same budget head to head (below). "
+             f"Each learner meets {_names(b['rivals'])} tuned with the same budget head to head "
+             f"(below). "
              f"Plot: `budgets_{task}.png`.", "",
              "| side | budget | CPU-s spent | trials | chosen trial | its validation cost | "
              "its env steps | re-training CPU-s per run | highest 1-min load |",
@@ -431,15 +432,22 @@ def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]
     suites = _order([s["name"] for s in cfg["suites"] if s["task"] == task])
     learners = [s["label"] for s in b["sides"] if s["kind"] == "learner"]
     pairs = [r for r in result.get("rivals", []) if r["reference"] in
-             {level_label(b["rival"], m) for m in b["cpu_minutes"]}]
-    lines += ["", f"The smallest budget at which each learner is `better` than `{b['rival']}` "
-              f"tuned with the same budget:", "",
-              "| learner | " + " | ".join(f"`{s}`" for s in suites) + " |",
-              "|---" * (len(suites) + 1) + "|"]
-    for side in learners:
-        lines.append(f"| `{side}` | " + " | ".join(
-            smallest_winning_budget(pairs, side, s, b["cpu_minutes"]) for s in suites) + " |")
+             {level_label(x, m) for x in b["rivals"] for m in b["cpu_minutes"]}]
+    for rival in b["rivals"]:
+        lines += ["", f"The smallest budget at which each learner is `better` than `{rival}` "
+                  f"tuned with the same budget:", "",
+                  "| learner | " + " | ".join(f"`{s}`" for s in suites) + " |",
+                  "|---" * (len(suites) + 1) + "|"]
+        for side in learners:
+            lines.append(f"| `{side}` | " + " | ".join(
+                smallest_winning_budget(pairs, side, s, b["cpu_minutes"], rival)
+                for s in suites) + " |")
     return lines + [""]
+
+
+def _names(labels: Sequence[str]) -> str:
+    quoted = [f"`{x}`" for x in labels]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " and " + quoted[-1]
 
 
 def _rival_lines(rivals: Sequence[Mapping[str, Any]],

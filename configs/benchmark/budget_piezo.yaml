@@ -3,7 +3,7 @@
 # settings and trial length of the gain-scheduled hybrid, the residual hybrid, pure PPO, SAC and
 # TD3, each tuned with 10 and 30 CPU-minutes on randomized, one study per side run one trial at
 # a time; each learner's choice at a budget trained again on training seeds 1-5 and met by the
-# SMC tuned with the same budget.
+# SMC, the inverse-hysteresis SMC and the inverse-hysteresis PID tuned with the same budget.
 #   smc-gym benchmark configs/benchmark/budget_piezo.yaml --jobs 1
 # (--jobs 1: the sides run back to back on one core, so their CPU-seconds compare)
 name: budget_piezo
@@ -12,14 +12,16 @@ description: >
   inverse hysteresis and the inverse-hysteresis PID, and the gain-scheduled hybrid, the
   residual hybrid, pure PPO, SAC and TD3 with their settings and trial length, each tuned with
   10 and 30 CPU-minutes on randomized; every learner's choice trained on five training seeds and
-  scored against the SMC tuned with its budget.
+  scored against the SMC, the inverse-hysteresis SMC and the inverse-hysteresis PID tuned with
+  its budget.
 episodes: 100
 timeseries: false
 entries: []
 budgets:
   cpu_minutes: [10, 30]
   seeds: [1, 2, 3, 4, 5]
-  rival: smc-tuned
+  # each learner meets the three controllers tuned with its budget; the SMC leads
+  rival: [smc-tuned, smc-invhyst-tuned, pi-pid-tuned]
   sides:
     - {label: smc-tuned, tune: ../tune/budget/piezo_smc.yaml}
     - {label: smc-invhyst-tuned, tune: ../tune/budget/piezo_invsmc.yaml}
