@@ -6,15 +6,20 @@
 ``<to>/<name>/*.png``, with the report's plot links rewritten to match, so the published report
 shows the plots it names (``tests/test_docs.py`` checks that every link in the documentation
 resolves). Plots of an earlier publication of the same name are replaced, not merged. A
-benchmark with a budget axis also gets each side's study, small (``result.json``: every
-trial's point, value and CPU-seconds; ``sessions.json``; the chosen configs; never the journal
-or the trials' run folders), in ``<to>/<name>/studies/<side>/``: the search behind every
-budget's choice.
+benchmark with a budget axis also gets each side's study, small, in
+``<to>/<name>/studies/<side>/``: the search behind every budget's choice. ``trials.csv.gz`` has
+a row per trial (its number, state, value, CPU-seconds, env steps and point; a study of the
+SMC's gains has tens of thousands), ``summary.json`` the rest of its ``result.json`` (best
+trial, spent, command, versions), beside ``sessions.json``, ``code.json``, its config and the
+chosen configs; never the journal or the trials' run folders.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import gzip
+import io
 import json
 import re
 import shutil
@@ -44,10 +49,48 @@ def publish(result_dir: Path, to: Path) -> Path:
     return out
 
 
-#: what of a study folder is published: every trial's point, value and CPU-seconds
-#: (``result.json``), the sessions' loads, the code digest and the chosen configs; the journal
-#: and the trials' run folders stay in the runs folder (copy that to resume elsewhere)
-STUDY_FILES = ("result.json", "sessions.json", "code.json", "config.yaml")
+#: what of a study folder is copied as it is: the sessions' loads, the code digest and its
+#: config (its ``result.json`` becomes ``trials.csv.gz`` and ``summary.json``); the journal and
+#: the trials' run folders stay in the runs folder (copy that to resume elsewhere)
+STUDY_FILES = ("sessions.json", "code.json", "config.yaml")
+#: a trial's columns before its point's (``param.<name>``)
+TRIAL_COLUMNS = ("number", "state", "value", "cpu_seconds", "env_steps", "failures",
+                 "cost_mean")
+
+
+def trials_csv(trials: list[dict]) -> bytes:
+    """A study's trials as gzipped CSV, one row each, numbers to 7 significant digits: enough
+    to show the search (each budget's choice is published in full in ``chosen/`` and the
+    report), and a twentieth of the JSON. The gzip header carries no time stamp, so the same
+    trials give the same bytes."""
+    params = sorted({k for t in trials for k in t.get("params", {})})
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([*TRIAL_COLUMNS, *(f"param.{k}" for k in params)])
+
+    def fmt(v):
+        return "" if v is None else f"{v:.7g}" if isinstance(v, float) else str(v)
+
+    for t in sorted(trials, key=lambda t: t["number"]):
+        w.writerow([fmt(t.get(c)) for c in TRIAL_COLUMNS] +
+                   [fmt(t.get("params", {}).get(k)) for k in params])
+    return gzip.compress(buf.getvalue().encode(), mtime=0)
+
+
+def read_trials_csv(path: Path) -> list[dict]:
+    """:func:`trials_csv` read back: the trial records a plot or a reader needs."""
+    rows = csv.DictReader(io.StringIO(gzip.decompress(path.read_bytes()).decode()))
+
+    def num(v):
+        return None if v == "" else int(v) if v.lstrip("-").isdigit() else float(v)
+
+    out = []
+    for r in rows:
+        t = {c: (r[c] if c == "state" else num(r[c])) for c in TRIAL_COLUMNS}
+        t["params"] = {k[6:]: num(v) for k, v in r.items() if k.startswith("param.")
+                       and v != ""}
+        out.append(t)
+    return out
 
 
 def _copy_studies(result_dir: Path, dest: Path) -> None:
@@ -63,6 +106,10 @@ def _copy_studies(result_dir: Path, dest: Path) -> None:
         for f in STUDY_FILES:
             if (src / f).is_file():
                 shutil.copy2(src / f, out / f)
+        if (src / "result.json").is_file():
+            result = json.loads((src / "result.json").read_text())
+            (out / "trials.csv.gz").write_bytes(trials_csv(result.pop("trials", [])))
+            (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
         if (src / "chosen").is_dir():
             shutil.copytree(src / "chosen", out / "chosen", dirs_exist_ok=True)
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -186,4 +187,27 @@ def test_the_budget_plot_draws_every_side_against_budget(budget_run, tmp_path):
     _, res = budget_run
     path = tmp_path / "budgets_contact.png"
     plot_budgets(res["rows"], res["rivals"], res["config"]["budget_levels"], "contact", path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+
+
+def test_the_search_plot_counts_trials_as_the_budget_does(budget_run, tmp_path):
+    """Each finished or pruned trial sits at the CPU-minutes its study had spent when it ended
+    (a failed one is not counted), and the best so far at a budget is that budget's choice."""
+    from smc_gym.agents.benchmark.plots import search_points
+
+    pts = search_points(TRIALS)
+    assert pts["cpu_minutes"].tolist() == [4 / 60, 6 / 60, 11 / 60, 14 / 60]
+    assert np.isnan(pts["cost"][1])  # pruned: no cost, but its CPU counts
+    assert pts["best"] == pytest.approx(np.exp([3.0, 3.0, 1.0, 0.5]))
+    for cpu in (4.0, 11.0, 14.0):  # a controller's choice at a budget is the best so far there
+        w = tune.within_budget(TRIALS, cpu, finish_last=True)
+        at = pts["best"][pts["cpu_minutes"] <= cpu / 60 + 1e-12][-1]
+        assert at == pytest.approx(float(np.exp(w["best"]["value"])))
+    # the report's job: each side's trials read from its study folder
+    from smc_gym.agents.benchmark.suite import draw
+
+    b = budget_run[1]["config"]["budgets"]
+    path = tmp_path / "search_contact.png"
+    assert draw({"plot": "search", "sides": b["sides"], "budgets": b["cpu_minutes"],
+                 "task": "contact", "path": str(path)}) == path.name
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000

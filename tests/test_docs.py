@@ -60,3 +60,43 @@ def test_a_published_report_links_its_own_copied_plots(tmp_path):
     assert sorted(p.name for p in (docs / "demo").iterdir()) == ["scores_contact.png"]
     with pytest.raises(SystemExit, match="results.md does not exist"):
         publish(tmp_path / "nothing", docs)
+
+
+def test_a_published_budget_study_is_small_and_reads_back(tmp_path):
+    """A budget axis's study is published as a gzipped trials table and a summary, not as its
+    journal or its JSON; the table reads back to the trials, to its 7 digits."""
+    import json
+
+    from scripts.publish_results import publish, read_trials_csv
+
+    study = tmp_path / "runs" / "studies" / "demo" / "smc"
+    (study / "chosen").mkdir(parents=True)
+    trials = [{"number": i, "state": "PRUNED" if i % 3 == 0 else "COMPLETE",
+               "value": None if i % 3 == 0 else 1.0 + 1.0 / (i + 1),
+               "params": {"C": 100.0 + i / 7, "lam": 0.5}, "cpu_seconds": 0.25 + i / 1e3}
+              for i in range(300)]
+    (study / "result.json").write_text(json.dumps({"name": "s", "best": trials[1],
+                                                   "trials": trials}))
+    (study / "study.log").write_text("journal\n")
+    (study / "sessions.json").write_text("[]\n")
+    (study / "chosen" / "a.yaml").write_text("name: a\n")
+    res = tmp_path / "results" / "demo"
+    res.mkdir(parents=True)
+    (res / "results.md").write_text("# Benchmark `demo`\n")
+    (res / "results.json").write_text(json.dumps({"config": {"budgets": {"sides": [
+        {"label": "smc", "study": str(study)}]}}}))
+    publish(res, tmp_path / "docs")
+    out = tmp_path / "docs" / "demo" / "studies" / "smc"
+    assert sorted(p.name for p in out.iterdir()) == ["chosen", "sessions.json", "summary.json",
+                                                     "trials.csv.gz"]
+    assert "trials" not in json.loads((out / "summary.json").read_text())
+    back = read_trials_csv(out / "trials.csv.gz")
+    assert [t["number"] for t in back] == list(range(300))
+    for a, b in zip(back, trials):
+        assert a["state"] == b["state"] and a["params"]["lam"] == 0.5
+        assert a["value"] == (None if b["value"] is None else pytest.approx(b["value"], 1e-6))
+        assert a["params"]["C"] == pytest.approx(b["params"]["C"], rel=1e-6)
+    again = tmp_path / "again"
+    publish(res, again)  # the same trials, the same bytes
+    assert (again / "demo" / "studies" / "smc" / "trials.csv.gz").read_bytes() == \
+        (out / "trials.csv.gz").read_bytes()

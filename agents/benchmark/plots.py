@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
 from smc_gym.agents.core.plots import save_figure  # noqa: E402
 from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
@@ -181,4 +181,66 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
     fig.suptitle(f"{task}: score against CPU budget,\nboth sides tuned at each budget "
                  f"({len({k[0] for k in spent})} sides)\nfilled: significant (Holm over the "
                  f"report); band: 95 % interval", fontsize=9)
+    save_figure(fig, path)
+
+
+def search_points(trials: list[dict]) -> dict[str, np.ndarray]:
+    """A study's trials as the budget axis counts them (:func:`smc_gym.agents.learning.tune.
+    within_budget`): finished and pruned trials in order, each at the CPU-minutes spent when it
+    ended; ``cost`` the validation cost (geometric mean) of a finished one, NaN for a pruned one;
+    ``best`` the best finished cost so far."""
+    kept = [t for t in sorted(trials, key=lambda t: t["number"])
+            if t["state"] in ("COMPLETE", "PRUNED")]
+    cpu = np.cumsum([float(t.get("cpu_seconds", 0.0)) for t in kept]) / 60.0
+    cost = np.array([np.exp(t["value"]) if t["state"] == "COMPLETE" and t["value"] is not None
+                     else np.nan for t in kept], dtype=float)
+    best = np.fmin.accumulate(np.where(np.isfinite(cost), cost, np.inf)) if kept else cost
+    return {"cpu_minutes": cpu, "cost": cost, "best": best}
+
+
+def plot_search(studies: list[dict], budgets: list[float], task: str, path: Path) -> None:
+    """The search behind each budget's choice, one panel per side: every finished trial's
+    validation cost against the CPU-minutes its study had spent when it ended (pruned trials as
+    ticks at the bottom), the best so far, and the budgets. ``studies``: ``{"label", "trials"}``
+    per side, the trials of its ``result.json``."""
+    n = len(studies)
+    cols = min(3, n)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols + 0.6, 2.9 * rows + 0.8),
+                             squeeze=False, constrained_layout=True)
+    for ax, study in zip(axes.flat, studies):
+        pts = search_points(study["trials"])
+        x, cost, best = pts["cpu_minutes"], pts["cost"], pts["best"]
+        done = np.isfinite(cost)
+        ax.plot(x[done], cost[done], ".", ms=2.5, alpha=0.35, color="C0", rasterized=True,
+                label="finished trial")
+        if done.any():
+            # from the best trial up to the typical one (at most 20x): a search's failed
+            # corners (penalised, 1000s of times the best) would flatten the rest
+            lo = float(np.nanmin(cost))
+            hi = min(float(np.nanpercentile(cost, 75)), 20 * lo)
+            ax.set_ylim(lo / 1.15, max(hi, lo * 1.5))
+            ax.plot(x[~done], np.full((~done).sum(), lo / 1.1), "|", ms=5, color="0.5",
+                    alpha=0.5, rasterized=True, label="pruned")
+            fin = np.isfinite(best)
+            ax.step(x[fin], best[fin], where="post", color="k", lw=1.2, label="best so far")
+        for m in budgets:
+            ax.axvline(m, color="tab:red", lw=0.8, ls="--")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(max(min(x[0] if len(x) else 0.1, min(budgets)) / 2, 1e-3), max(budgets) * 1.1)
+        ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 1.5, 2.0, 3.0, 5.0, 7.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.grid(alpha=0.3, which="both")
+        ax.set_title(f"{study['label']} ({len(x)} trials)", fontsize=9)
+        ax.set_xlabel("CPU-min spent by its study")
+        ax.set_ylabel("validation cost", fontsize=8)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    axes[0][0].legend(fontsize=7, loc="upper right")
+    fig.suptitle(f"{task}: each side's search (dashed: the budgets "
+                 f"{', '.join(f'{m:g}' for m in budgets)} CPU-min; the choice at a budget is "
+                 f"the best so far there)", fontsize=9)
     save_figure(fig, path)

@@ -29,6 +29,7 @@ and the plots.
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Iterable, Mapping, Sequence
@@ -105,6 +106,11 @@ def draw(job: Mapping[str, Any]) -> str:
         pl.plot_degradation(job["sweep"], path)
     elif kind == "budgets":
         pl.plot_budgets(job["rows"], job["rivals"], job["levels"], job["task"], path)
+    elif kind == "search":
+        studies = [{"label": s["label"],
+                    "trials": json.loads((Path(s["study"]) / "result.json").read_text())["trials"]}
+                   for s in job["sides"] if (Path(s["study"]) / "result.json").is_file()]
+        pl.plot_search(studies, job["budgets"], job["task"], path)
     elif kind == "learning":
         from smc_gym.agents.benchmark.curves import plot_learning_curves
 
@@ -145,6 +151,9 @@ def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path
         jobs.append({"plot": "budgets", "rows": result["rows"], "rivals": result["rivals"],
                      "levels": cfg.get("budget_levels", []), "task": task,
                      "path": str(d / f"budgets_{task}.png")})
+        jobs.append({"plot": "search", "sides": cfg["budgets"]["sides"], "task": task,
+                     "budgets": cfg["budgets"]["cpu_minutes"],
+                     "path": str(d / f"search_{task}.png")})
     if cfg.get("timeseries"):
         jobs += _timeseries_jobs(cfg, result, d)
     for c in learning:
