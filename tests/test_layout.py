@@ -82,6 +82,25 @@ def _imports(module: str, path: Path) -> set[str]:
 GRAPH = {m: _imports(m, p) for m, p in MODULES.items()}
 
 
+#: what the repository's top level holds: the rooms, their configs, docs, examples and tests,
+#: and the files a checkout needs; a run's log or output left there is not committed
+TOP_LEVEL = {".ci", ".gitignore", "LICENSE", "Makefile", "README.md", "agents", "baselines",
+             "configs", "docs", "examples", "pyproject.toml", "scripts", "smc_gym", "tests"}
+
+
+def test_the_top_level_holds_only_what_a_checkout_needs():
+    import subprocess
+
+    root = Path(__file__).resolve().parents[1]
+    try:
+        out = subprocess.run(["git", "ls-files", "-z"], cwd=root, capture_output=True,
+                             text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout")
+    files = [f for f in out.split("\0") if f]
+    assert {f.split("/")[0] for f in files} <= TOP_LEVEL
+
+
 def test_the_layout_has_the_rooms_it_documents():
     rooms = {_room(m) for m in MODULES}
     assert rooms == set(ALLOWED)
