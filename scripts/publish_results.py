@@ -8,8 +8,8 @@ shows the plots it names (``tests/test_docs.py`` checks that every link in the d
 resolves). Plots of an earlier publication of the same name are replaced, not merged. A
 benchmark with a budget axis also gets each side's study, small, in
 ``<to>/<name>/studies/<side>/``: the search behind every budget's choice. ``trials.csv.gz`` has
-a row per trial (its number, state, value, CPU-seconds, env steps and point; a study of the
-SMC's gains has tens of thousands), ``summary.json`` the rest of its ``result.json`` (best
+a row per trial (the columns of :data:`TRIAL_COLUMNS` and its point; a study of the SMC's gains
+has tens of thousands), ``summary.json`` the study's ``result.json`` without its trials (best
 trial, spent, command, versions), beside ``sessions.json``, ``code.json``, its config and the
 chosen configs; never the journal or the trials' run folders.
 """
@@ -61,34 +61,53 @@ TRIAL_COLUMNS = ("number", "state", "value", "cpu_seconds", "env_steps", "failur
 def trials_csv(trials: list[dict]) -> bytes:
     """A study's trials as gzipped CSV, one row each, numbers to 7 significant digits: enough
     to show the search (each budget's choice is published in full in ``chosen/`` and the
-    report), and a twentieth of the JSON. The gzip header carries no time stamp, so the same
-    trials give the same bytes."""
+    report), and a tenth of the JSON's size. A float keeps a decimal point (``64.0``), so it
+    reads back as a float; a categorical point (``auto_0.01``, ``True``) is written as it is.
+    The gzip header carries no time stamp, so the same trials give the same bytes."""
     params = sorted({k for t in trials for k in t.get("params", {})})
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow([*TRIAL_COLUMNS, *(f"param.{k}" for k in params)])
-
-    def fmt(v):
-        return "" if v is None else f"{v:.7g}" if isinstance(v, float) else str(v)
-
     for t in sorted(trials, key=lambda t: t["number"]):
-        w.writerow([fmt(t.get(c)) for c in TRIAL_COLUMNS] +
-                   [fmt(t.get("params", {}).get(k)) for k in params])
+        w.writerow([_cell(t.get(c)) for c in TRIAL_COLUMNS] +
+                   [_cell(t.get("params", {}).get(k)) for k in params])
     return gzip.compress(buf.getvalue().encode(), mtime=0)
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        text = f"{v:.7g}"
+        return text if any(c in text for c in ".einf") else text + ".0"
+    return str(v)
+
+
+def _value(text: str):
+    """A cell of :func:`trials_csv` read back: empty is None, ``True``/``False`` a bool, an
+    integer an int, a number with a point or exponent a float, anything else the string."""
+    if text == "":
+        return None
+    if text in ("True", "False"):
+        return text == "True"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def read_trials_csv(path: Path) -> list[dict]:
     """:func:`trials_csv` read back: the trial records a plot or a reader needs."""
     rows = csv.DictReader(io.StringIO(gzip.decompress(path.read_bytes()).decode()))
-
-    def num(v):
-        return None if v == "" else int(v) if v.lstrip("-").isdigit() else float(v)
-
     out = []
     for r in rows:
-        t = {c: (r[c] if c == "state" else num(r[c])) for c in TRIAL_COLUMNS}
-        t["params"] = {k[6:]: num(v) for k, v in r.items() if k.startswith("param.")
-                       and v != ""}
+        t = {c: (r[c] if c == "state" else _value(r[c])) for c in TRIAL_COLUMNS}
+        t["params"] = {k[len("param."):]: _value(v) for k, v in r.items()
+                       if k.startswith("param.") and v != ""}
         out.append(t)
     return out
 

@@ -151,7 +151,10 @@ def test_a_study_that_other_code_started_is_refused_unless_kept(tmp_path):
     ({"rival": "nope"}, "budgets.rival: 'nope' is not a side; accepted: smc, smc-c, sched"),
     ({"rival": "sched"}, "budgets.rival: 'sched' tunes a train config"),
     ({"rival": ["smc", "nope"]}, "budgets.rival: 'nope' is not a side"),
-    ({"rival": []}, "budgets.rival"),
+    ({"rival": []}, "budgets.rival: give one side's label or a list of 1 to 4 controller "
+                    "sides' labels, got 0"),
+    ({"rival": ["smc", "smc"]}, "budgets.rival: 'smc' is listed twice"),
+    ({"rival": 3}, "budgets.rival"),
     ({"sides": [{"label": "smc", "tune": "smc.yaml"}, {"label": "smc", "tune": "smc.yaml"}]},
      "two sides have the same label"),
     ({"rival": "smc",
@@ -192,17 +195,25 @@ def test_the_budget_plot_draws_every_side_against_budget(budget_run, tmp_path):
 
 def test_the_search_plot_counts_trials_as_the_budget_does(budget_run, tmp_path):
     """Each finished or pruned trial sits at the CPU-minutes its study had spent when it ended
-    (a failed one is not counted), and the best so far at a budget is that budget's choice."""
+    (a failed one is not counted), and the plotted choice at any budget, on a trial's end or
+    inside one, is :func:`tune.within_budget`'s, for a controller's study and a learner's."""
     from smc_gym.agents.benchmark.plots import search_points
 
-    pts = search_points(TRIALS)
-    assert pts["cpu_minutes"].tolist() == [4 / 60, 6 / 60, 11 / 60, 14 / 60]
-    assert np.isnan(pts["cost"][1])  # pruned: no cost, but its CPU counts
-    assert pts["best"] == pytest.approx(np.exp([3.0, 3.0, 1.0, 0.5]))
-    for cpu in (4.0, 11.0, 14.0):  # a controller's choice at a budget is the best so far there
-        w = tune.within_budget(TRIALS, cpu, finish_last=True)
-        at = pts["best"][pts["cpu_minutes"] <= cpu / 60 + 1e-12][-1]
-        assert at == pytest.approx(float(np.exp(w["best"]["value"])))
+    for finish_last in (True, False):
+        pts = search_points(TRIALS, finish_last)
+        assert pts["cpu_minutes"].tolist() == [4 / 60, 6 / 60, 11 / 60, 14 / 60]
+        assert np.isnan(pts["cost"][1]) and pts["pruned"].tolist() == [False, True, False, False]
+        assert pts["best"] == pytest.approx(np.exp([3.0, 3.0, 1.0, 0.5]))
+        for cpu in (3.0, 4.0, 5.0, 6.5, 10.0, 11.0, 12.0, 14.0, 20.0):
+            w = tune.within_budget(TRIALS, cpu, finish_last=finish_last)
+            at = pts["best_at"] < cpu / 60 - 1e-12 if finish_last else \
+                pts["best_at"] <= cpu / 60 + 1e-12
+            plotted = pts["best"][at][-1] if at.any() else None
+            chosen = None if w["best"] is None else float(np.exp(w["best"]["value"]))
+            assert plotted == (None if chosen is None else pytest.approx(chosen)), (finish_last,
+                                                                                    cpu)
+    empty = search_points([], finish_last=True)
+    assert empty["cpu_minutes"].size == 0 and empty["best"].size == 0
     # the report's job: each side's trials read from its study folder
     from smc_gym.agents.benchmark.suite import draw
 
@@ -211,3 +222,11 @@ def test_the_search_plot_counts_trials_as_the_budget_does(budget_run, tmp_path):
     assert draw({"plot": "search", "sides": b["sides"], "budgets": b["cpu_minutes"],
                  "task": "contact", "path": str(path)}) == path.name
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+    # a study with no trial, one whose trials were all pruned, none at all: still a figure
+    from smc_gym.agents.benchmark.plots import plot_search
+
+    pruned = [{**t, "state": "PRUNED", "value": None} for t in TRIALS]
+    for studies in ([{"label": "a", "kind": "learner", "trials": []},
+                     {"label": "b", "kind": "learner", "trials": pruned}], []):
+        plot_search(studies, [0.1, 0.2], "contact", path)
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -73,7 +73,9 @@ def test_a_published_budget_study_is_small_and_reads_back(tmp_path):
     (study / "chosen").mkdir(parents=True)
     trials = [{"number": i, "state": "PRUNED" if i % 3 == 0 else "COMPLETE",
                "value": None if i % 3 == 0 else 1.0 + 1.0 / (i + 1),
-               "params": {"C": 100.0 + i / 7, "lam": 0.5}, "cpu_seconds": 0.25 + i / 1e3}
+               "params": {"C": 100.0 + i / 7, "lam": 0.5, "num_envs": 64.0,
+                          "ent_coef": "auto_0.01", "flag": i % 2 == 0, "n": i},
+               "cpu_seconds": 0.25 + i / 1e3}
               for i in range(300)]
     (study / "result.json").write_text(json.dumps({"name": "s", "best": trials[1],
                                                    "trials": trials}))
@@ -94,6 +96,9 @@ def test_a_published_budget_study_is_small_and_reads_back(tmp_path):
     assert [t["number"] for t in back] == list(range(300))
     for a, b in zip(back, trials):
         assert a["state"] == b["state"] and a["params"]["lam"] == 0.5
+        # a categorical point reads back as it was, a float as a float, an int as an int
+        assert a["params"]["ent_coef"] == "auto_0.01" and a["params"]["flag"] is b["params"]["flag"]
+        assert type(a["params"]["num_envs"]) is float and type(a["params"]["n"]) is int
         assert a["value"] == (None if b["value"] is None else pytest.approx(b["value"], 1e-6))
         assert a["params"]["C"] == pytest.approx(b["params"]["C"], rel=1e-6)
     again = tmp_path / "again"

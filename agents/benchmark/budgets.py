@@ -23,8 +23,8 @@ B, the trial during which B runs out ending as a study of budget B would end it
   included), trained again on ``seeds``, the benchmark's training seeds, so the score is that
   of the config and not of the trial's own lucky seed;
 - every learner entry meets the rival side tuned with the same budget head to head (``rival``
-  may name several controller sides: each learner meets each of them at its budget; the first
-  is the one the smallest-budget table and the plot's bottom row lead with).
+  may list up to four controller sides: each learner meets each of them at its budget, and
+  each gets its own smallest-budget table and row of the plot, in the order listed).
 
 What a budget counts (docs/budgets.md): the CPU-seconds of the study's trials, each measured
 by ``time.process_time`` in the process that ran it, validation included: what it cost to
@@ -57,10 +57,8 @@ SCHEMA: dict[str, Any] = {
         "seeds": {"type": "array", "minItems": 1, "maxItems": 20, "uniqueItems": True,
                   "items": {"type": "integer", "minimum": 0,
                             "maximum": MAX_BENCHMARK_TRAIN_SEED}},
-        "rival": {"oneOf": [
-            {"type": "string", "minLength": 1},
-            {"type": "array", "minItems": 1, "maxItems": 4, "uniqueItems": True,
-             "items": {"type": "string", "minLength": 1}}]},
+        # a side's label or a list of them: checked in resolve, where the labels are known
+        "rival": {"type": ["string", "array"], "items": {"type": "string"}},
         "sides": {"type": "array", "minItems": 2, "maxItems": 12, "items": {
             "type": "object", "additionalProperties": False, "required": ["label", "tune"],
             "properties": {
@@ -69,6 +67,9 @@ SCHEMA: dict[str, Any] = {
     },
 }
 DEFAULT_SEEDS = (1, 2, 3, 4, 5)
+#: rival sides a budget axis may name: each adds a head-to-head test per learner, budget and
+#: suite to the report's one Holm family
+MAX_RIVALS = 4
 
 
 def level_label(side: str, minutes: float) -> str:
@@ -86,7 +87,12 @@ def resolve(raw: Mapping[str, Any], name: str, base: Path, runs_dir: Path) -> di
     if len(set(labels)) != len(labels):
         raise ConfigError("budgets.sides: two sides have the same label")
     rivals = [raw["rival"]] if isinstance(raw["rival"], str) else list(raw["rival"])
+    if not 1 <= len(rivals) <= MAX_RIVALS:
+        raise ConfigError(f"budgets.rival: give one side's label or a list of 1 to "
+                          f"{MAX_RIVALS} controller sides' labels, got {len(rivals)}")
     for r in rivals:
+        if rivals.count(r) > 1:
+            raise ConfigError(f"budgets.rival: {r!r} is listed twice")
         if r not in labels:
             raise ConfigError(f"budgets.rival: {r!r} is not a side; accepted: "
                               f"{', '.join(labels)}")
@@ -223,7 +229,7 @@ def expand(cfg: Mapping[str, Any], studies: Mapping[str, Mapping[str, Any]],
     for minutes in b["cpu_minutes"]:
         for side in b["sides"]:
             label = level_label(side["label"], minutes)
-            for r in b["rivals"]:
+            for r in rivals_of(b):
                 rival = level_label(r, minutes)
                 if side["kind"] == "learner" and label in by_label and rival in by_label:
                     pairs.append([label, rival])
@@ -247,6 +253,12 @@ def _level_entry(side: Mapping[str, Any], tcfg: Mapping[str, Any], trial: Mappin
     if not path.is_file() or path.read_text() != text:
         path.write_text(text)
     return {"train": str(path), "seeds": list(seeds), "label": label}
+
+
+def rivals_of(b: Mapping[str, Any]) -> list[str]:
+    """A resolved ``budgets`` block's rival sides (a results.json written before ``rival``
+    could be a list holds ``rival``, one label)."""
+    return list(b["rivals"]) if "rivals" in b else [b["rival"]]
 
 
 def smallest_winning_budget(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,

@@ -184,51 +184,71 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
     save_figure(fig, path)
 
 
-def search_points(trials: list[dict]) -> dict[str, np.ndarray]:
+def search_points(trials: list[dict], finish_last: bool) -> dict[str, np.ndarray]:
     """A study's trials as the budget axis counts them (:func:`smc_gym.agents.learning.tune.
-    within_budget`): finished and pruned trials in order, each at the CPU-minutes spent when it
-    ended; ``cost`` the validation cost (geometric mean) of a finished one, NaN for a pruned one;
-    ``best`` the best finished cost so far."""
+    within_budget`): finished and pruned trials in order (a failed one is not counted), each at
+    ``cpu_minutes``, what its study had spent when it ended; ``cost`` the validation cost
+    (geometric mean) of a finished one, NaN for one with none; ``pruned`` which were pruned.
+    ``best`` is the choice at a budget as a step function of the budget, stepping at
+    ``best_at``: a controller's trial (``finish_last``) counts at any budget its start fits in
+    (the study finishes the trial the budget runs out in), a learner's only at budgets it ended
+    within (one the budget cuts is pruned)."""
     kept = [t for t in sorted(trials, key=lambda t: t["number"])
             if t["state"] in ("COMPLETE", "PRUNED")]
-    cpu = np.cumsum([float(t.get("cpu_seconds", 0.0)) for t in kept]) / 60.0
+    spent = np.array([float(t.get("cpu_seconds") or 0.0) for t in kept], dtype=float)
+    end = np.cumsum(spent) / 60.0
     cost = np.array([np.exp(t["value"]) if t["state"] == "COMPLETE" and t["value"] is not None
                      else np.nan for t in kept], dtype=float)
+    pruned = np.array([t["state"] == "PRUNED" for t in kept], dtype=bool)
     best = np.fmin.accumulate(np.where(np.isfinite(cost), cost, np.inf)) if kept else cost
-    return {"cpu_minutes": cpu, "cost": cost, "best": best}
+    return {"cpu_minutes": end, "cost": cost, "pruned": pruned, "best": best,
+            "best_at": end - spent / 60.0 if finish_last else end}
 
 
 def plot_search(studies: list[dict], budgets: list[float], task: str, path: Path) -> None:
     """The search behind each budget's choice, one panel per side: every finished trial's
     validation cost against the CPU-minutes its study had spent when it ended (pruned trials as
-    ticks at the bottom), the best so far, and the budgets. ``studies``: ``{"label", "trials"}``
-    per side, the trials of its ``result.json``."""
-    n = len(studies)
+    ticks at the bottom), the choice as a function of the budget (:func:`search_points`), and
+    the budgets. ``studies``: ``{"label", "kind", "trials"}`` per side (``kind`` its budget
+    side's: ``controller`` or ``learner``), the trials of its ``result.json``."""
+    n = max(len(studies), 1)
     cols = min(3, n)
     rows = -(-n // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols + 0.6, 2.9 * rows + 0.8),
                              squeeze=False, constrained_layout=True)
+    if not studies:
+        axes[0][0].text(0.5, 0.5, "no study has any trial", ha="center", va="center",
+                        transform=axes[0][0].transAxes)
+        axes[0][0].set_axis_off()
     for ax, study in zip(axes.flat, studies):
-        pts = search_points(study["trials"])
+        pts = search_points(study["trials"], finish_last=study.get("kind") == "controller")
         x, cost, best = pts["cpu_minutes"], pts["cost"], pts["best"]
         done = np.isfinite(cost)
-        ax.plot(x[done], cost[done], ".", ms=2.5, alpha=0.35, color="C0", rasterized=True,
-                label="finished trial")
+        # from the best trial up to the typical one (at most 20x): a search's failed corners
+        # (penalised, 1000s of times the best) would flatten the rest
+        lo = float(np.nanmin(cost)) if done.any() else 1.0
+        hi = min(float(np.nanpercentile(cost, 75)), 20 * lo) if done.any() else 10.0
+        ax.set_ylim(lo / 1.15, max(hi, lo * 1.5))
         if done.any():
-            # from the best trial up to the typical one (at most 20x): a search's failed
-            # corners (penalised, 1000s of times the best) would flatten the rest
-            lo = float(np.nanmin(cost))
-            hi = min(float(np.nanpercentile(cost, 75)), 20 * lo)
-            ax.set_ylim(lo / 1.15, max(hi, lo * 1.5))
-            ax.plot(x[~done], np.full((~done).sum(), lo / 1.1), "|", ms=5, color="0.5",
-                    alpha=0.5, rasterized=True, label="pruned")
+            ax.plot(x[done], cost[done], ".", ms=2.5, alpha=0.35, color="C0", rasterized=True,
+                    label="finished trial")
             fin = np.isfinite(best)
-            ax.step(x[fin], best[fin], where="post", color="k", lw=1.2, label="best so far")
+            # up to what the study spent: a larger budget's choice is not known
+            ax.step(np.append(pts["best_at"][fin], x[-1]),
+                    np.append(best[fin], best[fin][-1]), where="post", color="k", lw=1.2,
+                    label="choice at that budget")
+        else:
+            ax.text(0.5, 0.5, "no trial finished", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=9)
+        if pts["pruned"].any():
+            ax.plot(x[pts["pruned"]], np.full(int(pts["pruned"].sum()), lo / 1.1), "|", ms=5,
+                    color="0.5", alpha=0.5, rasterized=True, label="pruned")
         for m in budgets:
             ax.axvline(m, color="tab:red", lw=0.8, ls="--")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlim(max(min(x[0] if len(x) else 0.1, min(budgets)) / 2, 1e-3), max(budgets) * 1.1)
+        first = float(x[0]) if len(x) and x[0] > 0 else min(budgets)
+        ax.set_xlim(max(min(first, min(budgets)) / 2, 1e-3), max(budgets) * 1.1)
         ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 1.5, 2.0, 3.0, 5.0, 7.0)))
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
         ax.yaxis.set_minor_formatter(NullFormatter())
@@ -237,10 +257,11 @@ def plot_search(studies: list[dict], budgets: list[float], task: str, path: Path
         ax.set_title(f"{study['label']} ({len(x)} trials)", fontsize=9)
         ax.set_xlabel("CPU-min spent by its study")
         ax.set_ylabel("validation cost", fontsize=8)
-    for ax in list(axes.flat)[n:]:
+    for ax in list(axes.flat)[len(studies):] if studies else []:
         ax.set_visible(False)
-    axes[0][0].legend(fontsize=7, loc="upper right")
+    if axes[0][0].get_legend_handles_labels()[0]:
+        axes[0][0].legend(fontsize=7, loc="upper right")
     fig.suptitle(f"{task}: each side's search (dashed: the budgets "
-                 f"{', '.join(f'{m:g}' for m in budgets)} CPU-min; the choice at a budget is "
-                 f"the best so far there)", fontsize=9)
+                 f"{', '.join(f'{m:g}' for m in budgets)} CPU-min;\nthe black line: the "
+                 f"choice a study of that budget makes)", fontsize=9)
     save_figure(fig, path)

@@ -397,7 +397,11 @@ def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]
     rival tuned with the same budget."""
     import math
 
-    from smc_gym.agents.benchmark.budgets import level_label, smallest_winning_budget
+    from smc_gym.agents.benchmark.budgets import (
+        level_label,
+        rivals_of,
+        smallest_winning_budget,
+    )
 
     b = cfg["budgets"]
     task = b["sides"][0]["task"]
@@ -411,9 +415,10 @@ def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]
              f"chosen config (its trial length included) is trained again on training seeds "
              f"{', '.join(map(str, b['seeds']))} to score it (`<side>@<budget>min` rows above); "
              f"that measurement is not charged to the budget, and its CPU-s per run are shown. "
-             f"Each learner meets {_names(b['rivals'])} tuned with the same budget head to head "
+             f"Each learner meets {_names(rivals_of(b))} tuned with the same budget head to head "
              f"(below). "
-             f"Plot: `budgets_{task}.png`.", "",
+             f"Plots: `budgets_{task}.png` (score against budget), `search_{task}.png` (each "
+             f"side's search).", "",
              "| side | budget | CPU-s spent | trials | chosen trial | its validation cost | "
              "its env steps | re-training CPU-s per run | highest 1-min load |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -432,8 +437,8 @@ def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]
     suites = _order([s["name"] for s in cfg["suites"] if s["task"] == task])
     learners = [s["label"] for s in b["sides"] if s["kind"] == "learner"]
     pairs = [r for r in result.get("rivals", []) if r["reference"] in
-             {level_label(x, m) for x in b["rivals"] for m in b["cpu_minutes"]}]
-    for rival in b["rivals"]:
+             {level_label(x, m) for x in rivals_of(b) for m in b["cpu_minutes"]}]
+    for rival in rivals_of(b):
         lines += ["", f"The smallest budget at which each learner is `better` than `{rival}` "
                   f"tuned with the same budget:", "",
                   "| learner | " + " | ".join(f"`{s}`" for s in suites) + " |",

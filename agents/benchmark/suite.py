@@ -107,7 +107,7 @@ def draw(job: Mapping[str, Any]) -> str:
     elif kind == "budgets":
         pl.plot_budgets(job["rows"], job["rivals"], job["levels"], job["task"], path)
     elif kind == "search":
-        studies = [{"label": s["label"],
+        studies = [{"label": s["label"], "kind": s["kind"],
                     "trials": json.loads((Path(s["study"]) / "result.json").read_text())["trials"]}
                    for s in job["sides"] if (Path(s["study"]) / "result.json").is_file()]
         pl.plot_search(studies, job["budgets"], job["task"], path)
