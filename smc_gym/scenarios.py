@@ -438,3 +438,14 @@ def covers(registry: ScenarioRegistry, train_scenario: str, train_env: Mapping[s
     tr, su = registry.get(train_scenario), registry.get(suite_scenario)
     return all(field_support(tr, n, train_env).includes(field_support(su, n, suite_env))
                for n in field_names(tr))
+
+
+def selected_on_test(registry: ScenarioRegistry, train_scenario: str,
+                     train_env: Mapping[str, Any] | None, suite_scenario: str,
+                     suite_env: Mapping[str, Any] | None) -> bool:
+    """True iff a policy trained on ``train_scenario`` with ``train_env`` had its checkpoint
+    chosen on the episodes of the suite ``suite_scenario`` with ``suite_env``: the same
+    scenario and overrides, and a scenario that samples no parameter, so validation episodes
+    differ from the test's by sensor noise only. Such a score gets no test and no verdict."""
+    return (train_scenario == suite_scenario and dict(train_env or {}) == dict(suite_env or {})
+            and not registry.get(suite_scenario).ranges)

@@ -35,6 +35,7 @@ from smc_gym.scenarios import (
     covers,
     field_support,
     heldout_fields,
+    selected_on_test,
     training_support,
 )
 from smc_gym.tasks import TASK_SPECS
@@ -284,6 +285,20 @@ def test_covers(task, train, train_env, suite, suite_env, want):
     assert covers(TASK_SPECS[task].scenarios, train, train_env, suite, suite_env) is want
 
 
+@pytest.mark.parametrize("task,train,train_env,suite,suite_env,want", [
+    ("bilateral", "sponge", {}, "sponge", {}, True),  # nothing sampled: the test episode
+    ("bilateral", "sponge", None, "sponge", {}, True),  # no overrides either way
+    ("contact", "nominal", {"time_limit": 0.2}, "nominal", {"time_limit": 0.2}, True),
+    ("contact", "nominal", {"time_limit": 0.2}, "nominal", {}, False),  # other overrides
+    ("bilateral", "sponge", {}, "steel", {}, False),  # another scenario
+    ("contact", "randomized", {}, "randomized", {}, False),  # fresh parameters per seed
+    ("piezo", "randomized", {}, "randomized", {}, False),
+])
+def test_selected_on_test(task, train, train_env, suite, suite_env, want):
+    assert selected_on_test(TASK_SPECS[task].scenarios, train, train_env, suite,
+                            suite_env) is want
+
+
 def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
     from smc_gym.agents.benchmark.scoring import _in_distribution
 
@@ -306,6 +321,32 @@ def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
     assert _in_distribution({"kind": "baseline", "strata": [{"ref": "smc"}]}, suite) is None
     missing = {"ref": str(tmp_path / "not-trained"), "seed": 2}
     assert _in_distribution({"kind": "train", "strata": [missing]}, suite) is None
+
+
+def test_benchmark_gives_no_verdict_where_every_stratum_chose_its_checkpoint(tmp_path):
+    from smc_gym.agents.benchmark.scoring import _selected_on_test
+
+    def run(name, scenario, env):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "config.yaml").write_text(yaml.safe_dump(
+            {"name": name, "task": "bilateral", "scenario": scenario, "env": env,
+             "algo": {"name": "ppo"}, "train": {"seed": 1}}))
+        return {"ref": str(d), "seed": 1}
+
+    sponge, short = run("sponge", "sponge", {}), run("short", "sponge", {"time_limit": 0.2})
+    rnd = run("rnd", "randomized", {})
+    assert _selected_on_test({"kind": "train", "strata": [sponge]}, "bilateral", "sponge", {})
+    # one stratum trained elsewhere, or other overrides: its score is a test
+    assert not _selected_on_test({"kind": "train", "strata": [sponge, rnd]}, "bilateral",
+                                 "sponge", {})
+    assert not _selected_on_test({"kind": "train", "strata": [short]}, "bilateral", "sponge", {})
+    assert _selected_on_test({"kind": "train", "strata": [short]}, "bilateral", "sponge",
+                             {"time_limit": 0.2})
+    assert not _selected_on_test({"kind": "train", "strata": [rnd]}, "bilateral", "randomized",
+                                 {})
+    assert not _selected_on_test({"kind": "baseline", "strata": [{"ref": "smc"}]}, "bilateral",
+                                 "sponge", {})
 
 
 def test_shipped_agents_are_marked_on_their_training_scenario():

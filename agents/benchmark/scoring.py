@@ -125,20 +125,19 @@ def _compute(entry: Mapping[str, Any]) -> dict[str, Any] | None:
 
 def _selected_on_test(entry: Mapping[str, Any], task: str, scenario: str,
                       env: Mapping[str, Any]) -> bool:
-    """True for a learned entry every stratum of which trained on this suite's scenario and
-    overrides when that scenario samples no parameter: validation episodes differ from the
-    test's by sensor noise only, so the checkpoint was chosen on the test episode."""
+    """True for a learned entry every stratum of which had its checkpoint chosen on this
+    suite's episodes (:func:`smc_gym.scenarios.selected_on_test`)."""
     from smc_gym.agents.learning.policy import read_run_config
+    from smc_gym.scenarios import selected_on_test
 
     if entry["kind"] == "baseline":
-        return False
-    if TASK_SPECS[task].scenarios.get(scenario).ranges:
         return False
     try:
         cfgs = [read_run_config(s["ref"]) for s in entry["strata"]]
     except ConfigError:
         return False
-    return all(c["scenario"] == scenario and dict(c.get("env") or {}) == dict(env or {})
+    registry = TASK_SPECS[task].scenarios
+    return all(selected_on_test(registry, c["scenario"], c.get("env"), scenario, env)
                for c in cfgs)
 
 

@@ -69,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from smc_gym.agents.core.stats import summarize
     from smc_gym.agents.learning.outside import is_callable_ref
     from smc_gym.agents.learning.refs import controller_factory
+    from smc_gym.scenarios import selected_on_test
     from smc_gym.tasks import TASK_SPECS
 
     if not 1 <= args.torch_threads <= 64:
@@ -93,9 +94,9 @@ def run(args: argparse.Namespace) -> int:
                                progress=not args.quiet)]
     # a run scored on the scenario and overrides it trained on, where nothing is sampled: its
     # checkpoint was chosen on these episodes (up to sensor noise), so no verdict
-    on_test = (getattr(ctrl, "scenario", None) == scenario
-               and getattr(ctrl, "env", None) == dict(env_kw)
-               and not spec.scenarios.get(scenario).ranges)
+    on_test = (getattr(ctrl, "scenario", None) is not None
+               and selected_on_test(spec.scenarios, ctrl.scenario, getattr(ctrl, "env", None),
+                                    scenario, env_kw))
     summary = {"controller": label, "task": task, "scenario": scenario,
                "seeds": [seeds[0], seeds[-1]],
                **summarize(metrics, ref, selected_on_test=on_test)}

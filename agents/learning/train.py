@@ -63,6 +63,7 @@ from smc_gym.agents.learning.policy import (
 )
 from smc_gym.agents.learning.refs import fixed_factory, policy_factory
 from smc_gym.config import ConfigError
+from smc_gym.scenarios import selected_on_test
 from smc_gym.tasks import TASK_SPECS
 
 #: env steps per env between two checks of an off-policy run
@@ -497,7 +498,8 @@ def final_evaluation(cfg: dict[str, Any], run_dir: Path, progress: bool = True
                                  REFERENCE_CACHE, progress=progress)
         # a training scenario that samples nothing differs from its validation episodes by
         # sensor noise only: its checkpoint was chosen on this test, so no verdict is printed
-        on_test = sc == cfg["scenario"] and not TASK_SPECS[task].scenarios.get(sc).ranges
+        on_test = selected_on_test(TASK_SPECS[task].scenarios, cfg["scenario"], cfg["env"], sc,
+                                   env_kw)
         out["scenarios"][sc] = summarize(learned, reference=smc, selected_on_test=on_test)
     compute = run_dir / "compute.json"
     if compute.is_file():  # whether training ever beat its starting point on validation
