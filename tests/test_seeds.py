@@ -299,16 +299,21 @@ def test_selected_on_test(task, train, train_env, suite, suite_env, want):
                             suite_env) is want
 
 
+def _run_folder(tmp_path, task, name, scenario, env):
+    """A run folder with only its config: what the benchmark reads of a stratum's training."""
+    d = tmp_path / name
+    d.mkdir()
+    (d / "config.yaml").write_text(yaml.safe_dump(
+        {"name": name, "task": task, "scenario": scenario, "env": env,
+         "algo": {"name": "ppo"}, "train": {"seed": 1}}))
+    return {"ref": str(d), "seed": 1}
+
+
 def test_benchmark_marks_learned_entries_in_distribution(tmp_path):
     from smc_gym.agents.benchmark.scoring import _in_distribution
 
     def run(name, scenario, env):
-        d = tmp_path / name
-        d.mkdir()
-        (d / "config.yaml").write_text(yaml.safe_dump(
-            {"name": name, "task": "contact", "scenario": scenario, "env": env,
-             "algo": {"name": "ppo"}, "train": {"seed": 1}}))
-        return {"ref": str(d), "seed": 1}
+        return _run_folder(tmp_path, "contact", name, scenario, env)
 
     rnd, nom = run("rnd", "randomized", {}), run("nom", "nominal", {})
     suite = {"task": "contact", "scenario": "nominal", "env": {}}
@@ -327,12 +332,7 @@ def test_benchmark_gives_no_verdict_where_every_stratum_chose_its_checkpoint(tmp
     from smc_gym.agents.benchmark.scoring import _selected_on_test
 
     def run(name, scenario, env):
-        d = tmp_path / name
-        d.mkdir()
-        (d / "config.yaml").write_text(yaml.safe_dump(
-            {"name": name, "task": "bilateral", "scenario": scenario, "env": env,
-             "algo": {"name": "ppo"}, "train": {"seed": 1}}))
-        return {"ref": str(d), "seed": 1}
+        return _run_folder(tmp_path, "bilateral", name, scenario, env)
 
     sponge, short = run("sponge", "sponge", {}), run("short", "sponge", {"time_limit": 0.2})
     rnd = run("rnd", "randomized", {})
