@@ -93,10 +93,10 @@ def run(args: argparse.Namespace) -> int:
                rollout_batched(task, "smc", scenario, seeds, env_overrides=env_kw,
                                progress=not args.quiet)]
     # a run scored on the scenario and overrides it trained on, where nothing is sampled: its
-    # checkpoint was chosen on these episodes (up to sensor noise), so no verdict
-    on_test = (getattr(ctrl, "scenario", None) is not None
-               and selected_on_test(spec.scenarios, ctrl.scenario, getattr(ctrl, "env", None),
-                                    scenario, env_kw))
+    # checkpoint was chosen on these episodes (up to sensor noise), so no verdict; a policy
+    # file's sidecar names a scenario but not how its checkpoint was chosen: it is tested
+    on_test = (hasattr(ctrl, "scenario") and hasattr(ctrl, "env")
+               and selected_on_test(spec.scenarios, ctrl.scenario, ctrl.env, scenario, env_kw))
     summary = {"controller": label, "task": task, "scenario": scenario,
                "seeds": [seeds[0], seeds[-1]],
                **summarize(metrics, ref, selected_on_test=on_test)}
