@@ -334,6 +334,24 @@ def test_evaluate_a_policy_file_takes_the_sidecars_scenario(pd_files, capsys):
     assert got["controller"] == str(d / "pd.pt")
 
 
+def test_a_policy_files_own_scenario_is_not_taken_for_its_selection_episode(pd_files, tmp_path,
+                                                                            capsys):
+    """A sidecar names the scenario a policy is for, not how its checkpoint was chosen: on a
+    scenario that samples nothing the score is one distinct episode (``n = 1``), not
+    "selected on the test episode", as the benchmark has it."""
+    import shutil
+
+    d, _, _ = pd_files
+    shutil.copy(d / "pd.pt", tmp_path / "pd.pt")
+    sidecar = yaml.safe_load((d / "pd.yaml").read_text())
+    (tmp_path / "pd.yaml").write_text(yaml.safe_dump({**sidecar, "scenario": "nominal"}))
+    code, out, err = run(capsys, "evaluate", str(tmp_path / "pd.pt"), "--episodes", "10",
+                         "--json", "--quiet", *SHORT_SET)
+    assert code == 0, err
+    got = json.loads(out)
+    assert got["scenario"] == "nominal" and got["score"]["verdict"] == "n = 1"
+
+
 @pytest.mark.parametrize("fmt", ["pt", "onnx"])
 def test_a_recurrent_policy_keeps_its_state_until_reset(tmp_path, fmt):
     if fmt == "onnx":
