@@ -336,20 +336,22 @@ def test_evaluate_a_policy_file_takes_the_sidecars_scenario(pd_files, capsys):
 
 def test_a_policy_files_own_scenario_is_not_taken_for_its_selection_episode(pd_files, tmp_path,
                                                                             capsys):
-    """A sidecar names the scenario a policy is for, not how its checkpoint was chosen: on a
-    scenario that samples nothing the score is one distinct episode (``n = 1``), not
-    "selected on the test episode", as the benchmark has it."""
+    """A sidecar names the scenario a policy is for, not how its checkpoint was chosen: on that
+    scenario, which samples nothing, the score is not marked "selected on the test episode",
+    as the benchmark has it."""
     import shutil
 
     d, _, _ = pd_files
     shutil.copy(d / "pd.pt", tmp_path / "pd.pt")
     sidecar = yaml.safe_load((d / "pd.yaml").read_text())
     (tmp_path / "pd.yaml").write_text(yaml.safe_dump({**sidecar, "scenario": "nominal"}))
+    # no overrides: the file's scenario exactly, as a run's on its training scenario
     code, out, err = run(capsys, "evaluate", str(tmp_path / "pd.pt"), "--episodes", "10",
-                         "--json", "--quiet", *SHORT_SET)
+                         "--json", "--quiet")
     assert code == 0, err
     got = json.loads(out)
-    assert got["scenario"] == "nominal" and got["score"]["verdict"] == "n = 1"
+    assert got["scenario"] == "nominal" and not got["score"]["selected_on_test"]
+    assert got["score"]["verdict"] == "n = 1"  # contact's nominal episodes are all alike
 
 
 @pytest.mark.parametrize("fmt", ["pt", "onnx"])
