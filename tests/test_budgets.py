@@ -147,6 +147,19 @@ def test_a_study_that_other_code_started_is_refused_unless_kept(tmp_path):
     assert run_study({**cell, "cpu_seconds": 0.5, "keep_runs": True})["trials"]
 
 
+def test_a_benchmark_whose_study_another_process_runs_is_refused_before_any_work(tmp_path,
+                                                                                capsys):
+    config = _bench(tmp_path)
+    study = tmp_path / "runs" / "studies" / "budget" / "sched"
+    with tune.exclusive(study):
+        code = main(["benchmark", str(config), "--out-dir", str(tmp_path / "out"),
+                     "--runs-dir", str(tmp_path / "runs"), "--quiet", "--no-plots"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "is being run by process" in err
+    assert not (tmp_path / "out").exists()
+    assert not (tmp_path / "runs" / "studies" / "budget" / "smc").exists()  # nothing began
+
+
 @pytest.mark.parametrize(("change", "needle"), [
     ({"rival": "nope"}, "budgets.rival: 'nope' is not a side; accepted: smc, smc-c, sched"),
     ({"rival": "sched"}, "budgets.rival: 'sched' tunes a train config"),

@@ -174,6 +174,25 @@ def test_cli_tune_writes_the_study_and_refuses_bad_input(tmp_path, capsys, monke
     assert "another config" in capsys.readouterr().err
 
 
+def test_a_study_another_process_runs_is_refused_and_left_alone(tmp_path, capsys, monkeypatch):
+    """Two processes resuming one study would each take the other's running trial for one a
+    stop cut short: while one holds it, a second is refused in one line, the journal untouched;
+    once it ends, the study resumes."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(BASE))
+    assert main(["tune", "t.yaml", "--quiet", "--set", "budget.trials=2"]) == 0
+    capsys.readouterr()
+    study = tmp_path / "runs/tune/t"
+    journal = (study / "study.log").read_bytes()
+    with tune.exclusive(study):  # as a running process holds it (flock: per open file)
+        assert main(["tune", "t.yaml", "--quiet", "--set", "budget.trials=3"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "is being run by process" in err
+        assert (study / "study.log").read_bytes() == journal
+    assert main(["tune", "t.yaml", "--quiet", "--set", "budget.trials=3"]) == 0
+    assert len(json.loads((study / "result.json").read_text())["trials"]) == 3
+
+
 def _learner(name: str, steps: int, episodes: int, budget: dict) -> dict:
     """A tiny residual-PPO study on short contact episodes, validated every 2048 steps."""
     return tune.resolve({

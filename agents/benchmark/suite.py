@@ -188,6 +188,11 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
 
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
+    if cfg.get("budgets"):  # a study another process runs: refused before any work
+        from smc_gym.agents.learning.tune import check_not_running
+
+        for side in cfg["budgets"]["sides"]:
+            check_not_running(side["study"])
     store = CellStore(out_dir)
     failed, stale = [], []
     if cfg.get("budgets"):  # each side tuned first; its choice at each budget becomes an entry

@@ -55,12 +55,14 @@ The best point is written as something the other verbs take: ``best.yaml`` is a 
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import functools
 import json
 import math
+import os
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -499,8 +501,58 @@ def _max_trials(cfg: Mapping[str, Any]) -> float:
 def run(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any = None, jobs: int = 1,
         progress: bool = True, command: str = "") -> dict[str, Any]:
     """Run (or resume) the study of ``cfg`` in ``out_dir`` until its budget is spent; write
-    ``result.json`` and ``best.yaml``; return the result."""
+    ``result.json`` and ``best.yaml``; return the result. One process at a time runs a study
+    (:func:`exclusive`)."""
     out_dir = Path(out_dir)
+    with exclusive(out_dir):
+        return _run(cfg, out_dir, executor, jobs, progress, command)
+
+
+#: the file a running study holds locked (with the pid of its process)
+LOCK_FILE = "study.lock"
+
+
+@contextlib.contextmanager
+def exclusive(out_dir: Path) -> Iterator[None]:
+    """Hold ``out_dir``'s study for this process: a second process resuming the same study
+    would take the first one's running trial for one a stop cut short and run it again beside
+    it, so it is refused with a one-line error. The lock is the operating system's
+    (``fcntl.flock``), released when the process ends however it ends; where there is none
+    (Windows), nothing is locked."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with open(out_dir / LOCK_FILE, "a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            who = fh.read().strip() or "another process"
+            raise ConfigError(f"study {str(out_dir)!r} is being run by {who}; wait for it to "
+                              f"end or stop it, then run again") from None
+        try:
+            fh.seek(0)
+            fh.truncate()
+            fh.write(f"process {os.getpid()}\n")
+            fh.flush()
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def check_not_running(out_dir: str | Path) -> None:
+    """Raise :func:`exclusive`'s error now if another process is running ``out_dir``'s study
+    (a benchmark checks each of its studies before it starts any work)."""
+    if Path(out_dir).is_dir():
+        with exclusive(Path(out_dir)):
+            pass
+
+
+def _run(cfg: Mapping[str, Any], out_dir: Path, executor: Any, jobs: int, progress: bool,
+         command: str) -> dict[str, Any]:
     study = open_study(cfg, out_dir)
     _recover_interrupted(study)  # no worker runs yet: whatever is running was cut by a stop
     job: dict[str, Any] = {"cfg": dict(cfg), "out_dir": str(out_dir)}
