@@ -81,7 +81,8 @@ def test_resolving_a_resolved_config_gives_it_back(path):
 SHIPPED_BEFORE = {"eval.validation_episodes": 16}  # 32 since 16 over-select
 #: the shipped agents not yet retrained under today's defaults, and whether each trained with
 #: the reward floor (on by default since); every other one is its config as it resolves today
-NOT_RETRAINED = {"bilateral_two_agent_independent_ppo_tuned": True}
+#: (all nine are retrained: none is left)
+NOT_RETRAINED: dict[str, bool] = {}
 
 
 def _shipped_before(name: str) -> list[str]:

@@ -37,7 +37,7 @@ team:
   mode: independent
   fixed: smc
 eval:
-  validation_episodes: 16
+  validation_episodes: 32
   validation_freq: 500000
   final_episodes: 100
   final_scenarios: []
