@@ -11,7 +11,9 @@ benchmark with a budget axis also gets each side's study, small, in
 a row per trial (the columns of :data:`TRIAL_COLUMNS` and its point; a study of the SMC's gains
 has tens of thousands), ``summary.json`` the study's ``result.json`` without its trials (best
 trial, spent, command, versions), beside ``sessions.json``, ``code.json``, its config and the
-chosen configs; never the journal or the trials' run folders.
+chosen configs; never the journal or the trials' run folders. A report that has no
+``search_<task>.png`` (written before the benchmark drew it) gets it drawn from the studies and
+linked at its end.
 """
 
 from __future__ import annotations
@@ -44,9 +46,32 @@ def publish(result_dir: Path, to: Path) -> Path:
             shutil.copy2(p, dest / p.name)
     _copy_studies(result_dir, dest)
     text = re.sub(r"\]\(plots/", f"]({name}/", report.read_text())
+    drawn = _search_plot(result_dir, dest)
+    if drawn and f"]({name}/{drawn})" not in text:
+        text = text.rstrip("\n") + (f"\n\nThe search behind each budget's choice (drawn when "
+                                    f"published): [{drawn}]({name}/{drawn})\n")
     out = to / f"{name}.md"
     out.write_text(text)
     return out
+
+
+def _search_plot(result_dir: Path, dest: Path) -> str | None:
+    """A budget axis's ``search_<task>.png``, drawn from its studies if the report has none (a
+    report written before the benchmark drew it); its name, or None without a budget axis."""
+    results = result_dir / "results.json"
+    if not results.is_file():
+        return None
+    budgets = json.loads(results.read_text()).get("config", {}).get("budgets")
+    if not budgets:
+        return None
+    name = f"search_{budgets['sides'][0]['task']}.png"
+    if not (dest / name).is_file():
+        from smc_gym.agents.benchmark.suite import draw
+
+        dest.mkdir(parents=True, exist_ok=True)
+        draw({"plot": "search", "sides": budgets["sides"], "budgets": budgets["cpu_minutes"],
+              "task": budgets["sides"][0]["task"], "path": str(dest / name)})
+    return name
 
 
 #: what of a study folder is copied as it is: the sessions' loads, the code digest and its

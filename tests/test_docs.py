@@ -85,9 +85,13 @@ def test_a_published_budget_study_is_small_and_reads_back(tmp_path):
     res = tmp_path / "results" / "demo"
     res.mkdir(parents=True)
     (res / "results.md").write_text("# Benchmark `demo`\n")
-    (res / "results.json").write_text(json.dumps({"config": {"budgets": {"sides": [
-        {"label": "smc", "study": str(study)}]}}}))
-    publish(res, tmp_path / "docs")
+    (res / "results.json").write_text(json.dumps({"config": {"budgets": {
+        "cpu_minutes": [0.5, 1.0], "sides": [
+            {"label": "smc", "study": str(study), "kind": "controller", "task": "contact"}]}}}))
+    md = publish(res, tmp_path / "docs")
+    # a report written before the benchmark drew the search gets it drawn, and linked
+    assert "demo/search_contact.png" in relative_links(md.read_text())
+    assert (tmp_path / "docs" / "demo" / "search_contact.png").read_bytes()[:4] == b"\x89PNG"
     out = tmp_path / "docs" / "demo" / "studies" / "smc"
     assert sorted(p.name for p in out.iterdir()) == ["chosen", "sessions.json", "summary.json",
                                                      "trials.csv.gz"]
