@@ -1,11 +1,20 @@
-"""Write the README's "one figure a cell" tables from a quick benchmark's results.json.
+"""Write the README's tables from benchmarks' results.json files.
 
-    python -m scripts.readme_tables results/quick/results.json [--readme README.md]
+    python -m scripts.readme_tables results/quick/results.json [results/budget_delay/results.json
+                                    ...] [--readme README.md]
 
 Each table in README.md under "## Results, one figure a cell" keeps its rows' "what it is"
 text; every other cell (the score to three decimals and its verdict mark) is rewritten from
-the results, so the README never carries a figure the benchmark did not print. A row whose
-entry is not in the results, or a result entry missing from the tables, is an error.
+the quick benchmark's results, so the README never carries a figure the benchmark did not
+print. A row whose entry is not in the results, or a result entry missing from the tables, is
+an error.
+
+A benchmark with a budget axis fills the block between ``<!-- budgets:NAME -->`` and
+``<!-- /budgets:NAME -->`` (NAME its config's name) with one table per rival side: per
+learner and suite, the smallest budget at which it is better than that rival tuned with the
+same budget, with its score there, or "not within" the largest budget with the score at it
+(:func:`smc_gym.agents.benchmark.budgets.first_win`). A results file whose block is missing is
+an error.
 """
 
 from __future__ import annotations
@@ -64,13 +73,61 @@ def rewrite(readme: str, result: dict) -> str:
     return readme[:start] + "\n".join(out) + readme[end:]
 
 
+def budget_tables(result: dict) -> list[str]:
+    """The smallest-budget tables of a budget benchmark's results, one per rival side."""
+    from smc_gym.agents.benchmark.budgets import first_win, level_label, rivals_of
+
+    cfg = result["config"]
+    b = cfg["budgets"]
+    task = b["sides"][0]["task"]
+    suites = [s["name"] for s in cfg["suites"] if s["task"] == task]
+    learners = [s["label"] for s in b["sides"] if s["kind"] == "learner"]
+    top = max(b["cpu_minutes"])
+    pairs = {(r["entry"], r["reference"], r["suite"]): r for r in result["rivals"]}
+    lines: list[str] = []
+    for rival in rivals_of(b):
+        lines += [f"Against `{rival}` tuned with the same budget "
+                  f"({', '.join(f'{m:g}' for m in b['cpu_minutes'])} CPU-min a side):", "",
+                  "| learner | " + " | ".join(f"`{s}`" for s in suites) + " |",
+                  "|---" * (len(suites) + 1) + "|"]
+        for side in learners:
+            out = []
+            for suite in suites:
+                win = first_win(result["rivals"], side, suite, b["cpu_minutes"], rival)
+                if win:
+                    out.append(f"**{win[0]:g} CPU-min** ({cell(win[1])})")
+                    continue
+                at_top = pairs.get((level_label(side, top), level_label(rival, top), suite))
+                out.append(f"not within {top:g} CPU-min" +
+                           (f" ({cell(at_top)} at {top:g})" if at_top else ""))
+            lines.append(f"| `{side}` | " + " | ".join(out) + " |")
+        lines.append("")
+    return lines[:-1]
+
+
+def rewrite_budgets(readme: str, result: dict) -> str:
+    """``readme`` with its ``budgets:NAME`` block filled from ``result``."""
+    name = result["config"]["name"]
+    start, end = f"<!-- budgets:{name} -->", f"<!-- /budgets:{name} -->"
+    if start not in readme or end not in readme:
+        raise SystemExit(f"readme_tables: the README has no block {start} ... {end} for the "
+                         f"budget benchmark {name!r}")
+    head, rest = readme.split(start, 1)
+    _, tail = rest.split(end, 1)
+    return head + start + "\n" + "\n".join(budget_tables(result)) + "\n" + end + tail
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("results", type=Path)
+    ap.add_argument("results", type=Path, nargs="+")
     ap.add_argument("--readme", type=Path, default=REPO / "README.md")
     args = ap.parse_args()
-    result = json.loads(args.results.read_text())
-    args.readme.write_text(rewrite(args.readme.read_text(), result))
+    readme = args.readme.read_text()
+    for path in args.results:
+        result = json.loads(path.read_text())
+        readme = (rewrite_budgets(readme, result) if result["config"].get("budgets")
+                  else rewrite(readme, result))
+    args.readme.write_text(readme)
     print(f"rewrote the tables of {args.readme}")
 
 

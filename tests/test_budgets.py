@@ -243,3 +243,34 @@ def test_the_search_plot_counts_trials_as_the_budget_does(budget_run, tmp_path):
                      {"label": "b", "kind": "learner", "trials": pruned}], []):
         plot_search(studies, [0.1, 0.2], "contact", path)
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_readme_gets_each_rivals_smallest_budget_table_from_the_results(budget_run):
+    """scripts.readme_tables fills a budget benchmark's README block from its results.json:
+    one table per rival, each cell the first budget the learner wins at (with its score) or
+    "not within" the largest (with the score there), as the report's own table says."""
+    import re
+
+    from scripts.readme_tables import rewrite_budgets
+
+    _, res = budget_run
+    readme = "# x\n\nbefore\n<!-- budgets:budget -->\nstale\n<!-- /budgets:budget -->\nafter\n"
+    out = rewrite_budgets(readme, res)
+    assert out.startswith("# x\n\nbefore\n<!-- budgets:budget -->\n") and \
+        out.endswith("<!-- /budgets:budget -->\nafter\n") and "stale" not in out
+    assert "Against `smc` tuned" in out and "Against `smc-c` tuned" in out
+    rows = [line for line in out.splitlines() if line.startswith("| `sched` |")]
+    assert len(rows) == 2
+    md = (budget_run[0] / "out" / "budget" / "results.md").read_text()
+    for rival, row in zip(("smc", "smc-c"), rows):
+        cell = row.split(" | ")[1]
+        assert re.fullmatch(r"(\*\*0\.[12] CPU-min\*\* \(.+\)|not within 0\.2 CPU-min \(.+ at "
+                            r"0\.2\))", cell.rstrip(" |")), cell
+        # the report's own table says the same budget
+        table = md.split(f"is `better` than `{rival}` tuned with the same budget:")[1]
+        said = next(x for x in table.splitlines() if x.startswith("| `sched` |"))
+        budget = said.split(" | ")[1].rstrip(" |")
+        assert (cell.startswith(f"**{budget}**") if "not within" not in budget
+                else cell.startswith(budget))
+    with pytest.raises(SystemExit, match="no block <!-- budgets:budget -->"):
+        rewrite_budgets("# x\n", res)

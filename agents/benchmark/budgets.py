@@ -261,15 +261,22 @@ def rivals_of(b: Mapping[str, Any]) -> list[str]:
     return list(b["rivals"]) if "rivals" in b else [b["rival"]]
 
 
-def smallest_winning_budget(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
-                            levels: Sequence[float], rival: str) -> str:
+def first_win(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
+              levels: Sequence[float], rival: str) -> tuple[float, Mapping[str, Any]] | None:
     """The smallest budget at which ``side`` is ``better`` than ``rival`` tuned with the same
-    budget on ``suite`` (their head-to-head rows), or ``not within <largest> CPU-min``."""
+    budget on ``suite``, with that head-to-head row; None if it is at none of ``levels``."""
     for minutes in sorted(levels):
         label, against = level_label(side, minutes), level_label(rival, minutes)
         for r in pairs:
             score = Comparison.of(r.get("score"))
             if r["entry"] == label and r["reference"] == against and r["suite"] == suite \
                     and score is not None and score.verdict == "better":
-                return f"{minutes:g} CPU-min"
-    return f"not within {max(levels):g} CPU-min"
+                return minutes, r
+    return None
+
+
+def smallest_winning_budget(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
+                            levels: Sequence[float], rival: str) -> str:
+    """:func:`first_win` in words: ``<B> CPU-min``, or ``not within <largest> CPU-min``."""
+    win = first_win(pairs, side, suite, levels, rival)
+    return f"{win[0]:g} CPU-min" if win else f"not within {max(levels):g} CPU-min"
