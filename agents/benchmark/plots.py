@@ -257,7 +257,7 @@ def plot_search(studies: list[dict], budgets: list[float], task: str, path: Path
         ax.set_title(f"{study['label']} ({len(x)} trials)", fontsize=9)
         ax.set_xlabel("CPU-min spent by its study")
         ax.set_ylabel("validation cost", fontsize=8)
-    for ax in list(axes.flat)[len(studies):] if studies else []:
+    for ax in list(axes.flat)[n:]:  # the grid's unused panels
         ax.set_visible(False)
     if axes[0][0].get_legend_handles_labels()[0]:
         axes[0][0].legend(fontsize=7, loc="upper right")
