@@ -719,3 +719,13 @@ def test_every_benchmark_config_in_the_repository_resolves(path, tmp_path):
             assert train_config.resolve(tune._train_config(study, point))["task"] == side["task"]
         else:
             assert set(tune._controller_overrides(study, point)) == set(study["space"])
+
+
+def test_status_counts_the_stored_cells_and_writes_nothing(two_suites, capsys):
+    config, out, res = two_suites
+    before = sorted(p.name for p in (out / "two" / "cells").iterdir())
+    assert _cli(config, out, "--status") == 0
+    text = capsys.readouterr().out
+    n = len([c for c in before if c.startswith("eval-")])
+    assert f"evaluation cells: {n} of {n} stored" in text and "computed again" not in text
+    assert sorted(p.name for p in (out / "two" / "cells").iterdir()) == before

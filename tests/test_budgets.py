@@ -274,3 +274,64 @@ def test_the_readme_gets_each_rivals_smallest_budget_table_from_the_results(budg
                 else cell.startswith(budget))
     with pytest.raises(SystemExit, match="no block <!-- budgets:budget -->"):
         rewrite_budgets("# x\n", res)
+
+
+def _tree(root: Path) -> dict:
+    return {str(p): (p.stat().st_size, p.stat().st_mtime_ns) for p in root.rglob("*")
+            if p.is_file()}
+
+
+def test_status_reads_each_studys_choices_and_runs_without_writing(budget_run, capsys):
+    """``smc-gym benchmark CONFIG --status`` reads the journals: per side what it spent, and
+    per budget the same choice the benchmark made, with its re-training runs finished; it
+    writes nothing (not even a lock)."""
+    d, res = budget_run
+    before = _tree(d)
+    assert main(["benchmark", str(d / "bench.yaml"), "--out-dir", str(d / "out"),
+                 "--runs-dir", str(d / "runs"), "--status"]) == 0
+    out = capsys.readouterr().out
+    assert _tree(d) == before
+    lines = out.splitlines()
+    assert lines[0].startswith("budget: 3 sides at 0.1, 0.2 CPU-min each")
+    for lv in res["config"]["budget_levels"]:
+        row = next(x for x in lines if x.startswith(f"{lv['side']} "))
+        cell = f"{np.exp(lv['value']):.4g} (#{lv['trial']})"
+        assert cell in row and " done " in row, (cell, row)
+        if lv["kind"] == "learner":
+            assert f"{cell} 2/2 runs" in row
+    # everything is spent and trained: nothing is left but what a budget's cut trial left
+    assert "left: about 0.0 CPU-hours" in out and "choices still to make" not in out
+
+
+def test_status_tells_a_running_an_open_and_an_unstarted_study_apart(tmp_path):
+    from smc_gym.agents.benchmark import budgets
+
+    cfg = resolve(yaml.safe_load(_bench(tmp_path).read_text()), tmp_path, tmp_path / "runs")
+    sides = {s["label"]: s for s in cfg["budgets"]["sides"]}
+    # smc: 4 trials run (well under its 12 CPU-s); smc-c: a trial asked and never told
+    tune.run(tune.resolve({**SMC_STUDY, "budget": {"cpu_seconds": 1e6, "trials": 4}}),
+             sides["smc"]["study"], progress=False)
+    tcfg = tune.resolve({**SMC_C_STUDY, "budget": {"cpu_seconds": 1e6, "trials": 4}})
+    tune.open_study(tcfg, Path(sides["smc-c"]["study"])).ask()
+    with tune.exclusive(Path(sides["smc"]["study"])):
+        st = budgets.status(cfg)
+    by = {s["label"]: s for s in st["sides"]}
+    assert by["smc"]["process"] == __import__("os").getpid() and by["smc"]["trials"] == 4
+    assert by["smc-c"]["process"] is None and by["smc-c"]["open_trial"]["number"] == 0
+    assert by["sched"]["trials"] == 0 and by["sched"]["spent_cpu_seconds"] == 0
+    # budgets the studies have not spent yet have no choice
+    assert all(lv["trial"] is None for s in st["sides"] for lv in s["levels"]
+               if s["spent_cpu_seconds"] < 60 * lv["cpu_minutes"])
+    assert st["undecided"] == 2  # the learner's two budgets
+    spent = sum(s["spent_cpu_seconds"] for s in st["sides"])
+    assert st["left_cpu_seconds"] == pytest.approx(3 * 12.0 - spent)
+    text = budgets.format_status(st)
+    assert f"running (process {by['smc']['process']})" in text
+    assert "trial 0 open" in text and "not started" in text
+    assert "plus the re-training of 2 choices still to make" in text
+
+
+def test_status_takes_no_flag_that_would_run_something(tmp_path, capsys):
+    code = main(["benchmark", str(_bench(tmp_path)), "--status", "--fresh"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "--status runs nothing" in err

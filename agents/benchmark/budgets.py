@@ -280,3 +280,112 @@ def smallest_winning_budget(pairs: Sequence[Mapping[str, Any]], side: str, suite
     """:func:`first_win` in words: ``<B> CPU-min``, or ``not within <largest> CPU-min``."""
     win = first_win(pairs, side, suite, levels, rival)
     return f"{win[0]:g} CPU-min" if win else f"not within {max(levels):g} CPU-min"
+
+
+def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Where a budget benchmark stands, read without running or writing anything: per side,
+    its study's CPU-seconds and trials, whether a process holds it, and per budget the choice
+    so far (a budget larger than what the study has spent has none yet) with how many of its
+    re-training runs are finished. ``left_cpu_seconds`` estimates the work still to do: each
+    study's unspent budget, and for each chosen learner trial its own CPU-seconds per
+    unfinished re-training run (the choices still to be made add theirs)."""
+    from smc_gym.agents.learning import tune
+
+    b = cfg["budgets"]
+    top, runs_dir = 60.0 * max(b["cpu_minutes"]), Path(b["runs_dir"])
+    sides, left, retrain_left = [], 0.0, {}
+    for side in b["sides"]:
+        trials = tune.read_trials(side["study"]) or []
+        done = [t for t in trials if t["state"] in ("COMPLETE", "PRUNED")]
+        spent = float(sum(t.get("cpu_seconds", 0.0) for t in done))
+        rec: dict[str, Any] = {"label": side["label"], "kind": side["kind"],
+                               "spent_cpu_seconds": spent, "budget_cpu_seconds": top,
+                               "trials": len(done), "process": tune.running_process(
+                                   side["study"]),
+                               "open_trial": next(({"number": t["number"],
+                                                    "started": t.get("started")}
+                                                   for t in trials if t["state"] == "RUNNING"),
+                                                  None),
+                               "levels": []}
+        left += max(top - spent, 0.0)
+        name = tune.load(side["tune"])["name"]
+        for minutes in b["cpu_minutes"]:
+            level: dict[str, Any] = {"cpu_minutes": minutes, "trial": None}
+            # a budget is decided once the study has spent it (the trial that crosses it ends
+            # as that budget's study would end it)
+            if spent >= 60.0 * minutes:
+                best = tune.within_budget(trials, 60.0 * minutes,
+                                          finish_last=side["kind"] == "controller")["best"]
+                if best is not None:
+                    level.update(trial=best["number"], value=best["value"])
+                    if side["kind"] == "learner":
+                        runs = [runs_dir / f"{name}_t{best['number']:04d}" / str(s)
+                                for s in b["seeds"]]
+                        finished = [r for r in runs if finished_run(r)]
+                        level.update(runs=len(runs), runs_finished=len(finished))
+                        for r in runs:
+                            if r not in finished:
+                                retrain_left[r] = float(best.get("cpu_seconds", 0.0))
+            rec["levels"].append(level)
+        sides.append(rec)
+    return {"name": cfg["name"], "cpu_minutes": list(b["cpu_minutes"]),
+            "seeds": list(b["seeds"]), "sides": sides,
+            "left_cpu_seconds": left + sum(retrain_left.values()),
+            "undecided": sum(lv["trial"] is None and s["spent_cpu_seconds"] <
+                             60.0 * lv["cpu_minutes"] and s["kind"] == "learner"
+                             for s in sides for lv in s["levels"])}
+
+
+def finished_run(run_dir: Path) -> bool:
+    """A re-training run the benchmark would reuse rather than train (its model and compute
+    record written; :func:`smc_gym.agents.benchmark.cells._train_cell`)."""
+    return (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file()
+
+
+def format_status(st: Mapping[str, Any]) -> str:
+    """:func:`status` as the lines ``smc-gym benchmark CONFIG --status`` prints."""
+    import math
+
+    head = ["side", "kind", "CPU-s spent", "trials", "state"] + \
+        [f"@{m:g}min" for m in st["cpu_minutes"]]
+    rows = []
+    for s in st["sides"]:
+        if s["process"] is not None:
+            state = f"running (process {s['process']})"
+        elif s["open_trial"] is not None:
+            state = f"trial {s['open_trial']['number']} open"
+        elif s["trials"] == 0:
+            state = "not started"
+        else:
+            state = "done" if s["spent_cpu_seconds"] >= s["budget_cpu_seconds"] else "stopped"
+        cells = []
+        for lv in s["levels"]:
+            if lv["trial"] is None:
+                cells.append("-" if s["spent_cpu_seconds"] < 60.0 * lv["cpu_minutes"]
+                             else "no trial finished")
+                continue
+            cell = f"{math.exp(lv['value']):.4g} (#{lv['trial']})"
+            if "runs" in lv:
+                cell += f" {lv['runs_finished']}/{lv['runs']} runs"
+            cells.append(cell)
+        rows.append([s["label"], s["kind"],
+                     f"{s['spent_cpu_seconds']:.0f}/{s['budget_cpu_seconds']:.0f}",
+                     str(s["trials"]), state, *cells])
+    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
+    lines = [f"{st['name']}: {len(st['sides'])} sides at "
+             f"{', '.join(f'{m:g}' for m in st['cpu_minutes'])} CPU-min each; each learner "
+             f"choice re-trained on seeds {', '.join(map(str, st['seeds']))}",
+             "  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+              for r in rows]
+    open_ = [s for s in st["sides"] if s["process"] is None and s["open_trial"] is not None]
+    lines.append("a budget's cell: the choice's validation geometric-mean cost (#trial) and its "
+                 "finished re-training runs; -: the study has not spent that budget yet")
+    if open_:
+        lines.append("open trial: no process holds the study (a stop cut it, or code without "
+                     "the study lock runs it); a resumed study runs it again first")
+    more = f", plus the re-training of {st['undecided']} choices still to make" \
+        if st["undecided"] else ""
+    lines.append(f"left: about {st['left_cpu_seconds'] / 3600:.1f} CPU-hours of tuning and "
+                 f"re-training{more}, and the evaluation")
+    return "\n".join(lines)

@@ -252,6 +252,34 @@ def run_benchmark(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any, co
     return result
 
 
+def status(cfg: Mapping[str, Any], out_dir: str | Path) -> str:
+    """Where the benchmark of ``cfg`` writing ``out_dir`` stands, without running or writing
+    anything: a budget axis's studies and choices (:func:`budgets.status`), the training runs
+    it needs, and the evaluation cells already stored."""
+    from smc_gym.agents.benchmark import budgets
+
+    lines = []
+    if cfg.get("budgets"):
+        lines.append(budgets.format_status(budgets.status(cfg)))
+    trains = train_cells(cfg)
+    if trains:
+        done = sum(budgets.finished_run(Path(c["run_dir"])) for c in trains)
+        lines.append(f"training runs{' (other entries)' if cfg.get('budgets') else ''}: "
+                     f"{done} of {len(trains)} finished")
+    if (Path(out_dir) / "results.json").is_file():
+        lines.append(f"last results: {Path(out_dir) / 'results.md'}")
+    if not cfg.get("budgets") and all(budgets.finished_run(Path(c["run_dir"]))
+                                      for c in trains):
+        # the cells' versions hash the run folders' models: countable once they are trained
+        store, cells = CellStore(Path(out_dir)), eval_cells(cfg)
+        fresh = sum(store.get(c) is not None for c in cells)
+        other = sum((store.root / f"{cell_key(c)}.json").is_file() for c in cells) - fresh
+        lines.append(f"evaluation cells: {fresh} of {len(cells)} stored in {store.root}"
+                     + (f" ({other} more stored by other code: computed again)" if other
+                        else ""))
+    return "\n".join(lines)
+
+
 LEARNED_KINDS = ("train", "run", "agent")
 
 

@@ -4,6 +4,7 @@
     smc-gym benchmark quick                                    # the same, shipped in the package
     smc-gym benchmark configs/benchmark/full.yaml --jobs 2    # trains what it needs
     smc-gym benchmark configs/benchmark/full.yaml --executor ray --address auto
+    smc-gym benchmark configs/benchmark/budget_delay.yaml --status   # where a long one stands
 
 Writes ``<--out-dir>/<name>/`` (``results.json``, ``results.csv``, ``results.md``, ``plots/``,
 ``cells/``) and prints ``results.md``. A rerun resumes from the finished cells whose code and
@@ -82,6 +83,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "results) instead of refusing them")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    p.add_argument("--status", action="store_true",
+                   help="show where the benchmark stands (a budget axis's studies and choices, "
+                        "the training runs, the stored cells) and run nothing")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -95,6 +99,14 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--address applies to --executor ray only")
     cfg = load_config(args.config, runs_dir=args.runs_dir)
     out = Path(args.out_dir) / cfg["name"]
+    if args.status:
+        from smc_gym.agents.benchmark.suite import status
+
+        for flag in ("fresh", "keep_runs", "no_plots"):
+            if getattr(args, flag):
+                raise UsageError(f"--status runs nothing: it takes no --{flag.replace('_', '-')}")
+        print(status(cfg, out))
+        return 0
     if args.fresh and (out / "cells").is_dir():
         shutil.rmtree(out / "cells")
     executor = make_executor(args.executor, args.jobs, args.address)

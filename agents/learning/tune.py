@@ -540,6 +540,11 @@ def exclusive(out_dir: Path) -> Iterator[None]:
             fh.flush()
             yield
         finally:
+            # no pid left behind: a lock file that names a process means that it holds the
+            # study, or was killed holding it (running_process checks it still runs)
+            fh.seek(0)
+            fh.truncate()
+            fh.flush()
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
@@ -599,14 +604,59 @@ def _has_best(study: Any) -> bool:
         return False
 
 
+def trial_records(study: Any) -> list[dict[str, Any]]:
+    """Each trial as ``result.json`` lists it: number, state, value, point and what it
+    recorded (``cpu_seconds``, ``env_steps``, ...)."""
+    return [{"number": t.number, "state": t.state.name, "value": t.value,
+             "params": t.params, **t.user_attrs} for t in study.get_trials(deepcopy=False)]
+
+
+def read_trials(out_dir: str | Path) -> list[dict[str, Any]] | None:
+    """The trials of the study in ``out_dir`` as :func:`trial_records` gives them, read from
+    its journal without writing to it or taking its lock (a running study appends while this
+    reads; a half-written last line is left for the next read), or None if it has no
+    journal. The running trial, if any, is listed as ``RUNNING``, with when it started
+    (``started``, ISO, UTC)."""
+    import optuna
+
+    journal = Path(out_dir) / "study.log"
+    if not journal.is_file() or journal.stat().st_size == 0:
+        return None
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.load_study(study_name=None, storage=_storage(Path(out_dir)))
+    out = trial_records(study)
+    for rec, t in zip(out, study.get_trials(deepcopy=False), strict=True):
+        if t.state == optuna.trial.TrialState.RUNNING and t.datetime_start:
+            rec["started"] = t.datetime_start.isoformat(timespec="seconds")
+    return out
+
+
+def running_process(out_dir: str | Path) -> int | None:
+    """The process that holds ``out_dir``'s study (:func:`exclusive`), if it still runs: read
+    from the lock file without taking the lock, which a starting run could then not get (the
+    holder writes its pid there and clears it when it lets go)."""
+    try:
+        text = (Path(out_dir) / LOCK_FILE).read_text().split()
+        pid = int(text[1]) if text[:1] == ["process"] else None
+    except (OSError, ValueError, IndexError):
+        return None
+    if pid is None:
+        return None
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return None
+    except PermissionError:  # alive, another user's
+        return pid
+    return pid
+
+
 def write_result(cfg: Mapping[str, Any], study: Any, out_dir: Path, command: str = ""
                  ) -> dict[str, Any]:
     import optuna
 
     cpu, n = spent(study)
-    trials = [{"number": t.number, "state": t.state.name, "value": t.value,
-               "params": t.params, **t.user_attrs}
-              for t in study.get_trials(deepcopy=False)]
+    trials = trial_records(study)
     result: dict[str, Any] = {"name": cfg["name"], "task": cfg["task"],
                               "scenario": cfg["scenario"], "target": cfg.get("controller")
                               or cfg["train"], "budget": cfg["budget"],
