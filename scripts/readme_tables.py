@@ -12,9 +12,10 @@ an error.
 A benchmark with a budget axis fills the block between ``<!-- budgets:NAME -->`` and
 ``<!-- /budgets:NAME -->`` (NAME its config's name) with one table per rival side: per
 learner and suite, the smallest budget at which it is better than that rival tuned with the
-same budget, with its score there, or "not within" the largest budget with the score at it
-(:func:`smc_gym.agents.benchmark.budgets.first_win`). A results file whose block is missing is
-an error.
+same budget, with its score there, "not within" the largest budget with the score at it, or
+"not measured at" the smallest budget with no scored comparison
+(:func:`smc_gym.agents.benchmark.budgets.budget_outcome`, the report's own rule). A results
+file whose block is missing is an error.
 """
 
 from __future__ import annotations
@@ -75,15 +76,13 @@ def rewrite(readme: str, result: dict) -> str:
 
 def budget_tables(result: dict) -> list[str]:
     """The smallest-budget tables of a budget benchmark's results, one per rival side."""
-    from smc_gym.agents.benchmark.budgets import first_win, level_label, rivals_of
+    from smc_gym.agents.benchmark.budgets import budget_outcome, rivals_of
 
     cfg = result["config"]
     b = cfg["budgets"]
     task = b["sides"][0]["task"]
     suites = [s["name"] for s in cfg["suites"] if s["task"] == task]
     learners = [s["label"] for s in b["sides"] if s["kind"] == "learner"]
-    top = max(b["cpu_minutes"])
-    pairs = {(r["entry"], r["reference"], r["suite"]): r for r in result["rivals"]}
     lines: list[str] = []
     for rival in rivals_of(b):
         lines += [f"Against `{rival}` tuned with the same budget "
@@ -93,13 +92,13 @@ def budget_tables(result: dict) -> list[str]:
         for side in learners:
             out = []
             for suite in suites:
-                win = first_win(result["rivals"], side, suite, b["cpu_minutes"], rival)
-                if win:
-                    out.append(f"**{win[0]:g} CPU-min** ({cell(win[1])})")
-                    continue
-                at_top = pairs.get((level_label(side, top), level_label(rival, top), suite))
-                out.append(f"not within {top:g} CPU-min" +
-                           (f" ({cell(at_top)} at {top:g})" if at_top else ""))
+                o = budget_outcome(result["rivals"], side, suite, b["cpu_minutes"], rival)
+                if o.kind == "better":
+                    out.append(f"**{o.words()}** ({cell(o.row)})")
+                elif o.kind == "not within":
+                    out.append(f"{o.words()} ({cell(o.row)} at {o.minutes:g})")
+                else:  # a failed cell: no budget is named as smallest
+                    out.append(o.words())
             lines.append(f"| `{side}` | " + " | ".join(out) + " |")
         lines.append("")
     return lines[:-1]

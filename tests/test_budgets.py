@@ -51,8 +51,20 @@ def test_within_budget_takes_the_trials_that_fit_in_order():
     # a controller's finishes and counts: the study stops after it
     w = tune.within_budget(TRIALS, 8.0, finish_last=True)
     assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (3, 11.0, 2)
+    # a learner's trial whose last validation came before the budget ran out finishes (a
+    # study of that budget runs it to its end, its saves included) and counts whole
+    timed = [*TRIALS[:2], {**TRIALS[2], "last_validation_cpu": 1.5}]
+    w = tune.within_budget(timed, 8.0, finish_last=False)
+    assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (3, 11.0, 2)
+    # and one whose last validation came at or after it is cut there
+    timed[2]["last_validation_cpu"] = 2.0
+    w = tune.within_budget(timed, 8.0, finish_last=False)
+    assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (3, 8.0, 0)
     whole = tune.within_budget(TRIALS, 1e9, finish_last=False)
-    assert (whole["trials"], whole["best"]["number"]) == (4, 4)  # a failed trial is skipped
+    # a trial that failed by itself is paid for, never chosen; one a stop cut is not paid
+    assert (whole["trials"], whole["cpu_seconds"], whole["best"]["number"]) == (5, 14.0, 4)
+    cut = [{**t, "interrupted": True} if t["state"] == "FAIL" else t for t in TRIALS]
+    assert tune.within_budget(cut, 1e9, finish_last=False)["trials"] == 4
     assert tune.within_budget(TRIALS[1:2], 10.0, finish_last=True)["best"] is None
     with pytest.raises(ValueError, match="positive number of CPU-seconds"):
         tune.within_budget(TRIALS, 0.0, finish_last=True)
@@ -335,3 +347,51 @@ def test_status_takes_no_flag_that_would_run_something(tmp_path, capsys):
     code = main(["benchmark", str(_bench(tmp_path)), "--status", "--fresh"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "--status runs nothing" in err
+
+
+def test_a_budget_without_a_scored_comparison_names_no_smallest_budget(budget_run):
+    """A failed study, re-training or evaluation leaves a budget without a head-to-head row:
+    the tables then say "not measured at" that budget, never "not within" or a later win."""
+    from scripts.readme_tables import budget_tables
+    from smc_gym.agents.benchmark.budgets import budget_outcome
+
+    _, res = budget_run
+    levels = res["config"]["budgets"]["cpu_minutes"]
+    suite = res["config"]["suites"][0]["name"]
+    full = budget_outcome(res["rivals"], "sched", suite, levels, "smc")
+    assert full.kind in ("better", "not within") and full.row is not None
+    for gone in ("0.1", "0.2"):
+        rows = [r for r in res["rivals"] if r["entry"] != f"sched@{gone}min"]
+        o = budget_outcome(rows, "sched", suite, levels, "smc")
+        if gone == "0.1" or full.kind == "not within" or full.minutes == 0.2:
+            assert (o.kind, o.minutes, o.row) == ("unmeasured", float(gone), None)
+            assert o.words() == f"not measured at {gone} CPU-min"
+        else:  # a win at 0.1 stands without the 0.2 row
+            assert o == full
+    cut = {**res, "rivals": [r for r in res["rivals"] if r["entry"] != "sched@0.1min"]}
+    table = "\n".join(budget_tables(cut))
+    assert "not measured at 0.1 CPU-min" in table and "not within" not in table
+
+
+def test_the_session_log_keeps_a_killed_sessions_load_and_counts_paid_trials(tmp_path):
+    from types import SimpleNamespace
+
+    import optuna
+
+    from smc_gym.agents.benchmark.budgets import SessionLog, max_load
+
+    path = tmp_path / "sessions.json"
+    log = SessionLog(path, [_trial(0, "COMPLETE", 1.0, 1.0),
+                            {**_trial(1, "FAIL", None, 0.0), "interrupted": True}])
+    assert json.loads(path.read_text())[0]["trials_before"] == 1  # written as it starts
+    paid = SimpleNamespace(state=optuna.trial.TrialState.PRUNED, user_attrs={})
+    cut = SimpleNamespace(state=optuna.trial.TrialState.FAIL, user_attrs={"interrupted": True})
+    log.after_trial(None, paid)
+    log.after_trial(None, cut)
+    log._write()  # what a kill now leaves on disk
+    (rec,) = json.loads(path.read_text())
+    assert (rec["trials_before"], rec["trials_after"]) == (1, 2)
+    assert max_load(rec) >= rec["load_before"][0] and max_load(rec) == rec["max_load"]
+    # the next session appends its own; one that adds nothing leaves no record
+    again = SessionLog(path, [_trial(0, "COMPLETE", 1.0, 1.0), _trial(2, "PRUNED", None, 1.0)])
+    assert len(again.close()) == 1 and len(json.loads(path.read_text())) == 1

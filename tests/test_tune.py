@@ -251,3 +251,71 @@ def test_tuning_trials_train_with_their_own_training_seed():
         tune._train_config({**cfg, "set": ["train.seed=1"]}, {})
     with pytest.raises(ConfigError, match="must not give train.seed"):
         tune._train_config(cfg, {"train.seed": 1})
+
+
+def test_a_trial_ctrl_c_cut_runs_again_and_the_study_goes_on_as_if_uninterrupted(
+        tmp_path, monkeypatch):
+    """Ctrl-C in a trial: Optuna records it failed; it is marked interrupted, not paid for,
+    and the next run runs its point again first, so the study equals an uninterrupted one."""
+    whole = _run(tmp_path, "w")
+    real, calls = tune._controller_trial, []
+
+    def stopped_at_the_third(*a, **k):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(tune, "_controller_trial", stopped_at_the_third)
+    with pytest.raises(KeyboardInterrupt):
+        _run(tmp_path, "c")
+    monkeypatch.setattr(tune, "_controller_trial", real)
+    resumed = _run(tmp_path, "c")
+    cut = resumed["trials"][2]
+    assert cut["state"] == "FAIL" and cut["interrupted"] and resumed["trials"][3]["rerun_of"] == 2
+    done = [t for t in resumed["trials"] if not t.get("interrupted")]
+    assert [(p, st, v) for _, p, st, v in _points({"trials": done})] == \
+        [(p, st, v) for _, p, st, v in _points(whole)]
+    assert resumed["spent"]["trials"] == 6  # the cut trial is paid once, by its re-run
+    again = _run(tmp_path, "c")  # nothing is queued twice
+    assert len(again["trials"]) == len(resumed["trials"])
+
+
+def test_a_trial_that_fails_by_itself_is_paid_for(tmp_path, monkeypatch):
+    """A learner whose training raises spent its CPU: the budget pays for it (it is never a
+    choice), so a study whose every trial fails still ends at its budget."""
+    def burns_then_fails(*a, **k):
+        t0 = tune.time.process_time()
+        while tune.time.process_time() - t0 < 0.02:
+            pass
+        raise ValueError("the policy's action is NaN")
+
+    monkeypatch.setattr(tune, "_controller_trial", burns_then_fails)
+    res = _run(tmp_path, "f", budget={"cpu_seconds": 0.1})
+    assert res["trials"] and all(t["state"] == "FAIL" for t in res["trials"])
+    assert res["spent"]["trials"] == len(res["trials"]) and res["spent"]["cpu_seconds"] >= 0.1
+    assert "best" not in res
+    w = tune.within_budget(res["trials"], 1e9, finish_last=True)
+    assert w["trials"] == len(res["trials"]) and w["best"] is None
+
+
+def test_a_study_whose_budget_cut_a_learner_trial_cannot_grow(tmp_path):
+    """A study of the larger budget would have run the cut trial on; the grown study would be
+    a study of neither budget, so it is refused in one line (the same budget resumes)."""
+    import optuna
+
+    cfg = tune.resolve({**BASE, "budget": {"cpu_seconds": 10}})
+    study = tune.open_study(cfg, tmp_path / "g")
+    t = study.ask()
+    t.suggest_float("C", 50, 400, log=True)
+    t.set_user_attr("stopped_by_budget", True)
+    study.tell(t, state=optuna.trial.TrialState.PRUNED)
+    tune.open_study(cfg, tmp_path / "g")  # the same budget: resumes
+    bigger = tune.resolve({**BASE, "budget": {"cpu_seconds": 20}})
+    with pytest.raises(ConfigError, match="cut trial 0 at the end of its budget of 10 CPU-s, so "
+                                          "it cannot grow to 20") as err:
+        tune.open_study(bigger, tmp_path / "g")
+    assert "\n" not in str(err.value)
+    # nothing was written: the study keeps its budget
+    assert yaml.safe_load((tmp_path / "g" / "config.yaml").read_text())["budget"] == \
+        {"cpu_seconds": 10}

@@ -40,6 +40,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -167,22 +168,74 @@ def run_study(cell: Mapping[str, Any]) -> dict[str, Any]:
     else:
         stamp.write_text(json.dumps({"code": code}) + "\n")
     tcfg = tune.load(cell["tune"], [f"budget.cpu_seconds={cell['cpu_seconds']}"])
-    # the machine's load over each session that added trials (CPU-seconds of a loaded
-    # machine are not those of an idle one: the report shows the worst)
-    sessions_path = out_dir / "sessions.json"
-    sessions = json.loads(sessions_path.read_text()) if sessions_path.is_file() else []
-    before, n0 = os.getloadavg(), len(sessions) and sessions[-1]["trials_after"]
+    log = SessionLog(out_dir / "sessions.json", tune.read_trials(out_dir) or [])
     result = tune.run(tcfg, out_dir, progress=bool(cell.get("progress")),
-                      command=f"smc-gym benchmark (study {cell['tune']})")
-    n1 = len(result["trials"])
-    if n1 != n0:
-        sessions.append({"trials_before": n0, "trials_after": n1, "load_before": list(before),
-                         "load_after": list(os.getloadavg())})
-        sessions_path.write_text(json.dumps(sessions, indent=1) + "\n")
+                      command=f"smc-gym benchmark (study {cell['tune']})",
+                      callbacks=[log.after_trial])
+    sessions = log.close()
     keep = ("number", "state", "value", "params", "cpu_seconds", "env_steps",
             "stopped_by_budget")
     return {"trials": [{k: t[k] for k in keep if k in t} for t in result["trials"]],
             "spent": result["spent"], "name": tcfg["name"], "sessions": sessions}
+
+
+class SessionLog:
+    """The machine's load over each session that adds trials to a study (CPU-seconds of a
+    loaded machine are not those of an idle one: the report shows the worst behind each
+    budget), in ``sessions.json``: one record a session, ``trials_before``/``trials_after``
+    counted in :func:`tune.charged` trials as :func:`tune.within_budget` counts them, the
+    1-minute load at its start, at its last update and the highest seen after any trial. The
+    record is written when the session starts and again after a trial at most once a minute,
+    so a session a stop kills keeps it."""
+
+    #: wall-seconds between two writes of the record during a session
+    EVERY = 60.0
+
+    def __init__(self, path: Path, trials: Sequence[Mapping[str, Any]]) -> None:
+        from smc_gym.agents.learning import tune
+
+        self.path = path
+        self.sessions = json.loads(path.read_text()) if path.is_file() else []
+        n = sum(tune.charged(t["state"], t) for t in trials)
+        load = list(os.getloadavg())
+        self.rec = {"trials_before": n, "trials_after": n, "load_before": load,
+                    "load_after": load, "max_load": load[0]}
+        self.sessions.append(self.rec)
+        self._write()
+
+    def after_trial(self, _study: Any, trial: Any) -> None:
+        import time
+
+        from smc_gym.agents.learning import tune
+
+        if tune.charged(trial.state.name, trial.user_attrs):
+            self.rec["trials_after"] += 1
+        load = list(os.getloadavg())
+        self.rec["load_after"], self.rec["max_load"] = load, max(self.rec["max_load"], load[0])
+        if time.monotonic() - self.written >= self.EVERY:
+            self._write()
+
+    def close(self) -> list[dict[str, Any]]:
+        """The sessions, this one dropped if it added no trial."""
+        if self.rec["trials_after"] == self.rec["trials_before"]:
+            self.sessions.remove(self.rec)
+        self._write()
+        return self.sessions
+
+    def _write(self) -> None:
+        import time
+
+        from smc_gym.agents.core.io import atomic_write_text
+
+        atomic_write_text(self.path, json.dumps(self.sessions, indent=1) + "\n")
+        self.written = time.monotonic()
+
+
+def max_load(session: Mapping[str, Any]) -> float:
+    """The highest 1-minute load a session record saw (records before ``max_load`` hold only
+    the loads at the start and end of their session)."""
+    return max(session["load_before"][0], session["load_after"][0],
+               session.get("max_load", 0.0))
 
 
 def expand(cfg: Mapping[str, Any], studies: Mapping[str, Mapping[str, Any]],
@@ -210,10 +263,10 @@ def expand(cfg: Mapping[str, Any], studies: Mapping[str, Mapping[str, Any]],
             w = tune.within_budget(study["trials"], 60.0 * minutes,
                                    finish_last=side["kind"] == "controller")
             # the sessions whose trials this budget took
-            used = [x for x in study.get("sessions", []) if x["trials_before"] < w["trials"]]
+            used = [x for x in study.get("sessions", []) if x["trials_before"] < w["trials"]
+                    and x["trials_after"] > x["trials_before"]]
             rec.update(spent_cpu_seconds=w["cpu_seconds"], trials=w["trials"],
-                       max_load=max((max(x["load_before"][0], x["load_after"][0])
-                                     for x in used), default=None))
+                       max_load=max((max_load(x) for x in used), default=None))
             best = w["best"]
             if best is None:
                 levels.append({**rec, "why": f"no trial finished within {minutes:g} CPU-min"})
@@ -261,25 +314,41 @@ def rivals_of(b: Mapping[str, Any]) -> list[str]:
     return list(b["rivals"]) if "rivals" in b else [b["rival"]]
 
 
-def first_win(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
-              levels: Sequence[float], rival: str) -> tuple[float, Mapping[str, Any]] | None:
+@dataclass(frozen=True)
+class Outcome:
+    """What a learner's head-to-head rows against a rival at each budget say on one suite:
+    ``better`` at ``minutes``, the smallest budget it is significantly better at; ``not
+    within`` the largest budget, ``minutes``, having been compared at every budget; or
+    ``unmeasured`` at ``minutes``, the smallest budget with no scored comparison (a study, a
+    re-training or an evaluation failed), so no smallest budget can be named. ``row``: the
+    comparison at ``minutes`` (None when unmeasured)."""
+
+    kind: str
+    minutes: float
+    row: Mapping[str, Any] | None
+
+    def words(self) -> str:
+        return {"better": f"{self.minutes:g} CPU-min",
+                "not within": f"not within {self.minutes:g} CPU-min",
+                "unmeasured": f"not measured at {self.minutes:g} CPU-min"}[self.kind]
+
+
+def budget_outcome(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
+                   levels: Sequence[float], rival: str) -> Outcome:
     """The smallest budget at which ``side`` is ``better`` than ``rival`` tuned with the same
-    budget on ``suite``, with that head-to-head row; None if it is at none of ``levels``."""
+    budget on ``suite`` (:class:`Outcome`), read off the report's head-to-head rows: a budget
+    is passed over only once it was compared and found not better."""
+    row = None
     for minutes in sorted(levels):
         label, against = level_label(side, minutes), level_label(rival, minutes)
-        for r in pairs:
-            score = Comparison.of(r.get("score"))
-            if r["entry"] == label and r["reference"] == against and r["suite"] == suite \
-                    and score is not None and score.verdict == "better":
-                return minutes, r
-    return None
-
-
-def smallest_winning_budget(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
-                            levels: Sequence[float], rival: str) -> str:
-    """:func:`first_win` in words: ``<B> CPU-min``, or ``not within <largest> CPU-min``."""
-    win = first_win(pairs, side, suite, levels, rival)
-    return f"{win[0]:g} CPU-min" if win else f"not within {max(levels):g} CPU-min"
+        row = next((r for r in pairs if r["entry"] == label and r["reference"] == against
+                    and r["suite"] == suite and Comparison.of(r.get("score")) is not None),
+                   None)
+        if row is None:
+            return Outcome("unmeasured", minutes, None)
+        if Comparison.of(row["score"]).verdict == "better":
+            return Outcome("better", minutes, row)
+    return Outcome("not within", max(levels), row)
 
 
 def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
@@ -296,24 +365,29 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
     sides, left, retrain_left = [], 0.0, {}
     for side in b["sides"]:
         trials = tune.read_trials(side["study"]) or []
-        done = [t for t in trials if t["state"] in ("COMPLETE", "PRUNED")]
+        done = [t for t in trials if tune.charged(t["state"], t)]
         spent = float(sum(t.get("cpu_seconds", 0.0) for t in done))
+        tcfg = tune.load(side["tune"])
+        # a study its trial cap (or an exhausted grid) ended has decided every budget
+        capped = len(done) >= tune.max_trials(tcfg)
         rec: dict[str, Any] = {"label": side["label"], "kind": side["kind"],
                                "spent_cpu_seconds": spent, "budget_cpu_seconds": top,
                                "trials": len(done), "process": tune.running_process(
                                    side["study"]),
+                               # running, or queued to run again first
                                "open_trial": next(({"number": t["number"],
                                                     "started": t.get("started")}
-                                                   for t in trials if t["state"] == "RUNNING"),
-                                                  None),
+                                                   for t in trials if t["state"] in
+                                                   ("RUNNING", "WAITING")), None),
                                "levels": []}
-        left += max(top - spent, 0.0)
-        name = tune.load(side["tune"])["name"]
+        left += 0.0 if capped else max(top - spent, 0.0)
+        rec["capped"] = capped
+        name = tcfg["name"]
         for minutes in b["cpu_minutes"]:
             level: dict[str, Any] = {"cpu_minutes": minutes, "trial": None}
             # a budget is decided once the study has spent it (the trial that crosses it ends
             # as that budget's study would end it)
-            if spent >= 60.0 * minutes:
+            if spent >= 60.0 * minutes or capped:
                 best = tune.within_budget(trials, 60.0 * minutes,
                                           finish_last=side["kind"] == "controller")["best"]
                 if best is not None:
@@ -331,9 +405,13 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
     return {"name": cfg["name"], "cpu_minutes": list(b["cpu_minutes"]),
             "seeds": list(b["seeds"]), "sides": sides,
             "left_cpu_seconds": left + sum(retrain_left.values()),
-            "undecided": sum(lv["trial"] is None and s["spent_cpu_seconds"] <
-                             60.0 * lv["cpu_minutes"] and s["kind"] == "learner"
-                             for s in sides for lv in s["levels"])}
+            "undecided": sum(lv["trial"] is None and not _decided(s, lv)
+                             and s["kind"] == "learner" for s in sides for lv in s["levels"])}
+
+
+def _decided(side: Mapping[str, Any], level: Mapping[str, Any]) -> bool:
+    """Whether a :func:`status` side's study has spent ``level``'s budget (or ended)."""
+    return side["capped"] or side["spent_cpu_seconds"] >= 60.0 * level["cpu_minutes"]
 
 
 def finished_run(run_dir: Path) -> bool:
@@ -357,12 +435,12 @@ def format_status(st: Mapping[str, Any]) -> str:
         elif s["trials"] == 0:
             state = "not started"
         else:
-            state = "done" if s["spent_cpu_seconds"] >= s["budget_cpu_seconds"] else "stopped"
+            state = "done" if s["capped"] or s["spent_cpu_seconds"] >= s["budget_cpu_seconds"] \
+                else "stopped"
         cells = []
         for lv in s["levels"]:
             if lv["trial"] is None:
-                cells.append("-" if s["spent_cpu_seconds"] < 60.0 * lv["cpu_minutes"]
-                             else "no trial finished")
+                cells.append("no trial finished" if _decided(s, lv) else "-")
                 continue
             cell = f"{math.exp(lv['value']):.4g} (#{lv['trial']})"
             if "runs" in lv:

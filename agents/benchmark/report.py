@@ -397,11 +397,7 @@ def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]
     rival tuned with the same budget."""
     import math
 
-    from smc_gym.agents.benchmark.budgets import (
-        level_label,
-        rivals_of,
-        smallest_winning_budget,
-    )
+    from smc_gym.agents.benchmark.budgets import budget_outcome, level_label, rivals_of
 
     b = cfg["budgets"]
     task = b["sides"][0]["task"]
@@ -445,7 +441,7 @@ def budget_lines(cfg: Mapping[str, Any], result: Mapping[str, Any]) -> list[str]
                   "|---" * (len(suites) + 1) + "|"]
         for side in learners:
             lines.append(f"| `{side}` | " + " | ".join(
-                smallest_winning_budget(pairs, side, s, b["cpu_minutes"], rival)
+                budget_outcome(pairs, side, s, b["cpu_minutes"], rival).words()
                 for s in suites) + " |")
     return lines + [""]
 

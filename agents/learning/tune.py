@@ -36,17 +36,18 @@ any fixed reference. A learner's trial trains its config (its own training seeds
 validations are the pruning rungs; its value is its best validation (the model the run keeps).
 
 The budget is CPU-seconds of the trials themselves (``time.process_time`` of the process that
-ran each), summed over finished and pruned trials, so a tuned SMC and a tuned learner can be
-given the same budget and say so. A learner's trial that reaches the end of the budget is cut
-at its next validation (pruned, ``stopped_by_budget``), so a study overruns its budget by at
-most one validation interval; ``result.json`` records it with every trial. The study lives
-in a journal file (``study.log``): re-running the command resumes it until the budget is spent,
-and each trial's sample depends only on the trials before it and its place (the sampler is
-re-seeded per trial), so a resumed study equals an uninterrupted one. A trial a stop cut short
-is run again first, with the same point (it is kept in the journal as failed and
-``interrupted``). ``--jobs N`` runs N
-workers on the local pool or Ray sharing that journal; then trials overlap and the order of the
-history, hence the samples, depends on timing.
+ran each), summed over finished and pruned trials and those that failed by themselves, so a
+tuned SMC and a tuned learner can be given the same budget and say so. A learner's trial that
+reaches the end of the budget is cut at its next validation (pruned, ``stopped_by_budget``), so
+a study overruns its budget by at most one validation interval; ``result.json`` records it with
+every trial. The study lives in a journal file (``study.log``): re-running the command resumes
+it until the budget is spent, and each trial's sample depends only on the trials before it and
+its place (the sampler is re-seeded per trial), so a resumed study equals an uninterrupted one.
+A trial a stop (a kill, or Ctrl-C) cut short is run again first, with the same point (it is
+kept in the journal as failed and ``interrupted``, and not paid for). A study whose budget cut
+a learner's trial cannot grow its budget: a study of the larger one would have run that trial
+on. ``--jobs N`` runs N workers on the local pool or Ray sharing that journal; then trials
+overlap and the order of the history, hence the samples, depends on timing.
 
 The best point is written as something the other verbs take: ``best.yaml`` is a train config
 (learners; ``smc-gym train <dir>/best.yaml``) or a benchmark entry (controllers;
@@ -62,7 +63,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -344,7 +345,10 @@ def _train_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any],
         value = mean_log_cost(costs)
         best[0] = min(best[0], value)
         trial.report(best[0], steps)
-        if time.process_time() - t0 >= left:
+        clock = time.process_time() - t0
+        # where a study with less left would have cut it (tune.within_budget)
+        trial.set_user_attr("last_validation_cpu", clock)
+        if clock >= left:
             trial.set_user_attr("stopped_by_budget", True)
             return True
         return trial.should_prune()
@@ -405,19 +409,23 @@ def _interrupted(study: Any) -> list[Any]:
 
 def _recover_interrupted(study: Any) -> int:
     """Before any worker starts: every trial still running in the journal was cut by a stop
-    (Ctrl-C, a session's end). Each is marked failed and ``interrupted``, and its point is
-    queued to run first, so the study goes on as if it had not stopped (the sampler skips the
-    interrupted trials when it seeds a trial). Returns how many were recovered."""
+    (a kill, a session's end), and every failed one marked ``interrupted`` by Ctrl-C. Each is
+    kept as failed and ``interrupted``, and its point is queued to run first (once), so the
+    study goes on as if it had not stopped (the sampler skips the interrupted trials when it
+    seeds a trial). Returns how many were recovered."""
     import optuna
 
     stale = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,))
     for t in stale:
         study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
         study._storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
-        if t.params:
-            study.enqueue_trial(t.params, user_attrs={"rerun_of": t.number},
-                                skip_if_exists=False)
-    return len(stale)
+    trials = study.get_trials(deepcopy=False)
+    queued = {t.user_attrs.get("rerun_of") for t in trials}
+    todo = [t for t in trials if t.state == optuna.trial.TrialState.FAIL
+            and t.user_attrs.get("interrupted") and t.number not in queued and t.params]
+    for t in todo:
+        study.enqueue_trial(t.params, user_attrs={"rerun_of": t.number}, skip_if_exists=False)
+    return len(todo)
 
 
 def _storage(out_dir: Path) -> Any:
@@ -434,6 +442,7 @@ def open_study(cfg: Mapping[str, Any], out_dir: Path) -> Any:
     out_dir.mkdir(parents=True, exist_ok=True)
     config_path = out_dir / "config.yaml"
     new = json.loads(strict_json(cfg))
+    grown = False
     if config_path.is_file():
         # the budget may grow (a rerun with more resumes); anything else is another study
         old = yaml.safe_load(config_path.read_text())
@@ -441,21 +450,38 @@ def open_study(cfg: Mapping[str, Any], out_dir: Path) -> Any:
                 {k: v for k, v in new.items() if k != "budget"}:
             raise ConfigError(f"{str(out_dir)!r} holds a study of another config; remove it or "
                               f"choose another name")
+        grown = new["budget"].get("cpu_seconds", math.inf) > \
+            old["budget"].get("cpu_seconds", math.inf)
+    study = optuna.create_study(study_name=cfg["name"], storage=_storage(out_dir),
+                                direction="minimize", sampler=_sampler(cfg),
+                                # a grid is exhaustive: every point scored in full
+                                pruner=optuna.pruners.NopPruner() if cfg["sampler"] == "grid"
+                                else optuna.pruners.MedianPruner(n_startup_trials=5),
+                                load_if_exists=True)
+    cut = [t.number for t in study.get_trials(deepcopy=False)
+           if t.user_attrs.get("stopped_by_budget")] if grown else []
+    if cut:
+        # a study of the larger budget would have run that trial on; its pruned record stays
+        # in the sampler's history, so the grown study would be no study of either budget
+        raise ConfigError(f"study {str(out_dir)!r} cut trial {cut[-1]} at the end of its "
+                          f"budget of {old['budget']['cpu_seconds']:g} CPU-s, so it cannot "
+                          f"grow to {new['budget']['cpu_seconds']:g}: start a new study (another "
+                          f"--out-dir or name), or keep its budget")
     atomic_write_text(config_path, yaml.safe_dump(new, sort_keys=False))
-    return optuna.create_study(study_name=cfg["name"], storage=_storage(out_dir),
-                               direction="minimize", sampler=_sampler(cfg),
-                               # a grid is exhaustive: every point scored in full
-                               pruner=optuna.pruners.NopPruner() if cfg["sampler"] == "grid"
-                               else optuna.pruners.MedianPruner(n_startup_trials=5),
-                               load_if_exists=True)
+    return study
+
+
+def charged(state: str, attrs: Mapping[str, Any]) -> bool:
+    """Whether the budget pays for a trial in ``state`` (its name) with user attributes
+    ``attrs``: a finished or pruned one, and one that failed by itself (a learner whose training
+    raised, say: its CPU was spent); not one a stop cut short, which is run again and paid
+    once (``interrupted``)."""
+    return state in ("COMPLETE", "PRUNED") or (state == "FAIL" and not attrs.get("interrupted"))
 
 
 def spent(study: Any) -> tuple[float, int]:
-    """(CPU-seconds, trials) of the study's finished and pruned trials."""
-    import optuna
-
-    done = [t for t in study.get_trials(deepcopy=False)
-            if t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)]
+    """(CPU-seconds, trials) of the study's :func:`charged` trials."""
+    done = [t for t in study.get_trials(deepcopy=False) if charged(t.state.name, t.user_attrs)]
     return float(sum(t.user_attrs.get("cpu_seconds", 0.0) for t in done)), len(done)
 
 
@@ -464,6 +490,15 @@ def _worker(job: Mapping[str, Any]) -> int:
     cfg, out_dir = job["cfg"], Path(job["out_dir"])
     study = open_study(cfg, out_dir)
     budget = cfg["budget"]
+    # one worker alone on the study keeps :func:`spent` up to date trial by trial, in the
+    # order spent() would sum it (so to the same float): re-summing a journal of 20 000 trials
+    # after each one costs 20 ms, more than a controller's trial
+    tally = job.get("tally")
+    if tally is not None:
+        tally[:] = spent(study)
+
+    def spent_now(study: Any) -> tuple[float, int]:
+        return (tally[0], tally[1]) if tally is not None else spent(study)
 
     def objective(trial: Any) -> float:
         t0 = time.process_time()
@@ -471,26 +506,34 @@ def _worker(job: Mapping[str, Any]) -> int:
             point = _suggest(trial, cfg["space"])
             if "controller" in cfg:
                 return _controller_trial(trial, cfg, point)
-            left = budget["cpu_seconds"] - spent(trial.study)[0]
+            left = budget["cpu_seconds"] - spent_now(trial.study)[0]
             return _train_trial(trial, cfg, point, out_dir, left)
+        except KeyboardInterrupt:
+            # Optuna records the trial as failed; marked so, the next run runs it again first
+            # (:func:`_recover_interrupted`) instead of dropping its point
+            trial.set_user_attr("interrupted", True)
+            raise
         finally:
             trial.set_user_attr("cpu_seconds", time.process_time() - t0)
 
-    max_trials = _max_trials(cfg)
+    cap = max_trials(cfg)
 
-    def stop(study: Any, _trial: Any) -> None:
-        cpu, n = spent(study)
-        if cpu >= budget["cpu_seconds"] or n >= max_trials:
+    def stop(study: Any, trial: Any) -> None:
+        if tally is not None and charged(trial.state.name, trial.user_attrs):
+            tally[0] += trial.user_attrs.get("cpu_seconds", 0.0)
+            tally[1] += 1
+        cpu, n = spent_now(study)
+        if cpu >= budget["cpu_seconds"] or n >= cap:
             study.stop()
 
-    cpu, n = spent(study)
-    if cpu < budget["cpu_seconds"] and n < max_trials:
+    cpu, n = spent_now(study)
+    if cpu < budget["cpu_seconds"] and n < cap:
         study.optimize(objective, callbacks=[stop, *job.get("callbacks", [])],
                        catch=(ValueError,))
-    return spent(study)[1]
+    return spent_now(study)[1]
 
 
-def _max_trials(cfg: Mapping[str, Any]) -> float:
+def max_trials(cfg: Mapping[str, Any]) -> float:
     """The trial budget: ``budget.trials``, and for a grid at most its size."""
     n = cfg["budget"].get("trials", math.inf)
     if cfg["sampler"] == "grid":
@@ -499,13 +542,17 @@ def _max_trials(cfg: Mapping[str, Any]) -> float:
 
 
 def run(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any = None, jobs: int = 1,
-        progress: bool = True, command: str = "") -> dict[str, Any]:
+        progress: bool = True, command: str = "", callbacks: Sequence[Any] = ()
+        ) -> dict[str, Any]:
     """Run (or resume) the study of ``cfg`` in ``out_dir`` until its budget is spent; write
     ``result.json`` and ``best.yaml``; return the result. One process at a time runs a study
-    (:func:`exclusive`)."""
+    (:func:`exclusive`). ``callbacks``: Optuna callbacks ``(study, trial)`` called after each
+    trial, in this process (one worker only)."""
     out_dir = Path(out_dir)
+    if callbacks and jobs != 1 and executor is not None:
+        raise ValueError("tune.run: callbacks run in this process, with one worker only")
     with exclusive(out_dir):
-        return _run(cfg, out_dir, executor, jobs, progress, command)
+        return _run(cfg, out_dir, executor, jobs, progress, command, list(callbacks))
 
 
 #: the file a running study holds locked (with the pid of its process)
@@ -557,24 +604,26 @@ def check_not_running(out_dir: str | Path) -> None:
 
 
 def _run(cfg: Mapping[str, Any], out_dir: Path, executor: Any, jobs: int, progress: bool,
-         command: str) -> dict[str, Any]:
+         command: str, callbacks: list[Any]) -> dict[str, Any]:
     study = open_study(cfg, out_dir)
     _recover_interrupted(study)  # no worker runs yet: whatever is running was cut by a stop
-    job: dict[str, Any] = {"cfg": dict(cfg), "out_dir": str(out_dir)}
+    job: dict[str, Any] = {"cfg": dict(cfg), "out_dir": str(out_dir), "callbacks": callbacks}
     if jobs == 1 or executor is None:
+        job["tally"] = tally = [0.0, 0]  # this process's worker alone runs the study
         bar = None
         if progress:
             from tqdm import tqdm
 
             # a grid counts its points; any other study its CPU-seconds (the budget it spends)
             grid = cfg["sampler"] == "grid"
-            total = _max_trials(cfg) if grid else float(cfg["budget"]["cpu_seconds"])
+            total = max_trials(cfg) if grid else float(cfg["budget"]["cpu_seconds"])
             unit = "trials" if grid else "cpu-s"
 
             def done(study: Any) -> float:
-                return min(spent(study)[1 if grid else 0], total)
+                return min(tally[1 if grid else 0], total)
 
-            bar = tqdm(total=total, desc=f"tune {cfg['name']}", initial=done(study),
+            bar = tqdm(total=total, desc=f"tune {cfg['name']}",
+                       initial=min(spent(study)[1 if grid else 0], total),
                        # CPU-seconds are floats: show whole seconds, not 17 digits
                        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} " + unit +
                                   " [{elapsed}<{remaining}{postfix}]")
@@ -584,7 +633,7 @@ def _run(cfg: Mapping[str, Any], out_dir: Path, executor: Any, jobs: int, progre
                 bar.set_postfix(best=f"{study.best_value:.4g}" if _has_best(study) else "-")
                 bar.refresh()
 
-            job["callbacks"] = [tick]
+            job["callbacks"] = [tick, *callbacks]
         try:
             _worker(job)
         finally:
@@ -682,24 +731,31 @@ def within_budget(trials: Iterable[Mapping[str, Any]], cpu_seconds: float,
     """What a study of budget ``cpu_seconds`` would have chosen, read off a longer one.
 
     A study run one trial at a time draws each trial from the trials before it only
-    (:func:`_sampler`), so its first trials are a study of a smaller budget: the finished and
-    pruned trials are taken in order while the budget lasts. The trial during which it runs
-    out ends as that smaller study would have ended it: a controller's trial finishes and
-    counts (``finish_last``; the study stops after it), a learner's is cut at its next
-    validation, pruned and no candidate, and its CPU-seconds are counted up to the budget.
+    (:func:`_sampler`), so its first trials are a study of a smaller budget: the
+    :func:`charged` trials are taken in order while the budget lasts. The trial during which
+    it runs out ends as that smaller study would have ended it: a controller's trial finishes
+    and counts (``finish_last``; the study stops after it), a learner's is cut at the first
+    validation at which it has run past what was left (``last_validation_cpu``), pruned and no
+    candidate, and its CPU-seconds are counted up to the budget (one that ran past it only
+    after its last validation finishes, and counts whole, as in a study of that budget).
     Returns ``{"cpu_seconds", "trials", "best"}``, ``best`` the best complete trial's record
     or ``None``."""
     if not (math.isfinite(cpu_seconds) and cpu_seconds > 0):
         raise ValueError(f"a budget is a positive number of CPU-seconds, got {cpu_seconds!r}")
     spent_cpu, n, best = 0.0, 0, None
     for t in sorted(trials, key=lambda t: t["number"]):
-        if t["state"] not in ("COMPLETE", "PRUNED"):
+        if not charged(t["state"], t):
             continue
         if spent_cpu >= cpu_seconds:
             break
         cpu = float(t.get("cpu_seconds", 0.0))
         n += 1
-        if spent_cpu + cpu > cpu_seconds and not finish_last:
+        # a learner's trial is cut at the first validation at which its own clock has run
+        # past what was left (_train_trial); a study that recorded no such clock is read by
+        # the trial's whole CPU, which calls a trial cut that ended within its last save
+        at = t.get("last_validation_cpu")
+        if not finish_last and (spent_cpu + at >= cpu_seconds if at is not None
+                                else spent_cpu + cpu > cpu_seconds):
             spent_cpu = cpu_seconds  # cut by the budget: pruned
             break
         spent_cpu += cpu
