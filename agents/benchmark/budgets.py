@@ -453,7 +453,7 @@ def format_status(st: Mapping[str, Any]) -> str:
     lines = [f"{st['name']}: {len(st['sides'])} sides at "
              f"{', '.join(f'{m:g}' for m in st['cpu_minutes'])} CPU-min each; each learner "
              f"choice re-trained on seeds {', '.join(map(str, st['seeds']))}",
-             "  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
+             "  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)).rstrip()]
     lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
               for r in rows]
     open_ = [s for s in st["sides"] if s["process"] is None and s["open_trial"] is not None]
