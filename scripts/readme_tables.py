@@ -12,7 +12,8 @@ an error.
 A benchmark with a budget axis fills the block between ``<!-- budgets:NAME -->`` and
 ``<!-- /budgets:NAME -->`` (NAME its config's name) with one table per rival side: per
 learner and suite, the smallest budget at which it is better than that rival tuned with the
-same budget, with its score there, "not within" the largest budget with the score at it, or
+same budget, with its score there (and the larger budgets at which it is not better, if any),
+"not within" the largest budget with the score at it, or
 "not measured at" the smallest budget with no scored comparison
 (:func:`smc_gym.agents.benchmark.budgets.budget_outcome`, the report's own rule). A results
 file whose block is missing is an error.
@@ -94,7 +95,7 @@ def budget_tables(result: dict) -> list[str]:
             for suite in suites:
                 o = budget_outcome(result["rivals"], side, suite, b["cpu_minutes"], rival)
                 if o.kind == "better":
-                    out.append(f"**{o.words()}** ({cell(o.row)})")
+                    out.append(f"**{o.minutes:g} CPU-min** ({cell(o.row)}){o.lost()}")
                 elif o.kind == "not within":
                     out.append(f"{o.words()} ({cell(o.row)} at {o.minutes:g})")
                 else:  # a failed cell: no budget is named as smallest

@@ -276,14 +276,17 @@ def test_the_readme_gets_each_rivals_smallest_budget_table_from_the_results(budg
     md = (budget_run[0] / "out" / "budget" / "results.md").read_text()
     for rival, row in zip(("smc", "smc-c"), rows):
         cell = row.split(" | ")[1]
-        assert re.fullmatch(r"(\*\*0\.[12] CPU-min\*\* \(.+\)|not within 0\.2 CPU-min \(.+ at "
-                            r"0\.2\))", cell.rstrip(" |")), cell
+        assert re.fullmatch(r"(\*\*0\.[12] CPU-min\*\* \(.+\)( \(not at 0\.2\))?|not within "
+                            r"0\.2 CPU-min \(.+ at 0\.2\))", cell.rstrip(" |")), cell
         # the report's own table says the same budget
         table = md.split(f"is `better` than `{rival}` tuned with the same budget:")[1]
         said = next(x for x in table.splitlines() if x.startswith("| `sched` |"))
         budget = said.split(" | ")[1].rstrip(" |")
-        assert (cell.startswith(f"**{budget}**") if "not within" not in budget
-                else cell.startswith(budget))
+        if "not within" in budget:
+            assert cell.startswith(budget)
+        else:  # "0.1 CPU-min" or "0.1 CPU-min (not at 0.2)"
+            won, _, lost = budget.partition(" (")
+            assert cell.startswith(f"**{won}**") and cell.endswith(f"({lost}" if lost else ")")
     with pytest.raises(SystemExit, match="no block <!-- budgets:budget -->"):
         rewrite_budgets("# x\n", res)
 
@@ -395,3 +398,25 @@ def test_the_session_log_keeps_a_killed_sessions_load_and_counts_paid_trials(tmp
     # the next session appends its own; one that adds nothing leaves no record
     again = SessionLog(path, [_trial(0, "COMPLETE", 1.0, 1.0), _trial(2, "PRUNED", None, 1.0)])
     assert len(again.close()) == 1 and len(json.loads(path.read_text())) == 1
+
+
+def test_a_win_that_a_larger_budget_loses_again_says_so(budget_run):
+    """The smallest winning budget is no win "from" that budget when a larger one is not
+    better: the cell names the budgets that lose it again."""
+    import copy
+
+    from smc_gym.agents.benchmark.budgets import budget_outcome
+
+    _, res = budget_run
+    levels = res["config"]["budgets"]["cpu_minutes"]
+    suite = res["config"]["suites"][0]["name"]
+    rows = copy.deepcopy([r for r in res["rivals"] if r["reference"].startswith("smc@")])
+    for r in rows:  # better at the small budget, no difference at the large one
+        r["score"]["verdict"] = "better" if r["entry"] == "sched@0.1min" else "no difference"
+    o = budget_outcome(rows, "sched", suite, levels, "smc")
+    assert (o.kind, o.minutes, o.not_after) == ("better", 0.1, (0.2,))
+    assert o.words() == "0.1 CPU-min (not at 0.2)"
+    for r in rows:
+        r["score"]["verdict"] = "better"
+    o = budget_outcome(rows, "sched", suite, levels, "smc")
+    assert (o.kind, o.minutes, o.not_after, o.words()) == ("better", 0.1, (), "0.1 CPU-min")

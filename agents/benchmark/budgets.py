@@ -321,14 +321,22 @@ class Outcome:
     within`` the largest budget, ``minutes``, having been compared at every budget; or
     ``unmeasured`` at ``minutes``, the smallest budget with no scored comparison (a study, a
     re-training or an evaluation failed), so no smallest budget can be named. ``row``: the
-    comparison at ``minutes`` (None when unmeasured)."""
+    comparison at ``minutes`` (None when unmeasured). ``not_after``: the larger budgets at
+    which a learner ``better`` at ``minutes`` is not better (or not measured), since a win
+    that a larger budget loses again is no win "from" that budget."""
 
     kind: str
     minutes: float
     row: Mapping[str, Any] | None
+    not_after: tuple[float, ...] = ()
+
+    def lost(self) -> str:
+        """`` (not at 100)``: the larger budgets that lose a win again, or ``""``."""
+        return f" (not at {', '.join(f'{m:g}' for m in self.not_after)})" if self.not_after \
+            else ""
 
     def words(self) -> str:
-        return {"better": f"{self.minutes:g} CPU-min",
+        return {"better": f"{self.minutes:g} CPU-min{self.lost()}",
                 "not within": f"not within {self.minutes:g} CPU-min",
                 "unmeasured": f"not measured at {self.minutes:g} CPU-min"}[self.kind]
 
@@ -338,16 +346,23 @@ def budget_outcome(pairs: Sequence[Mapping[str, Any]], side: str, suite: str,
     """The smallest budget at which ``side`` is ``better`` than ``rival`` tuned with the same
     budget on ``suite`` (:class:`Outcome`), read off the report's head-to-head rows: a budget
     is passed over only once it was compared and found not better."""
-    row = None
-    for minutes in sorted(levels):
+    def at(minutes: float) -> Mapping[str, Any] | None:
         label, against = level_label(side, minutes), level_label(rival, minutes)
-        row = next((r for r in pairs if r["entry"] == label and r["reference"] == against
-                    and r["suite"] == suite and Comparison.of(r.get("score")) is not None),
-                   None)
+        return next((r for r in pairs if r["entry"] == label and r["reference"] == against
+                     and r["suite"] == suite and Comparison.of(r.get("score")) is not None),
+                    None)
+
+    def better(row: Mapping[str, Any] | None) -> bool:
+        return row is not None and Comparison.of(row["score"]).verdict == "better"
+
+    order, row = sorted(levels), None
+    for i, minutes in enumerate(order):
+        row = at(minutes)
         if row is None:
             return Outcome("unmeasured", minutes, None)
-        if Comparison.of(row["score"]).verdict == "better":
-            return Outcome("better", minutes, row)
+        if better(row):
+            return Outcome("better", minutes, row,
+                           tuple(m for m in order[i + 1:] if not better(at(m))))
     return Outcome("not within", max(levels), row)
 
 
