@@ -319,3 +319,30 @@ def test_a_study_whose_budget_cut_a_learner_trial_cannot_grow(tmp_path):
     # nothing was written: the study keeps its budget
     assert yaml.safe_load((tmp_path / "g" / "config.yaml").read_text())["budget"] == \
         {"cpu_seconds": 10}
+
+
+def test_a_study_is_read_while_another_process_runs_it(tmp_path):
+    """``read_trials`` (what ``--status`` shows) reads the journal as a running study appends
+    to it: every read is whole, and reads only grow."""
+    import subprocess
+    import sys
+    import time
+
+    cfg = {**BASE, "budget": {"cpu_seconds": 4}}
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(cfg))
+    proc = subprocess.Popen([sys.executable, "-m", "smc_gym.agents.cli", "tune",
+                             str(tmp_path / "t.yaml"), "--out-dir", str(tmp_path), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    seen = []
+    try:
+        while proc.poll() is None:
+            got = tune.read_trials(tmp_path / "t")
+            if got is not None:
+                seen.append(len(got))
+                assert all("number" in t and "state" in t for t in got)
+            time.sleep(0.05)
+    finally:
+        proc.wait(timeout=120)
+    assert proc.returncode == 0, proc.stderr.read().decode()
+    assert len(seen) >= 3 and seen == sorted(seen) and seen[-1] > seen[0]
+    assert len(tune.read_trials(tmp_path / "t")) >= seen[-1]

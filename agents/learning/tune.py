@@ -653,11 +653,11 @@ def _has_best(study: Any) -> bool:
         return False
 
 
-def trial_records(study: Any) -> list[dict[str, Any]]:
+def trial_records(trials: Iterable[Any]) -> list[dict[str, Any]]:
     """Each trial as ``result.json`` lists it: number, state, value, point and what it
     recorded (``cpu_seconds``, ``env_steps``, ...)."""
     return [{"number": t.number, "state": t.state.name, "value": t.value,
-             "params": t.params, **t.user_attrs} for t in study.get_trials(deepcopy=False)]
+             "params": t.params, **t.user_attrs} for t in trials]
 
 
 def read_trials(out_dir: str | Path) -> list[dict[str, Any]] | None:
@@ -673,8 +673,10 @@ def read_trials(out_dir: str | Path) -> list[dict[str, Any]] | None:
         return None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.load_study(study_name=None, storage=_storage(Path(out_dir)))
-    out = trial_records(study)
-    for rec, t in zip(out, study.get_trials(deepcopy=False), strict=True):
+    # one read: a running study appends trials between two
+    trials = study.get_trials(deepcopy=False)
+    out = trial_records(trials)
+    for rec, t in zip(out, trials, strict=True):
         if t.state == optuna.trial.TrialState.RUNNING and t.datetime_start:
             rec["started"] = t.datetime_start.isoformat(timespec="seconds")
     return out
@@ -705,7 +707,7 @@ def write_result(cfg: Mapping[str, Any], study: Any, out_dir: Path, command: str
     import optuna
 
     cpu, n = spent(study)
-    trials = trial_records(study)
+    trials = trial_records(study.get_trials(deepcopy=False))
     result: dict[str, Any] = {"name": cfg["name"], "task": cfg["task"],
                               "scenario": cfg["scenario"], "target": cfg.get("controller")
                               or cfg["train"], "budget": cfg["budget"],
