@@ -56,8 +56,8 @@ def test_within_budget_takes_the_trials_that_fit_in_order():
     timed = [*TRIALS[:2], {**TRIALS[2], "last_validation_cpu": 1.5}]
     w = tune.within_budget(timed, 8.0, finish_last=False)
     assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (3, 11.0, 2)
-    # and one whose last validation came at or after it is cut there
-    timed[2]["last_validation_cpu"] = 2.0
+    # and one whose last validation came after it is cut there
+    timed[2]["last_validation_cpu"] = 2.5
     w = tune.within_budget(timed, 8.0, finish_last=False)
     assert (w["trials"], w["cpu_seconds"], w["best"]["number"]) == (3, 8.0, 0)
     whole = tune.within_budget(TRIALS, 1e9, finish_last=False)
@@ -219,18 +219,23 @@ def test_the_budget_plot_draws_every_side_against_budget(budget_run, tmp_path):
 
 
 def test_the_search_plot_counts_trials_as_the_budget_does(budget_run, tmp_path):
-    """Each finished or pruned trial sits at the CPU-minutes its study had spent when it ended
-    (a failed one is not counted), and the plotted choice at any budget, on a trial's end or
-    inside one, is :func:`tune.within_budget`'s, for a controller's study and a learner's."""
+    """Each trial a budget pays for sits at the CPU-minutes its study had spent when it ended
+    (one a stop cut is not counted), and the plotted choice at any budget, on a trial's end or
+    inside one, is :func:`tune.within_budget`'s, for a controller's study and a learner's, with
+    and without the clock of the learner's last validation."""
     from smc_gym.agents.benchmark.plots import search_points
 
-    for finish_last in (True, False):
-        pts = search_points(TRIALS, finish_last)
-        assert pts["cpu_minutes"].tolist() == [4 / 60, 6 / 60, 11 / 60, 14 / 60]
-        assert np.isnan(pts["cost"][1]) and pts["pruned"].tolist() == [False, True, False, False]
-        assert pts["best"] == pytest.approx(np.exp([3.0, 3.0, 1.0, 0.5]))
-        for cpu in (3.0, 4.0, 5.0, 6.5, 10.0, 11.0, 12.0, 14.0, 20.0):
-            w = tune.within_budget(TRIALS, cpu, finish_last=finish_last)
+    timed = [{**t, "last_validation_cpu": 0.6 * t["cpu_seconds"]} for t in TRIALS]
+    cut = [{**TRIALS[0], "number": 9, "state": "FAIL", "interrupted": True, "cpu_seconds": 7.0}]
+    for trials, finish_last in ((TRIALS, True), (TRIALS, False), (timed + cut, False)):
+        pts = search_points(trials, finish_last)
+        # the failed trial 3 (0 CPU-s) is paid for: a point without a cost at 11
+        assert pts["cpu_minutes"].tolist() == [4 / 60, 6 / 60, 11 / 60, 11 / 60, 14 / 60]
+        assert np.isnan(pts["cost"][[1, 3]]).all()
+        assert pts["pruned"].tolist() == [False, True, False, False, False]
+        assert pts["best"] == pytest.approx(np.exp([3.0, 3.0, 1.0, 1.0, 0.5]))
+        for cpu in (3.0, 4.0, 5.0, 6.5, 7.5, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 20.0):
+            w = tune.within_budget(trials, cpu, finish_last=finish_last)
             at = pts["best_at"] < cpu / 60 - 1e-12 if finish_last else \
                 pts["best_at"] <= cpu / 60 + 1e-12
             plotted = pts["best"][at][-1] if at.any() else None

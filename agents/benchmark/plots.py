@@ -186,23 +186,29 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
 
 def search_points(trials: list[dict], finish_last: bool) -> dict[str, np.ndarray]:
     """A study's trials as the budget axis counts them (:func:`smc_gym.agents.learning.tune.
-    within_budget`): finished and pruned trials in order (a failed one is not counted), each at
-    ``cpu_minutes``, what its study had spent when it ended; ``cost`` the validation cost
-    (geometric mean) of a finished one, NaN for one with none; ``pruned`` which were pruned.
-    ``best`` is the choice at a budget as a step function of the budget, stepping at
-    ``best_at``: a controller's trial (``finish_last``) counts at any budget its start fits in
-    (the study finishes the trial the budget runs out in), a learner's only at budgets it ended
-    within (one the budget cuts is pruned)."""
-    kept = [t for t in sorted(trials, key=lambda t: t["number"])
-            if t["state"] in ("COMPLETE", "PRUNED")]
+    within_budget`): the trials a budget pays for in order (``tune.charged``: finished, pruned
+    and failed by themselves), each at ``cpu_minutes``, what its study had spent when it
+    ended; ``cost`` the validation cost (geometric mean) of a finished one, NaN for one with
+    none; ``pruned`` which were pruned. ``best`` is the choice at a budget as a step function
+    of the budget, stepping at ``best_at``: a controller's trial (``finish_last``) counts at
+    any budget its start fits in (the study finishes the trial the budget runs out in), a
+    learner's at budgets its last validation came within (``last_validation_cpu``; without
+    it, its end), since a budget that runs out before then cuts it (pruned)."""
+    from smc_gym.agents.learning.tune import charged
+
+    kept = [t for t in sorted(trials, key=lambda t: t["number"]) if charged(t["state"], t)]
     spent = np.array([float(t.get("cpu_seconds") or 0.0) for t in kept], dtype=float)
     end = np.cumsum(spent) / 60.0
+    start = end - spent / 60.0
     cost = np.array([np.exp(t["value"]) if t["state"] == "COMPLETE" and t["value"] is not None
                      else np.nan for t in kept], dtype=float)
     pruned = np.array([t["state"] == "PRUNED" for t in kept], dtype=bool)
     best = np.fmin.accumulate(np.where(np.isfinite(cost), cost, np.inf)) if kept else cost
+    last = np.array([start[i] + t["last_validation_cpu"] / 60.0
+                     if t.get("last_validation_cpu") is not None else end[i]
+                     for i, t in enumerate(kept)], dtype=float)
     return {"cpu_minutes": end, "cost": cost, "pruned": pruned, "best": best,
-            "best_at": end - spent / 60.0 if finish_last else end}
+            "best_at": start if finish_last else last}
 
 
 def plot_search(studies: list[dict], budgets: list[float], task: str, path: Path) -> None:

@@ -756,8 +756,7 @@ def within_budget(trials: Iterable[Mapping[str, Any]], cpu_seconds: float,
         # past what was left (_train_trial); a study that recorded no such clock is read by
         # the trial's whole CPU, which calls a trial cut that ended within its last save
         at = t.get("last_validation_cpu")
-        if not finish_last and (spent_cpu + at >= cpu_seconds if at is not None
-                                else spent_cpu + cpu > cpu_seconds):
+        if not finish_last and spent_cpu + (cpu if at is None else at) > cpu_seconds:
             spent_cpu = cpu_seconds  # cut by the budget: pruned
             break
         spent_cpu += cpu
