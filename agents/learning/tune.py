@@ -628,9 +628,15 @@ def _run(cfg: Mapping[str, Any], out_dir: Path, executor: Any, jobs: int, progre
                        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} " + unit +
                                   " [{elapsed}<{remaining}{postfix}]")
 
-            def tick(study: Any, _trial: Any) -> None:
+            # the best so far, kept from each finished trial (the study's best_value scans
+            # every trial in the journal)
+            best = [study.best_value if _has_best(study) else math.inf]
+
+            def tick(study: Any, trial: Any) -> None:
+                if trial.state.name == "COMPLETE" and trial.value is not None:
+                    best[0] = min(best[0], trial.value)
                 bar.n = done(study)
-                bar.set_postfix(best=f"{study.best_value:.4g}" if _has_best(study) else "-")
+                bar.set_postfix(best=f"{best[0]:.4g}" if math.isfinite(best[0]) else "-")
                 bar.refresh()
 
             job["callbacks"] = [tick, *callbacks]
