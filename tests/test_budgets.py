@@ -347,7 +347,7 @@ def test_status_tells_a_running_an_open_and_an_unstarted_study_apart(tmp_path):
     assert st["left_cpu_seconds"] == pytest.approx(3 * 12.0 - spent)
     text = budgets.format_status(st)
     assert f"running (process {by['smc']['process']})" in text
-    assert "trial 0 open" in text and "not started" in text
+    assert "trial 0 open, journal " in text and "not started" in text
     assert "plus the re-training of 2 choices still to make" in text
 
 

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -204,8 +205,6 @@ class SessionLog:
         self._write()
 
     def after_trial(self, _study: Any, trial: Any) -> None:
-        import time
-
         from smc_gym.agents.learning import tune
 
         if tune.charged(trial.state.name, trial.user_attrs):
@@ -223,8 +222,6 @@ class SessionLog:
         return self.sessions
 
     def _write(self) -> None:
-        import time
-
         from smc_gym.agents.core.io import atomic_write_text
 
         atomic_write_text(self.path, json.dumps(self.sessions, indent=1) + "\n")
@@ -397,6 +394,11 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
                                "levels": []}
         left += 0.0 if capped else max(top - spent, 0.0)
         rec["capped"] = capped
+        journal = Path(side["study"]) / "study.log"
+        # how long since anything wrote the journal: a study run by code without the lock
+        # shows it is alive only so
+        rec["journal_age_seconds"] = time.time() - journal.stat().st_mtime \
+            if journal.is_file() else None
         name = tcfg["name"]
         for minutes in b["cpu_minutes"]:
             level: dict[str, Any] = {"cpu_minutes": minutes, "trial": None}
@@ -435,6 +437,11 @@ def finished_run(run_dir: Path) -> bool:
     return (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file()
 
 
+def _age(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min" \
+        if seconds < 7200 else f"{seconds / 3600:.0f} h"
+
+
 def format_status(st: Mapping[str, Any]) -> str:
     """:func:`status` as the lines ``smc-gym benchmark CONFIG --status`` prints."""
     import math
@@ -446,7 +453,9 @@ def format_status(st: Mapping[str, Any]) -> str:
         if s["process"] is not None:
             state = f"running (process {s['process']})"
         elif s["open_trial"] is not None:
-            state = f"trial {s['open_trial']['number']} open"
+            age = s.get("journal_age_seconds")
+            state = f"trial {s['open_trial']['number']} open" + (
+                f", journal {_age(age)} old" if age is not None else "")
         elif s["trials"] == 0:
             state = "not started"
         else:
@@ -475,8 +484,9 @@ def format_status(st: Mapping[str, Any]) -> str:
     lines.append("a budget's cell: the choice's validation geometric-mean cost (#trial) and its "
                  "finished re-training runs; -: the study has not spent that budget yet")
     if open_:
-        lines.append("open trial: no process holds the study (a stop cut it, or code without "
-                     "the study lock runs it); a resumed study runs it again first")
+        lines.append("open trial: no process holds the study: a stop cut it (a resumed study "
+                     "runs it again first), or code without the study lock runs it (its "
+                     "journal is then recent)")
     more = f", plus the re-training of {st['undecided']} choices still to make" \
         if st["undecided"] else ""
     lines.append(f"left: about {st['left_cpu_seconds'] / 3600:.1f} CPU-hours of tuning and "
