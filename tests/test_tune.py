@@ -346,3 +346,24 @@ def test_a_study_is_read_while_another_process_runs_it(tmp_path):
     assert proc.returncode == 0, proc.stderr.read().decode()
     assert len(seen) >= 3 and seen == sorted(seen) and seen[-1] > seen[0]
     assert len(tune.read_trials(tmp_path / "t")) >= seen[-1]
+
+
+def test_a_lock_left_by_a_killed_process_names_no_running_one(tmp_path):
+    """The lock file names its holder with the time it started, so a killed holder's pid that
+    another process has since been given reads as not running."""
+    import os
+
+    d = tmp_path / "s"
+    with tune.exclusive(d):
+        text = (d / tune.LOCK_FILE).read_text()
+        assert tune.running_process(d) == os.getpid()
+    assert (d / tune.LOCK_FILE).read_text() == "" and tune.running_process(d) is None
+    pid, start = tune._holder(text)
+    assert pid == os.getpid()
+    if start is not None:  # a /proc to read: the same pid with another start is not it
+        (d / tune.LOCK_FILE).write_text(f"process {pid} started {int(start) + 1}\n")
+        assert tune.running_process(d) is None
+    (d / tune.LOCK_FILE).write_text(f"process {pid}\n")  # written before starts were kept
+    assert tune.running_process(d) == pid
+    (d / tune.LOCK_FILE).write_text("garbage\n")
+    assert tune.running_process(d) is None

@@ -577,13 +577,15 @@ def exclusive(out_dir: Path) -> Iterator[None]:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             fh.seek(0)
-            who = fh.read().strip() or "another process"
+            pid = _holder(fh.read())[0]
+            who = f"process {pid}" if pid is not None else "another process"
             raise ConfigError(f"study {str(out_dir)!r} is being run by {who}; wait for it to "
                               f"end or stop it, then run again") from None
         try:
             fh.seek(0)
             fh.truncate()
-            fh.write(f"process {os.getpid()}\n")
+            start = _start_ticks(os.getpid())
+            fh.write(f"process {os.getpid()}" + (f" started {start}" if start else "") + "\n")
             fh.flush()
             yield
         finally:
@@ -693,9 +695,8 @@ def running_process(out_dir: str | Path) -> int | None:
     from the lock file without taking the lock, which a starting run could then not get (the
     holder writes its pid there and clears it when it lets go)."""
     try:
-        text = (Path(out_dir) / LOCK_FILE).read_text().split()
-        pid = int(text[1]) if text[:1] == ["process"] else None
-    except (OSError, ValueError, IndexError):
+        pid, start = _holder((Path(out_dir) / LOCK_FILE).read_text())
+    except OSError:
         return None
     if pid is None:
         return None
@@ -704,8 +705,30 @@ def running_process(out_dir: str | Path) -> int | None:
     except ProcessLookupError:
         return None
     except PermissionError:  # alive, another user's
-        return pid
-    return pid
+        pass
+    # a killed holder's pid may since have been given to another process: its start differs
+    now = _start_ticks(pid)
+    return None if start and now and now != start else pid
+
+
+def _holder(text: str) -> tuple[int | None, str | None]:
+    """(pid, start) of a lock file's ``process <pid> [started <ticks>]`` line."""
+    words = text.split()
+    try:
+        pid = int(words[1]) if words[:1] == ["process"] else None
+    except (ValueError, IndexError):
+        return None, None
+    return pid, (words[3] if words[2:3] == ["started"] and len(words) > 3 else None)
+
+
+def _start_ticks(pid: int) -> str | None:
+    """When process ``pid`` started, in clock ticks since boot (``/proc/<pid>/stat``), or
+    None where there is no /proc."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[19]
+    except (OSError, IndexError):
+        return None
 
 
 def write_result(cfg: Mapping[str, Any], study: Any, out_dir: Path, command: str = ""
