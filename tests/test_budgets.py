@@ -125,11 +125,16 @@ def test_each_side_at_each_budget_is_an_entry_and_learners_meet_each_rival_at_th
                             ["sched@0.2min", "smc@0.2min"], ["sched@0.2min", "smc-c@0.2min"]]
     met = {(r["entry"], r["reference"]) for r in res["rivals"]}
     assert met == {tuple(p) for p in cfg["pairs"]}
+    studies = {s["label"]: s["study"] for s in cfg["budgets"]["sides"]}
     for lv in cfg["budget_levels"]:
         assert lv["entry"] is not None
         budget = 60 * lv["cpu_minutes"]
-        if lv["kind"] == "learner":  # a learner's last trial is cut at the budget
-            assert lv["spent_cpu_seconds"] <= budget + 1e-9
+        if lv["kind"] == "learner":
+            # a learner's last trial is cut at the budget, unless only what it did after its
+            # last validation (its saves) ran past it: then it finishes, as in that study
+            after = max(t["cpu_seconds"] - t.get("last_validation_cpu", t["cpu_seconds"])
+                        for t in tune.read_trials(studies[lv["side"]]) if "cpu_seconds" in t)
+            assert lv["spent_cpu_seconds"] <= budget + after + 1e-9
         assert lv["max_load"] > 0
     md = (budget_run[0] / "out" / "budget" / "results.md").read_text()
     assert "## Score against budget (contact)" in md
@@ -228,6 +233,10 @@ def test_the_search_plot_counts_trials_as_the_budget_does(budget_run, tmp_path):
     timed = [{**t, "last_validation_cpu": 0.6 * t["cpu_seconds"]} for t in TRIALS]
     cut = [{**TRIALS[0], "number": 9, "state": "FAIL", "interrupted": True, "cpu_seconds": 7.0}]
     for trials, finish_last in ((TRIALS, True), (TRIALS, False), (timed + cut, False)):
+        # a controller's trial counts at budgets past its start; a learner's at budgets that
+        # reach its end, or with its validation clock, past its last validation (the cut is
+        # clock >= left, as in _train_trial)
+        strict = finish_last or trials[0].get("last_validation_cpu") is not None
         pts = search_points(trials, finish_last)
         # the failed trial 3 (0 CPU-s) is paid for: a point without a cost at 11
         assert pts["cpu_minutes"].tolist() == [4 / 60, 6 / 60, 11 / 60, 11 / 60, 14 / 60]
@@ -236,7 +245,7 @@ def test_the_search_plot_counts_trials_as_the_budget_does(budget_run, tmp_path):
         assert pts["best"] == pytest.approx(np.exp([3.0, 3.0, 1.0, 1.0, 0.5]))
         for cpu in (3.0, 4.0, 5.0, 6.5, 7.5, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 20.0):
             w = tune.within_budget(trials, cpu, finish_last=finish_last)
-            at = pts["best_at"] < cpu / 60 - 1e-12 if finish_last else \
+            at = pts["best_at"] < cpu / 60 - 1e-12 if strict else \
                 pts["best_at"] <= cpu / 60 + 1e-12
             plotted = pts["best"][at][-1] if at.any() else None
             chosen = None if w["best"] is None else float(np.exp(w["best"]["value"]))
@@ -389,8 +398,10 @@ def test_the_session_log_keeps_a_killed_sessions_load_and_counts_paid_trials(tmp
     from smc_gym.agents.benchmark.budgets import SessionLog, max_load
 
     path = tmp_path / "sessions.json"
-    log = SessionLog(path, [_trial(0, "COMPLETE", 1.0, 1.0),
-                            {**_trial(1, "FAIL", None, 0.0), "interrupted": True}])
+    log = SessionLog(path)
+    log.after_trial(None, None)  # not started (another process held the study): nothing
+    log.start([_trial(0, "COMPLETE", 1.0, 1.0),
+               {**_trial(1, "FAIL", None, 0.0), "interrupted": True}])
     assert json.loads(path.read_text())[0]["trials_before"] == 1  # written as it starts
     paid = SimpleNamespace(state=optuna.trial.TrialState.PRUNED, user_attrs={})
     cut = SimpleNamespace(state=optuna.trial.TrialState.FAIL, user_attrs={"interrupted": True})
@@ -401,7 +412,9 @@ def test_the_session_log_keeps_a_killed_sessions_load_and_counts_paid_trials(tmp
     assert (rec["trials_before"], rec["trials_after"]) == (1, 2)
     assert max_load(rec) >= rec["load_before"][0] and max_load(rec) == rec["max_load"]
     # the next session appends its own; one that adds nothing leaves no record
-    again = SessionLog(path, [_trial(0, "COMPLETE", 1.0, 1.0), _trial(2, "PRUNED", None, 1.0)])
+    again = SessionLog(path)
+    again.start([_trial(0, "COMPLETE", 1.0, 1.0), _trial(2, "PRUNED", None, 1.0)])
+    assert len(json.loads(path.read_text())) == 2
     assert len(again.close()) == 1 and len(json.loads(path.read_text())) == 1
 
 
@@ -425,3 +438,43 @@ def test_a_win_that_a_larger_budget_loses_again_says_so(budget_run):
         r["score"]["verdict"] = "better"
     o = budget_outcome(rows, "sched", suite, levels, "smc")
     assert (o.kind, o.minutes, o.not_after, o.words()) == ("better", 0.1, (), "0.1 CPU-min")
+
+
+def test_a_session_a_stop_killed_ends_where_the_next_began():
+    from smc_gym.agents.benchmark.budgets import session_trials
+
+    # the first session was killed 40 s after its last write: it wrote 10, ran 12
+    sessions = [{"trials_before": 0, "trials_after": 10}, {"trials_before": 12,
+                                                            "trials_after": 20}]
+    assert session_trials(sessions) == [(0, 12), (12, 20)]
+    assert session_trials([]) == []
+
+
+def test_a_refused_study_adds_no_session_record(tmp_path):
+    from smc_gym.agents.benchmark.budgets import run_study, study_cells
+
+    cfg = resolve(yaml.safe_load(_bench(tmp_path).read_text()), tmp_path, tmp_path / "runs")
+    cell = next(c for c in study_cells(cfg) if c["side_kind"] == "controller")
+    run_study({**cell, "cpu_seconds": 0.5})
+    path = Path(cell["out_dir"]) / "sessions.json"
+    before = path.read_text()
+    with tune.exclusive(Path(cell["out_dir"])), pytest.raises(ConfigError, match="being run"):
+        run_study({**cell, "cpu_seconds": 1.0})
+    assert path.read_text() == before
+
+
+def test_the_report_reads_a_study_as_its_journal_says(budget_run):
+    """What the report's choices are read from (run_study's trials) holds every field that
+    within_budget reads: the same choice as the journal's own records at every budget."""
+    from smc_gym.agents.benchmark.budgets import run_study, study_cells
+
+    d, res = budget_run
+    cfg = res["config"]
+    for cell in study_cells(cfg):
+        mine = run_study(cell)["trials"]  # resumes a spent study: no new trial
+        full = tune.read_trials(cell["out_dir"])
+        for cpu in (1.0, 3.0, 6.0, 9.0, 12.0):
+            a, b = (tune.within_budget(x, cpu, finish_last=cell["side_kind"] == "controller")
+                    for x in (mine, full))
+            assert (a["trials"], a["cpu_seconds"]) == (b["trials"], b["cpu_seconds"])
+            assert (a["best"] or {}).get("number") == (b["best"] or {}).get("number")

@@ -367,3 +367,60 @@ def test_a_lock_left_by_a_killed_process_names_no_running_one(tmp_path):
     assert tune.running_process(d) == pid
     (d / tune.LOCK_FILE).write_text("garbage\n")
     assert tune.running_process(d) is None
+
+
+def test_a_ctrl_c_cut_grid_trial_runs_its_own_point_again(tmp_path, monkeypatch):
+    """A grid's re-run keeps the cut trial's grid point: the grid finishes, every point
+    scored once in full."""
+    grid = {**BASE, "sampler": "grid", "budget": {"cpu_seconds": 1000},
+            "space": {"C": {"choices": [100, 200]}}}
+    real = tune._controller_trial
+
+    def stopped(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(tune, "_controller_trial", stopped)
+    with pytest.raises(KeyboardInterrupt):
+        tune.run(tune.resolve(grid), tmp_path / "g", progress=False)
+    monkeypatch.setattr(tune, "_controller_trial", real)
+    res = tune.run(tune.resolve(grid), tmp_path / "g", progress=False)
+    done = [t for t in res["trials"] if t["state"] == "COMPLETE"]
+    assert sorted(t["params"]["C"] for t in done) == [100, 200]
+    assert res["spent"]["trials"] == 2
+
+
+def test_a_study_grows_back_to_the_budget_it_cut_a_trial_at(tmp_path):
+    """The refusal is against the budget a trial was cut at: a study shrunk and grown back
+    resumes; a trial that a stop interrupted binds nothing (it is run again)."""
+    import optuna
+
+    cfg = tune.resolve({**BASE, "budget": {"cpu_seconds": 20}})
+    study = tune.open_study(cfg, tmp_path / "g")
+    t = study.ask()
+    t.suggest_float("C", 50, 400, log=True)
+    t.set_user_attr("stopped_by_budget", True)
+    t.set_user_attr("cut_at_budget", 20.0)
+    study.tell(t, state=optuna.trial.TrialState.PRUNED)
+    tune.open_study(tune.resolve({**BASE, "budget": {"cpu_seconds": 10}}), tmp_path / "g")
+    tune.open_study(cfg, tmp_path / "g")  # back to 20: allowed
+    with pytest.raises(ConfigError, match="budget of 20 CPU-s, so it cannot grow to 30"):
+        tune.open_study(tune.resolve({**BASE, "budget": {"cpu_seconds": 30}}), tmp_path / "g")
+    other = tune.open_study(cfg, tmp_path / "h")
+    t = other.ask()
+    t.suggest_float("C", 50, 400, log=True)
+    t.set_user_attr("stopped_by_budget", True)
+    t.set_user_attr("interrupted", True)
+    other.tell(t, state=optuna.trial.TrialState.FAIL)
+    tune.open_study(tune.resolve({**BASE, "budget": {"cpu_seconds": 30}}), tmp_path / "h")
+
+
+def test_within_budget_cuts_as_the_trial_does_at_its_validation():
+    """``_train_trial`` cuts when its clock at a validation reaches what was left
+    (``clock >= left``); within_budget says the same, on the tie too."""
+    trials = [{"number": 0, "state": "COMPLETE", "value": 2.0, "cpu_seconds": 3.0,
+               "last_validation_cpu": 3.0},
+              {"number": 1, "state": "COMPLETE", "value": 1.0, "cpu_seconds": 4.5,
+               "last_validation_cpu": 4.0}]
+    assert tune.within_budget(trials, 7.0, finish_last=False)["best"]["number"] == 0  # 3 + 4
+    assert tune.within_budget(trials, 7.0 + 1e-9, finish_last=False)["best"]["number"] == 1
+    assert tune.paid(trials) == (7.5, 2)

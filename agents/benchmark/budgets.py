@@ -169,13 +169,18 @@ def run_study(cell: Mapping[str, Any]) -> dict[str, Any]:
     else:
         stamp.write_text(json.dumps({"code": code}) + "\n")
     tcfg = tune.load(cell["tune"], [f"budget.cpu_seconds={cell['cpu_seconds']}"])
-    log = SessionLog(out_dir / "sessions.json", tune.read_trials(out_dir) or [])
-    result = tune.run(tcfg, out_dir, progress=bool(cell.get("progress")),
-                      command=f"smc-gym benchmark (study {cell['tune']})",
-                      callbacks=[log.after_trial])
-    sessions = log.close()
+    log = SessionLog(out_dir / "sessions.json")
+    try:
+        # the session's record begins once this process holds the study
+        result = tune.run(tcfg, out_dir, progress=bool(cell.get("progress")),
+                          command=f"smc-gym benchmark (study {cell['tune']})",
+                          callbacks=[log.after_trial],
+                          on_start=lambda: log.start(tune.read_trials(out_dir) or []))
+    finally:
+        sessions = log.close()
+    # what within_budget and the plots read of a trial
     keep = ("number", "state", "value", "params", "cpu_seconds", "env_steps",
-            "stopped_by_budget")
+            "stopped_by_budget", "last_validation_cpu", "interrupted", "rerun_of")
     return {"trials": [{k: t[k] for k in keep if k in t} for t in result["trials"]],
             "spent": result["spent"], "name": tcfg["name"], "sessions": sessions}
 
@@ -186,18 +191,22 @@ class SessionLog:
     budget), in ``sessions.json``: one record a session, ``trials_before``/``trials_after``
     counted in :func:`tune.charged` trials as :func:`tune.within_budget` counts them, the
     1-minute load at its start, at its last update and the highest seen after any trial. The
-    record is written when the session starts and again after a trial at most once a minute,
-    so a session a stop kills keeps it."""
+    record is written when the session starts (:meth:`start`, once this process holds the
+    study) and again after a trial at most once a minute, so a session a stop kills keeps it;
+    its trials are then up to the next session's ``trials_before`` (:func:`session_trials`)."""
 
     #: wall-seconds between two writes of the record during a session
     EVERY = 60.0
 
-    def __init__(self, path: Path, trials: Sequence[Mapping[str, Any]]) -> None:
+    def __init__(self, path: Path) -> None:
+        self.path, self.sessions, self.rec = path, [], None
+
+    def start(self, trials: Sequence[Mapping[str, Any]]) -> None:
+        """Begin this session's record: ``trials`` the study's trials before it."""
         from smc_gym.agents.learning import tune
 
-        self.path = path
-        self.sessions = json.loads(path.read_text()) if path.is_file() else []
-        n = sum(tune.charged(t["state"], t) for t in trials)
+        self.sessions = json.loads(self.path.read_text()) if self.path.is_file() else []
+        n = tune.paid(trials)[1]
         load = list(os.getloadavg())
         self.rec = {"trials_before": n, "trials_after": n, "load_before": load,
                     "load_after": load, "max_load": load[0]}
@@ -207,6 +216,8 @@ class SessionLog:
     def after_trial(self, _study: Any, trial: Any) -> None:
         from smc_gym.agents.learning import tune
 
+        if self.rec is None:
+            return
         if tune.charged(trial.state.name, trial.user_attrs):
             self.rec["trials_after"] += 1
         load = list(os.getloadavg())
@@ -215,10 +226,14 @@ class SessionLog:
             self._write()
 
     def close(self) -> list[dict[str, Any]]:
-        """The sessions, this one dropped if it added no trial."""
+        """The sessions, this one dropped if it added no trial (nothing written if it never
+        started: another process held the study)."""
+        if self.rec is None:
+            return json.loads(self.path.read_text()) if self.path.is_file() else []
         if self.rec["trials_after"] == self.rec["trials_before"]:
             self.sessions.remove(self.rec)
         self._write()
+        self.rec = None
         return self.sessions
 
     def _write(self) -> None:
@@ -226,6 +241,14 @@ class SessionLog:
 
         atomic_write_text(self.path, json.dumps(self.sessions, indent=1) + "\n")
         self.written = time.monotonic()
+
+
+def session_trials(sessions: Sequence[Mapping[str, Any]]) -> list[tuple[int, int]]:
+    """Each session's trials as ``(first, end)`` in paid trials: from its ``trials_before`` to
+    the next session's (a session a stop killed wrote its last count up to a minute early), the
+    last one to its own ``trials_after``."""
+    return [(x["trials_before"], sessions[i + 1]["trials_before"] if i + 1 < len(sessions)
+             else x["trials_after"]) for i, x in enumerate(sessions)]
 
 
 def max_load(session: Mapping[str, Any]) -> float:
@@ -260,8 +283,9 @@ def expand(cfg: Mapping[str, Any], studies: Mapping[str, Mapping[str, Any]],
             w = tune.within_budget(study["trials"], 60.0 * minutes,
                                    finish_last=side["kind"] == "controller")
             # the sessions whose trials this budget took
-            used = [x for x in study.get("sessions", []) if x["trials_before"] < w["trials"]
-                    and x["trials_after"] > x["trials_before"]]
+            sessions = study.get("sessions", [])
+            used = [x for x, (first, end) in zip(sessions, session_trials(sessions), strict=True)
+                    if first < w["trials"] and end > first]
             rec.update(spent_cpu_seconds=w["cpu_seconds"], trials=w["trials"],
                        max_load=max((max_load(x) for x in used), default=None))
             best = w["best"]
@@ -377,14 +401,13 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
     sides, left, retrain_left = [], 0.0, {}
     for side in b["sides"]:
         trials = tune.read_trials(side["study"]) or []
-        done = [t for t in trials if tune.charged(t["state"], t)]
-        spent = float(sum(t.get("cpu_seconds", 0.0) for t in done))
+        spent, n_paid = tune.paid(trials)
         tcfg = tune.load(side["tune"])
         # a study its trial cap (or an exhausted grid) ended has decided every budget
-        capped = len(done) >= tune.max_trials(tcfg)
+        capped = n_paid >= tune.max_trials(tcfg)
         rec: dict[str, Any] = {"label": side["label"], "kind": side["kind"],
                                "spent_cpu_seconds": spent, "budget_cpu_seconds": top,
-                               "trials": len(done), "process": tune.running_process(
+                               "trials": n_paid, "process": tune.running_process(
                                    side["study"]),
                                # running, or queued to run again first
                                "open_trial": next(({"number": t["number"],

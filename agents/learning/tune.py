@@ -63,7 +63,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -350,6 +350,8 @@ def _train_trial(trial: Any, cfg: Mapping[str, Any], point: Mapping[str, Any],
         trial.set_user_attr("last_validation_cpu", clock)
         if clock >= left:
             trial.set_user_attr("stopped_by_budget", True)
+            # the budget it was cut at: a study may grow up to it (open_study)
+            trial.set_user_attr("cut_at_budget", float(cfg["budget"]["cpu_seconds"]))
             return True
         return trial.should_prune()
 
@@ -425,6 +427,15 @@ def _recover_interrupted(study: Any) -> int:
             and t.user_attrs.get("interrupted") and t.number not in queued and t.params]
     for t in todo:
         study.enqueue_trial(t.params, user_attrs={"rerun_of": t.number}, skip_if_exists=False)
+        # a grid's point is its grid id: the re-run takes the cut trial's, which Optuna's
+        # GridSampler reads after it (an enqueued trial has none of its own)
+        grid = {k: t.system_attrs[k] for k in ("grid_id", "search_space") if k in t.system_attrs}
+        if grid:
+            rerun = next(w for w in reversed(study.get_trials(
+                deepcopy=False, states=(optuna.trial.TrialState.WAITING,)))
+                if w.user_attrs.get("rerun_of") == t.number)
+            for k, v in grid.items():
+                study._storage.set_trial_system_attr(rerun._trial_id, k, v)
     return len(todo)
 
 
@@ -442,7 +453,7 @@ def open_study(cfg: Mapping[str, Any], out_dir: Path) -> Any:
     out_dir.mkdir(parents=True, exist_ok=True)
     config_path = out_dir / "config.yaml"
     new = json.loads(strict_json(cfg))
-    grown = False
+    old_budget = math.inf
     if config_path.is_file():
         # the budget may grow (a rerun with more resumes); anything else is another study
         old = yaml.safe_load(config_path.read_text())
@@ -450,23 +461,26 @@ def open_study(cfg: Mapping[str, Any], out_dir: Path) -> Any:
                 {k: v for k, v in new.items() if k != "budget"}:
             raise ConfigError(f"{str(out_dir)!r} holds a study of another config; remove it or "
                               f"choose another name")
-        grown = new["budget"].get("cpu_seconds", math.inf) > \
-            old["budget"].get("cpu_seconds", math.inf)
+        old_budget = old["budget"].get("cpu_seconds", math.inf)
     study = optuna.create_study(study_name=cfg["name"], storage=_storage(out_dir),
                                 direction="minimize", sampler=_sampler(cfg),
                                 # a grid is exhaustive: every point scored in full
                                 pruner=optuna.pruners.NopPruner() if cfg["sampler"] == "grid"
                                 else optuna.pruners.MedianPruner(n_startup_trials=5),
                                 load_if_exists=True)
-    cut = [t.number for t in study.get_trials(deepcopy=False)
-           if t.user_attrs.get("stopped_by_budget")] if grown else []
+    # a study of a budget larger than the one a trial was cut at would have run that trial on;
+    # its pruned record stays in the sampler's history, so the grown study would be no study
+    # of either budget (a trial a stop interrupted is run again: it binds nothing)
+    new_budget = new["budget"].get("cpu_seconds", math.inf)
+    cut = [(t.number, t.user_attrs.get("cut_at_budget", old_budget))
+           for t in study.get_trials(deepcopy=False)
+           if t.user_attrs.get("stopped_by_budget") and charged(t.state.name, t.user_attrs)]
+    cut = [(n, at) for n, at in cut if new_budget > at]
     if cut:
-        # a study of the larger budget would have run that trial on; its pruned record stays
-        # in the sampler's history, so the grown study would be no study of either budget
-        raise ConfigError(f"study {str(out_dir)!r} cut trial {cut[-1]} at the end of its "
-                          f"budget of {old['budget']['cpu_seconds']:g} CPU-s, so it cannot "
-                          f"grow to {new['budget']['cpu_seconds']:g}: start a new study (another "
-                          f"--out-dir or name), or keep its budget")
+        raise ConfigError(f"study {str(out_dir)!r} cut trial {cut[-1][0]} at the end of its "
+                          f"budget of {cut[-1][1]:g} CPU-s, so it cannot grow to "
+                          f"{new_budget:g}: start a new study (another --out-dir or name), or "
+                          f"keep its budget")
     atomic_write_text(config_path, yaml.safe_dump(new, sort_keys=False))
     return study
 
@@ -481,8 +495,20 @@ def charged(state: str, attrs: Mapping[str, Any]) -> bool:
 
 def spent(study: Any) -> tuple[float, int]:
     """(CPU-seconds, trials) of the study's :func:`charged` trials."""
-    done = [t for t in study.get_trials(deepcopy=False) if charged(t.state.name, t.user_attrs)]
-    return float(sum(t.user_attrs.get("cpu_seconds", 0.0) for t in done)), len(done)
+    return paid([{"state": t.state.name, **t.user_attrs} for t in study.get_trials(
+        deepcopy=False)])
+
+
+def paid(trials: Iterable[Mapping[str, Any]]) -> tuple[float, int]:
+    """(CPU-seconds, trials) of the :func:`charged` trial records, in order, added one at a
+    time: the one summation the study's stop, its running sum and :func:`within_budget` share
+    (``sum()`` of floats rounds otherwise from Python 3.12 on)."""
+    cpu, n = 0.0, 0
+    for t in trials:
+        if charged(t["state"], t):
+            cpu += float(t.get("cpu_seconds", 0.0))
+            n += 1
+    return cpu, n
 
 
 def _worker(job: Mapping[str, Any]) -> int:
@@ -520,7 +546,7 @@ def _worker(job: Mapping[str, Any]) -> int:
 
     def stop(study: Any, trial: Any) -> None:
         if tally is not None and charged(trial.state.name, trial.user_attrs):
-            tally[0] += trial.user_attrs.get("cpu_seconds", 0.0)
+            tally[0] += float(trial.user_attrs.get("cpu_seconds", 0.0))
             tally[1] += 1
         cpu, n = spent_now(study)
         if cpu >= budget["cpu_seconds"] or n >= cap:
@@ -542,16 +568,19 @@ def max_trials(cfg: Mapping[str, Any]) -> float:
 
 
 def run(cfg: Mapping[str, Any], out_dir: str | Path, executor: Any = None, jobs: int = 1,
-        progress: bool = True, command: str = "", callbacks: Sequence[Any] = ()
-        ) -> dict[str, Any]:
+        progress: bool = True, command: str = "", callbacks: Sequence[Any] = (),
+        on_start: Callable[[], None] | None = None) -> dict[str, Any]:
     """Run (or resume) the study of ``cfg`` in ``out_dir`` until its budget is spent; write
     ``result.json`` and ``best.yaml``; return the result. One process at a time runs a study
     (:func:`exclusive`). ``callbacks``: Optuna callbacks ``(study, trial)`` called after each
-    trial, in this process (one worker only)."""
+    trial, in this process (one worker only); ``on_start``: called once this process holds
+    the study, before any trial."""
     out_dir = Path(out_dir)
     if callbacks and jobs != 1 and executor is not None:
         raise ValueError("tune.run: callbacks run in this process, with one worker only")
     with exclusive(out_dir):
+        if on_start is not None:
+            on_start()
         return _run(cfg, out_dir, executor, jobs, progress, command, list(callbacks))
 
 
@@ -680,7 +709,10 @@ def read_trials(out_dir: str | Path) -> list[dict[str, Any]] | None:
     if not journal.is_file() or journal.stat().st_size == 0:
         return None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.load_study(study_name=None, storage=_storage(Path(out_dir)))
+    try:
+        study = optuna.load_study(study_name=None, storage=_storage(Path(out_dir)))
+    except ValueError:  # not one whole line yet: no study to read
+        return None
     # one read: a running study appends trials between two
     trials = study.get_trials(deepcopy=False)
     out = trial_records(trials)
@@ -785,7 +817,8 @@ def within_budget(trials: Iterable[Mapping[str, Any]], cpu_seconds: float,
         # past what was left (_train_trial); a study that recorded no such clock is read by
         # the trial's whole CPU, which calls a trial cut that ended within its last save
         at = t.get("last_validation_cpu")
-        if not finish_last and spent_cpu + (cpu if at is None else at) > cpu_seconds:
+        if not finish_last and (at >= cpu_seconds - spent_cpu if at is not None
+                                else spent_cpu + cpu > cpu_seconds):
             spent_cpu = cpu_seconds  # cut by the budget: pruned
             break
         spent_cpu += cpu
