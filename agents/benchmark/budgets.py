@@ -319,14 +319,19 @@ def _level_entry(side: Mapping[str, Any], tcfg: Mapping[str, Any], trial: Mappin
     best = tune.best_config(tcfg, trial["params"], float(trial.get("cpu_seconds", 0.0)))
     if side["kind"] == "controller":
         return {**best, "label": label}
-    # named by the trial: two budgets that chose the same trial share its run folders
-    best["name"] = f"{tcfg['name']}_t{trial['number']:04d}"
+    best["name"] = chosen_name(tcfg["name"], trial["number"])
     path = Path(side["study"]) / "chosen" / f"{best['name']}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     text = yaml.safe_dump(json.loads(json.dumps(best)), sort_keys=False)
     if not path.is_file() or path.read_text() != text:
         path.write_text(text)
     return {"train": str(path), "seeds": list(seeds), "label": label}
+
+
+def chosen_name(study_name: str, trial: int) -> str:
+    """The run name of a learner study's choice, named by its trial: two budgets that chose
+    the same trial share its run folders (``<runs-dir>/<name>/<seed>``)."""
+    return f"{study_name}_t{trial:04d}"
 
 
 def rivals_of(b: Mapping[str, Any]) -> list[str]:
@@ -394,6 +399,7 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
     re-training runs are finished. ``left_cpu_seconds`` estimates the work still to do: each
     study's unspent budget, and for each chosen learner trial its own CPU-seconds per
     unfinished re-training run (the choices still to be made add theirs)."""
+    from smc_gym.agents.benchmark.cells import finished_run
     from smc_gym.agents.learning import tune
 
     b = cfg["budgets"]
@@ -433,7 +439,7 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
                 if best is not None:
                     level.update(trial=best["number"], value=best["value"])
                     if side["kind"] == "learner":
-                        runs = [runs_dir / f"{name}_t{best['number']:04d}" / str(s)
+                        runs = [runs_dir / chosen_name(name, best["number"]) / str(s)
                                 for s in b["seeds"]]
                         finished = [r for r in runs if finished_run(r)]
                         level.update(runs=len(runs), runs_finished=len(finished))
@@ -452,12 +458,6 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
 def _decided(side: Mapping[str, Any], level: Mapping[str, Any]) -> bool:
     """Whether a :func:`status` side's study has spent ``level``'s budget (or ended)."""
     return side["capped"] or side["spent_cpu_seconds"] >= 60.0 * level["cpu_minutes"]
-
-
-def finished_run(run_dir: Path) -> bool:
-    """A re-training run the benchmark would reuse rather than train (its model and compute
-    record written; :func:`smc_gym.agents.benchmark.cells._train_cell`)."""
-    return (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file()
 
 
 def _age(seconds: float) -> str:

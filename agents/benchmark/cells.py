@@ -267,7 +267,7 @@ def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
     _torch_one_thread()
     cfg = train_config.load(cell["config"], cell["set"])
     run_dir = Path(cell["run_dir"])
-    if (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file():
+    if finished_run(run_dir):
         old = train_config.resolve(read_run_config(run_dir))
         if old != cfg:
             raise ConfigError(f"run folder {str(run_dir)!r} holds a run with another config; "
@@ -285,6 +285,12 @@ def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
                     progress=False)
     final_evaluation(cfg, run_dir, progress=False)
     return {"run_dir": str(run_dir), "reused": False, "compute": compute}
+
+
+def finished_run(run_dir: Path) -> bool:
+    """A run folder a train cell reuses rather than trains: its model and compute record
+    written (training and its final evaluation done)."""
+    return (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file()
 
 
 def trained_by_other_code(run_dir: Path) -> str:

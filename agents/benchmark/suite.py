@@ -42,6 +42,7 @@ from smc_gym.agents.benchmark.cells import (
     cell_key,
     claim_cells,
     eval_cells,
+    finished_run,
     run_cell,
     run_cells,
     train_cells,
@@ -263,12 +264,12 @@ def status(cfg: Mapping[str, Any], out_dir: str | Path) -> str:
         lines.append(budgets.format_status(budgets.status(cfg)))
     trains = train_cells(cfg)
     if trains:
-        done = sum(budgets.finished_run(Path(c["run_dir"])) for c in trains)
+        done = sum(finished_run(Path(c["run_dir"])) for c in trains)
         lines.append(f"training runs{' (other entries)' if cfg.get('budgets') else ''}: "
                      f"{done} of {len(trains)} finished")
     if (Path(out_dir) / "results.json").is_file():
         lines.append(f"last results: {Path(out_dir) / 'results.md'}")
-    if not cfg.get("budgets") and all(budgets.finished_run(Path(c["run_dir"]))
+    if not cfg.get("budgets") and all(finished_run(Path(c["run_dir"]))
                                       for c in trains):
         # the cells' versions hash the run folders' models: countable once they are trained
         store, cells = CellStore(Path(out_dir)), eval_cells(cfg)
