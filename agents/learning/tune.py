@@ -44,10 +44,10 @@ every trial. The study lives in a journal file (``study.log``): re-running the c
 it until the budget is spent, and each trial's sample depends only on the trials before it and
 its place (the sampler is re-seeded per trial), so a resumed study equals an uninterrupted one.
 A trial a stop (a kill, or Ctrl-C) cut short is run again first, with the same point (it is
-kept in the journal as failed and ``interrupted``, and not paid for). A study whose budget cut
-a learner's trial cannot grow its budget: a study of the larger one would have run that trial
-on. ``--jobs N`` runs N workers on the local pool or Ray sharing that journal; then trials
-overlap and the order of the history, hence the samples, depends on timing.
+kept in the journal as failed and ``interrupted``, and not paid for). A study may grow its
+budget up to the one at which it cut a learner's trial: a study of a larger one would have run
+that trial on. ``--jobs N`` runs N workers on the local pool or Ray sharing that journal; then
+trials overlap and the order of the history, hence the samples, depends on timing.
 
 The best point is written as something the other verbs take: ``best.yaml`` is a train config
 (learners; ``smc-gym train <dir>/best.yaml``) or a benchmark entry (controllers;
