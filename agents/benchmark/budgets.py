@@ -399,8 +399,8 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
     re-training runs are finished. ``left_cpu_seconds`` estimates the work still to do: each
     study's unspent budget, and for each chosen learner trial its own CPU-seconds per
     unfinished re-training run (the choices still to be made add theirs)."""
-    from smc_gym.agents.benchmark.cells import finished_run
     from smc_gym.agents.learning import tune
+    from smc_gym.agents.learning.train import finished_run
 
     b = cfg["budgets"]
     top, runs_dir = 60.0 * max(b["cpu_minutes"]), Path(b["runs_dir"])

@@ -262,7 +262,7 @@ def _eval_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
 def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
     from smc_gym.agents.learning import config as train_config
     from smc_gym.agents.learning.policy import read_run_config
-    from smc_gym.agents.learning.train import final_evaluation, train
+    from smc_gym.agents.learning.train import final_evaluation, finished_run, train
 
     _torch_one_thread()
     cfg = train_config.load(cell["config"], cell["set"])
@@ -285,12 +285,6 @@ def _train_cell(cell: Mapping[str, Any]) -> dict[str, Any]:
                     progress=False)
     final_evaluation(cfg, run_dir, progress=False)
     return {"run_dir": str(run_dir), "reused": False, "compute": compute}
-
-
-def finished_run(run_dir: Path) -> bool:
-    """A run folder a train cell reuses rather than trains: its model and compute record
-    written (training and its final evaluation done)."""
-    return (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file()
 
 
 def trained_by_other_code(run_dir: Path) -> str:

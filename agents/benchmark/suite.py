@@ -42,7 +42,6 @@ from smc_gym.agents.benchmark.cells import (
     cell_key,
     claim_cells,
     eval_cells,
-    finished_run,
     run_cell,
     run_cells,
     train_cells,
@@ -258,6 +257,7 @@ def status(cfg: Mapping[str, Any], out_dir: str | Path) -> str:
     anything: a budget axis's studies and choices (:func:`budgets.status`), the training runs
     it needs, and the evaluation cells already stored."""
     from smc_gym.agents.benchmark import budgets
+    from smc_gym.agents.learning.train import finished_run
 
     lines = []
     if cfg.get("budgets"):

@@ -77,6 +77,12 @@ def run_dir_for(cfg: dict[str, Any], root: str | Path = "runs") -> Path:
     return Path(root) / cfg["name"] / str(cfg["train"]["seed"])
 
 
+def finished_run(run_dir: Path) -> bool:
+    """A run folder that is done: its model and compute record written (training and its
+    final evaluation over). A benchmark's train cell reuses such a folder rather than train."""
+    return (run_dir / "compute.json").is_file() and (run_dir / "model.zip").is_file()
+
+
 # --- files ---------------------------------------------------------------------------------------
 
 def write_json(path: Path, data: Any) -> None:
