@@ -31,7 +31,8 @@ KINDS = {
              "test_pz_bilateral.py",
              "test_scheduled.py", "test_scenarios_sampling.py", "test_seeds.py", "test_stats.py",
              "test_train_configs.py", "test_vector_env.py"],
-    "training": ["test_residual.py", "test_sb3_vec.py", "test_team.py", "test_train.py"],
+    "training": ["test_lr_schedule.py", "test_residual.py", "test_sb3_vec.py", "test_team.py",
+                 "test_train.py"],
     # the red-team panels and the golden episodes run many full episodes: integration too
     "integration": ["test_bad_inputs.py", "test_benchmark.py", "test_bilateral_cli.py",
                     "test_bilateral_gaming.py", "test_budgets.py", "test_claims.py", "test_cli.py",

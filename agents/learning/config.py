@@ -39,6 +39,7 @@ from smc_gym.agents.core.seeds import (
     MAX_TRAIN_SEED,
     MAX_VALIDATION_EPISODES,
 )
+from smc_gym.agents.learning.lr_schedule import LR_SCHEDULES, check_lr_keys
 from smc_gym.config import ConfigError, parse_assignments, read_yaml
 from smc_gym.scenarios import check_training_env
 from smc_gym.tasks import TASK_SPECS
@@ -76,6 +77,9 @@ _RECURRENT_POLICY_KWARGS = {**_POLICY_KWARGS, "properties": {
     **_POLICY_KWARGS["properties"], "lstm_hidden_size": _pos_int, "n_lstm_layers": _pos_int,
     "shared_lstm": {"type": "boolean"}, "enable_critic_lstm": {"type": "boolean"}}}
 _lr = {"type": "number", "exclusiveMinimum": 0, "maximum": 1}
+#: a learning rate over the run (smc_gym.agents.learning.lr_schedule), for every algorithm
+_LR_SHAPE = {"lr_schedule": {"enum": list(LR_SCHEDULES)},
+             "lr_final_fraction": {"type": "number", "minimum": 0, "maximum": 1}}
 _action_noise = {"type": "number", "minimum": 0}
 _COMMON_ALGO = {
     "name": {"enum": list(ALGOS)},
@@ -89,8 +93,9 @@ _COMMON_ALGO = {
 #: algo block lists its keys in this order, so a run's config.yaml reads the same whichever
 #: layer (defaults, run config, --set) set a key.
 ALGO_KEYS: dict[str, dict[str, Any]] = {
-    "ppo": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "n_steps": _pos_int,
-            "batch_size": _pos_int, "n_epochs": _pos_int, "gamma": _unit, "gae_lambda": _unit,
+    "ppo": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, **_LR_SHAPE,
+            "n_steps": _pos_int, "batch_size": _pos_int, "n_epochs": _pos_int,
+            "gamma": _unit, "gae_lambda": _unit,
             "clip_range": {"type": "number", "exclusiveMinimum": 0},
             "ent_coef": {"type": "number", "minimum": 0},
             "vf_coef": {"type": "number", "minimum": 0},
@@ -98,26 +103,29 @@ ALGO_KEYS: dict[str, dict[str, Any]] = {
             "target_kl": {"type": ["number", "null"]}, "use_sde": {"type": "boolean"},
             "sde_sample_freq": _int, "normalize_advantage": {"type": "boolean"},
             "policy_kwargs": _POLICY_KWARGS},
-    "sac": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "buffer_size": _pos_int,
-            "learning_starts": _nonneg_int, "batch_size": _pos_int, "tau": _unit,
-            "train_freq": _pos_int, "gradient_steps": _int, "action_noise_std": _action_noise,
+    "sac": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, **_LR_SHAPE,
+            "buffer_size": _pos_int, "learning_starts": _nonneg_int, "batch_size": _pos_int,
+            "tau": _unit, "train_freq": _pos_int, "gradient_steps": _int,
+            "action_noise_std": _action_noise,
             "gamma": _unit,
             "ent_coef": {"oneOf": [{"type": "number", "exclusiveMinimum": 0},
                                    {"type": "string", "pattern": r"^auto(_[0-9.eE+-]+)?$"}]},
             "target_update_interval": _pos_int, "use_sde": {"type": "boolean"},
             "policy_kwargs": _POLICY_KWARGS},
-    "recurrent_ppo": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "n_steps": _pos_int,
-                      "batch_size": _pos_int, "n_epochs": _pos_int, "gamma": _unit,
-                      "gae_lambda": _unit, "clip_range": {"type": "number", "exclusiveMinimum": 0},
+    "recurrent_ppo": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, **_LR_SHAPE,
+                      "n_steps": _pos_int, "batch_size": _pos_int, "n_epochs": _pos_int,
+                      "gamma": _unit, "gae_lambda": _unit,
+                      "clip_range": {"type": "number", "exclusiveMinimum": 0},
                       "ent_coef": {"type": "number", "minimum": 0},
                       "vf_coef": {"type": "number", "minimum": 0},
                       "max_grad_norm": {"type": "number", "exclusiveMinimum": 0},
                       "target_kl": {"type": ["number", "null"]},
                       "normalize_advantage": {"type": "boolean"},
                       "policy_kwargs": _RECURRENT_POLICY_KWARGS},
-    "td3": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, "buffer_size": _pos_int,
-            "learning_starts": _nonneg_int, "batch_size": _pos_int, "tau": _unit,
-            "train_freq": _pos_int, "gradient_steps": _int, "action_noise_std": _action_noise,
+    "td3": {"name": _COMMON_ALGO["name"], "learning_rate": _lr, **_LR_SHAPE,
+            "buffer_size": _pos_int, "learning_starts": _nonneg_int, "batch_size": _pos_int,
+            "tau": _unit, "train_freq": _pos_int, "gradient_steps": _int,
+            "action_noise_std": _action_noise,
             "gamma": _unit, "policy_delay": _pos_int,
             "target_policy_noise": {"type": "number", "minimum": 0},
             "target_noise_clip": {"type": "number", "minimum": 0},
@@ -325,6 +333,7 @@ def resolve(raw: Mapping[str, Any], defaults: str | Path | None = None) -> dict[
         algo["policy_kwargs"] = _ordered(algo["policy_kwargs"], _POLICY_KWARGS["properties"])
     _validate({"algo": algo}, {"properties": {"algo": {
         "type": "object", "additionalProperties": False, "properties": ALGO_KEYS[name]}}})
+    check_lr_keys(algo)
     spec = TASK_SPECS[cfg["task"]]
     cfg["scenario"] = cfg["scenario"] or spec.default_scenario
     for sc in [cfg["scenario"], *cfg["eval"]["final_scenarios"]]:

@@ -50,7 +50,9 @@ from smc_gym.agents.core.seeds import (
 )
 from smc_gym.agents.core.selection import mean_log_cost
 from smc_gym.agents.core.stats import summarize
+from smc_gym.agents.learning import lr_schedule
 from smc_gym.agents.learning.config import ON_POLICY
+from smc_gym.agents.learning.lr_schedule import LR_KEYS
 from smc_gym.agents.learning.policy import (
     BEST_MODEL,
     BEST_NORM,
@@ -211,6 +213,11 @@ def make_model(cfg: dict[str, Any], env: Any, tb_dir: Path | None):
 
     a = dict(cfg["algo"])
     cls = algo_class(a.pop("name"))
+    for key in LR_KEYS:
+        a.pop(key, None)
+    if "learning_rate" in a:
+        a["learning_rate"] = lr_schedule.learning_rate(cfg["algo"],
+                                                       cfg["train"]["total_timesteps"])
     a["policy_kwargs"] = _policy_kwargs(a.get("policy_kwargs"))
     std = a.pop("action_noise_std", None)
     if std:
@@ -256,8 +263,10 @@ def zero_final_layer(model: Any) -> None:
 
 
 def _load_model(cfg: dict[str, Any], path: Path, env: Any, tb_dir: Path | None):
-    return algo_class(cfg["algo"]["name"]).load(
+    model = algo_class(cfg["algo"]["name"]).load(
         path, env=env, device="cpu", tensorboard_log=str(tb_dir) if tb_dir else None)
+    lr_schedule.install(model, cfg["algo"], cfg["train"]["total_timesteps"])
+    return model
 
 
 def _chunk(cfg: dict[str, Any]) -> int:
@@ -439,8 +448,14 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     with _Interrupt() as stop:
         while model.num_timesteps < total and not stopped:
             before = model.num_timesteps
+            # SB3 sees each chunk as a whole run; the schedule needs the run's step count
+            lr_schedule.set_chunk_end(model, min(before + chunk, total))
             model.learn(total_timesteps=min(chunk, total - before), reset_num_timesteps=False,
                         progress_bar=False)
+            # SB3 dumps its log before it trains and starts a new logger per learn call: the
+            # chunk's training diagnostics (losses, approx_kl, learning rate) reach
+            # tensorboard only if dumped here
+            model.logger.dump(step=model.num_timesteps)
             state["steps"] = int(model.num_timesteps)
             if bar is not None:
                 bar.update(model.num_timesteps - before)

@@ -1,0 +1,193 @@
+"""Does a learning-rate schedule or a KL stop steady a long PPO run? Validation curves per variant.
+
+    python -m scripts.lr_stability [--steps 4000000] [--seeds 11 12] [--runs-dir runs/stability]
+                                   [--out docs/results/lr_stability]
+
+Trained 8x longer than its tuning trials (4M steps), the tuned bilateral gain-scheduled hybrid
+(``configs/train/bilateral_scheduled_ppo_tuned.yaml``) found its best validation cost early and
+then wandered. This script trains that config for ``--steps`` on each training seed in three
+variants that differ in one key each:
+
+- ``constant``: the config as it is (its tuned learning rate throughout);
+- ``linear``: ``algo.lr_schedule=linear``, the same rate falling to 0 at the last step;
+- ``target-kl``: ``algo.target_kl=0.002``, PPO's epochs stopped once the approximate KL
+  divergence from the rollout's policy passes 1.5 x 0.002 (about 5x what the first updates
+  reach, 4e-4, so it binds only on large steps).
+
+It reads each run's validation costs (``progress.csv``: the geometric mean over the 32
+validation episodes, every 50k steps) and writes ``<out>.json`` and ``<out>.png``: per variant
+and seed, the best cost and its step, the last cost, and the worst cost after the first half of
+the run (how far it wanders once it has had time to learn), beside the validation cost of the SMC
+(the hybrid's own step 0) and of the SMC re-tuned for the same training distribution
+(``configs/benchmark/bilateral_tuned.yaml``'s ``smc-tuned-randomized``) on the same seeds.
+
+Runs already finished under the same code are reused (``finished_run``), so a stopped study
+resumes; a run cut short is trained again from its start.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from smc_gym.agents.core.io import atomic_write_bytes, atomic_write_text, strict_json, versions
+from smc_gym.agents.core.rollout import evaluate_batched
+from smc_gym.agents.core.seeds import validation_seeds
+from smc_gym.agents.core.stats import mean_log_cost
+from smc_gym.agents.learning import config as train_config
+from smc_gym.agents.learning.policy import learning_code_version
+from smc_gym.agents.learning.train import finished_run, train
+from smc_gym.config import parse_assignments
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "configs" / "train" / "bilateral_scheduled_ppo_tuned.yaml"
+RIVALS = ROOT / "configs" / "benchmark" / "bilateral_tuned.yaml"
+#: one key changed per variant
+VARIANTS: dict[str, list[str]] = {
+    "constant": [],
+    "linear": ["algo.lr_schedule=linear"],
+    "target-kl": ["algo.target_kl=0.002"],
+}
+
+
+def _tuned_smc() -> dict[str, Any]:
+    """The re-tuned SMC's gains, as the benchmark config names them."""
+    raw = yaml.safe_load(RIVALS.read_text())
+    (entry,) = [e for e in raw["entries"] if e.get("label") == "smc-tuned-randomized"]
+    return {k.removeprefix("controller."): v for k, v in parse_assignments(entry["set"]).items()}
+
+
+def _curve(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    steps, costs = [], []
+    with open(run_dir / "progress.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            if row["val_cost_geomean"]:
+                steps.append(int(row["steps"]))
+                costs.append(float(row["val_cost_geomean"]))
+    return np.array(steps), np.array(costs)
+
+
+def _tb_scalars(run_dir: Path, tag: str) -> list[float] | None:
+    """A scalar's values over the run from its tensorboard logs (None without tensorboard)."""
+    try:
+        from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    except ImportError:
+        return None
+    points = []
+    for f in sorted((run_dir / "tb").rglob("events.out.tfevents.*")):
+        acc = EventAccumulator(str(f))
+        acc.Reload()
+        if tag in acc.Tags()["scalars"]:
+            points += [(e.step, e.value) for e in acc.Scalars(tag)]
+    return [v for _, v in sorted(points)]
+
+
+def _updates(run_dir: Path) -> dict[str, Any]:
+    """How hard the trust region bound: PPO's epochs per update, and its approximate KL."""
+    import zipfile
+
+    with zipfile.ZipFile(run_dir / "model.zip") as z:  # SB3's saved attributes
+        data = json.loads(z.read("data"))
+    rollouts = data["num_timesteps"] / (data["n_steps"] * data["n_envs"])
+    out = {"epochs_per_update_mean": data["_n_updates"] / rollouts, "n_epochs": data["n_epochs"]}
+    kl = _tb_scalars(run_dir, "train/approx_kl")
+    if kl:
+        out.update(approx_kl_median=float(np.median(kl)), approx_kl_max=float(np.max(kl)))
+    return out
+
+
+def summary(steps: np.ndarray, costs: np.ndarray, total: int) -> dict[str, Any]:
+    """Best, last, and the worst once half the run is done."""
+    i = int(np.argmin(costs))
+    late = costs[steps >= total / 2]
+    return {"best": float(costs[i]), "best_steps": int(steps[i]), "last": float(costs[-1]),
+            "worst_late": float(late.max()) if late.size else None,
+            "validations": int(costs.size)}
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=4_000_000)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[11, 12])
+    ap.add_argument("--runs-dir", default="runs/stability")
+    ap.add_argument("--out", default="docs/results/lr_stability")
+    args = ap.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)
+    code = learning_code_version("bilateral")
+    runs: dict[str, dict[int, dict[str, Any]]] = {}
+    for variant, sets in VARIANTS.items():
+        for seed in args.seeds:
+            cfg = train_config.load(CONFIG, [f"train.total_timesteps={args.steps}",
+                                             f"train.seed={seed}",
+                                             f"name=bilateral_sched_{variant}", *sets])
+            run_dir = Path(args.runs_dir) / cfg["name"] / str(seed)
+            if not (finished_run(run_dir) and json.loads(
+                    (run_dir / "versions.json").read_text()).get("code") == code):
+                train(cfg, run_dir, command=f"python -m scripts.lr_stability ({variant})",
+                      force=True)
+            steps, costs = _curve(run_dir)
+            compute = json.loads((run_dir / "compute.json").read_text())
+            runs.setdefault(variant, {})[seed] = {
+                **summary(steps, costs, args.steps), "cpu_seconds": compute["cpu_seconds"],
+                **_updates(run_dir),
+                "curve": {"steps": steps.tolist(), "cost": costs.tolist()}}
+    seeds = validation_seeds(cfg["eval"]["validation_episodes"])
+    refs = {}
+    for label, over in (("smc", None), ("smc-tuned-randomized", _tuned_smc())):
+        ms = evaluate_batched("bilateral", "smc", cfg["scenario"], seeds,
+                              controller_overrides=over)
+        refs[label] = float(np.exp(mean_log_cost(m["cost"] for m in ms)))
+    out = {"config": str(CONFIG.relative_to(ROOT)), "steps": args.steps, "seeds": args.seeds,
+           "variants": {v: VARIANTS[v] for v in VARIANTS}, "references": refs, "runs": runs,
+           "command": "python -m scripts.lr_stability " + " ".join(argv or []),
+           "versions": versions(), "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    path = Path(args.out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path.with_suffix(".json"), strict_json(out, indent=1) + "\n")
+    _plot(out, path.with_suffix(".png"))
+    print(f"{'variant':10s} {'seed':>4s} {'best':>7s} {'at':>9s} {'last':>7s} "
+          f"{'worst 2nd half':>14s} {'CPU-s':>6s} {'median KL':>9s} {'epochs':>6s}")
+    for variant, by_seed in runs.items():
+        for seed, r in by_seed.items():
+            print(f"{variant:10s} {seed:4d} {r['best']:7.3f} {r['best_steps']:9d} "
+                  f"{r['last']:7.3f} {r['worst_late']:14.3f} {r['cpu_seconds']:6.0f} "
+                  f"{r.get('approx_kl_median', float('nan')):9.2g} "
+                  f"{r.get('epochs_per_update_mean', float('nan')):6.2f}")
+    print("  ".join(f"{k}: {v:.3f}" for k, v in refs.items()))
+
+
+def _plot(out: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(out["runs"]), figsize=(4 * len(out["runs"]), 3.4),
+                             sharey=True, layout="constrained")
+    for ax, (variant, by_seed) in zip(np.atleast_1d(axes), out["runs"].items()):
+        for seed, r in by_seed.items():
+            ax.plot(np.array(r["curve"]["steps"]) / 1e6, r["curve"]["cost"], lw=1,
+                    label=f"seed {seed}")
+        for (label, cost), ls in zip(out["references"].items(), ("--", ":")):
+            ax.axhline(cost, color="k", ls=ls, lw=1, label=label)
+        ax.set_title(variant)
+        ax.set_xlabel("env steps (M)")
+        ax.set_yscale("log")
+    np.atleast_1d(axes)[0].set_ylabel("validation cost (geometric mean, 32 episodes)")
+    np.atleast_1d(axes)[-1].legend(fontsize=7)
+    fig.suptitle("bilateral gain-scheduled hybrid, trained 8x its tuning trials", fontsize=10)
+    atomic_write_bytes(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
