@@ -42,6 +42,42 @@ def test_every_relative_link_in_the_docs_resolves() -> None:
     assert not broken, "links to files that are not in the repository: " + "; ".join(broken)
 
 
+def heading_anchors(text: str) -> set[str]:
+    """The anchors GitHub gives a markdown file's headings (lower case, punctuation dropped,
+    spaces to hyphens, ``-1``, ``-2`` for repeats), and its explicit ``<a id>`` anchors."""
+    out: set[str] = set()
+    seen: dict[str, int] = {}
+    for line in _FENCE.sub("", text).splitlines():
+        m = re.match(r"#{1,6}\s+(.*?)\s*#*\s*$", line)
+        if not m:
+            continue
+        slug = re.sub(r"[^\w\- ]", "", m.group(1).strip().lower()).replace(" ", "-")
+        n = seen.get(slug, 0)
+        seen[slug] = n + 1
+        out.add(slug if n == 0 else f"{slug}-{n}")
+    return out | set(re.findall(r'<a\s+(?:id|name)="([^"]+)"', text))
+
+
+def test_heading_anchors_follow_github() -> None:
+    text = "# Piezo (Sec. 3.2, Figs. 4-5)\n## The run\n## The run\n```\n# not a heading\n```"
+    assert heading_anchors(text) == {"piezo-sec-32-figs-4-5", "the-run", "the-run-1"}
+
+
+def test_every_anchor_in_the_docs_names_a_heading() -> None:
+    broken = []
+    for md in _tracked_markdown():
+        text = _CODE.sub("", _FENCE.sub("", md.read_text()))
+        for m in _LINK.finditer(text):
+            target, sep, anchor = m.group(1).partition("#")
+            if not sep or re.match(r"[a-z][a-z0-9+.-]*:", target):
+                continue
+            page = md.parent / target if target else md
+            if page.suffix == ".md" and page.exists() and \
+                    anchor not in heading_anchors(page.read_text()):
+                broken.append(f"{md.relative_to(REPO)} -> {m.group(1)}")
+    assert not broken, "links to headings that do not exist: " + "; ".join(broken)
+
+
 def test_a_published_report_links_its_own_copied_plots(tmp_path):
     from scripts.publish_results import publish
 
