@@ -478,3 +478,17 @@ def test_the_report_reads_a_study_as_its_journal_says(budget_run):
                     for x in (mine, full))
             assert (a["trials"], a["cpu_seconds"]) == (b["trials"], b["cpu_seconds"])
             assert (a["best"] or {}).get("number") == (b["best"] or {}).get("number")
+
+
+def test_a_choice_still_to_make_is_guessed_from_the_sides_whole_trials():
+    from smc_gym.agents.benchmark.budgets import retrain_guess
+
+    trials = [{"state": "COMPLETE", "cpu_seconds": 100.0},
+              {"state": "COMPLETE", "cpu_seconds": 300.0},
+              {"state": "COMPLETE", "cpu_seconds": 200.0},
+              # stopped early: they would make a re-training run look cheap
+              {"state": "PRUNED", "cpu_seconds": 5.0},
+              {"state": "COMPLETE", "cpu_seconds": 7.0, "stopped_by_budget": True},
+              {"state": "RUNNING"}]
+    assert retrain_guess(trials) == 200.0
+    assert retrain_guess(trials[3:]) is None and retrain_guess([]) is None

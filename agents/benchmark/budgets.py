@@ -40,7 +40,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -397,14 +397,15 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
     its study's CPU-seconds and trials, whether a process holds it, and per budget the choice
     so far (a budget larger than what the study has spent has none yet) with how many of its
     re-training runs are finished. ``left_cpu_seconds`` estimates the work still to do: each
-    study's unspent budget, and for each chosen learner trial its own CPU-seconds per
-    unfinished re-training run (the choices still to be made add theirs)."""
+    study's unspent budget, for each chosen learner trial its own CPU-seconds per unfinished
+    re-training run, and for each choice still to be made its side's :func:`retrain_guess`
+    per run (``guessed`` counts those; ``undecided`` those of sides with no trial to go by)."""
     from smc_gym.agents.learning import tune
     from smc_gym.agents.learning.train import finished_run
 
     b = cfg["budgets"]
     top, runs_dir = 60.0 * max(b["cpu_minutes"]), Path(b["runs_dir"])
-    sides, left, retrain_left = [], 0.0, {}
+    sides, left, retrain_left, guessed, undecided = [], 0.0, {}, 0, 0
     for side in b["sides"]:
         trials = tune.read_trials(side["study"]) or []
         spent, n_paid = tune.paid(trials)
@@ -447,12 +448,30 @@ def status(cfg: Mapping[str, Any]) -> dict[str, Any]:
                             if r not in finished:
                                 retrain_left[r] = float(best.get("cpu_seconds", 0.0))
             rec["levels"].append(level)
+            if side["kind"] == "learner" and level["trial"] is None \
+                    and not _decided(rec, level):
+                guess = retrain_guess(trials)
+                if guess is None:
+                    undecided += 1
+                else:
+                    guessed += 1
+                    left += guess * len(b["seeds"])
         sides.append(rec)
     return {"name": cfg["name"], "cpu_minutes": list(b["cpu_minutes"]),
             "seeds": list(b["seeds"]), "sides": sides,
             "left_cpu_seconds": left + sum(retrain_left.values()),
-            "undecided": sum(lv["trial"] is None and not _decided(s, lv)
-                             and s["kind"] == "learner" for s in sides for lv in s["levels"])}
+            "guessed": guessed, "undecided": undecided}
+
+
+def retrain_guess(trials: Iterable[Mapping[str, Any]]) -> float | None:
+    """What one re-training run of a choice not yet made may cost: the median CPU-seconds of
+    the side's trials that ran to their end (neither pruned nor cut by the budget, which
+    stopped early), or None before the first has."""
+    import statistics
+
+    whole = [t["cpu_seconds"] for t in trials if t["state"] == "COMPLETE"
+             and not t.get("stopped_by_budget") and "cpu_seconds" in t]
+    return float(statistics.median(whole)) if whole else None
 
 
 def _decided(side: Mapping[str, Any], level: Mapping[str, Any]) -> bool:
@@ -510,8 +529,12 @@ def format_status(st: Mapping[str, Any]) -> str:
         lines.append("open trial: no process holds the study: a stop cut it (a resumed study "
                      "runs it again first), or code without the study lock runs it (its "
                      "journal is then recent)")
-    more = f", plus the re-training of {st['undecided']} choices still to make" \
-        if st["undecided"] else ""
+    def choices(n: int) -> str:
+        return f"{n} choice{'s' if n != 1 else ''} still to make"
+
+    guessed = f" ({choices(st['guessed'])} at its side's median whole trial per run)" \
+        if st.get("guessed") else ""
+    more = f", plus the re-training of {choices(st['undecided'])}" if st["undecided"] else ""
     lines.append(f"left: about {st['left_cpu_seconds'] / 3600:.1f} CPU-hours of tuning and "
-                 f"re-training{more}, and the evaluation")
+                 f"re-training{guessed}{more}, and the evaluation")
     return "\n".join(lines)
