@@ -167,3 +167,29 @@ def test_an_off_policy_run_trains_at_the_rates_of_one_learn_call(tmp_path, monke
     np.testing.assert_allclose(rates, want, rtol=1e-12)
     assert len(want) > 2 * 4096 // (8 * train_mod.OFF_POLICY_CHUNK)  # several per chunk
     assert want[-1] < 0.01 * want[0]
+
+
+def test_a_saved_model_holds_no_smc_gym_object(tmp_path, one_thread):
+    """Plain SB3 loads a scheduled run's models without smc_gym: the file keeps the rate the
+    schedule reached as a constant, and a resumed run gets its schedule back from the config."""
+    import base64
+    import json
+    import zipfile
+
+    from stable_baselines3 import PPO
+
+    cfg = train_config.load(CONFIGS / "contact_ppo.yaml", SMOKE + ["algo.lr_schedule=linear"])
+    run = tmp_path / "run"
+    train_mod.train(cfg, run, progress=False)
+    for name in ("model.zip", "best_model.zip", "checkpoint/model.zip"):
+        with zipfile.ZipFile(run / name) as z:
+            data = json.loads(z.read("data"))
+        assert isinstance(data["learning_rate"], float), name
+        pickled = base64.b64decode(data["lr_schedule"][":serialized:"])
+        assert b"smc_gym" not in pickled and b"RunSchedule" not in pickled, name
+    assert json.loads(zipfile.ZipFile(run / "model.zip").read("data"))["learning_rate"] == 0.0
+    assert PPO.load(run / "model.zip", device="cpu").learning_rate == 0.0
+    env, _ = train_mod.make_train_env(cfg)
+    back = train_mod._load_model(cfg, run / "checkpoint" / "model.zip", env, None)
+    assert isinstance(back.learning_rate, RunSchedule) and back.learning_rate.total == 2048
+    env.close()

@@ -20,7 +20,8 @@ each update sees is the one a single ``learn(total_timesteps)`` would give it
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,7 +38,8 @@ class RunSchedule:
     """The learning rate at each update, as a fraction of the run's ``total`` env steps.
 
     ``chunk_end``: ``num_timesteps`` at the end of the current ``learn`` call (SB3's ``T``);
-    the runner sets it before each call. Picklable (it is saved with the model)."""
+    the runner sets it before each call. A saved model holds the rate it reached instead
+    (:func:`saved_plain`)."""
 
     initial: float
     kind: str
@@ -93,6 +95,23 @@ def install(model: Any, algo: Mapping[str, Any], total: int) -> None:
         return
     model.learning_rate = learning_rate(algo, total)
     model._setup_lr_schedule()
+
+
+@contextmanager
+def saved_plain(model: Any) -> Iterator[None]:
+    """While a model is saved: its learning rate the constant it has reached, so the file
+    holds no :class:`RunSchedule` and loads without smc_gym (SB3 pickles ``learning_rate`` and
+    ``lr_schedule``). A resumed run gets the schedule back from its config (:func:`install`)."""
+    if not isinstance(model.learning_rate, RunSchedule):
+        yield
+        return
+    kept = model.learning_rate, model.lr_schedule
+    model.learning_rate = float(model.lr_schedule(model._current_progress_remaining))
+    model._setup_lr_schedule()
+    try:
+        yield
+    finally:
+        model.learning_rate, model.lr_schedule = kept
 
 
 def set_chunk_end(model: Any, end: int) -> None:

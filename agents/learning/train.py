@@ -92,8 +92,10 @@ def write_json(path: Path, data: Any) -> None:
 
 
 def _save_model(model: Any, path: Path) -> None:
-    # the temporary name has a suffix, so SB3 does not append ".zip" to it
-    atomic_write_bytes(path, lambda tmp: model.save(tmp))
+    # the temporary name has a suffix, so SB3 does not append ".zip" to it; the file holds
+    # SB3's own objects only, so plain SB3 loads it without smc_gym
+    with lr_schedule.saved_plain(model):
+        atomic_write_bytes(path, lambda tmp: model.save(tmp))
 
 
 def _save_norm(env: Any, path: Path) -> None:
