@@ -45,6 +45,7 @@ def publish(result_dir: Path, to: Path) -> Path:
         for p in plots:
             shutil.copy2(p, dest / p.name)
     _copy_studies(result_dir, dest)
+    _budgets_plot(result_dir, dest)
     text = re.sub(r"\]\(plots/", f"]({name}/", report.read_text())
     drawn = _search_plot(result_dir, dest)
     if drawn and f"]({name}/{drawn})" not in text:
@@ -53,6 +54,27 @@ def publish(result_dir: Path, to: Path) -> Path:
     out = to / f"{name}.md"
     out.write_text(text)
     return out
+
+
+def _budgets_plot(result_dir: Path, dest: Path) -> None:
+    """A budget axis's ``budgets_<task>.png`` drawn again from its ``results.json`` with this
+    checkout's plotting, over the copy: a benchmark that ran for days in a frozen checkout
+    is published with today's figure (the numbers are the report's)."""
+    results = result_dir / "results.json"
+    if not results.is_file():
+        return
+    res = json.loads(results.read_text())
+    cfg = res.get("config", {})
+    if not cfg.get("budgets") or "rows" not in res:
+        return
+    from smc_gym.agents.benchmark.suite import draw
+
+    task = cfg["budgets"]["sides"][0]["task"]
+    dest.mkdir(parents=True, exist_ok=True)
+    draw({"plot": "budgets", "rows": res["rows"], "rivals": res["rivals"],
+          "levels": cfg.get("budget_levels", []), "task": task,
+          "reference": cfg.get("reference", "the reference"),
+          "path": str(dest / f"budgets_{task}.png")})
 
 
 def _search_plot(result_dir: Path, dest: Path) -> str | None:

@@ -492,3 +492,32 @@ def test_a_choice_still_to_make_is_guessed_from_the_sides_whole_trials():
               {"state": "RUNNING"}]
     assert retrain_guess(trials) == 200.0
     assert retrain_guess(trials[3:]) is None and retrain_guess([]) is None
+
+
+def test_publishing_draws_the_budget_figure_again_from_the_results(budget_run, tmp_path):
+    """A report from a frozen checkout (here one run with --no-plots) is published with this
+    checkout's figure, drawn from its results.json, and links it."""
+    from scripts.publish_results import publish
+
+    d, _ = budget_run
+    assert not (d / "out" / "budget" / "plots" / "budgets_contact.png").exists()
+    publish(d / "out" / "budget", tmp_path / "docs")
+    assert (tmp_path / "docs" / "budget" / "budgets_contact.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_narrow_log_axis_still_reads():
+    """Scores within a factor of 4 get several labelled ticks, not the one at 1."""
+    import matplotlib.pyplot as plt
+
+    from smc_gym.agents.benchmark.plots import label_log_axis
+
+    for lo, hi, least in ((0.95, 1.7, 3), (0.6, 1.05, 3), (0.05, 20.0, 4)):
+        fig, ax = plt.subplots()
+        ax.set_yscale("log")
+        ax.set_ylim(lo, hi)
+        label_log_axis(ax.yaxis, lo, hi)
+        fig.canvas.draw()
+        labels = [t.get_text() for t in ax.get_yticklabels()
+                  if t.get_text() and lo <= t.get_position()[1] <= hi]
+        plt.close(fig)
+        assert len(labels) >= least, (lo, hi, labels)

@@ -49,7 +49,7 @@ def plot_scores(rows: list[dict], task: str, path: Path) -> None:
                         capsize=3)
         ax.axvline(1.0, color="k", lw=0.8, ls="--")
         ax.set_xscale("log")
-        ax.xaxis.set_minor_formatter(NullFormatter())
+        label_log_axis(ax.xaxis, *ax.get_xlim())
         ax.set_title(suite, fontsize=10)
         ax.set_xlabel("geometric mean of cost_SMC / cost")
         ax.grid(alpha=0.3, which="both")
@@ -121,8 +121,22 @@ def plot_overlay(trajs: list[Trajectory], path: Path) -> None:
     save_figure(TASK_SPECS[trajs[0].meta["task"]].overlay(trajs), path)
 
 
+def label_log_axis(axis, lo: float, hi: float) -> None:
+    """Ticks a reader can read on a log axis spanning ``lo`` to ``hi``: 1-2-5 per decade, or,
+    within less than a factor of 4 (where a decade's ticks would leave one label or none),
+    about five evenly spaced values; minor ticks unlabelled."""
+    from matplotlib.ticker import MaxNLocator
+
+    if lo > 0 and hi / lo < 4:
+        axis.set_major_locator(MaxNLocator(nbins=5))
+    else:
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(NullFormatter())
+
+
 def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task: str,
-                 path: Path) -> None:
+                 path: Path, reference: str = "the reference") -> None:
     """Score against CPU budget per side, one panel per suite (log axes; 95 % intervals):
     top, every side against the reference; below, one row per rival side, each learner head
     to head with that rival tuned with the same budget (1 = parity). Filled markers are
@@ -138,7 +152,7 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
     sides = list(dict.fromkeys(level(r["entry"])[0] for r in rows))
     colors = {s: f"C{i}" for i, s in enumerate(sides)}
     against = list(dict.fromkeys(level(r["reference"])[0] for r in pairs))
-    panels = [(rows, "score against the reference")] + [
+    panels = [(rows, f"score against {reference}")] + [
         ([r for r in pairs if level(r["reference"])[0] == x],
          f"head to head with\n{x} at the same budget") for x in against]
     fig, axes = plt.subplots(len(panels), len(suites),
@@ -167,8 +181,7 @@ def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task:
             budgets = sorted({lv["cpu_minutes"] for lv in levels})
             ax.set_xticks(budgets, [f"{m:g}" for m in budgets])
             ax.xaxis.set_minor_formatter(NullFormatter())
-            ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-            ax.yaxis.set_minor_formatter(NullFormatter())
+            label_log_axis(ax.yaxis, *ax.get_ylim())
             ax.grid(alpha=0.3, which="both")
             if row == 0:
                 ax.set_title(suite, fontsize=10)

@@ -105,7 +105,8 @@ def draw(job: Mapping[str, Any]) -> str:
     elif kind == "degradation":
         pl.plot_degradation(job["sweep"], path)
     elif kind == "budgets":
-        pl.plot_budgets(job["rows"], job["rivals"], job["levels"], job["task"], path)
+        pl.plot_budgets(job["rows"], job["rivals"], job["levels"], job["task"], path,
+                        job.get("reference", "the reference"))
     elif kind == "search":
         studies = [{"label": s["label"], "kind": s["kind"],
                     "trials": json.loads((Path(s["study"]) / "result.json").read_text())["trials"]}
@@ -150,7 +151,7 @@ def write_plots(cfg: Mapping[str, Any], result: Mapping[str, Any], out_dir: Path
         task = cfg["budgets"]["sides"][0]["task"]
         jobs.append({"plot": "budgets", "rows": result["rows"], "rivals": result["rivals"],
                      "levels": cfg.get("budget_levels", []), "task": task,
-                     "path": str(d / f"budgets_{task}.png")})
+                     "reference": cfg["reference"], "path": str(d / f"budgets_{task}.png")})
         jobs.append({"plot": "search", "sides": cfg["budgets"]["sides"], "task": task,
                      "budgets": cfg["budgets"]["cpu_minutes"],
                      "path": str(d / f"search_{task}.png")})
