@@ -11,9 +11,13 @@ benchmark with a budget axis also gets each side's study, small, in
 a row per trial (the columns of :data:`TRIAL_COLUMNS` and its point; a study of the SMC's gains
 has tens of thousands), ``summary.json`` the study's ``result.json`` without its trials (best
 trial, spent, command, versions), beside ``sessions.json``, ``code.json``, its config and the
-chosen configs; never the journal or the trials' run folders. A report that has no
-``search_<task>.png`` (written before the benchmark drew it) gets it drawn from the studies and
-linked at its end.
+chosen configs; never the journal or the trials' run folders. The budget figures
+(``budgets_<task>.png`` from ``results.json``, ``search_<task>.png`` from the studies) are drawn
+again with this checkout's plotting, so a benchmark that ran for days in a frozen checkout is
+published with today's figures; a report without a search figure gets it linked at its end. A
+study's folder is found where the benchmark recorded it, relative to this directory or to the
+checkout the benchmark ran in (``<checkout>/results/<name>/``); a study found in neither is a
+one-line error before anything is replaced.
 """
 
 from __future__ import annotations
@@ -36,6 +40,10 @@ def publish(result_dir: Path, to: Path) -> Path:
         raise SystemExit(f"publish_results: {report} does not exist; give a folder that "
                          f"smc-gym benchmark wrote (results/<name>/)")
     name = result_dir.resolve().name
+    budgets = _budgets(result_dir)
+    # every study found before anything is replaced
+    sides = [{**s, "study": str(study_dir(result_dir, s))} for s in budgets["sides"]] \
+        if budgets else []
     plots = sorted((result_dir / "plots").glob("*.png"))
     dest = to / name
     if dest.exists():
@@ -44,10 +52,10 @@ def publish(result_dir: Path, to: Path) -> Path:
         dest.mkdir(parents=True)
         for p in plots:
             shutil.copy2(p, dest / p.name)
-    _copy_studies(result_dir, dest)
+    _copy_studies(sides, dest)
     _budgets_plot(result_dir, dest)
     text = re.sub(r"\]\(plots/", f"]({name}/", report.read_text())
-    drawn = _search_plot(result_dir, dest)
+    drawn = _search_plot(budgets, sides, dest)
     if drawn and f"]({name}/{drawn})" not in text:
         text = text.rstrip("\n") + (f"\n\nThe search behind each budget's choice (drawn when "
                                     f"published): [{drawn}]({name}/{drawn})\n")
@@ -77,23 +85,42 @@ def _budgets_plot(result_dir: Path, dest: Path) -> None:
           "path": str(dest / f"budgets_{task}.png")})
 
 
-def _search_plot(result_dir: Path, dest: Path) -> str | None:
-    """A budget axis's ``search_<task>.png``, drawn from its studies if the report has none (a
-    report written before the benchmark drew it); its name, or None without a budget axis."""
-    results = result_dir / "results.json"
-    if not results.is_file():
-        return None
-    budgets = json.loads(results.read_text()).get("config", {}).get("budgets")
+def _search_plot(budgets: dict | None, sides: list[dict], dest: Path) -> str | None:
+    """A budget axis's ``search_<task>.png``, drawn again from its studies (``sides``, their
+    folders found) with this checkout's plotting, over the report's copy or where a report
+    written before the benchmark drew it has none; its name, or None without a budget axis."""
     if not budgets:
         return None
     name = f"search_{budgets['sides'][0]['task']}.png"
-    if not (dest / name).is_file():
-        from smc_gym.agents.benchmark.suite import draw
+    from smc_gym.agents.benchmark.suite import draw
 
-        dest.mkdir(parents=True, exist_ok=True)
-        draw({"plot": "search", "sides": budgets["sides"], "budgets": budgets["cpu_minutes"],
-              "task": budgets["sides"][0]["task"], "path": str(dest / name)})
+    dest.mkdir(parents=True, exist_ok=True)
+    draw({"plot": "search", "sides": sides, "budgets": budgets["cpu_minutes"],
+          "task": budgets["sides"][0]["task"], "path": str(dest / name)})
     return name
+
+
+def _budgets(result_dir: Path) -> dict | None:
+    results = result_dir / "results.json"
+    if not results.is_file():
+        return None
+    return json.loads(results.read_text()).get("config", {}).get("budgets")
+
+
+def study_dir(result_dir: Path, side: dict) -> Path:
+    """Where a side's study folder is: its recorded path if absolute; else relative to this
+    directory, or to the checkout the benchmark ran in (``<checkout>/results/<name>/``, the
+    default ``--out-dir``). A one-line error if neither holds it: a report published without
+    its search would hide how each budget's choice was made."""
+    recorded = Path(side["study"])
+    tried = [recorded] if recorded.is_absolute() else \
+        [recorded, result_dir.resolve().parents[1] / recorded]
+    for p in tried:
+        if (p / "result.json").is_file():
+            return p
+    raise SystemExit(f"publish_results: side {side['label']!r}: no study (result.json) at "
+                     f"{' or '.join(map(str, tried))}; publish from the checkout the benchmark "
+                     f"ran in, or give its results folder there")
 
 
 #: what of a study folder is copied as it is: the sessions' loads, the code digest and its
@@ -159,23 +186,16 @@ def read_trials_csv(path: Path) -> list[dict]:
     return out
 
 
-def _copy_studies(result_dir: Path, dest: Path) -> None:
-    results = result_dir / "results.json"
-    if not results.is_file():
-        return
-    budgets = json.loads(results.read_text()).get("config", {}).get("budgets")
-    for side in (budgets or {}).get("sides", []):
+def _copy_studies(sides: list[dict], dest: Path) -> None:
+    for side in sides:
         src, out = Path(side["study"]), dest / "studies" / side["label"]
-        if not src.is_dir():
-            continue
         out.mkdir(parents=True, exist_ok=True)
         for f in STUDY_FILES:
             if (src / f).is_file():
                 shutil.copy2(src / f, out / f)
-        if (src / "result.json").is_file():
-            result = json.loads((src / "result.json").read_text())
-            (out / "trials.csv.gz").write_bytes(trials_csv(result.pop("trials", [])))
-            (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
+        result = json.loads((src / "result.json").read_text())
+        (out / "trials.csv.gz").write_bytes(trials_csv(result.pop("trials", [])))
+        (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
         if (src / "chosen").is_dir():
             shutil.copytree(src / "chosen", out / "chosen", dirs_exist_ok=True)
 

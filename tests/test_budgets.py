@@ -521,3 +521,31 @@ def test_a_narrow_log_axis_still_reads():
                   if t.get_text() and lo <= t.get_position()[1] <= hi]
         plt.close(fig)
         assert len(labels) >= least, (lo, hi, labels)
+
+
+def test_publishing_from_another_directory_finds_the_studies_or_says_where_it_looked(
+        budget_run, tmp_path, monkeypatch):
+    """The studies' paths are recorded relative to where the benchmark ran: publishing from
+    elsewhere finds them beside the results folder's checkout, and a study found nowhere is one
+    line naming where it looked, before the earlier publication is touched."""
+    import shutil
+
+    from scripts.publish_results import publish
+
+    d, _ = budget_run
+    checkout = tmp_path / "clone"
+    shutil.copytree(d / "runs", checkout / "runs")
+    shutil.copytree(d / "out" / "budget", checkout / "results" / "budget")
+    res = json.loads((checkout / "results" / "budget" / "results.json").read_text())
+    for side in res["config"]["budgets"]["sides"]:  # as a benchmark run in the checkout wrote
+        side["study"] = str(Path(side["study"]).relative_to(d))
+    (checkout / "results" / "budget" / "results.json").write_text(json.dumps(res))
+    monkeypatch.chdir(tmp_path)
+    publish(checkout / "results" / "budget", tmp_path / "docs")
+    assert (tmp_path / "docs" / "budget" / "studies" / "sched" / "trials.csv.gz").is_file()
+    assert (tmp_path / "docs" / "budget" / "search_contact.png").is_file()
+    shutil.rmtree(checkout / "runs" / "studies")
+    with pytest.raises(SystemExit, match=r"side 'smc': no study \(result.json\) at ") as e:
+        publish(checkout / "results" / "budget", tmp_path / "docs")
+    assert "\n" not in str(e.value)
+    assert (tmp_path / "docs" / "budget" / "search_contact.png").is_file()  # still there

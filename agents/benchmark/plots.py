@@ -271,7 +271,7 @@ def plot_search(studies: list[dict], budgets: list[float], task: str, path: Path
         ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 1.5, 2.0, 3.0, 5.0, 7.0)))
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
         ax.yaxis.set_minor_formatter(NullFormatter())
-        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        label_log_axis(ax.xaxis, *ax.get_xlim())
         ax.grid(alpha=0.3, which="both")
         ax.set_title(f"{study['label']} ({len(x)} trials)", fontsize=9)
         ax.set_xlabel("CPU-min spent by its study")
