@@ -509,7 +509,7 @@ def test_a_narrow_log_axis_still_reads():
     """Scores within a factor of 4 get several labelled ticks, not the one at 1."""
     import matplotlib.pyplot as plt
 
-    from smc_gym.agents.benchmark.plots import label_log_axis
+    from smc_gym.agents.core.plots import label_log_axis
 
     for lo, hi, least in ((0.95, 1.7, 3), (0.6, 1.05, 3), (0.05, 20.0, 4)):
         fig, ax = plt.subplots()

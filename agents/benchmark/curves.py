@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from smc_gym.agents.core.plots import save_figure
+from smc_gym.agents.core.plots import label_log_axis, save_figure
 from smc_gym.agents.core.selection import mean_log_cost
 
 #: the fewest training seeds for "significantly better" (sign test, p = 1/32 < 0.05)
@@ -122,11 +122,15 @@ def plot_learning_curves(label: str, curves: Sequence[Mapping[str, np.ndarray]],
                         color="tab:blue", label=f"range over {len(curves)} training seeds")
         ax.plot(grid, np.median(costs, axis=0), color="tab:blue", label=f"{label} (median)")
         for k, (name, level) in enumerate(lines.items()):
-            ax.axhline(level, color=("k", "tab:red", "tab:green", "tab:purple")[k % 4],
-                       ls=("--", ":", "-.", "--")[k % 4], lw=1.2, label=name)
+            # eight distinct styles before any repeats (colour and dash cycle together)
+            ax.axhline(level, color=("k", "tab:red", "tab:green", "tab:purple", "tab:orange",
+                                     "tab:brown", "tab:pink", "tab:olive")[k % 8],
+                       ls=("--", ":", "-.", (0, (5, 1, 1, 1)))[k % 4], lw=1.2, label=name)
         ax.set_xlabel(xlabel)
         ax.set_yscale("log")
         ax.grid(alpha=0.3, which="both")
+    lo, hi = axes[0].get_ylim()
+    label_log_axis(axes[0].yaxis, lo, hi)
     axes[0].set_ylabel("validation cost (geometric mean)")
     axes[1].legend(fontsize=7, loc="upper right")
     fig.suptitle(f"{label}: validation cost while training (same validation seeds for every "

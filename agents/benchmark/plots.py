@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
-from smc_gym.agents.core.plots import save_figure  # noqa: E402
+from smc_gym.agents.core.plots import label_log_axis, save_figure  # noqa: E402
 from smc_gym.agents.core.rollout import Trajectory  # noqa: E402
 from smc_gym.agents.core.stats import Comparison  # noqa: E402
 from smc_gym.tasks import TASK_SPECS  # noqa: E402
@@ -119,20 +119,6 @@ def plot_degradation(sweep: dict, path: Path) -> None:
 def plot_overlay(trajs: list[Trajectory], path: Path) -> None:
     """Two or more controllers on the same seed, as the task draws them (``TaskSpec.overlay``)."""
     save_figure(TASK_SPECS[trajs[0].meta["task"]].overlay(trajs), path)
-
-
-def label_log_axis(axis, lo: float, hi: float) -> None:
-    """Ticks a reader can read on a log axis spanning ``lo`` to ``hi``: 1-2-5 per decade, or,
-    within less than a factor of 4 (where a decade's ticks would leave one label or none),
-    about five evenly spaced values; minor ticks unlabelled."""
-    from matplotlib.ticker import MaxNLocator
-
-    if lo > 0 and hi / lo < 4:
-        axis.set_major_locator(MaxNLocator(nbins=5))
-    else:
-        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-    axis.set_minor_formatter(NullFormatter())
 
 
 def plot_budgets(rows: list[dict], rivals: list[dict], levels: list[dict], task: str,
