@@ -15,14 +15,16 @@ variants that differ in one key each:
   reach, 4e-4, so it binds only on large steps).
 
 It reads each run's validation costs (``progress.csv``: the geometric mean over the 32
-validation episodes, every 50k steps) and writes ``<out>.json`` and ``<out>.png``: per variant
-and seed, the best cost and its step, the last cost, and the worst cost after the first half of
-the run (how far it wanders once it has had time to learn), beside the validation cost of the SMC
-(the hybrid's own step 0) and of the SMC re-tuned for the same training distribution
-(``configs/benchmark/bilateral_tuned.yaml``'s ``smc-tuned-randomized``) on the same seeds.
+validation episodes, every 250k steps as in the config's training) and writes ``<out>.json``
+and ``<out>.png``: per variant and seed, the best cost and its step, the last cost, and the
+worst cost after the first half of the run (how far it wanders once it has had time to
+learn), beside the validation cost of the SMC (the hybrid's own step 0) and of the SMC re-tuned
+for the same training distribution (``configs/benchmark/bilateral_tuned.yaml``'s
+``smc-tuned-randomized``) on the same seeds.
 
-Runs already finished under the same code are reused (``finished_run``), so a stopped study
-resumes; a run cut short is trained again from its start.
+Runs already finished with the same config under the same code are reused
+(``finished_run``), so a stopped study resumes; a run cut short is trained again from its
+start.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from smc_gym.agents.core.rollout import evaluate_batched
 from smc_gym.agents.core.seeds import validation_seeds
 from smc_gym.agents.core.stats import mean_log_cost
 from smc_gym.agents.learning import config as train_config
-from smc_gym.agents.learning.policy import learning_code_version
+from smc_gym.agents.learning.policy import learning_code_version, read_run_config
 from smc_gym.agents.learning.train import finished_run, train
 from smc_gym.config import parse_assignments
 
@@ -130,7 +132,7 @@ def main(argv: list[str] | None = None) -> None:
                                              f"train.seed={seed}",
                                              f"name=bilateral_sched_{variant}", *sets])
             run_dir = Path(args.runs_dir) / cfg["name"] / str(seed)
-            if not (finished_run(run_dir) and json.loads(
+            if not (finished_run(run_dir) and read_run_config(run_dir) == cfg and json.loads(
                     (run_dir / "versions.json").read_text()).get("code") == code):
                 train(cfg, run_dir, command=f"python -m scripts.lr_stability ({variant})",
                       force=True)
@@ -159,7 +161,8 @@ def main(argv: list[str] | None = None) -> None:
     for variant, by_seed in runs.items():
         for seed, r in by_seed.items():
             print(f"{variant:10s} {seed:4d} {r['best']:7.3f} {r['best_steps']:9d} "
-                  f"{r['last']:7.3f} {r['worst_late']:14.3f} {r['cpu_seconds']:6.0f} "
+                  f"{r['last']:7.3f} {r['worst_late'] or float('nan'):14.3f} "
+                  f"{r['cpu_seconds']:6.0f} "
                   f"{r.get('approx_kl_median', float('nan')):9.2g} "
                   f"{r.get('epochs_per_update_mean', float('nan')):6.2f}")
     print("  ".join(f"{k}: {v:.3f}" for k, v in refs.items()))

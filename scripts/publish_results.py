@@ -29,7 +29,10 @@ import io
 import json
 import re
 import shutil
+import tempfile
 from pathlib import Path
+
+from smc_gym.agents.core.io import atomic_write_text
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,22 +48,36 @@ def publish(result_dir: Path, to: Path) -> Path:
     sides = [{**s, "study": str(study_dir(result_dir, s))} for s in budgets["sides"]] \
         if budgets else []
     plots = sorted((result_dir / "plots").glob("*.png"))
-    dest = to / name
-    if dest.exists():
-        shutil.rmtree(dest)
-    if plots:
-        dest.mkdir(parents=True)
-        for p in plots:
-            shutil.copy2(p, dest / p.name)
-    _copy_studies(sides, dest)
-    _budgets_plot(result_dir, dest)
     text = re.sub(r"\]\(plots/", f"]({name}/", report.read_text())
-    drawn = _search_plot(budgets, sides, dest)
+    to.mkdir(parents=True, exist_ok=True)
+    # built beside the publication and swapped in whole: a failure leaves the last one as it was
+    staging = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=to))
+    staging.chmod(0o755)  # mkdtemp's is 0o700
+    try:
+        for p in plots:
+            shutil.copy2(p, staging / p.name)
+        _copy_studies(sides, staging)
+        _budgets_plot(result_dir, staging)
+        drawn = _search_plot(budgets, sides, staging)
+    except BaseException:
+        shutil.rmtree(staging)
+        raise
     if drawn and f"]({name}/{drawn})" not in text:
         text = text.rstrip("\n") + (f"\n\nThe search behind each budget's choice (drawn when "
                                     f"published): [{drawn}]({name}/{drawn})\n")
+    dest, old = to / name, to / f".{name}.old"
+    if old.exists():
+        shutil.rmtree(old)
+    if dest.exists():
+        dest.rename(old)
+    if any(staging.iterdir()):
+        staging.rename(dest)
+    else:
+        staging.rmdir()
+    if old.exists():
+        shutil.rmtree(old)
     out = to / f"{name}.md"
-    out.write_text(text)
+    atomic_write_text(out, text)
     return out
 
 
@@ -79,7 +96,7 @@ def _budgets_plot(result_dir: Path, dest: Path) -> None:
 
     task = cfg["budgets"]["sides"][0]["task"]
     dest.mkdir(parents=True, exist_ok=True)
-    draw({"plot": "budgets", "rows": res["rows"], "rivals": res["rivals"],
+    draw({"plot": "budgets", "rows": res["rows"], "rivals": res.get("rivals", []),
           "levels": cfg.get("budget_levels", []), "task": task,
           "reference": cfg.get("reference", "the reference"),
           "path": str(dest / f"budgets_{task}.png")})
@@ -108,13 +125,14 @@ def _budgets(result_dir: Path) -> dict | None:
 
 
 def study_dir(result_dir: Path, side: dict) -> Path:
-    """Where a side's study folder is: its recorded path if absolute; else relative to this
-    directory, or to the checkout the benchmark ran in (``<checkout>/results/<name>/``, the
-    default ``--out-dir``). A one-line error if neither holds it: a report published without
-    its search would hide how each budget's choice was made."""
+    """Where a side's study folder is: its recorded path if absolute; else relative to the
+    checkout the benchmark ran in (``<checkout>/results/<name>/``, the default ``--out-dir``),
+    then to this directory. A one-line error if none holds it: a report published without its
+    search would hide how each budget's choice was made."""
     recorded = Path(side["study"])
-    tried = [recorded] if recorded.is_absolute() else \
-        [recorded, result_dir.resolve().parents[1] / recorded]
+    parents = result_dir.resolve().parents
+    tried = [recorded] if recorded.is_absolute() else list(dict.fromkeys(
+        ([parents[1] / recorded] if len(parents) > 1 else []) + [recorded.resolve()]))
     for p in tried:
         if (p / "result.json").is_file():
             return p
@@ -206,7 +224,10 @@ def main() -> None:
     ap.add_argument("--to", type=Path, default=REPO / "docs" / "results")
     args = ap.parse_args()
     for r in args.results:
-        print(publish(r, args.to))
+        try:
+            print(publish(r, args.to))
+        except (ValueError, OSError) as exc:  # a broken results or study file: one line
+            raise SystemExit(f"publish_results: {r}: {type(exc).__name__}: {exc}") from None
 
 
 if __name__ == "__main__":

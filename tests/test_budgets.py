@@ -544,8 +544,14 @@ def test_publishing_from_another_directory_finds_the_studies_or_says_where_it_lo
     publish(checkout / "results" / "budget", tmp_path / "docs")
     assert (tmp_path / "docs" / "budget" / "studies" / "sched" / "trials.csv.gz").is_file()
     assert (tmp_path / "docs" / "budget" / "search_contact.png").is_file()
+    before = sorted(p.relative_to(tmp_path) for p in (tmp_path / "docs").rglob("*"))
+    # a study that breaks half-way through: the last publication stays as it was
+    (checkout / "runs" / "studies" / "budget" / "sched" / "result.json").write_text("{")
+    with pytest.raises(json.JSONDecodeError):
+        publish(checkout / "results" / "budget", tmp_path / "docs")
+    assert sorted(p.relative_to(tmp_path) for p in (tmp_path / "docs").rglob("*")) == before
     shutil.rmtree(checkout / "runs" / "studies")
     with pytest.raises(SystemExit, match=r"side 'smc': no study \(result.json\) at ") as e:
         publish(checkout / "results" / "budget", tmp_path / "docs")
     assert "\n" not in str(e.value)
-    assert (tmp_path / "docs" / "budget" / "search_contact.png").is_file()  # still there
+    assert sorted(p.relative_to(tmp_path) for p in (tmp_path / "docs").rglob("*")) == before

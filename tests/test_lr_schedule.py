@@ -44,14 +44,20 @@ def test_the_schedule_reads_the_run_not_the_chunk():
 @pytest.mark.parametrize("bad, match", [
     (["algo.lr_schedule=exponential"], "algo.lr_schedule: 'exponential' is not accepted; "
                                        "accepted: constant, linear, cosine"),
-    (["algo.lr_final_fraction=0.1"], "algo.lr_final_fraction needs algo.lr_schedule linear "
-                                     "or cosine"),
     (["algo.lr_schedule=linear", "algo.lr_final_fraction=1.5"], "algo.lr_final_fraction"),
 ])
 def test_bad_schedule_keys_get_one_line(bad, match):
     with pytest.raises(ConfigError, match=match) as e:
         train_config.load(CONFIGS / "contact_ppo.yaml", bad)
     assert "\n" not in str(e.value)
+
+
+def test_a_schedule_needs_its_starting_rate_and_constant_ignores_a_final_fraction():
+    with pytest.raises(ConfigError, match="algo.lr_schedule 'cosine' needs algo.learning_rate"):
+        lr_schedule.check_lr_keys({"lr_schedule": "cosine"})
+    # a search may try both schedules with one final fraction
+    cfg = train_config.load(CONFIGS / "contact_ppo.yaml", ["algo.lr_final_fraction=0.1"])
+    assert lr_schedule.learning_rate(cfg["algo"], 100) == cfg["algo"]["learning_rate"]
 
 
 def test_a_config_without_the_keys_resolves_as_before():
@@ -77,14 +83,15 @@ def _record_rates(monkeypatch) -> list[float]:
 
 
 def _one_learn_rates(cfg, kind: str, final: float, monkeypatch) -> list[float]:
-    """The rates of one ``learn(total)`` call with SB3's own callable schedule."""
+    """The rates of one ``learn(total)`` call with SB3's own callable schedule (its progress
+    clamped at the end: PPO's last rollout may pass ``total``)."""
     rates = _record_rates(monkeypatch)
     env, _ = train_mod.make_train_env(cfg)
     plain = {**cfg, "algo": {k: v for k, v in cfg["algo"].items()
                              if k not in lr_schedule.LR_KEYS}}
     model = train_mod.make_model(plain, env, None)
     lr0 = cfg["algo"]["learning_rate"]
-    model.learning_rate = lambda p: lr_at(lr0, kind, final, 1.0 - p)
+    model.learning_rate = lambda p: lr_at(lr0, kind, final, min(1.0 - p, 1.0))
     model._setup_lr_schedule()
     model.learn(cfg["train"]["total_timesteps"])
     env.close()
@@ -193,3 +200,57 @@ def test_a_saved_model_holds_no_smc_gym_object(tmp_path, one_thread):
     back = train_mod._load_model(cfg, run / "checkpoint" / "model.zip", env, None)
     assert isinstance(back.learning_rate, RunSchedule) and back.learning_rate.total == 2048
     env.close()
+
+
+def test_a_total_off_the_rollout_grid_ends_at_the_final_rate(tmp_path, monkeypatch, one_thread):
+    """2000 steps in rollouts of 256: the last one passes the total, and trains at the final
+    rate, as one learn call's schedule (clamped) would."""
+    cfg = train_config.load(CONFIGS / "contact_ppo.yaml", SMOKE + [
+        "train.total_timesteps=2000", "algo.lr_schedule=linear", "algo.lr_final_fraction=0.2"])
+    want = _one_learn_rates(cfg, "linear", 0.2, monkeypatch)
+    rates = _record_rates(monkeypatch)
+    train_mod.train(cfg, tmp_path / "run", progress=False)
+    np.testing.assert_allclose(rates, want, rtol=1e-12)
+    assert len(rates) == 8 and rates[-1] == pytest.approx(2e-4)
+
+
+def test_one_learn_call_outside_the_runner_follows_the_schedule(monkeypatch, one_thread):
+    """make_model then learn(total), as research code would call it: the schedule needs no
+    chunk_end to be set."""
+    cfg = train_config.load(CONFIGS / "contact_ppo.yaml", SMOKE + ["algo.lr_schedule=cosine"])
+    want = _one_learn_rates(cfg, "cosine", 0.0, monkeypatch)
+    rates = _record_rates(monkeypatch)
+    env, _ = train_mod.make_train_env(cfg)
+    train_mod.make_model(cfg, env, None).learn(cfg["train"]["total_timesteps"])
+    env.close()
+    np.testing.assert_allclose(rates, want, rtol=1e-12)
+
+
+def test_the_constant_schedule_trains_bit_for_bit_as_no_schedule(tmp_path, one_thread):
+    import torch
+    from stable_baselines3 import PPO
+
+    params = []
+    for extra in ([], ["algo.lr_schedule=constant"]):
+        cfg = train_config.load(CONFIGS / "contact_ppo.yaml", SMOKE + extra)
+        run = tmp_path / str(len(extra))
+        train_mod.train(cfg, run, progress=False)
+        params.append(PPO.load(run / "model.zip", device="cpu").policy.state_dict())
+    assert params[0].keys() == params[1].keys()
+    assert all(torch.equal(params[0][k], params[1][k]) for k in params[0])
+
+
+def test_every_updates_rate_and_kl_reach_tensorboard(tmp_path, one_thread):
+    """SB3 dumps its log before it trains and starts a new logger per learn call; the runner
+    keeps one writer and dumps after each chunk, so each PPO update's diagnostics are kept."""
+    pytest.importorskip("tensorboard")
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    cfg = train_config.load(CONFIGS / "contact_ppo.yaml", SMOKE + ["algo.lr_schedule=linear"])
+    train_mod.train(cfg, tmp_path / "run", progress=False)
+    (events,) = (tmp_path / "run" / "tb").rglob("events.out.tfevents.*")
+    acc = EventAccumulator(str(events))
+    acc.Reload()
+    rates = [e.value for e in acc.Scalars("train/learning_rate")]
+    assert len(rates) == 8 and len(acc.Scalars("train/approx_kl")) == 8
+    np.testing.assert_allclose(rates, [1e-3 * (1 - k / 8) for k in range(1, 9)], atol=1e-9)

@@ -80,7 +80,9 @@ def test_every_shipped_config_trains_end_to_end(path, tmp_path):
     assert json.loads((run_dir / "versions.json").read_text())["code"] == \
         learning_code_version(cfg["task"])
     if importlib.util.find_spec("tensorboard"):  # in the dev extra
-        assert list((run_dir / "tb").rglob("events.out.tfevents.*")), "no TensorBoard log"
+        # one writer for the run, not one per chunk (SB3's own would open one per learn call)
+        assert len(list((run_dir / "tb").rglob("events.out.tfevents.*"))) == 1, \
+            "not one TensorBoard log"
 
 
 def test_untrained_residual_policy_is_the_smc(tmp_path):

@@ -41,7 +41,7 @@ def save_figure(fig: Any, path: Path) -> None:
 
 def label_log_axis(axis, lo: float, hi: float) -> None:
     """Ticks a reader can read on a log axis spanning ``lo`` to ``hi``: within less than a
-    factor of 4 (where a decade's ticks would leave one label or none) about five evenly
+    factor of 5 (where 1-2-5 ticks would leave one label or none) about five evenly
     spaced values; else 1-2-5 per decade up to 1.5 decades, 1-3 up to 3, 1 beyond (so that
     labels do not run into each other); minor ticks unlabelled."""
     import math
@@ -49,7 +49,7 @@ def label_log_axis(axis, lo: float, hi: float) -> None:
     from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter
 
     decades = math.log10(hi / lo) if lo > 0 and hi > lo else 1.0
-    if decades < math.log10(4):
+    if decades < math.log10(5):
         axis.set_major_locator(MaxNLocator(nbins=5))
     else:
         subs = (1.0, 2.0, 5.0) if decades <= 1.5 else (1.0, 3.0) if decades <= 3 else (1.0,)

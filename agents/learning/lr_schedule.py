@@ -14,7 +14,12 @@ each update sees is the one a single ``learn(total_timesteps)`` would give it
 
 - ``algo.lr_schedule``: ``constant`` (SB3's default, the key's absence), ``linear`` or
   ``cosine``: from ``algo.learning_rate`` at step 0 to ``lr_final_fraction`` of it at the end;
-- ``algo.lr_final_fraction``: in [0, 1], default 0 (rl-zoo's ``lin_`` schedules end at 0).
+- ``algo.lr_final_fraction``: in [0, 1], default 0 (rl-zoo's ``lin_`` schedules end at 0);
+  ignored by ``constant``.
+
+A saved model holds the rate its schedule had reached as a constant (:func:`saved_plain`): the
+final ``model.zip`` of a schedule to 0 holds a rate of 0, so training it further with plain
+SB3 needs a rate of its own (``PPO.load(..., custom_objects={"learning_rate": 3e-4})``).
 """
 
 from __future__ import annotations
@@ -38,14 +43,19 @@ class RunSchedule:
     """The learning rate at each update, as a fraction of the run's ``total`` env steps.
 
     ``chunk_end``: ``num_timesteps`` at the end of the current ``learn`` call (SB3's ``T``);
-    the runner sets it before each call. A saved model holds the rate it reached instead
+    the runner sets it before each call. It starts at ``total``, so one ``learn(total)`` call
+    (outside the runner) gets the same rates too. A saved model holds the rate it reached instead
     (:func:`saved_plain`)."""
 
     initial: float
     kind: str
     final_fraction: float
     total: int
-    chunk_end: int = 0
+    chunk_end: int = -1
+
+    def __post_init__(self) -> None:
+        if self.chunk_end < 0:
+            self.chunk_end = self.total
 
     def run_progress(self, progress_remaining: float) -> float:
         """Fraction of the run done, in [0, 1], from SB3's progress within the chunk."""
@@ -68,12 +78,9 @@ def lr_at(initial: float, kind: str, final_fraction: float, done: float) -> floa
 
 
 def check_lr_keys(algo: Mapping[str, Any]) -> None:
-    """One-line errors: a final fraction without a schedule that uses it, a schedule without
-    the rate it starts from."""
+    """A one-line error for a schedule without the rate it starts from. (A final fraction
+    with the constant schedule is ignored, so that a search may try both schedules.)"""
     kind = algo.get("lr_schedule", "constant")
-    if "lr_final_fraction" in algo and kind == "constant":
-        raise ConfigError(f"algo.lr_final_fraction needs algo.lr_schedule linear or cosine "
-                          f"(got {kind!r}); accepted: {', '.join(LR_SCHEDULES)}")
     if kind != "constant" and "learning_rate" not in algo:
         raise ConfigError(f"algo.lr_schedule {kind!r} needs algo.learning_rate, the rate it "
                           f"starts from")

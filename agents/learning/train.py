@@ -393,6 +393,12 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     env, timer = make_train_env(cfg, ckpt / NORM if resume else None)
     model = (_load_model(cfg, ckpt / MODEL, env, tb_dir) if resume
              else make_model(cfg, env, tb_dir))
+    if tb_dir is not None:
+        from stable_baselines3.common.logger import configure
+
+        # one writer for the run: SB3 opens a new one (a thread and an event file) at every
+        # learn call, one per chunk, and never closes the last
+        model.set_logger(configure(str(tb_dir), ["tensorboard"]))
     seed_train_env(cfg, model)
     if resume and cfg["algo"]["name"] not in ON_POLICY and (ckpt / "replay_buffer.pkl").exists():
         model.load_replay_buffer(ckpt / "replay_buffer.pkl")
@@ -476,6 +482,7 @@ def train(cfg: dict[str, Any], run_dir: Path, command: str = "", resume: bool = 
     if bar is not None:
         bar.close()
     checkpoint()
+    model.logger.close()
     if interrupted:
         raise KeyboardInterrupt(f"interrupted at step {model.num_timesteps} of {total}; "
                                 f"checkpoint written, continue with: smc-gym train --resume "
