@@ -5,14 +5,17 @@
 
 Trained 8x longer than its tuning trials (4M steps), the tuned bilateral gain-scheduled hybrid
 (``configs/train/bilateral_scheduled_ppo_tuned.yaml``) found its best validation cost early and
-then wandered. This script trains that config for ``--steps`` on each training seed in three
+then wandered. This script trains that config for ``--steps`` on each training seed in four
 variants that differ in one key each:
 
 - ``constant``: the config as it is (its tuned learning rate throughout);
 - ``linear``: ``algo.lr_schedule=linear``, the same rate falling to 0 at the last step;
 - ``target-kl``: ``algo.target_kl=0.002``, PPO's epochs stopped once the approximate KL
   divergence from the rollout's policy passes 1.5 x 0.002 (about 5x what the first updates
-  reach, 4e-4, so it binds only on large steps).
+  reach, 4e-4, so it binds only on large steps);
+- ``log-std-1.5``: ``algo.policy_kwargs.log_std_init=-1.5``, a third of the tuned exploration
+  noise (the tuned -0.43 is a standard deviation of 0.65 in the policy's action units, and PPO
+  improves the return of the noisy policy, not of its mean action, which validation runs).
 
 It reads each run's validation costs (``progress.csv``: the geometric mean over the 32
 validation episodes, every 250k steps as in the config's training) and writes ``<out>.json``
@@ -60,6 +63,7 @@ VARIANTS: dict[str, list[str]] = {
     "constant": [],
     "linear": ["algo.lr_schedule=linear"],
     "target-kl": ["algo.target_kl=0.002"],
+    "log-std-1.5": ["algo.policy_kwargs.log_std_init=-1.5"],
 }
 
 
