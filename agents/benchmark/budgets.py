@@ -532,7 +532,8 @@ def format_status(st: Mapping[str, Any]) -> str:
     def choices(n: int) -> str:
         return f"{n} choice{'s' if n != 1 else ''} still to make"
 
-    guessed = f" ({choices(st['guessed'])} at its side's median whole trial per run, at " \
+    their = "its" if st.get("guessed") == 1 else "their"
+    guessed = f" ({choices(st['guessed'])} at {their} side's median whole trial per run, at " \
         f"most: budgets that settle on one trial share its runs)" \
         if st.get("guessed") else ""
     more = f", plus the re-training of {choices(st['undecided'])}" if st["undecided"] else ""
