@@ -39,6 +39,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -182,7 +183,8 @@ def main(argv: list[str] | None = None) -> None:
     out = {"config": str(CONFIG.relative_to(ROOT)), "steps": args.steps, "seeds": args.seeds,
            "code": code,
            "variants": {v: VARIANTS[v] for v in VARIANTS}, "references": refs, "runs": runs,
-           "command": "python -m scripts.lr_stability " + " ".join(argv or []),
+           "command": " ".join(["python -m scripts.lr_stability",
+                                *(sys.argv[1:] if argv is None else argv)]),
            "versions": versions(), "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -5,6 +5,7 @@ Each case edits a copy of the source tree (never the checkout) and checks which 
 from __future__ import annotations
 
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
@@ -96,3 +97,26 @@ def test_names_not_paths_are_hashed(tree):
     assert all(m.startswith("smc_gym") for m in found)
     assert pv.module_file("smc_gym.baselines.contact") == tree["smc_gym.baselines"] / "contact.py"
     assert pv.module_file("smc_gym.contact.physics.SIGNALS") is None  # an attribute
+
+
+def test_an_imported_module_edited_during_a_run_keeps_the_digest_of_the_code_running(
+        tree, monkeypatch):
+    """A long run stamps what it writes with the code it imported: a file edited on disk while
+    it runs does not change its digest in that process (the next process sees the edit); a
+    file of a module it never imported is read as it is."""
+    import types
+
+    kernel = tree["smc_gym"] / "kernel.py"
+    running = types.ModuleType("smc_gym.kernel")
+    running.__file__ = str(kernel)  # this process runs the copy in the tree
+    monkeypatch.setitem(sys.modules, "smc_gym.kernel", running)
+    monkeypatch.setattr(pv, "_READ", {})
+    before = _digests(_learning)
+    _touch(kernel)
+    assert _digests(_learning) == before
+    monkeypatch.setattr(pv, "_READ", {})  # a new process
+    now = _digests(_learning)
+    assert all(now[t] != before[t] for t in TASKS)
+    # a module this process did not import from that file: read as it is now
+    _touch(tree["smc_gym"] / "piezo" / "physics.py")
+    assert _digests(_learning)["piezo"] != now["piezo"]

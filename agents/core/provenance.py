@@ -24,6 +24,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import json
+import sys
 from collections.abc import Iterable, Mapping
 from functools import cache
 from pathlib import Path
@@ -132,6 +133,25 @@ def module_closure(roots: Iterable[str], task: str | None = None) -> dict[str, P
     return found
 
 
+#: the bytes of each imported module's file as this process first read them for a digest
+_READ: dict[Path, bytes] = {}
+
+
+def _source_bytes(name: str, path: Path) -> bytes:
+    """A module's bytes for the digest. For a module this process has imported from ``path``:
+    the bytes the first digest read, kept for the process's life, so that a file edited while
+    a long run goes on does not stamp that run's results with code it is not running. Other
+    files (not imported, or another copy) are read as they are now."""
+    module = sys.modules.get(name)
+    loaded = getattr(module, "__file__", None) if module is not None else None
+    if loaded is None or Path(loaded).resolve() != path.resolve():
+        return path.read_bytes()
+    key = path.resolve()
+    if key not in _READ:
+        _READ[key] = path.read_bytes()
+    return _READ[key]
+
+
 def source_digest(modules: Mapping[str, Path], extra: Mapping[str, str] | None = None) -> str:
     """A 16-hex digest of the modules' names and bytes, the versions of the libraries that
     compute episodes and ``extra`` (more versions)."""
@@ -140,7 +160,7 @@ def source_digest(modules: Mapping[str, Path], extra: Mapping[str, str] | None =
     h = hashlib.sha256()
     for name in sorted(modules):
         h.update(name.encode() + b"\0")
-        h.update(modules[name].read_bytes())
+        h.update(_source_bytes(name, modules[name]))
     h.update(json.dumps({**versions(), **(extra or {})}, sort_keys=True).encode())
     return h.hexdigest()[:16]
 
