@@ -652,7 +652,7 @@ def test_degradation_sweep_has_one_curve_per_entry_and_one_point_per_value(two_s
     md = (out / "two" / "results.md").read_text()
     assert "## Degradation: contact `randomized`, `mass_scale`" in md
     assert "| entry | 0.8 | 1.6 |" in md and "| `smc` | 1.000 | 1.000 |" in md
-    assert "2 comparisons against `smc` in this table, 3 in the whole report" in md
+    assert "2 comparisons against `smc` in this table, 3 distinct tests in the whole report" in md
 
 
 def test_a_suite_that_samples_nothing_is_one_episode(two_suites):

@@ -92,7 +92,13 @@ def test_the_head_to_head_cells_are_in_the_reports_one_holm_family(bench):
     assert len(tested) == 2  # nominal samples nothing: one episode, not tested
     assert res["rival_tables"]["contact"]["table_comparisons"] == 2
     whole = res["family"]["comparisons"]
-    assert whole == 2 + res["tables"]["contact"]["table_comparisons"]
+    # `pd-copy` against `smc` repeats `pd`'s test (the same costs on the same seeds): one
+    # hypothesis, counted once
+    main = {(r["entry"], r["suite"]): r["score"] for r in res["rows"]}
+    assert main[("pd-copy", "randomized")]["test_key"] == main[("pd", "randomized")]["test_key"]
+    assert res["tables"]["contact"]["rows_tested"] == 2 + res["tables"]["contact"][
+        "table_comparisons"] == 5
+    assert whole == 2 + res["tables"]["contact"]["table_comparisons"] - 1 == 4
     assert {r["score"]["comparisons"] for r in tested} == {whole}
 
 

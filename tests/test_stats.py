@@ -271,6 +271,57 @@ def test_many_comparisons_need_holm_and_the_minimum_effect(rng):
     assert family["verdicts"]["better"] == 1
 
 
+def test_a_repeated_test_counts_once_in_the_family(rng):
+    """Two budgets whose searches chose one config give rows with the same costs on the same
+    seeds against the same reference costs: one test, one hypothesis. Counted once, the
+    other tests do not pay for the copy (under Holm, copies of a test with a larger p-value
+    raise every smaller one's multiplier); a test that differs in any cost, any flag or any
+    setting is a test of its own, even at the same p-value."""
+    smc = lognormal_costs(rng, 100)
+    noise = rng.lognormal(0.0, 0.25, 100)
+    borderline = [smc * noise / noise.mean() / 1.06]
+    nulls = [[lognormal_costs(rng, 100)] for _ in range(10)]
+    clear = [smc / 1.2]
+
+    def family(copies: int = 0):
+        rows = [stats.compare(borderline, [smc]), stats.compare(clear, [smc]),
+                *(stats.compare(n, [smc], n_resamples=FEW) for n in nulls),
+                *(stats.compare(nulls[0], [smc], n_resamples=FEW) for _ in range(copies))]
+        return rows, stats.apply_holm(rows)
+
+    rows, one = family()
+    copies, two = family(20)
+    # twenty copies of a null test add no test: every p_holm and verdict is as without them
+    assert one["comparisons"] == two["comparisons"] == 12 and two["rows_tested"] == 32
+    assert [r.p_holm for r in copies[:12]] == [r.p_holm for r in rows]
+    assert [r.verdict for r in copies[:12]] == [r.verdict for r in rows]
+    assert {r.p_holm for r in copies[12:]} == {copies[2].p_holm}
+    assert all(r.comparisons == 12 for r in copies)
+    assert rows[0].p_holm < 0.05 and rows[0].verdict == stats.BETTER_WORSE_TAIL
+    # counted 21 times (keys dropped, as in an older results.json, which has none) they
+    # would cost the borderline test its verdict
+    for r in copies:
+        r.test_key = None
+    stats.apply_holm(copies)
+    assert copies[0].comparisons == 32 and copies[0].p_holm >= 0.05
+    assert copies[0].verdict == "no difference"
+    # a gaming attempt: tests at the same p-value (the bootstrap's floor) with other data are
+    # not merged; nor are the same data with a failure flag, or with another setting
+    floor = [stats.compare([smc / 1.3], [smc]), stats.compare([smc / 1.4], [smc]),
+             stats.compare([smc / 1.3], [smc], entry_failed=[[0.0] * 100],
+                           smc_failed=[[0.0] * 100]),
+             stats.compare([smc / 1.3], [smc], seed=1)]
+    assert len({r.p_value for r in floor}) == 1 and len({r.test_key for r in floor}) == 4
+    assert stats.apply_holm(floor)["comparisons"] == 4
+    # one value changed in one stratum is another test
+    other = [borderline[0].copy()]
+    other[0][7] *= 1.0 + 1e-12
+    assert stats.compare(other, [smc]).test_key != rows[0].test_key
+    # the key survives the JSON record
+    back = stats.Comparison.from_dict(json.loads(json.dumps(rows[1].as_dict())))
+    assert back.test_key == rows[1].test_key
+
+
 def test_a_large_family_gets_the_resamples_its_size_needs(rng):
     """With B = 9999 the bootstrap's floor 2e-4 times 258 tests exceeds 5 %: no cell of a
     report that large could pass Holm, however clear. resamples_for raises B until a cell at the

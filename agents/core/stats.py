@@ -93,7 +93,12 @@ Definitions (all in :func:`compare`):
   reference's own rows and the ``n = 1`` cells excluded, is one family of ``m = comparisons``
   tests; Holm's step-down adjustment,
   ``p_holm_(j) = max_{i <= j} min(1, (m - i + 1) p_(i))`` over the sorted p-values, holds the
-  family-wise error at ``alpha = 0.05``. :func:`compare` alone is a family of one.
+  family-wise error at ``alpha = 0.05``. :func:`compare` alone is a family of one. ``m``
+  counts distinct tests: rows that repeat one test (the same costs on the same seeds against
+  the same reference costs, with the same settings, ``test_key``: two budgets whose searches
+  chose one config, scored against a rival whose searches also did) are one hypothesis, since
+  one is falsely rejected exactly when the other is; counting each copy would make every
+  other test of the report pay for the repetition.
 - **Verdict** (:func:`decide`), in this order: ``"reference"`` for the reference's own row
   (score 1, no test); ``"worse"`` if the entry fails on any seed where the reference does not
   (``failures_entry_only > 0``): a failure outweighs any gain elsewhere, so such an entry
@@ -257,6 +262,9 @@ class Comparison:
     verdict_reason: str = ""
     interval_covers: str | None = None
     method: str | None = None
+    #: a digest of the paired costs, failure flags and test settings: rows with one key
+    #: repeat one test and count once in a Holm family (None: always a test of its own)
+    test_key: str | None = None
 
     @property
     def tested(self) -> bool:
@@ -517,6 +525,25 @@ def is_deterministic(entry_costs_by_stratum: Strata, smc_costs_by_stratum: Strat
     return bool(reference.max() - reference.min() < DETERMINISTIC_WIDTH * reference.max())
 
 
+def test_key(entry: Sequence[np.ndarray], smc: Sequence[np.ndarray],
+             flags: tuple[Sequence[np.ndarray], Sequence[np.ndarray]] | None, *,
+             confidence: float, n_resamples: int, seed: int, min_effect: float) -> str:
+    """A digest of one test's data and settings (the paired cost strata, the failure flags
+    and what the bootstrap is run with): two comparisons with one key are one test, bit for
+    bit, and give the same p-value."""
+    import hashlib
+
+    h = hashlib.sha256(repr((float(confidence), int(n_resamples), int(seed),
+                             float(min_effect), flags is None)).encode())
+    for group in (entry, smc, *(flags or ())):
+        h.update(b"|")
+        for x in group:
+            a = np.ascontiguousarray(x)
+            h.update(f"{a.dtype.str}{a.shape}".encode())
+            h.update(a.tobytes())
+    return h.hexdigest()[:16]
+
+
 def compare(
     entry_costs_by_stratum: Strata,
     smc_costs_by_stratum: Strata,
@@ -565,6 +592,8 @@ def compare(
 
     deterministic = is_deterministic(entry, smc)
     n_strata = len(entry)
+    key = test_key(entry, smc, flags, confidence=confidence, n_resamples=n_resamples,
+                   seed=seed, min_effect=min_effect)
     # the episodes the counts run over: all of them, or the one distinct episode per stratum
     pick = (lambda x: x[:1]) if deterministic else (lambda x: x)
     e_all = np.concatenate([pick(e) for e in entry])
@@ -598,6 +627,7 @@ def compare(
         seed=int(seed),
         alpha=float(alpha),
         min_effect=float(min_effect),
+        test_key=key,
     )
     if flags is not None:
         fe = np.concatenate([pick(f) for f in flags[0]])
@@ -683,16 +713,21 @@ def apply_holm(results: Sequence[Comparison], alpha: float = ALPHA) -> dict[str,
     if not 0.0 < alpha < 1.0:
         raise ValueError(f"alpha must be in (0, 1), got {alpha!r}")
     tested = [r for r in results if r.tested]
-    adjusted = holm([r.p_value for r in tested])
-    for r, p in zip(tested, adjusted, strict=True):
-        r.p_holm, r.comparisons = p, len(tested)
+    # one hypothesis per distinct test (module docstring): copies of a test share its p
+    tests: dict[Any, list[Comparison]] = {}
+    for i, r in enumerate(tested):
+        tests.setdefault((r.test_key, r.p_value) if r.test_key else i, []).append(r)
+    adjusted = holm([rows[0].p_value for rows in tests.values()])
+    for rows, p in zip(tests.values(), adjusted, strict=True):
+        for r in rows:
+            r.p_holm, r.comparisons = p, len(tests)
     for r in results:
         r.alpha = float(alpha)
         r.verdict, r.verdict_reason = decide(r)
     counts = {v: sum(r.verdict == v for r in results) for v in VERDICTS}
     floors = [r.p_floor for r in tested]
-    return {"comparisons": len(tested), "alpha": float(alpha), "correction": "holm",
-            "min_effect": (tested[0].min_effect if tested else MIN_EFFECT),
+    return {"comparisons": len(tests), "rows_tested": len(tested), "alpha": float(alpha),
+            "correction": "holm", "min_effect": (tested[0].min_effect if tested else MIN_EFFECT),
             "p_floor": max(floors) if floors else None, "verdicts": counts}
 
 
