@@ -199,13 +199,14 @@ def _family_lines(family: Mapping[str, Any], ref: str, heads: bool = False) -> l
     here = family.get("table_comparisons", m)
     rows = family.get("rows_tested", m)
     # rows that repeat one test (two budgets with one choice, against one rival choice)
-    repeats = (f" ({rows} rows: a row that repeats another's test, the same costs on the same "
-               f"seeds against the same reference costs, counts once)" if rows > m else "")
+    repeats = (f"; of the {rows} tested rows, one that repeats another's test (the same costs "
+               f"on the same seeds against the same reference costs) counts once"
+               if rows > m else "")
     scope = (f"{here} comparison{'s' if here != 1 else ''} against {against} in this table, "
-             f"{m} distinct test{'s' if m != 1 else ''} in the whole report{repeats}"
+             f"{m} distinct test{'s' if m != 1 else ''} in the whole report"
              if family.get("family") == "report" else
-             f"{m} comparison{'s' if m != 1 else ''} against {against} in this table{repeats}")
-    text = (f"{scope} ({untested} are not tested). Holm's step-down correction holds the "
+             f"{m} comparison{'s' if m != 1 else ''} against {against} in this table")
+    text = (f"{scope} ({untested} are not tested{repeats}). Holm's step-down correction holds the "
             f"family-wise error of all {m} at {alpha * 100:g} %. `better` and `worse` need a "
             f"Holm-adjusted p < {alpha:g} against the minimum effect (H0: the geometric-mean "
             f"ratio within {1 + effect:g} and 1/{1 + effect:g}), and for a learned entry with "
