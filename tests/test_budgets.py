@@ -580,3 +580,102 @@ def test_the_search_figure_keeps_every_finished_trial_in_the_picture(tmp_path, m
     labelled = [t for t in ax.yaxis.get_major_locator().tick_values(lo, hi) if lo <= t <= hi]
     assert len(labelled) >= 3
     plots.plt.close(figs[0])
+
+
+# --- a study's state kept in the checkout (scripts/study_state.py) ------------------------------
+
+def _files(root: Path) -> dict[str, int]:
+    return {str(p.relative_to(root)): p.stat().st_mtime_ns for p in root.rglob("*")
+            if p.is_file()}
+
+
+def test_the_saved_state_resumes_the_benchmark_in_a_fresh_runs_folder(budget_run, tmp_path):
+    """What a fresh clone does: the studies and finished re-training runs saved from one runs
+    folder, restored into an empty one, resume the benchmark without a new trial or run, to
+    the same results."""
+    from scripts import study_state
+    from smc_gym.agents.benchmark.config import load_config
+
+    d, res = budget_run
+    said = study_state.save(load_config(d / "bench.yaml", runs_dir=d / "runs"), tmp_path / "st")
+    assert any("finished runs" in s and not s.endswith(" 0 finished runs") for s in said)
+    fresh = load_config(d / "bench.yaml", runs_dir=tmp_path / "runs")
+    study_state.restore(fresh, tmp_path / "st")
+    for side, old in zip(fresh["budgets"]["sides"], res["config"]["budgets"]["sides"],
+                         strict=True):
+        assert (Path(side["study"]) / "study.log").read_bytes() == \
+            (Path(old["study"]) / "study.log").read_bytes()
+    def trials():
+        return {s["label"]: [(t["number"], t["state"], t.get("value"))
+                             for t in tune.read_trials(s["study"])]
+                for s in fresh["budgets"]["sides"]}
+
+    before = trials()
+    runs = {k: v for k, v in _files(tmp_path / "runs").items() if not k.startswith("studies")}
+    assert runs  # the re-training runs were restored
+    assert main(["benchmark", str(d / "bench.yaml"), "--out-dir", str(tmp_path / "out"),
+                 "--runs-dir", str(tmp_path / "runs"), "--quiet", "--no-plots"]) == 0
+    again = json.loads((tmp_path / "out" / "budget" / "results.json").read_text())
+    assert again["rows"] == res["rows"] and again["rivals"] == res["rivals"]
+    # nothing tuned or trained again: the studies hold the same trials (opening a study adds
+    # only Optuna's own record of it), and every restored run file is the one restored
+    assert trials() == before
+    assert {k: v for k, v in _files(tmp_path / "runs").items() if k in runs} == runs
+
+
+def test_a_saved_journal_changes_only_the_chunks_that_grew_and_reads_back_checked(tmp_path):
+    from scripts.study_state import StateError, load_journal, save_journal
+
+    journal, dest = tmp_path / "study.log", tmp_path / "saved"
+    records = [json.dumps({"op": i}).encode() + b"\n" for i in range(25)]
+    # a record still being written (no newline yet) is not saved
+    journal.write_bytes(b"".join(records[:12]) + b'{"op": 1')
+    assert save_journal(journal, dest, chunk_lines=5) == 12
+    assert load_journal(dest) == b"".join(records[:12])
+    first = {p.name: p.stat().st_mtime_ns for p in dest.glob("*.xz")}
+    journal.write_bytes(b"".join(records))
+    assert save_journal(journal, dest, chunk_lines=5) == 25
+    assert load_journal(dest) == b"".join(records)
+    grown = {p.name: p.stat().st_mtime_ns for p in dest.glob("*.xz")}
+    assert sorted(grown) == [f"{i:05d}.xz" for i in range(5)]
+    # the two full chunks are the same files; the third, partial before, was written again
+    assert all(grown[n] == first[n] for n in ("00000.xz", "00001.xz"))
+    # a chunk that does not hold what the manifest says is refused, not read
+    import lzma
+
+    (dest / "00001.xz").write_bytes(lzma.compress(b"".join(records[:5])))
+    with pytest.raises(StateError, match="00001.xz: its records do not match"):
+        load_journal(dest)
+
+
+def test_restore_keeps_a_study_that_went_further_and_refuses_one_that_parted(budget_run,
+                                                                          tmp_path):
+    from scripts import study_state
+    from smc_gym.agents.benchmark.config import load_config
+
+    d, _ = budget_run
+    study_state.save(load_config(d / "bench.yaml", runs_dir=d / "runs"), tmp_path / "st")
+    fresh = load_config(d / "bench.yaml", runs_dir=tmp_path / "runs")
+    study_state.restore(fresh, tmp_path / "st")
+    smc = Path(fresh["budgets"]["sides"][0]["study"]) / "study.log"
+    data = smc.read_bytes()
+    # the local study went on after the save: restoring again keeps it
+    smc.write_bytes(data + b'{"op_code": 0, "worker_id": "x", "study_name": "b_smc"}\n')
+    assert "smc: kept: the local study has as much or more" in \
+        study_state.restore(fresh, tmp_path / "st")
+    assert smc.read_bytes().endswith(b'"b_smc"}\n')
+    # a local journal that is no prefix of the saved one: refused, nothing written
+    parted = data[:len(data) // 2].rsplit(b"\n", 2)[0] + b'\n{"op_code": 9}\n'
+    smc.write_bytes(parted)
+    before = _files(tmp_path / "runs")
+    with pytest.raises(study_state.StateError, match="have parted; move the one not to keep"):
+        study_state.restore(fresh, tmp_path / "st")
+    assert _files(tmp_path / "runs") == before and smc.read_bytes() == parted
+
+
+def test_study_state_refuses_a_benchmark_without_budgets_in_one_line(capsys):
+    from scripts import study_state
+
+    assert study_state.main(["save", "quick"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "has no budgets block" in err

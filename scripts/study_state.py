@@ -1,0 +1,255 @@
+"""Keep a budget benchmark's studies under way in the checkout, so a fresh clone resumes them.
+
+    python -m scripts.study_state save CONFIG [--runs-dir runs] [--dir studies]
+    python -m scripts.study_state restore CONFIG [--runs-dir runs] [--dir studies]
+
+A budget benchmark (docs/budgets.md) runs for CPU-hours: longer than a session, and a machine
+that stops loses its runs folder. ``save`` writes what resumes it into ``<dir>/<benchmark>/``,
+small enough to commit while it runs:
+
+- each side's Optuna journal (``study.log``, append-only) as ``<side>/journal/NNNNN.xz``,
+  :data:`CHUNK_LINES` records a chunk; a saved chunk is written again only if its records
+  changed, so a commit after a save adds the chunks that grew (a 21 000-trial SMC study: 34
+  MB of journal, about 2 MB of chunks). ``journal.json`` lists each chunk's records and
+  SHA-256, and that of the whole. A record the study is still writing (no newline yet) is
+  left out: the study resumes without it, as it would after a stop;
+- each side's ``code.json``, ``config.yaml`` and ``sessions.json`` (the code digest and the
+  config that refuse another code's or config's trials, and the loads of its sessions);
+- every finished re-training run of a side's choices (``<runs-dir>/<study>_tNNNN/<seed>/``,
+  :func:`smc_gym.agents.learning.train.finished_run`) as ``retrained/<run>/<seed>/``, whole
+  but for its TensorBoard logs and checkpoint (about 0.3 MB), so a resumed benchmark reuses it.
+
+``restore`` puts them back into ``<runs-dir>``: a side's journal where its study has none or
+holds a prefix of the saved one (a local study that has gone further is kept), a finished run
+where the runs folder lacks it. It refuses, in one line and before it writes anything, a study
+a process holds and a local journal that is neither a prefix nor an extension of the saved one
+(two runs of one study parted: say which to keep by moving the other away). The benchmark's
+own checks then apply as on any resume: a study started by other code is refused.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import lzma
+import shutil
+import sys
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+from smc_gym.agents.core.io import atomic_write_bytes, atomic_write_text
+
+#: journal records per saved chunk: a chunk of a contact SMC study (about 12 records a trial)
+#: holds some 1 700 trials, 2.7 MB raw and about 0.15 MB compressed
+CHUNK_LINES = 20_000
+#: a side's files copied as they are
+SIDE_FILES = ("code.json", "config.yaml", "sessions.json")
+#: a run folder's parts not saved: TensorBoard's event files and the periodic checkpoint are
+#: for reading or watching a run, and a finished run that a benchmark reuses reads neither
+SKIP_IN_RUN = ("tb", "checkpoint")
+
+
+class StateError(Exception):
+    """A save or restore that cannot go on, in one line."""
+
+
+def complete_records(data: bytes) -> bytes:
+    """``data`` up to and including its last newline: a journal's finished records."""
+    end = data.rfind(b"\n")
+    return data[:end + 1] if end >= 0 else b""
+
+
+def _chunks(data: bytes, chunk_lines: int) -> Iterator[bytes]:
+    lines = data.splitlines(keepends=True)
+    for i in range(0, len(lines), chunk_lines):
+        yield b"".join(lines[i:i + chunk_lines])
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def save_journal(journal: Path, dest: Path, chunk_lines: int = CHUNK_LINES) -> int:
+    """Write ``journal``'s finished records into ``dest`` as chunks; return how many records.
+    Chunks whose records are saved already are left as they are (their bytes do not change,
+    so a commit carries only the chunks that grew)."""
+    data = complete_records(journal.read_bytes())
+    manifest = dest / "journal.json"
+    old = json.loads(manifest.read_text()) if manifest.is_file() else {"chunks": []}
+    old_sha = {c["file"]: c["sha256"] for c in old["chunks"]}
+    dest.mkdir(parents=True, exist_ok=True)
+    chunks = []
+    for i, chunk in enumerate(_chunks(data, chunk_lines)):
+        name, sha = f"{i:05d}.xz", _sha(chunk)
+        if old_sha.get(name) != sha or not (dest / name).is_file():
+            packed = lzma.compress(chunk, preset=6)
+            atomic_write_bytes(dest / name, lambda tmp, b=packed: Path(tmp).write_bytes(b))
+        chunks.append({"file": name, "records": chunk.count(b"\n"), "sha256": sha})
+    for stale in set(old_sha) - {c["file"] for c in chunks}:
+        (dest / stale).unlink(missing_ok=True)
+    records = sum(c["records"] for c in chunks)
+    atomic_write_text(manifest, json.dumps({"records": records, "sha256": _sha(data),
+                                            "chunk_lines": chunk_lines, "chunks": chunks},
+                                           indent=1) + "\n")
+    return records
+
+
+def load_journal(src: Path) -> bytes:
+    """The journal :func:`save_journal` wrote into ``src``, checked against its SHA-256."""
+    manifest = src / "journal.json"
+    if not manifest.is_file():
+        raise StateError(f"{src}: no journal.json; save it with `python -m scripts.study_state "
+                         f"save`")
+    m = json.loads(manifest.read_text())
+    parts = []
+    for c in m["chunks"]:
+        try:
+            chunk = lzma.decompress((src / c["file"]).read_bytes())
+        except (OSError, lzma.LZMAError) as exc:
+            raise StateError(f"{src / c['file']}: unreadable ({exc}); check out the saved "
+                             f"state again") from None
+        if _sha(chunk) != c["sha256"]:
+            raise StateError(f"{src / c['file']}: its records do not match journal.json; check "
+                             f"out the saved state again")
+        parts.append(chunk)
+    data = b"".join(parts)
+    if _sha(data) != m["sha256"]:
+        raise StateError(f"{src}: the chunks do not add up to the saved journal; check out "
+                         f"the saved state again")
+    return data
+
+
+def _sides(cfg: Mapping[str, Any]) -> list[dict[str, Any]]:
+    from smc_gym.agents.learning import tune
+
+    b = cfg.get("budgets")
+    if not b:
+        raise StateError(f"benchmark {cfg['name']!r} has no budgets block: only a budget "
+                         f"axis's studies are saved")
+    return [{**s, "name": tune.load(s["tune"])["name"]} for s in b["sides"]]
+
+
+def _runs(runs_dir: Path, study_name: str) -> list[Path]:
+    """A side's finished re-training runs: ``<runs-dir>/<study>_tNNNN/<seed>/``."""
+    from smc_gym.agents.learning.train import finished_run
+
+    return sorted(r for d in runs_dir.glob(f"{study_name}_t[0-9][0-9][0-9][0-9]")
+                  for r in d.iterdir() if r.is_dir() and finished_run(r))
+
+
+def _copy_run(src: Path, dest: Path) -> None:
+    """A run folder copied whole but for :data:`SKIP_IN_RUN`, built beside ``dest`` and moved
+    in: a copy a stop cuts short is never taken for a finished run."""
+    tmp = dest.with_name(f".{dest.name}.partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    shutil.copytree(src, tmp, ignore=shutil.ignore_patterns(*SKIP_IN_RUN))
+    shutil.rmtree(dest, ignore_errors=True)
+    tmp.rename(dest)
+
+
+def save(cfg: Mapping[str, Any], to: Path) -> list[str]:
+    """Save ``cfg``'s studies and finished re-training runs into ``to/<benchmark>/``; one line
+    per side saying what."""
+    sides = _sides(cfg)
+    runs_dir, root, said = Path(cfg["budgets"]["runs_dir"]), to / cfg["name"], []
+    for side in sides:
+        study, dest = Path(side["study"]), root / side["label"]
+        journal = study / "study.log"
+        if not journal.is_file():
+            said.append(f"{side['label']}: not started")
+            continue
+        records = save_journal(journal, dest / "journal")
+        for f in SIDE_FILES:
+            if (study / f).is_file():
+                shutil.copy2(study / f, dest / f)
+        runs = _runs(runs_dir, side["name"])
+        for r in runs:
+            target = root / "retrained" / r.parent.name / r.name
+            if not (target / "compute.json").is_file() or \
+                    (target / "compute.json").read_bytes() != (r / "compute.json").read_bytes():
+                target.parent.mkdir(parents=True, exist_ok=True)
+                _copy_run(r, target)
+        said.append(f"{side['label']}: {records} journal records, {len(runs)} finished runs")
+    return said
+
+
+def restore(cfg: Mapping[str, Any], src: Path) -> list[str]:
+    """Put the state :func:`save` wrote in ``src/<benchmark>/`` back into the runs folder;
+    one line per side saying what. Every side is checked before anything is written."""
+    from smc_gym.agents.learning import tune
+    from smc_gym.agents.learning.train import finished_run
+
+    sides = _sides(cfg)
+    runs_dir, root = Path(cfg["budgets"]["runs_dir"]), src / cfg["name"]
+    if not root.is_dir():
+        raise StateError(f"{root}: no saved state of benchmark {cfg['name']!r}; save it with "
+                         f"`python -m scripts.study_state save`")
+    plan = []
+    for side in sides:
+        study, saved_dir = Path(side["study"]), root / side["label"]
+        if not (saved_dir / "journal" / "journal.json").is_file():
+            plan.append((side, None, "nothing saved"))
+            continue
+        saved = load_journal(saved_dir / "journal")
+        pid = tune.running_process(study)
+        if pid is not None:
+            raise StateError(f"study {str(study)!r} is held by process {pid}; restore when it "
+                             f"has stopped")
+        local = (study / "study.log").read_bytes() if (study / "study.log").is_file() else b""
+        local = complete_records(local)
+        if local.startswith(saved):
+            plan.append((side, None, "kept: the local study has as much or more"))
+        elif saved.startswith(local):
+            records = saved.count(b"\n")
+            plan.append((side, saved, f"restored {records} journal records"))
+        else:
+            raise StateError(f"study {str(study)!r}: its journal and the saved one "
+                             f"({saved_dir}) have parted; move the one not to keep away")
+    said = []
+    for side, saved, what in plan:
+        study, saved_dir = Path(side["study"]), root / side["label"]
+        if saved is not None:
+            study.mkdir(parents=True, exist_ok=True)
+            for f in SIDE_FILES:
+                if (saved_dir / f).is_file():
+                    shutil.copy2(saved_dir / f, study / f)
+            atomic_write_bytes(study / "study.log", lambda tmp, b=saved: Path(tmp).write_bytes(b))
+        said.append(f"{side['label']}: {what}")
+    copied = 0
+    for run in sorted((root / "retrained").glob("*/*")):
+        target = runs_dir / run.parent.name / run.name
+        if run.is_dir() and not finished_run(target):
+            target.parent.mkdir(parents=True, exist_ok=True)
+            _copy_run(run, target)
+            copied += 1
+    said.append(f"re-training runs: {copied} restored")
+    return said
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m scripts.study_state", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("action", choices=("save", "restore"))
+    p.add_argument("config", help="a benchmark config with a budgets block")
+    p.add_argument("--runs-dir", default="runs", help="the benchmark's --runs-dir")
+    p.add_argument("--dir", default="studies",
+                   help="where the state is kept (committed): <dir>/<benchmark>/")
+    args = p.parse_args(argv)
+    from smc_gym.agents.benchmark.config import load_config
+    from smc_gym.config import ConfigError
+
+    try:
+        cfg = load_config(args.config, runs_dir=args.runs_dir)
+        said = (save if args.action == "save" else restore)(cfg, Path(args.dir))
+    except (StateError, ConfigError) as exc:
+        print(f"study_state: {exc}", file=sys.stderr)
+        return 2
+    for line in said:
+        print(f"{cfg['name']}: {line}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
