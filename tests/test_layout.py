@@ -83,9 +83,11 @@ GRAPH = {m: _imports(m, p) for m, p in MODULES.items()}
 
 
 #: what the repository's top level holds: the rooms, their configs, docs, examples and tests,
-#: and the files a checkout needs; a run's log or output left there is not committed
+#: the files a checkout needs, and the saved state of the studies under way (studies/, so a
+#: fresh clone resumes them); a run's log or output left there is not committed
 TOP_LEVEL = {".ci", ".gitignore", "LICENSE", "Makefile", "README.md", "agents", "baselines",
-             "configs", "docs", "examples", "pyproject.toml", "scripts", "smc_gym", "tests"}
+             "configs", "docs", "examples", "pyproject.toml", "scripts", "smc_gym", "studies",
+             "tests"}
 
 
 def test_the_top_level_holds_only_what_a_checkout_needs():
