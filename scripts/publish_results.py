@@ -56,7 +56,7 @@ def publish(result_dir: Path, to: Path) -> Path:
     try:
         for p in plots:
             shutil.copy2(p, staging / p.name)
-        _copy_studies(sides, staging)
+        _copy_studies(sides, staging, result_dir.resolve().parents[1])
         _budgets_plot(result_dir, staging)
         drawn = _search_plot(budgets, sides, staging)
     except BaseException:
@@ -204,16 +204,22 @@ def read_trials_csv(path: Path) -> list[dict]:
     return out
 
 
-def _copy_studies(sides: list[dict], dest: Path) -> None:
+def _copy_studies(sides: list[dict], dest: Path, checkout: Path) -> None:
+    """Each side's study, small (:data:`STUDY_FILES`, ``trials.csv.gz``, ``summary.json``,
+    ``chosen/``); paths inside ``checkout``, the one the benchmark ran in, written relative to
+    it (a published file names no machine's paths)."""
+    def relative(text: str) -> str:
+        return text.replace(f"{checkout}/", "")
+
     for side in sides:
         src, out = Path(side["study"]), dest / "studies" / side["label"]
         out.mkdir(parents=True, exist_ok=True)
         for f in STUDY_FILES:
             if (src / f).is_file():
-                shutil.copy2(src / f, out / f)
+                (out / f).write_text(relative((src / f).read_text()))
         result = json.loads((src / "result.json").read_text())
         (out / "trials.csv.gz").write_bytes(trials_csv(result.pop("trials", [])))
-        (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
+        (out / "summary.json").write_text(relative(json.dumps(result, indent=1)) + "\n")
         if (src / "chosen").is_dir():
             shutil.copytree(src / "chosen", out / "chosen", dirs_exist_ok=True)
 

@@ -1,7 +1,7 @@
 """Keep a budget benchmark's studies under way in the checkout, so a fresh clone resumes them.
 
-    python -m scripts.study_state save CONFIG [--runs-dir runs] [--dir studies]
-    python -m scripts.study_state restore CONFIG [--runs-dir runs] [--dir studies]
+    python -m scripts.study_state save CONFIG [--runs-dir runs] [--dir studies] [--root .]
+    python -m scripts.study_state restore CONFIG [--runs-dir runs] [--dir studies] [--root .]
 
 A budget benchmark (docs/budgets.md) runs for CPU-hours: longer than a session, and a machine
 that stops loses its runs folder. ``save`` writes what resumes it into ``<dir>/<benchmark>/``,
@@ -19,6 +19,12 @@ small enough to commit while it runs:
   :func:`smc_gym.agents.learning.train.finished_run`) as ``retrained/<run>/<seed>/``, whole
   but for its TensorBoard logs and checkpoint (about 0.3 MB), so a resumed benchmark reuses it.
 
+Paths inside the checkout the study ran in (``--root``, the current directory: a learner
+study's config names its train config, a trial its run folder) are saved as
+``{checkout}/...`` and restored under the checkout restored into, so the saved state names no
+machine's paths and a clone elsewhere resumes it (a study's ``config.yaml`` must equal the one
+its tune config resolves to there). Binary files (models) are copied as they are.
+
 ``restore`` puts them back into ``<runs-dir>``: a side's journal where its study has none or
 holds a prefix of the saved one (a local study that has gone further is kept), a finished run
 where the runs folder lacks it. It refuses, in one line and before it writes anything, a study
@@ -35,7 +41,8 @@ import json
 import lzma
 import shutil
 import sys
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +58,12 @@ SIDE_FILES = ("code.json", "config.yaml", "sessions.json")
 SKIP_IN_RUN = ("tb", "checkpoint")
 
 
+#: what a path inside the checkout starts with in the saved state
+CHECKOUT = b"{checkout}/"
+#: a run folder's text files, whose paths are saved as :data:`CHECKOUT` paths
+TEXT_SUFFIXES = (".json", ".yaml", ".txt", ".csv")
+
+
 class StateError(Exception):
     """A save or restore that cannot go on, in one line."""
 
@@ -59,6 +72,16 @@ def complete_records(data: bytes) -> bytes:
     """``data`` up to and including its last newline: a journal's finished records."""
     end = data.rfind(b"\n")
     return data[:end + 1] if end >= 0 else b""
+
+
+def portable(data: bytes, root: Path) -> bytes:
+    """``data`` with the paths inside checkout ``root`` written as :data:`CHECKOUT` paths."""
+    return data.replace(f"{root}/".encode(), CHECKOUT)
+
+
+def localized(data: bytes, root: Path) -> bytes:
+    """:func:`portable` undone for checkout ``root`` (which may be another than the saved one)."""
+    return data.replace(CHECKOUT, f"{root}/".encode())
 
 
 def _chunks(data: bytes, chunk_lines: int) -> Iterator[bytes]:
@@ -71,11 +94,12 @@ def _sha(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def save_journal(journal: Path, dest: Path, chunk_lines: int = CHUNK_LINES) -> int:
-    """Write ``journal``'s finished records into ``dest`` as chunks; return how many records.
-    Chunks whose records are saved already are left as they are (their bytes do not change,
-    so a commit carries only the chunks that grew)."""
-    data = complete_records(journal.read_bytes())
+def save_journal(journal: Path, dest: Path, root: Path, chunk_lines: int = CHUNK_LINES) -> int:
+    """Write ``journal``'s finished records into ``dest`` as chunks, its paths inside checkout
+    ``root`` made :func:`portable`; return how many records. Chunks whose records are saved
+    already are left as they are (their bytes do not change, so a commit carries only the
+    chunks that grew)."""
+    data = portable(complete_records(journal.read_bytes()), root)
     manifest = dest / "journal.json"
     old = json.loads(manifest.read_text()) if manifest.is_file() else {"chunks": []}
     old_sha = {c["file"]: c["sha256"] for c in old["chunks"]}
@@ -97,7 +121,8 @@ def save_journal(journal: Path, dest: Path, chunk_lines: int = CHUNK_LINES) -> i
 
 
 def load_journal(src: Path) -> bytes:
-    """The journal :func:`save_journal` wrote into ``src``, checked against its SHA-256."""
+    """The journal :func:`save_journal` wrote into ``src`` (its paths :func:`portable`),
+    checked against its SHA-256."""
     manifest = src / "journal.json"
     if not manifest.is_file():
         raise StateError(f"{src}: no journal.json; save it with `python -m scripts.study_state "
@@ -139,56 +164,67 @@ def _runs(runs_dir: Path, study_name: str) -> list[Path]:
                   for r in d.iterdir() if r.is_dir() and finished_run(r))
 
 
-def _copy_run(src: Path, dest: Path) -> None:
+def _copy_file(src: Path, dest: Path, convert: Callable[[bytes], bytes]) -> None:
+    """A file copied with ``convert`` applied to its paths if it is text, as it is if not."""
+    if src.suffix in TEXT_SUFFIXES:
+        dest.write_bytes(convert(src.read_bytes()))
+    else:
+        shutil.copy2(src, dest)
+
+
+def _copy_run(src: Path, dest: Path, convert: Callable[[bytes], bytes]) -> None:
     """A run folder copied whole but for :data:`SKIP_IN_RUN`, built beside ``dest`` and moved
     in: a copy a stop cuts short is never taken for a finished run."""
     tmp = dest.with_name(f".{dest.name}.partial")
     shutil.rmtree(tmp, ignore_errors=True)
-    shutil.copytree(src, tmp, ignore=shutil.ignore_patterns(*SKIP_IN_RUN))
+    shutil.copytree(src, tmp, ignore=shutil.ignore_patterns(*SKIP_IN_RUN),
+                    copy_function=lambda a, b: _copy_file(Path(a), Path(b), convert))
     shutil.rmtree(dest, ignore_errors=True)
     tmp.rename(dest)
 
 
-def save(cfg: Mapping[str, Any], to: Path) -> list[str]:
-    """Save ``cfg``'s studies and finished re-training runs into ``to/<benchmark>/``; one line
-    per side saying what."""
+def save(cfg: Mapping[str, Any], to: Path, root: Path) -> list[str]:
+    """Save ``cfg``'s studies and finished re-training runs, run in checkout ``root``, into
+    ``to/<benchmark>/``; one line per side saying what."""
     sides = _sides(cfg)
-    runs_dir, root, said = Path(cfg["budgets"]["runs_dir"]), to / cfg["name"], []
+    runs_dir, base, said = Path(cfg["budgets"]["runs_dir"]), to / cfg["name"], []
+    to_saved = partial(portable, root=root)
     for side in sides:
-        study, dest = Path(side["study"]), root / side["label"]
+        study, dest = Path(side["study"]), base / side["label"]
         journal = study / "study.log"
         if not journal.is_file():
             said.append(f"{side['label']}: not started")
             continue
-        records = save_journal(journal, dest / "journal")
+        records = save_journal(journal, dest / "journal", root)
         for f in SIDE_FILES:
             if (study / f).is_file():
-                shutil.copy2(study / f, dest / f)
+                _copy_file(study / f, dest / f, to_saved)
         runs = _runs(runs_dir, side["name"])
         for r in runs:
-            target = root / "retrained" / r.parent.name / r.name
-            if not (target / "compute.json").is_file() or \
-                    (target / "compute.json").read_bytes() != (r / "compute.json").read_bytes():
+            target = base / "retrained" / r.parent.name / r.name
+            if not (target / "compute.json").is_file() or (target / "compute.json").read_bytes() \
+                    != to_saved((r / "compute.json").read_bytes()):
                 target.parent.mkdir(parents=True, exist_ok=True)
-                _copy_run(r, target)
+                _copy_run(r, target, to_saved)
         said.append(f"{side['label']}: {records} journal records, {len(runs)} finished runs")
     return said
 
 
-def restore(cfg: Mapping[str, Any], src: Path) -> list[str]:
-    """Put the state :func:`save` wrote in ``src/<benchmark>/`` back into the runs folder;
-    one line per side saying what. Every side is checked before anything is written."""
+def restore(cfg: Mapping[str, Any], src: Path, root: Path) -> list[str]:
+    """Put the state :func:`save` wrote in ``src/<benchmark>/`` back into the runs folder of
+    checkout ``root``; one line per side saying what. Every side is checked before anything is
+    written."""
     from smc_gym.agents.learning import tune
     from smc_gym.agents.learning.train import finished_run
 
     sides = _sides(cfg)
-    runs_dir, root = Path(cfg["budgets"]["runs_dir"]), src / cfg["name"]
-    if not root.is_dir():
-        raise StateError(f"{root}: no saved state of benchmark {cfg['name']!r}; save it with "
+    runs_dir, base = Path(cfg["budgets"]["runs_dir"]), src / cfg["name"]
+    if not base.is_dir():
+        raise StateError(f"{base}: no saved state of benchmark {cfg['name']!r}; save it with "
                          f"`python -m scripts.study_state save`")
     plan = []
     for side in sides:
-        study, saved_dir = Path(side["study"]), root / side["label"]
+        study, saved_dir = Path(side["study"]), base / side["label"]
         if not (saved_dir / "journal" / "journal.json").is_file():
             plan.append((side, None, "nothing saved"))
             continue
@@ -198,7 +234,7 @@ def restore(cfg: Mapping[str, Any], src: Path) -> list[str]:
             raise StateError(f"study {str(study)!r} is held by process {pid}; restore when it "
                              f"has stopped")
         local = (study / "study.log").read_bytes() if (study / "study.log").is_file() else b""
-        local = complete_records(local)
+        local = portable(complete_records(local), root)
         if local.startswith(saved):
             plan.append((side, None, "kept: the local study has as much or more"))
         elif saved.startswith(local):
@@ -208,21 +244,23 @@ def restore(cfg: Mapping[str, Any], src: Path) -> list[str]:
             raise StateError(f"study {str(study)!r}: its journal and the saved one "
                              f"({saved_dir}) have parted; move the one not to keep away")
     said = []
+    to_local = partial(localized, root=root)
     for side, saved, what in plan:
-        study, saved_dir = Path(side["study"]), root / side["label"]
+        study, saved_dir = Path(side["study"]), base / side["label"]
         if saved is not None:
             study.mkdir(parents=True, exist_ok=True)
             for f in SIDE_FILES:
                 if (saved_dir / f).is_file():
-                    shutil.copy2(saved_dir / f, study / f)
-            atomic_write_bytes(study / "study.log", lambda tmp, b=saved: Path(tmp).write_bytes(b))
+                    _copy_file(saved_dir / f, study / f, to_local)
+            data = to_local(saved)
+            atomic_write_bytes(study / "study.log", lambda tmp, b=data: Path(tmp).write_bytes(b))
         said.append(f"{side['label']}: {what}")
     copied = 0
-    for run in sorted((root / "retrained").glob("*/*")):
+    for run in sorted((base / "retrained").glob("*/*")):
         target = runs_dir / run.parent.name / run.name
         if run.is_dir() and not finished_run(target):
             target.parent.mkdir(parents=True, exist_ok=True)
-            _copy_run(run, target)
+            _copy_run(run, target, to_local)
             copied += 1
     said.append(f"re-training runs: {copied} restored")
     return said
@@ -236,13 +274,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--runs-dir", default="runs", help="the benchmark's --runs-dir")
     p.add_argument("--dir", default="studies",
                    help="where the state is kept (committed): <dir>/<benchmark>/")
+    p.add_argument("--root", default=".",
+                   help="the checkout the benchmark runs in (its paths are saved relative to it)")
     args = p.parse_args(argv)
     from smc_gym.agents.benchmark.config import load_config
     from smc_gym.config import ConfigError
 
     try:
         cfg = load_config(args.config, runs_dir=args.runs_dir)
-        said = (save if args.action == "save" else restore)(cfg, Path(args.dir))
+        said = (save if args.action == "save" else restore)(cfg, Path(args.dir),
+                                                            Path(args.root).resolve())
     except (StateError, ConfigError) as exc:
         print(f"study_state: {exc}", file=sys.stderr)
         return 2

@@ -503,6 +503,11 @@ def test_publishing_draws_the_budget_figure_again_from_the_results(budget_run, t
     assert not (d / "out" / "budget" / "plots" / "budgets_contact.png").exists()
     publish(d / "out" / "budget", tmp_path / "docs")
     assert (tmp_path / "docs" / "budget" / "budgets_contact.png").read_bytes()[:4] == b"\x89PNG"
+    # the studies' files name paths inside the checkout the benchmark ran in relative to it
+    texts = [p.read_text() for p in (tmp_path / "docs" / "budget" / "studies").rglob("*")
+             if p.suffix in (".json", ".yaml")]
+    assert texts and not any(f"{d}/" in t for t in texts)
+    assert any("(study sched.yaml)" in t for t in texts)
 
 
 def test_a_narrow_log_axis_still_reads():
@@ -589,38 +594,50 @@ def _files(root: Path) -> dict[str, int]:
             if p.is_file()}
 
 
-def test_the_saved_state_resumes_the_benchmark_in_a_fresh_runs_folder(budget_run, tmp_path):
-    """What a fresh clone does: the studies and finished re-training runs saved from one runs
-    folder, restored into an empty one, resume the benchmark without a new trial or run, to
-    the same results."""
+def test_the_saved_state_resumes_the_benchmark_in_another_checkout(budget_run, tmp_path):
+    """What a fresh clone elsewhere does: the studies and finished re-training runs saved from
+    one checkout's runs folder, restored into an empty one of a checkout at another path,
+    resume the benchmark without a new trial or run, to the same results; the saved state
+    names neither checkout's path."""
     from scripts import study_state
     from smc_gym.agents.benchmark.config import load_config
 
     d, res = budget_run
-    said = study_state.save(load_config(d / "bench.yaml", runs_dir=d / "runs"), tmp_path / "st")
+    said = study_state.save(load_config(d / "bench.yaml", runs_dir=d / "runs"), tmp_path / "st",
+                            root=d)
     assert any("finished runs" in s and not s.endswith(" 0 finished runs") for s in said)
-    fresh = load_config(d / "bench.yaml", runs_dir=tmp_path / "runs")
-    study_state.restore(fresh, tmp_path / "st")
+    saved = [p for p in (tmp_path / "st").rglob("*") if p.is_file()]
+    texts = [study_state.load_journal(p.parent) if p.name == "journal.json" else p.read_bytes()
+             for p in saved if p.suffix != ".xz" and p.suffix != ".zip"]
+    assert not any(f"{d}/".encode() in t for t in texts)
+    assert any(study_state.CHECKOUT in t for t in texts)  # a trial's run folder, at least
+    co = tmp_path / "elsewhere"
+    co.mkdir()
+    _bench(co)  # the same configs in another checkout
+    fresh = load_config(co / "bench.yaml", runs_dir=co / "runs")
+    study_state.restore(fresh, tmp_path / "st", root=co)
     for side, old in zip(fresh["budgets"]["sides"], res["config"]["budgets"]["sides"],
                          strict=True):
         assert (Path(side["study"]) / "study.log").read_bytes() == \
-            (Path(old["study"]) / "study.log").read_bytes()
+            (Path(old["study"]) / "study.log").read_bytes().replace(f"{d}/".encode(),
+                                                                    f"{co}/".encode())
+
     def trials():
         return {s["label"]: [(t["number"], t["state"], t.get("value"))
                              for t in tune.read_trials(s["study"])]
                 for s in fresh["budgets"]["sides"]}
 
     before = trials()
-    runs = {k: v for k, v in _files(tmp_path / "runs").items() if not k.startswith("studies")}
+    runs = {k: v for k, v in _files(co / "runs").items() if not k.startswith("studies")}
     assert runs  # the re-training runs were restored
-    assert main(["benchmark", str(d / "bench.yaml"), "--out-dir", str(tmp_path / "out"),
-                 "--runs-dir", str(tmp_path / "runs"), "--quiet", "--no-plots"]) == 0
-    again = json.loads((tmp_path / "out" / "budget" / "results.json").read_text())
+    assert main(["benchmark", str(co / "bench.yaml"), "--out-dir", str(co / "out"),
+                 "--runs-dir", str(co / "runs"), "--quiet", "--no-plots"]) == 0
+    again = json.loads((co / "out" / "budget" / "results.json").read_text())
     assert again["rows"] == res["rows"] and again["rivals"] == res["rivals"]
     # nothing tuned or trained again: the studies hold the same trials (opening a study adds
     # only Optuna's own record of it), and every restored run file is the one restored
     assert trials() == before
-    assert {k: v for k, v in _files(tmp_path / "runs").items() if k in runs} == runs
+    assert {k: v for k, v in _files(co / "runs").items() if k in runs} == runs
 
 
 def test_a_saved_journal_changes_only_the_chunks_that_grew_and_reads_back_checked(tmp_path):
@@ -630,11 +647,11 @@ def test_a_saved_journal_changes_only_the_chunks_that_grew_and_reads_back_checke
     records = [json.dumps({"op": i}).encode() + b"\n" for i in range(25)]
     # a record still being written (no newline yet) is not saved
     journal.write_bytes(b"".join(records[:12]) + b'{"op": 1')
-    assert save_journal(journal, dest, chunk_lines=5) == 12
+    assert save_journal(journal, dest, tmp_path, chunk_lines=5) == 12
     assert load_journal(dest) == b"".join(records[:12])
     first = {p.name: p.stat().st_mtime_ns for p in dest.glob("*.xz")}
     journal.write_bytes(b"".join(records))
-    assert save_journal(journal, dest, chunk_lines=5) == 25
+    assert save_journal(journal, dest, tmp_path, chunk_lines=5) == 25
     assert load_journal(dest) == b"".join(records)
     grown = {p.name: p.stat().st_mtime_ns for p in dest.glob("*.xz")}
     assert sorted(grown) == [f"{i:05d}.xz" for i in range(5)]
@@ -654,22 +671,22 @@ def test_restore_keeps_a_study_that_went_further_and_refuses_one_that_parted(bud
     from smc_gym.agents.benchmark.config import load_config
 
     d, _ = budget_run
-    study_state.save(load_config(d / "bench.yaml", runs_dir=d / "runs"), tmp_path / "st")
+    study_state.save(load_config(d / "bench.yaml", runs_dir=d / "runs"), tmp_path / "st", d)
     fresh = load_config(d / "bench.yaml", runs_dir=tmp_path / "runs")
-    study_state.restore(fresh, tmp_path / "st")
+    study_state.restore(fresh, tmp_path / "st", d)
     smc = Path(fresh["budgets"]["sides"][0]["study"]) / "study.log"
     data = smc.read_bytes()
     # the local study went on after the save: restoring again keeps it
     smc.write_bytes(data + b'{"op_code": 0, "worker_id": "x", "study_name": "b_smc"}\n')
     assert "smc: kept: the local study has as much or more" in \
-        study_state.restore(fresh, tmp_path / "st")
+        study_state.restore(fresh, tmp_path / "st", d)
     assert smc.read_bytes().endswith(b'"b_smc"}\n')
     # a local journal that is no prefix of the saved one: refused, nothing written
     parted = data[:len(data) // 2].rsplit(b"\n", 2)[0] + b'\n{"op_code": 9}\n'
     smc.write_bytes(parted)
     before = _files(tmp_path / "runs")
     with pytest.raises(study_state.StateError, match="have parted; move the one not to keep"):
-        study_state.restore(fresh, tmp_path / "st")
+        study_state.restore(fresh, tmp_path / "st", d)
     assert _files(tmp_path / "runs") == before and smc.read_bytes() == parted
 
 

@@ -9,7 +9,7 @@ constraints: []
 name: budget_bilateral_ppo
 task: bilateral
 scenario: randomized
-train: /work/study29/configs/tune/budget/../../train/bilateral_ppo.yaml
+train: configs/tune/budget/../../train/bilateral_ppo.yaml
 space:
   algo.learning_rate:
     low: 3.0e-05
