@@ -2,6 +2,7 @@
 
     python -m scripts.study_state save CONFIG [--runs-dir runs] [--dir studies] [--root .]
     python -m scripts.study_state restore CONFIG [--runs-dir runs] [--dir studies] [--root .]
+    python -m scripts.study_state run CONFIG [--jobs 1] [--every 20] [--commit] [...]
 
 A budget benchmark (docs/budgets.md) runs for CPU-hours: longer than a session, and a machine
 that stops loses its runs folder. ``save`` writes what resumes it into ``<dir>/<benchmark>/``,
@@ -31,6 +32,14 @@ where the runs folder lacks it. It refuses, in one line and before it writes any
 a process holds and a local journal that is neither a prefix nor an extension of the saved one
 (two runs of one study parted: say which to keep by moving the other away). The benchmark's
 own checks then apply as on any resume: a study started by other code is refused.
+
+``run`` does the three in one: it restores, runs ``smc-gym benchmark CONFIG --jobs N`` (its
+progress bars as they are), saves every ``--every`` minutes and once more when the benchmark
+ends or is stopped (Ctrl-C reaches it as it would, SIGTERM is passed on), and with
+``--commit`` commits ``<dir>/<benchmark>/`` alone after each save (``git commit --
+<dir>/<benchmark>``: nothing else staged or changed in that checkout goes with it). A save
+that fails (a git lock held a moment) is one line, and the benchmark goes on. It exits with
+the benchmark's code.
 """
 
 from __future__ import annotations
@@ -40,8 +49,11 @@ import hashlib
 import json
 import lzma
 import shutil
+import signal
+import subprocess
 import sys
-from collections.abc import Callable, Iterator, Mapping
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -266,24 +278,103 @@ def restore(cfg: Mapping[str, Any], src: Path, root: Path) -> list[str]:
     return said
 
 
+def commit(state: Path, when: str) -> str:
+    """Commit ``state`` (a benchmark's saved folder) alone in the git checkout holding it; what
+    was done, in a few words."""
+    git = ["git", "-C", str(state.parent)]
+    subprocess.run([*git, "add", "--", state.name], check=True, capture_output=True)
+    staged = subprocess.run([*git, "diff", "--cached", "--quiet", "--", state.name])
+    if staged.returncode == 0:
+        return "nothing new to commit"
+    subprocess.run([*git, "commit", "-q", "-m", f"{state.parent.name}: the state of "
+                    f"{state.name} under way, {when}", "--", state.name],
+                   check=True, capture_output=True)
+    return "committed"
+
+
+def _git_checkout(path: Path) -> bool:
+    return subprocess.run(["git", "-C", str(path), "rev-parse", "--git-dir"],
+                          capture_output=True).returncode == 0
+
+
+def run(cfg: Mapping[str, Any], config: str, state_dir: Path, root: Path, jobs: int,
+        every_minutes: float, do_commit: bool, log: Callable[[str], None],
+        benchmark_args: Sequence[str] = ()) -> int:
+    """Restore, run the benchmark, save every ``every_minutes`` and at its end (and commit
+    with ``do_commit``); the benchmark's exit code."""
+    if do_commit and not _git_checkout(state_dir):
+        raise StateError(f"--commit: {state_dir} is in no git checkout; drop --commit or give "
+                         f"a --dir inside one")
+    if (state_dir / cfg["name"]).is_dir():
+        for line in restore(cfg, state_dir, root):
+            log(line)
+
+    def keep(when: str) -> None:
+        try:
+            said = save(cfg, state_dir, root)
+            done = commit(state_dir / cfg["name"], when) if do_commit else "saved"
+        except (OSError, StateError, subprocess.CalledProcessError) as exc:
+            # the benchmark goes on: the next save may succeed (a git lock held a moment)
+            log(f"{when}: not saved ({type(exc).__name__}: {exc})")
+            return
+        log(f"{when}: {done} ({'; '.join(said)})")
+
+    cmd = [sys.executable, "-m", "smc_gym.agents.cli", "benchmark", config, "--jobs", str(jobs),
+           "--runs-dir", cfg["budgets"]["runs_dir"], *benchmark_args]
+    child = subprocess.Popen(cmd)
+    # Ctrl-C reaches the benchmark itself (one process group); SIGTERM is passed on, and this
+    # process saves once more when the benchmark has stopped
+    old = {signal.SIGINT: signal.signal(signal.SIGINT, lambda *_: None),
+           signal.SIGTERM: signal.signal(signal.SIGTERM,
+                                         lambda signum, _f: child.send_signal(signum))}
+    try:
+        while True:
+            try:
+                rc = child.wait(timeout=60.0 * every_minutes)
+                break
+            except subprocess.TimeoutExpired:
+                keep(time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        if child.poll() is None:  # an error here: the benchmark is not left running unsaved
+            child.terminate()
+            child.wait()
+    keep(time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()) + ", the benchmark ended")
+    return rc
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m scripts.study_state", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("action", choices=("save", "restore"))
+    p.add_argument("action", choices=("save", "restore", "run"))
     p.add_argument("config", help="a benchmark config with a budgets block")
     p.add_argument("--runs-dir", default="runs", help="the benchmark's --runs-dir")
     p.add_argument("--dir", default="studies",
                    help="where the state is kept (committed): <dir>/<benchmark>/")
     p.add_argument("--root", default=".",
                    help="the checkout the benchmark runs in (its paths are saved relative to it)")
+    p.add_argument("--jobs", type=int, default=1, help="run: the benchmark's --jobs")
+    p.add_argument("--every", type=float, default=20.0,
+                   help="run: minutes between two saves (default 20)")
+    p.add_argument("--commit", action="store_true",
+                   help="run: commit <dir>/<benchmark>/ alone after each save")
+    p.add_argument("--out-dir", help="run: the benchmark's --out-dir")
     args = p.parse_args(argv)
+    if args.jobs < 1 or not args.every > 0:
+        p.error(f"--jobs must be at least 1 and --every positive, got {args.jobs} and "
+                f"{args.every}")
     from smc_gym.agents.benchmark.config import load_config
     from smc_gym.config import ConfigError
 
     try:
         cfg = load_config(args.config, runs_dir=args.runs_dir)
-        said = (save if args.action == "save" else restore)(cfg, Path(args.dir),
-                                                            Path(args.root).resolve())
+        root = Path(args.root).resolve()
+        if args.action == "run":
+            return run(cfg, args.config, Path(args.dir).resolve(), root, args.jobs, args.every,
+                       args.commit, lambda line: print(f"{cfg['name']}: {line}", flush=True),
+                       ["--out-dir", args.out_dir] if args.out_dir else [])
+        said = (save if args.action == "save" else restore)(cfg, Path(args.dir), root)
     except (StateError, ConfigError) as exc:
         print(f"study_state: {exc}", file=sys.stderr)
         return 2

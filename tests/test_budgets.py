@@ -696,3 +696,53 @@ def test_study_state_refuses_a_benchmark_without_budgets_in_one_line(capsys):
     assert study_state.main(["save", "quick"]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "has no budgets block" in err
+
+
+def test_run_restores_runs_saves_and_commits_the_state_alone(budget_run, tmp_path, monkeypatch):
+    """``study_state run --commit`` in a fresh checkout: it restores the saved studies and runs,
+    the benchmark resumes to the same results, and the state is saved and committed alone (a
+    change staged in that checkout stays staged, out of the commit)."""
+    import subprocess
+
+    from scripts import study_state
+    from smc_gym.agents.benchmark.config import load_config
+
+    d, res = budget_run
+    co = tmp_path / "co"
+    co.mkdir()
+    _bench(co)
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(co), *args], check=True, capture_output=True,
+                              text=True).stdout
+
+    git("init", "-q")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "--allow-empty", "-m", "0")
+    (co / "notes.txt").write_text("staged, not the study's\n")
+    git("add", "notes.txt")
+    study_state.save(load_config(d / "bench.yaml", runs_dir=d / "runs"), co / "studies", d)
+    monkeypatch.chdir(co)
+    monkeypatch.setenv("GIT_AUTHOR_NAME", "t")
+    monkeypatch.setenv("GIT_AUTHOR_EMAIL", "t@t")
+    monkeypatch.setenv("GIT_COMMITTER_NAME", "t")
+    monkeypatch.setenv("GIT_COMMITTER_EMAIL", "t@t")
+    assert study_state.main(["run", "bench.yaml", "--every", "30", "--commit",
+                             "--out-dir", "out"]) == 0
+    again = json.loads((co / "out" / "budget" / "results.json").read_text())
+    assert again["rows"] == res["rows"] and again["rivals"] == res["rivals"]
+    committed = git("show", "--name-only", "--format=%s", "HEAD").split("\n")
+    assert committed[0].startswith("studies: the state of budget under way")
+    assert all(f.startswith("studies/budget/") for f in committed[1:] if f)
+    assert "studies/budget/smc/journal/journal.json" in committed
+    assert git("diff", "--cached", "--name-only").split() == ["notes.txt"]
+
+
+def test_run_without_a_git_checkout_refuses_commit_in_one_line(budget_run, tmp_path, capsys,
+                                                               monkeypatch):
+    from scripts import study_state
+
+    d, _ = budget_run
+    monkeypatch.chdir(tmp_path)
+    assert study_state.main(["run", str(d / "bench.yaml"), "--commit"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "is in no git checkout" in err
