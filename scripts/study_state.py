@@ -60,10 +60,10 @@ from typing import Any
 
 from smc_gym.agents.core.io import atomic_write_bytes, atomic_write_text
 
-#: journal records per saved chunk: a chunk of a contact SMC study (about 12 records a trial)
-#: holds some 1 700 trials, 2.7 MB raw and about 0.15 MB compressed
+#: journal records per saved chunk: a chunk of the contact SMC study (about 8 records a trial)
+#: holds some 2 500 trials, 4.0 MB raw and 0.2 MB compressed
 CHUNK_LINES = 20_000
-#: a side's files copied as they are
+#: a side's files saved beside its journal
 SIDE_FILES = ("code.json", "config.yaml", "sessions.json")
 #: a run folder's parts not saved: TensorBoard's event files and the periodic checkpoint are
 #: for reading or watching a run, and a finished run that a benchmark reuses reads neither
@@ -97,7 +97,8 @@ def localized(data: bytes, root: Path) -> bytes:
 
 
 def _chunks(data: bytes, chunk_lines: int) -> Iterator[bytes]:
-    lines = data.splitlines(keepends=True)
+    """``data`` (finished records, each ending in a newline) in chunks of ``chunk_lines``."""
+    lines = [line + b"\n" for line in data.split(b"\n")[:-1]]
     for i in range(0, len(lines), chunk_lines):
         yield b"".join(lines[i:i + chunk_lines])
 
