@@ -1,0 +1,33 @@
+env: {}
+set: []
+validation:
+  episodes: 32
+  rungs: 4
+seed: 0
+sampler: tpe
+constraints: []
+name: budget_piezo_residual
+task: piezo
+scenario: randomized
+train: {checkout}/configs/tune/budget/../../train/piezo_residual_ppo.yaml
+space:
+  algo.learning_rate:
+    low: 3.0e-05
+    high: 0.001
+    log: true
+  algo.policy_kwargs.log_std_init:
+    low: -3.0
+    high: 0.0
+  residual.authority:
+    low: 0.05
+    high: 0.5
+    log: true
+  train.total_timesteps:
+    choices:
+    - 250000
+    - 500000
+    - 1000000
+    - 2000000
+    - 4000000
+budget:
+  cpu_seconds: 1800.0
