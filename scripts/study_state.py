@@ -38,7 +38,8 @@ progress bars as they are), saves every ``--every`` minutes and once more when t
 ends or is stopped (Ctrl-C reaches it as it would, SIGTERM is passed on), and with
 ``--commit`` commits ``<dir>/<benchmark>/`` alone after each save (``git commit --
 <dir>/<benchmark>``: nothing else staged or changed in that checkout goes with it). A save
-that fails (a git lock held a moment) is one line, and the benchmark goes on. It exits with
+waits out a git lock another process holds (two studies saving into one checkout at once);
+one that fails is one line naming git's message, and the benchmark goes on. It exits with
 the benchmark's code.
 """
 
@@ -279,17 +280,36 @@ def restore(cfg: Mapping[str, Any], src: Path, root: Path) -> list[str]:
     return said
 
 
-def commit(state: Path, when: str) -> str:
+def _git(args: Sequence[str], tries: int, wait_s: float) -> subprocess.CompletedProcess:
+    """Run git, waiting out another process's hold of the checkout's index (``index.lock``:
+    two studies saving into one checkout at once) up to ``tries`` times, ``wait_s`` apart."""
+    done = subprocess.run(list(args), capture_output=True, text=True)
+    for _ in range(tries - 1):
+        if done.returncode != 128 or "index.lock" not in done.stderr:
+            break
+        time.sleep(wait_s)
+        done = subprocess.run(list(args), capture_output=True, text=True)
+    return done
+
+
+def commit(state: Path, when: str, tries: int = 20, wait_s: float = 3.0) -> str:
     """Commit ``state`` (a benchmark's saved folder) alone in the git checkout holding it; what
-    was done, in a few words."""
+    was done, in a few words. A lock another git process holds is waited out (``tries`` times,
+    ``wait_s`` apart); any other failure, or a lock held longer, raises with git's message."""
     git = ["git", "-C", str(state.parent)]
-    subprocess.run([*git, "add", "--", state.name], check=True, capture_output=True)
-    staged = subprocess.run([*git, "diff", "--cached", "--quiet", "--", state.name])
-    if staged.returncode == 0:
+
+    def checked(*args: str, ok: tuple[int, ...] = (0,)) -> int:
+        done = _git([*git, *args], tries, wait_s)
+        if done.returncode not in ok:
+            raise subprocess.CalledProcessError(done.returncode, [*git, *args], done.stdout,
+                                                done.stderr)
+        return done.returncode
+
+    checked("add", "--", state.name)
+    if checked("diff", "--cached", "--quiet", "--", state.name, ok=(0, 1)) == 0:
         return "nothing new to commit"
-    subprocess.run([*git, "commit", "-q", "-m", f"{state.parent.name}: the state of "
-                    f"{state.name} under way, {when}", "--", state.name],
-                   check=True, capture_output=True)
+    checked("commit", "-q", "-m", f"{state.parent.name}: the state of {state.name} under way, "
+            f"{when}", "--", state.name)
     return "committed"
 
 
@@ -316,7 +336,9 @@ def run(cfg: Mapping[str, Any], config: str, state_dir: Path, root: Path, jobs: 
             done = commit(state_dir / cfg["name"], when) if do_commit else "saved"
         except (OSError, StateError, subprocess.CalledProcessError) as exc:
             # the benchmark goes on: the next save may succeed (a git lock held a moment)
-            log(f"{when}: not saved ({type(exc).__name__}: {exc})")
+            detail = getattr(exc, "stderr", None) or ""
+            detail = detail.strip().splitlines()[-1] if detail.strip() else ""
+            log(f"{when}: not saved ({type(exc).__name__}: {exc}{'; ' + detail if detail else ''})")
             return
         log(f"{when}: {done} ({'; '.join(said)})")
 

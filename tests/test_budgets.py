@@ -5,6 +5,7 @@ learner scored against the rival tuned with the same budget."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -746,3 +747,53 @@ def test_run_without_a_git_checkout_refuses_commit_in_one_line(budget_run, tmp_p
     assert study_state.main(["run", str(d / "bench.yaml"), "--commit"]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "is in no git checkout" in err
+
+
+def _git_checkout_with_state(root: Path) -> Path:
+    import subprocess
+
+    env = {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t",
+           "GIT_COMMITTER_EMAIL": "t@t"}
+    subprocess.run(["git", "init", "-q", str(root)], check=True)
+    subprocess.run(["git", "-C", str(root), "commit", "-q", "--allow-empty", "-m", "0"],
+                   check=True, env={**os.environ, **env})
+    state = root / "studies" / "budget"
+    state.mkdir(parents=True)
+    (state / "sessions.json").write_text("[]\n")
+    return state
+
+
+def test_commit_waits_out_a_lock_another_study_holds(tmp_path, monkeypatch):
+    """Two studies saving into one checkout at once: the second one's ``git add`` meets the
+    first one's ``index.lock``; it waits, and commits once the lock is gone."""
+    import subprocess
+    import threading
+
+    from scripts import study_state
+
+    for k in ("GIT_AUTHOR_NAME", "GIT_COMMITTER_NAME"):
+        monkeypatch.setenv(k, "t")
+    for k in ("GIT_AUTHOR_EMAIL", "GIT_COMMITTER_EMAIL"):
+        monkeypatch.setenv(k, "t@t")
+    state = _git_checkout_with_state(tmp_path / "co")
+    lock = tmp_path / "co" / ".git" / "index.lock"
+    lock.write_text("")
+    threading.Timer(0.5, lock.unlink).start()
+    assert study_state.commit(state, "now", tries=40, wait_s=0.05) == "committed"
+    shown = subprocess.run(["git", "-C", str(tmp_path / "co"), "show", "--name-only",
+                            "--format=%s", "HEAD"], check=True, capture_output=True, text=True)
+    lines = [line for line in shown.stdout.split("\n") if line]
+    assert lines == ["studies: the state of budget under way, now", "studies/budget/sessions.json"]
+    assert study_state.commit(state, "later", tries=2, wait_s=0.0) == "nothing new to commit"
+
+
+def test_commit_under_a_lock_held_too_long_fails_naming_git(tmp_path):
+    import subprocess
+
+    from scripts import study_state
+
+    state = _git_checkout_with_state(tmp_path / "co")
+    (tmp_path / "co" / ".git" / "index.lock").write_text("")
+    with pytest.raises(subprocess.CalledProcessError) as err:
+        study_state.commit(state, "now", tries=3, wait_s=0.01)
+    assert err.value.returncode == 128 and "index.lock" in err.value.stderr
