@@ -335,9 +335,8 @@ def run(cfg: Mapping[str, Any], config: str, state_dir: Path, root: Path, jobs: 
             said = save(cfg, state_dir, root)
             done = commit(state_dir / cfg["name"], when) if do_commit else "saved"
         except (OSError, StateError, subprocess.CalledProcessError) as exc:
-            # the benchmark goes on: the next save may succeed (a git lock held a moment)
-            detail = getattr(exc, "stderr", None) or ""
-            detail = detail.strip().splitlines()[-1] if detail.strip() else ""
+            # the benchmark goes on: the next save may succeed (a lock held past the wait)
+            detail = (getattr(exc, "stderr", None) or "").strip().rpartition("\n")[2]
             log(f"{when}: not saved ({type(exc).__name__}: {exc}{'; ' + detail if detail else ''})")
             return
         log(f"{when}: {done} ({'; '.join(said)})")
